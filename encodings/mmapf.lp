@@ -1,0 +1,108 @@
+% =====================================================================================
+%  mMAPF: multi-modal multi-agent path finding with batteries (SEMANTICS.md sections 1-2)
+%
+%  Input facts (from mmapf_ql.program, never from user text):
+%    vertex/1 edge/2 mode/3 obstacle/1 charging/1 agent/1 init/2 goal/2 waypoint/2
+%    init_battery/2, #const t (horizon), #const b (max battery),
+%    poss(A,T,X)   agent A may stand on vertex X at time T (reachability window),
+%    relax(G)      constraint group G is relaxed into violate_* atoms and weak constraints,
+%    weight(C,W,P) weight W at priority P of the weak constraint for violate_C.
+%  Every constraint group derives its violate_* atoms once; the hard form rejects them unless
+%  the group is relaxed, the relaxed form pays for them at priority 7 (above the objective).
+% =====================================================================================
+
+time(0..t).
+
+% ----------------------------------------------------------------------------------
+%  Plan length: agent A leaves the floor after standing on its goal at planLength(A,L).
+%  An agent that does not reach its goal (goal relaxed) stays on the floor until t.
+% ----------------------------------------------------------------------------------
+{ planLength(A,L) : time(L), poss(A,L,G) } = 1 :- agent(A), goal(A,G), not relax(goal).
+{ planLength(A,L) : time(L) } = 1                :- agent(A), relax(goal).
+active(A,T) :- planLength(A,L), time(T), T < L.
+
+% ----------------------------------------------------------------------------------
+%  Generation: at each active step an agent on a vertex waits, moves along a normal
+%  edge, or starts a slow edge (intransit at T+1, at the far end at T+2).
+% ----------------------------------------------------------------------------------
+plan(A,0,X) :- init(A,X).
+1 { wait(A,T,X)   : poss(A,T+1,X) ;
+    move(A,T,X,Y) : edge(X,Y), mode(X,Y,n), poss(A,T+1,Y) ;
+    slow(A,T,X,Y) : edge(X,Y), mode(X,Y,s), poss(A,T+2,Y) } 1 :- plan(A,T,X), vertex(X), active(A,T).
+plan(A,T+1,X)         :- wait(A,T,X).
+plan(A,T+1,Y)         :- move(A,T,X,Y).
+plan(A,T+1,intransit) :- slow(A,T,X,Y).
+plan(A,T+2,Y)         :- slow(A,T,X,Y).
+:- slow(A,T,X,Y), planLength(A,L), T+2 > L.        % a slow traversal ends by L
+
+visit(A,X) :- plan(A,T,X), vertex(X).
+
+% ----------------------------------------------------------------------------------
+%  Battery: one unit per step off a charging station (intransit is off); on a station
+%  the agent may charge to b. Levels go below 0 only when the battery group is relaxed.
+% ----------------------------------------------------------------------------------
+floor(0)  :- not relax(battery).
+floor(-t) :- relax(battery).
+batteryLevel(A,0,B) :- init_battery(A,B).
+{ charge(A,T) } :- plan(A,T,X), charging(X), active(A,T).
+batteryLevel(A,T+1,b)   :- charge(A,T).
+batteryLevel(A,T+1,B-1) :- batteryLevel(A,T,B), active(A,T), not charge(A,T), floor(F), B > F.
+
+% ==================================================================================
+%  Constraint group: collision (vertex collisions, swaps, slow-edge conflicts)
+% ==================================================================================
+violate_collision(A1,A2,T,X) :- plan(A1,T,X), plan(A2,T,X), vertex(X), A1 < A2.
+violate_swap(A1,A2,T,X,Y) :- move(A1,T,X,Y), move(A2,T,Y,X), A1 < A2.
+violate_slow_collision1(A1,A2,T,X,Y) :- slow(A1,T,X,Y), slow(A2,T-1,Y,X), A1 != A2.
+violate_slow_collision2(A1,A2,T,X,Y) :- slow(A1,T,X,Y), slow(A2,T,Y,X), A1 < A2.
+
+:- violate_collision(A1,A2,T,X),        not relax(collision).
+:- violate_swap(A1,A2,T,X,Y),           not relax(collision).
+:- violate_slow_collision1(A1,A2,T,X,Y), not relax(collision).
+:- violate_slow_collision2(A1,A2,T,X,Y), not relax(collision).
+:~ violate_collision(A1,A2,T,X),        relax(collision), weight(collision,W,P).        [W@P, vc,  A1,A2,T,X]
+:~ violate_swap(A1,A2,T,X,Y),           relax(collision), weight(swap,W,P).             [W@P, vs,  A1,A2,T,X,Y]
+:~ violate_slow_collision1(A1,A2,T,X,Y), relax(collision), weight(slow_collision1,W,P). [W@P, vsc1,A1,A2,T,X,Y]
+:~ violate_slow_collision2(A1,A2,T,X,Y), relax(collision), weight(slow_collision2,W,P). [W@P, vsc2,A1,A2,T,X,Y]
+
+% ==================================================================================
+%  Constraint group: goal (the agent ends its plan on its goal)
+% ==================================================================================
+violate_goal(A,X) :- goal(A,X), planLength(A,L), not plan(A,L,X).
+:- violate_goal(A,X), planLength(A,L), L < t.       % an agent that misses its goal stays
+:- violate_goal(A,X), not relax(goal).
+:~ violate_goal(A,X), relax(goal), weight(goal,W,P). [W@P, vg, A,X]
+
+% ==================================================================================
+%  Constraint group: waypoint (every waypoint is visited by the end of the plan)
+% ==================================================================================
+violate_waypoint(A,X) :- waypoint(A,X), not visit(A,X).
+:- violate_waypoint(A,X), not relax(waypoint).
+:~ violate_waypoint(A,X), relax(waypoint), weight(waypoint,W,P). [W@P, vw, A,X]
+
+% ==================================================================================
+%  Constraint group: obstacle (no agent stands on an obstacle)
+% ==================================================================================
+violate_obstacle(A,T,X) :- plan(A,T,X), obstacle(X).
+:- violate_obstacle(A,T,X), not relax(obstacle).
+:~ violate_obstacle(A,T,X), relax(obstacle), weight(obstacle,W,P). [W@P, vo, A,T,X]
+
+% ==================================================================================
+%  Constraint group: battery (the level stays above 0 before the end of the plan;
+%  violate_min_battery marks the moment it runs out)
+% ==================================================================================
+violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T).
+:- violate_min_battery(A,T,X), not relax(battery).
+:~ violate_min_battery(A,T,X), relax(battery), weight(min_battery,W,P). [W@P, vb, A,T]
+
+#show plan/3.
+#show planLength/2.
+#show charge/2.
+#show violate_collision/4.
+#show violate_swap/5.
+#show violate_slow_collision1/5.
+#show violate_slow_collision2/5.
+#show violate_goal/2.
+#show violate_waypoint/2.
+#show violate_obstacle/3.
+#show violate_min_battery/3.

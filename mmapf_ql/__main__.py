@@ -1,0 +1,3 @@
+from mmapf_ql.cli import main
+
+raise SystemExit(main())

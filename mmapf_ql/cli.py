@@ -1,0 +1,129 @@
+"""The ``mmapf-ql`` command line: one subcommand per job, bad input → message + exit 2."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from mmapf_ql.errors import InputError
+
+EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
+
+
+def _instance_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("instance", help="warehouse .toml, ASP facts .lp, or Moving AI .map")
+    p.add_argument("--scen", help="Moving AI scenario file (default: beside the .map)")
+    p.add_argument("--agents", type=int, default=2, help="Moving AI: the first N agents of the scenario")
+    p.add_argument("--horizon", type=int, help="override the instance's horizon")
+    p.add_argument("--max-battery", type=int, help="Moving AI: the battery capacity")
+    p.add_argument("--charging", default="", help="Moving AI: charging cells, comma separated")
+
+
+def load_instance_from(args: argparse.Namespace):
+    from mmapf_ql.formats import load_instance
+    options = {}
+    if str(args.instance).lower().endswith(".map"):
+        charging = tuple(int(c) for c in args.charging.split(",") if c.strip())
+        options = dict(scen=args.scen, agents=args.agents, horizon=args.horizon,
+                       max_battery=args.max_battery, charging=charging)
+    instance = load_instance(args.instance, **options)
+    if args.horizon is not None and instance.horizon != args.horizon:
+        instance = instance.with_horizon(args.horizon)
+    return instance
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    from mmapf_ql.formats.plans import plan_table, plan_to_json, write_plan
+    from mmapf_ql.solver import solve_instance
+    from mmapf_ql.progress import StderrProgress
+
+    instance = load_instance_from(args)
+    progress = StderrProgress(f"solving {instance.name}")
+    result = solve_instance(instance, args.objective, args.time_limit, progress, threads=args.threads)
+    progress.done()
+    if not result.found:
+        if result.status == "unknown":
+            print(f"no plan found within the time limit of {args.time_limit}s", file=sys.stderr)
+        else:
+            print(f"no plan exists for {instance.name} within the horizon {instance.horizon}; "
+                  "ask `why does the instance have no solution` (mmapf-ql explain) for the reason",
+                  file=sys.stderr)
+        return EXIT_FAIL
+    cost = result.plan.cost
+    if args.output:
+        write_plan(result.plan, Path(args.output))
+    if args.json:
+        print(json.dumps({**plan_to_json(result.plan), "cost": cost.to_json(), "optimal": result.optimal}))
+    else:
+        print(plan_table(result.plan))
+        note = "optimal" if result.optimal else "not proven optimal (time limit)"
+        print(f"sum of costs {cost.sum_of_costs}, makespan {cost.makespan}, charges {cost.charges} ({note})")
+    return EXIT_OK
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from mmapf_ql.check import check_plan
+    from mmapf_ql.formats.plans import load_plan
+
+    instance = load_instance_from(args)
+    violations = check_plan(instance, load_plan(args.plan))
+    if args.json:
+        print(json.dumps({"valid": not violations, "violations": [v.to_json() for v in violations]}))
+    else:
+        from mmapf_ql.wording import describe_violation
+        for v in violations:
+            print(describe_violation(v))
+        if not violations:
+            print("the plan is valid")
+    return EXIT_FAIL if violations else EXIT_OK
+
+
+def cmd_convert(args: argparse.Namespace) -> int:
+    from mmapf_ql.formats.asp_facts import write_facts
+    text = write_facts(load_instance_from(args))
+    if args.output:
+        Path(args.output).write_text(text, encoding="utf-8")
+    else:
+        sys.stdout.write(text)
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="mmapf-ql", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("solve", help="compute an optimal plan")
+    _instance_args(p)
+    p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
+    p.add_argument("--time-limit", type=float, help="seconds; report the best plan found so far")
+    p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--output", "-o", help="write the plan to FILE (.json, .lp or .txt table)")
+    p.set_defaults(run=cmd_solve)
+
+    p = sub.add_parser("check", help="validate a plan against an instance")
+    _instance_args(p)
+    p.add_argument("plan", help="plan file (.json, .lp or table)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(run=cmd_check)
+
+    p = sub.add_parser("convert", help="write an instance as ASP facts")
+    _instance_args(p)
+    p.add_argument("--output", "-o")
+    p.set_defaults(run=cmd_convert)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except InputError as exc:
+        print(f"mmapf-ql: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("mmapf-ql: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,228 @@
+"""Instances as ASP facts in the paper's vocabulary.
+
+Instance files are data: this reader accepts ground facts of the vocabulary below and the two
+constants ``t`` and ``b``, nothing else. It never hands the text to clingo, so ``#script``,
+``#include`` and rules are refused with their file, line and column instead of being run.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from mmapf_ql.errors import InputError, caret
+from mmapf_ql.model import NORMAL, SLOW, Agent, Edge, Grid, Instance, Name, parse_name
+
+VOCABULARY = {"vertex": 1, "edge": 2, "mode": 3, "obstacle": 1, "charging": 1, "agent": 1,
+              "init": 2, "goal": 2, "waypoint": 2, "init_battery": 2}
+CONSTANTS = ("t", "b")
+_GRID_NOTE = re.compile(r"%\s*mmapf-ql:\s*grid\s+(\d+)\s+(\d+)")
+
+_TOKEN = re.compile(r"""
+    (?P<space>\s+) | (?P<block>%\*.*?\*%) | (?P<comment>%[^\n]*)
+  | (?P<directive>\#[a-z]+) | (?P<range>\.\.) | (?P<number>-?\d+)
+  | (?P<ident>[a-z][A-Za-z0-9_']*) | (?P<string>"(?:[^"\\\n]|\\.)*")
+  | (?P<punct>[(),.=])
+  | (?P<other>:-|:~|[A-Z_][A-Za-z0-9_']*|\S)
+""", re.VERBOSE | re.DOTALL)
+
+
+@dataclass(frozen=True)
+class _Tok:
+    kind: str
+    text: str
+    line: int
+    col: int
+
+
+def _tokens(text: str, file: str) -> list[_Tok]:
+    out: list[_Tok] = []
+    line, line_start = 1, 0
+    for m in _TOKEN.finditer(text):
+        kind = m.lastgroup or "other"
+        if kind not in ("space", "block", "comment"):
+            out.append(_Tok(kind, m.group(), line, m.start() - line_start + 1))
+        newlines = m.group().count("\n")
+        if newlines:
+            line += newlines
+            line_start = m.start() + m.group().rfind("\n") + 1
+    return out
+
+
+class FactReader:
+    """Ground facts of one vocabulary (predicate → arity) and ``#const`` of the given names."""
+
+    def __init__(self, text: str, file: str, vocabulary: dict[str, int] = VOCABULARY,
+                 constants: tuple[str, ...] = CONSTANTS):
+        self.vocabulary, self.constants = vocabulary, constants
+        self.lines, self.file = text.splitlines(), file
+        self.toks, self.i = _tokens(text, file), 0
+
+    def fail(self, tok: _Tok | None, message: str) -> InputError:
+        if tok is None:
+            return InputError(f"{message} at the end of the file", file=self.file)
+        return InputError(message, self.file, tok.line, tok.col,
+                          caret(self.lines[tok.line - 1], tok.col, len(tok.text)))
+
+    def peek(self) -> _Tok | None:
+        return self.toks[self.i] if self.i < len(self.toks) else None
+
+    def take(self, kind: str, text: str | None = None, what: str = "") -> _Tok:
+        tok = self.peek()
+        if tok is None or tok.kind != kind or (text is not None and tok.text != text):
+            raise self.fail(tok, f"expected {what or text or kind}")
+        self.i += 1
+        return tok
+
+    def statements(self):
+        while (tok := self.peek()) is not None:
+            if tok.kind == "directive":
+                if tok.text != "#const":
+                    raise self.fail(tok, f"{tok.text} is not allowed in an instance file "
+                                         "(instance files are data: only facts and #const t/b)")
+                self.i += 1
+                name = self.take("ident", what="a constant name (t or b)")
+                if name.text not in self.constants:
+                    allowed = " and ".join(self.constants) or "none"
+                    raise self.fail(name, f"unknown constant {name.text!r} (allowed: {allowed})")
+                self.take("punct", "=")
+                value = self.take("number", what="a number")
+                self.take("punct", ".", what="'.' after the constant")
+                yield "#const", name.text, [int(value.text)], name
+                continue
+            pred = self.take("ident", what="a fact such as vertex(1).")
+            args: list[list[Name]] = []
+            if (nxt := self.peek()) is not None and nxt.text == "(":
+                self.i += 1
+                while True:
+                    args.append(self.term())
+                    sep = self.peek()
+                    if sep is not None and sep.text == ",":
+                        self.i += 1
+                        continue
+                    self.take("punct", ")", what="',' or ')'")
+                    break
+            end = self.peek()
+            if end is None or end.text != ".":
+                raise self.fail(end, "expected '.' (instance files hold facts only, no rules)")
+            self.i += 1
+            if self.vocabulary.get(pred.text) != len(args):
+                known = ", ".join(f"{p}/{n}" for p, n in self.vocabulary.items())
+                raise self.fail(pred, f"unknown predicate {pred.text}/{len(args)} (the vocabulary is {known})")
+            for combo in _product(args):
+                yield "fact", pred.text, combo, pred
+
+    def term(self) -> list[Name]:
+        tok = self.peek()
+        if tok is not None and tok.kind == "number":
+            self.i += 1
+            low = int(tok.text)
+            if (nxt := self.peek()) is not None and nxt.kind == "range":
+                self.i += 1
+                high = int(self.take("number", what="the end of the range").text)
+                return list(range(low, high + 1))
+            return [low]
+        if tok is not None and tok.kind == "ident":
+            self.i += 1
+            return [tok.text]
+        if tok is not None and tok.kind == "string":
+            self.i += 1
+            try:  # a quoted name is the name itself: "s" is s; nothing else may hide in quotes
+                return [parse_name(tok.text[1:-1])]
+            except ValueError:
+                raise self.fail(tok, f"{tok.text} is not a name (a number or a lower-case constant)") from None
+        raise self.fail(tok, "expected a ground term (a number, a range a..b or a constant)")
+
+
+def load_facts(path: Path) -> Instance:
+    text = path.read_text(encoding="utf-8")
+    return parse_facts(text, str(path), path.stem)
+
+
+def parse_facts(text: str, file: str = "<facts>", name: str = "") -> Instance:
+    reader = FactReader(text, file)
+    consts: dict[str, int] = {}
+    facts: dict[str, list[tuple]] = {p: [] for p in VOCABULARY}
+    where: dict[tuple, _Tok] = {}
+    for kind, pred, args, tok in reader.statements():
+        if kind == "#const":
+            consts[pred] = args[0]
+            continue
+        facts[pred].append(args)
+        where.setdefault((pred, *args), tok)
+    for c in CONSTANTS:
+        if c not in consts:
+            raise InputError(f"missing #const {c}=... ({'horizon' if c == 't' else 'max battery'})", file=file)
+
+    def bad(pred: str, combo: tuple, message: str) -> InputError:
+        return reader.fail(where[(pred, *combo)], message)
+
+    vertices = tuple(dict.fromkeys(v for (v,) in facts["vertex"]))
+    vset = set(vertices)
+    modes: dict[tuple, str] = {}
+    for x, y, m in facts["mode"]:
+        if m not in (NORMAL, SLOW):
+            raise bad("mode", (x, y, m), f"mode must be n or s, not {m!r}")
+        modes[(x, y)] = m
+    edges = []
+    for x, y in facts["edge"]:
+        for v in (x, y):
+            if v not in vset:
+                raise bad("edge", (x, y), f"edge({x},{y}): {v} is not a vertex")
+        edges.append(Edge(x, y, modes.pop((x, y), NORMAL)))
+    if modes:
+        (x, y), m = next(iter(modes.items()))
+        raise bad("mode", (x, y, m), f"mode({x},{y},{m}) names an edge that does not exist")
+    singles = {p: {v for (v,) in facts[p]} for p in ("obstacle", "charging")}
+    for p, vs in singles.items():
+        for v in vs:
+            if v not in vset:
+                raise bad(p, (v,), f"{p}({v}): {v} is not a vertex")
+    pairs = {p: dict() for p in ("init", "goal", "init_battery")}
+    for p in pairs:
+        for a, v in facts[p]:
+            if a in pairs[p] and pairs[p][a] != v:
+                raise bad(p, (a, v), f"agent {a} has two {p} facts")
+            pairs[p][a] = v
+    waypoints: dict[Name, list] = {}
+    for a, v in facts["waypoint"]:
+        waypoints.setdefault(a, []).append(v)
+    agents = []
+    for (a,) in dict.fromkeys(facts["agent"]):
+        for p in ("init", "goal"):
+            if a not in pairs[p]:
+                raise bad("agent", (a,), f"agent {a} has no {p}/2 fact")
+        agents.append(Agent(a, pairs["init"][a], pairs["goal"][a],
+                            pairs["init_battery"].get(a, consts["b"]), tuple(waypoints.get(a, ()))))
+    note = _GRID_NOTE.search(text)
+    grid = Grid(int(note.group(1)), int(note.group(2))) if note else None
+    from mmapf_ql.formats.validate import validate
+    return validate(Instance(vertices, tuple(edges), frozenset(singles["obstacle"]),
+                             frozenset(singles["charging"]), tuple(agents), consts["t"], consts["b"],
+                             grid, name), file)
+
+
+def _product(args: list[list]) -> list[tuple]:
+    combos: list[tuple] = [()]
+    for choices in args:
+        combos = [c + (v,) for c in combos for v in choices]
+    return combos
+
+
+def write_facts(instance: Instance) -> str:
+    """The instance as facts; ``parse_facts(write_facts(i))`` gives ``i`` back."""
+    out = [f"% mMAPF instance {instance.name}".rstrip()]
+    if instance.grid:
+        out.append(f"% mmapf-ql: grid {instance.grid.rows} {instance.grid.cols}")
+    out += [f"#const t={instance.horizon}.", f"#const b={instance.max_battery}."]
+    out += [f"vertex({v})." for v in instance.vertices]
+    for e in instance.edges:
+        out.append(f"edge({e.src},{e.dst}). mode({e.src},{e.dst},{e.mode}).")
+    out += [f"obstacle({v})." for v in sorted(instance.obstacles, key=str)]
+    out += [f"charging({v})." for v in sorted(instance.charging, key=str)]
+    for a in instance.agents:
+        out.append(f"agent({a.id}). init({a.id},{a.start}). goal({a.id},{a.goal}). "
+                   f"init_battery({a.id},{a.battery}).")
+        out += [f"waypoint({a.id},{w})." for w in a.waypoints]
+    return "\n".join(out) + "\n"

@@ -1,0 +1,162 @@
+"""Plans as JSON (SEMANTICS.md section 5), as ASP facts, and as the paper's Fig. 1 table.
+
+The table marks a charge with ``+`` after the position (``14+``: charges at 14 at that step),
+so every format carries the same information and round-trips.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Iterable
+
+from mmapf_ql.errors import InputError
+from mmapf_ql.formats.asp_facts import FactReader
+from mmapf_ql.model import INTRANSIT, AgentPlan, Name, Plan, Position, parse_name
+
+PLAN_VOCABULARY = {"plan": 3, "charge": 2, "planLength": 2}
+
+
+def _position(value: Any, where: str) -> Position:
+    if isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if isinstance(value, str):
+        if value == INTRANSIT:
+            return INTRANSIT
+        try:
+            return parse_name(value)
+        except ValueError:
+            pass
+    raise InputError(f"{where}: {value!r} is not a vertex or \"intransit\"")
+
+
+# ---- JSON ----------------------------------------------------------------------------------
+
+def plan_to_json(plan: Plan) -> dict[str, Any]:
+    return {"plan": {str(p.agent): list(p.path) for p in plan},
+            "charges": {str(p.agent): list(p.charges) for p in plan}}
+
+
+def plan_from_json(data: Any, file: str = "<json>") -> Plan:
+    if not isinstance(data, dict) or not isinstance(data.get("plan"), dict):
+        raise InputError('a JSON plan is an object {"plan": {"1": [11, 7, ...]}, "charges": {"1": []}}',
+                         file=file)
+    charges = data.get("charges") or {}
+    agents = []
+    for key, path in data["plan"].items():
+        try:
+            agent = parse_name(str(key))
+        except ValueError as exc:
+            raise InputError(f"agent {key!r}: {exc}", file=file) from None
+        if not isinstance(path, list) or not path:
+            raise InputError(f"agent {key}: the path must be a non-empty list of positions", file=file)
+        times = charges.get(str(key), [])
+        if not isinstance(times, list) or not all(isinstance(t, int) for t in times):
+            raise InputError(f"agent {key}: charges must be a list of times", file=file)
+        try:
+            positions = tuple(_position(v, f"agent {key}, time {t}") for t, v in enumerate(path))
+        except InputError as exc:
+            exc.file = file
+            raise
+        agents.append(AgentPlan(agent, positions, tuple(sorted(times))))
+    return Plan(tuple(agents))
+
+
+# ---- ASP facts -----------------------------------------------------------------------------
+
+def plan_to_facts(plan: Plan) -> str:
+    lines = []
+    for p in plan:
+        lines.append(" ".join(f"plan({p.agent},{t},{x})." for t, x in enumerate(p.path)))
+        lines.append(f"planLength({p.agent},{p.length})." +
+                     "".join(f" charge({p.agent},{t})." for t in p.charges))
+    return "\n".join(lines) + "\n"
+
+
+def plan_from_facts(text: str, file: str = "<facts>") -> Plan:
+    reader = FactReader(text, file, PLAN_VOCABULARY, constants=())
+    steps: dict[Name, dict[int, Position]] = {}
+    charges: dict[Name, list[int]] = {}
+    for _, pred, args, tok in reader.statements():
+        if pred == "plan":
+            agent, time, where = args
+            if not isinstance(time, int) or time < 0:
+                raise reader.fail(tok, "the time in plan(A,T,X) must be a number ≥ 0")
+            steps.setdefault(agent, {})[time] = where
+        elif pred == "charge":
+            charges.setdefault(args[0], []).append(args[1])
+    agents = []
+    for agent, by_time in steps.items():
+        length = max(by_time)
+        missing = [t for t in range(length + 1) if t not in by_time]
+        if missing:
+            raise InputError(f"agent {agent} has no plan/3 fact for time {missing[0]}", file=file)
+        agents.append(AgentPlan(agent, tuple(by_time[t] for t in range(length + 1)),
+                                tuple(sorted(charges.get(agent, [])))))
+    return Plan(tuple(agents))
+
+
+# ---- the Fig. 1 table ----------------------------------------------------------------------
+
+def plan_table(plan: Plan, marked: Iterable[tuple[Name, int]] = ()) -> str:
+    """Time rows, one column per agent, ``-`` once an agent has left; ``*`` marks given cells."""
+    marks = set(marked)
+    horizon = plan.makespan
+    header = ["Time"] + [f"A{p.agent}" for p in plan]
+    rows = [header]
+    for t in range(horizon + 1):
+        row = [str(t)]
+        for p in plan:
+            cell = "-" if p.at(t) is None else str(p.at(t)) + ("+" if t in p.charges else "")
+            row.append(cell + ("*" if (p.agent, t) in marks else ""))
+        rows.append(row)
+    widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
+    return "\n".join("  ".join(c.rjust(w) for c, w in zip(r, widths)).rstrip() for r in rows)
+
+
+def plan_from_table(text: str, file: str = "<table>") -> Plan:
+    lines = [line.split() for line in text.splitlines() if line.strip() and not line.startswith("#")]
+    if not lines or lines[0][0].lower() != "time":
+        raise InputError("a plan table starts with a header line 'Time A1 A2 ...'", file=file, line=1)
+    agents = [parse_name(h[1:] if h[:1] in "AaRr" and h[1:] else h) for h in lines[0][1:]]
+    paths: dict[Name, list[Position]] = {a: [] for a in agents}
+    charges: dict[Name, list[int]] = {a: [] for a in agents}
+    for number, cells in enumerate(lines[1:], 2):
+        if len(cells) != len(agents) + 1:
+            raise InputError(f"expected {len(agents) + 1} columns", file=file, line=number)
+        time = int(cells[0])
+        for agent, cell in zip(agents, cells[1:]):
+            cell = cell.rstrip("*")
+            if cell == "-":
+                continue
+            if cell.endswith("+"):
+                charges[agent].append(time)
+                cell = cell[:-1]
+            paths[agent].append(_position(int(cell) if cell.isdigit() else cell, f"line {number}"))
+    return Plan(tuple(AgentPlan(a, tuple(paths[a]), tuple(charges[a])) for a in agents))
+
+
+def load_plan(path: str | Path) -> Plan:
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"plan file not found: {path}", file=str(path))
+    text = path.read_text(encoding="utf-8")
+    if path.suffix == ".json":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"invalid JSON: {exc.msg}", str(path), exc.lineno, exc.colno) from None
+        return plan_from_json(data, str(path))
+    if path.suffix == ".lp":
+        return plan_from_facts(text, str(path))
+    return plan_from_table(text, str(path))
+
+
+def write_plan(plan: Plan, path: Path) -> None:
+    if path.suffix == ".json":
+        text = json.dumps(plan_to_json(plan)) + "\n"
+    elif path.suffix == ".lp":
+        text = plan_to_facts(plan)
+    else:
+        text = plan_table(plan) + "\n"
+    path.write_text(text, encoding="utf-8")

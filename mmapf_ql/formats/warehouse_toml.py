@@ -1,0 +1,129 @@
+"""The warehouse TOML format: the one a person writes (documented in the README)."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from mmapf_ql.errors import InputError
+from mmapf_ql.formats.grid import build_floor
+from mmapf_ql.formats.validate import validate
+from mmapf_ql.model import NORMAL, SLOW, Agent, Edge, Instance, Name, parse_name
+
+LEGEND = {".": "free", "#": "obstacle", "C": "charging", "S": "slow"}
+_MODES = {"normal": NORMAL, "n": NORMAL, "slow": SLOW, "s": SLOW}
+
+
+def load_toml(path: Path) -> Instance:
+    text = path.read_text(encoding="utf-8")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"invalid TOML: {exc}", file=str(path)) from None
+    try:
+        return _instance(data, path.stem)
+    except _TomlError as exc:
+        raise InputError(exc.message, file=str(path), line=_line_of(text, exc.needle)) from None
+
+
+class _TomlError(Exception):
+    """A semantic error in parsed TOML; ``needle`` is text that finds its line again."""
+
+    def __init__(self, message: str, needle: str | None = None):
+        super().__init__(message)
+        self.message, self.needle = message, needle
+
+
+def _line_of(text: str, needle: str | None) -> int | None:
+    if needle:
+        for number, line in enumerate(text.splitlines(), 1):
+            if needle in line:
+                return number
+    return None
+
+
+def _require(data: dict, key: str, kind: type, where: str) -> Any:
+    if key not in data:
+        raise _TomlError(f"{where}: missing key {key!r}")
+    value = data[key]
+    if kind is int and (isinstance(value, bool) or not isinstance(value, int)):
+        raise _TomlError(f"{where}: {key!r} must be an integer, not {value!r}", f"{key}")
+    if kind is not int and not isinstance(value, kind):
+        raise _TomlError(f"{where}: {key!r} must be a {kind.__name__}", f"{key}")
+    return value
+
+
+def _instance(data: dict, default_name: str) -> Instance:
+    horizon = _require(data, "horizon", int, "instance")
+    max_battery = _require(data, "max_battery", int, "instance")
+    if horizon < 0 or max_battery < 1:
+        raise _TomlError("horizon must be ≥ 0 and max_battery ≥ 1", "horizon")
+    rows = [row.replace(" ", "") for row in _require(data, "map", str, "instance").splitlines()]
+    rows = [row for row in rows if row]
+    if not rows:
+        raise _TomlError("the map has no rows", "map")
+    cols = len(rows[0])
+    cells: dict[str, set[int]] = {kind: set() for kind in LEGEND.values()}
+    for r, row in enumerate(rows, 1):
+        if len(row) != cols:
+            raise _TomlError(f"map row {r} has {len(row)} cells, row 1 has {cols}", row)
+        for c, char in enumerate(row, 1):
+            if char not in LEGEND:
+                raise _TomlError(f"map row {r}, column {c}: unknown cell {char!r} "
+                                 f"(legend: . free, # obstacle, C charging station, S slow zone)", row)
+            cells[LEGEND[char]].add((r - 1) * cols + c)
+    floor = build_floor(len(rows), cols, cells["obstacle"], cells["charging"], cells["slow"])
+
+    def cell(value: Any, where: str) -> int:
+        if isinstance(value, list) and len(value) == 2 and all(isinstance(v, int) for v in value):
+            r, c = value
+            if not (1 <= r <= floor.grid.rows and 1 <= c <= floor.grid.cols):
+                raise _TomlError(f"{where}: [{r}, {c}] is outside the {floor.grid.rows}×{floor.grid.cols} map")
+            return floor.grid.cell(r, c)
+        if isinstance(value, int) and not isinstance(value, bool):
+            if not 1 <= value <= floor.grid.rows * floor.grid.cols:
+                raise _TomlError(f"{where}: cell {value} is outside the map (cells 1..{floor.grid.rows * floor.grid.cols})")
+            return value
+        raise _TomlError(f"{where}: a cell is a number or [row, col], not {value!r}")
+
+    modes = {(e.src, e.dst): e.mode for e in floor.edges}
+    for i, override in enumerate(data.get("edge", []), 1):
+        where = f"edge #{i}"
+        x, y = cell(override.get("from"), where), cell(override.get("to"), where)
+        if (x, y) not in modes:
+            raise _TomlError(f"{where}: cells {x} and {y} are not neighbours")
+        mode = _MODES.get(str(override.get("mode", "")).lower())
+        if mode is None:
+            raise _TomlError(f"{where}: mode must be 'normal' or 'slow'")
+        modes[(x, y)] = mode
+        if override.get("both_ways", True):
+            modes[(y, x)] = mode
+
+    agents: list[Agent] = []
+    for table in data.get("agent", []):
+        raw_id = table.get("id")
+        if isinstance(raw_id, bool) or not isinstance(raw_id, (int, str)):
+            raise _TomlError("every [[agent]] needs an id (a number or an ASP constant)", "[[agent]]")
+        try:
+            agent_id: Name = parse_name(str(raw_id))
+        except ValueError as exc:
+            raise _TomlError(f"agent id: {exc}", f"{raw_id}") from None
+        where = f"agent {agent_id}"
+        if agent_id in {a.id for a in agents}:
+            raise _TomlError(f"{where} is defined twice")
+        battery = table.get("battery", max_battery)
+        if isinstance(battery, bool) or not isinstance(battery, int) or not 0 <= battery <= max_battery:
+            raise _TomlError(f"{where}: battery must be an integer in 0..{max_battery}")
+        agents.append(Agent(
+            id=agent_id,
+            start=cell(table.get("start"), f"{where}: start"),
+            goal=cell(table.get("goal"), f"{where}: goal"),
+            battery=battery,
+            waypoints=tuple(cell(w, f"{where}: waypoint") for w in table.get("waypoints", [])),
+        ))
+    if not agents:
+        raise _TomlError("the instance has no [[agent]] tables")
+    edges = tuple(Edge(x, y, m) for (x, y), m in modes.items())
+    return validate(Instance(floor.vertices, edges, floor.obstacles, floor.charging, tuple(agents),
+                    horizon, max_battery, floor.grid, str(data.get("name", default_name))))

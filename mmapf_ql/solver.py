@@ -1,0 +1,270 @@
+"""A grounded mMAPF program that answers many solve calls (multi-shot clingo).
+
+One ``GroundedProgram`` per (instance, ProgramKey). Query constraints are program parts
+grounded once per argument tuple and switched with externals; a fixed plan (the paper's Π_c)
+and excluded violation sets are assumptions and guarded nogoods. Nothing is re-grounded
+between queries.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Sequence
+
+import clingo
+
+from mmapf_ql.model import INTRANSIT, AgentPlan, Instance, Name, Plan, Violation
+from mmapf_ql.program import CONSTRAINTS, ProgramKey, default_weights, program_facts
+from mmapf_ql.resources import encoding
+
+log = logging.getLogger("mmapf_ql.solver")
+
+Progress = Callable[[int, Sequence[int], float], None]
+"""Called on every model: models found so far, the cost vector, seconds elapsed."""
+
+
+def _clingo_log(code: clingo.MessageCode, message: str) -> None:
+    log.debug("clingo %s: %s", code.name, message.strip())
+
+
+def to_symbol(name: Name) -> clingo.Symbol:
+    if isinstance(name, int):
+        return clingo.Number(name)
+    return clingo.Function(name)
+
+
+def from_symbol(symbol: clingo.Symbol) -> Name:
+    if symbol.type == clingo.SymbolType.Number:
+        return symbol.number
+    return symbol.name
+
+
+@dataclass(frozen=True)
+class QueryPart:
+    """A query template instance: the encoding's ``#program part(args)``."""
+
+    part: str
+    args: tuple[Name, ...]
+
+    @property
+    def external(self) -> clingo.Symbol:
+        return clingo.Function("query", [clingo.Function(self.part), *map(to_symbol, self.args)])
+
+
+@dataclass
+class SolveResult:
+    status: str  # optimal | feasible (cut by the time limit) | unsatisfiable | unknown | interrupted
+    plan: Plan | None = None
+    violations: tuple[Violation, ...] = ()
+    cost: tuple[int, ...] = ()
+    models: int = 0
+    seconds: float = 0.0
+
+    @property
+    def found(self) -> bool:
+        return self.plan is not None
+
+    @property
+    def optimal(self) -> bool:
+        return self.status == "optimal"
+
+
+@dataclass
+class _Best:
+    symbols: list = field(default_factory=list)
+    cost: list = field(default_factory=list)
+    models: int = 0
+
+
+class GroundedProgram:
+    def __init__(self, instance: Instance, key: ProgramKey, threads: int = 1):
+        self.instance, self.key = instance, key
+        args = ["--opt-mode=opt", "--warn=none"]
+        if threads > 1:
+            args.append(f"--parallel-mode={threads}")
+        self.ctl = clingo.Control(args, logger=_clingo_log, message_limit=100)
+        self.ctl.add("base", [], encoding("mmapf.lp").read_text())
+        self.ctl.add("base", [], encoding(f"objective_{key.objective}.lp").read_text())
+        self.ctl.add("base", [], encoding("queries.lp").read_text())
+        self.ctl.add("facts", [], program_facts(instance, key))
+        self.ctl.add("base", [], f"#const t={instance.horizon}. #const b={instance.max_battery}.")
+        started = time.perf_counter()
+        self.ctl.ground([("base", []), ("facts", [])])
+        self.ground_seconds = time.perf_counter() - started
+        self._grounded: set[QueryPart] = set()
+        self._blockers: dict[frozenset[Violation], int] = {}
+        self._lock = threading.Lock()
+        self._handle: clingo.SolveHandle | None = None
+        self.calls = 0
+
+    # ---- query parts -------------------------------------------------------------------
+    def ensure(self, parts: Iterable[QueryPart]) -> None:
+        missing = [p for p in parts if p not in self._grounded]
+        if missing:
+            self.ctl.ground([(p.part, [to_symbol(a) for a in p.args]) for p in missing])
+            self._grounded.update(missing)
+
+    def size(self) -> dict[str, int]:
+        """Grounded program size, from clingo's statistics after the first solve."""
+        lp = self.ctl.statistics.get("problem", {}).get("lp", {}) if self.calls else {}
+        return {"atoms": int(lp.get("atoms", 0)), "rules": int(lp.get("rules", 0))}
+
+    # ---- solving -----------------------------------------------------------------------
+    def solve(self, active: Iterable[QueryPart] = (), fixed: Plan | None = None,
+              exclude: Iterable[frozenset[Violation]] = (), time_limit: float | None = None,
+              progress: Progress | None = None) -> SolveResult:
+        active = set(active)
+        self.ensure(active)
+        for part in self._grounded:
+            self.ctl.assign_external(part.external, part in active)
+        excluded = {self._blocker(v) for v in exclude}
+        for vset, literal in self._blockers.items():
+            self.ctl.assign_external(literal, literal in excluded)
+        assumptions = self._assumptions(fixed) if fixed is not None else []
+        started = time.perf_counter()
+        self.calls += 1
+        if assumptions is None:  # the fixed plan uses an atom the program cannot derive
+            return SolveResult("unsatisfiable", seconds=time.perf_counter() - started)
+        # Unsatisfiable-core optimisation proves optima fastest (2-3x on M2/M3); branch-and-bound
+        # finds good plans early, which is what a time-limited anytime search reports.
+        self.ctl.configuration.solver.opt_strategy = "bb,lin" if time_limit else "usc"
+        best = _Best()
+
+        def on_model(model: clingo.Model) -> None:
+            best.models += 1
+            best.symbols, best.cost = model.symbols(shown=True), list(model.cost)
+            if progress:
+                progress(best.models, best.cost, time.perf_counter() - started)
+
+        with self.ctl.solve(assumptions=assumptions, on_model=on_model, async_=True) as handle:
+            with self._lock:
+                self._handle = handle
+            try:
+                finished = handle.wait(time_limit) if time_limit else handle.wait()
+                if not finished:
+                    handle.cancel()
+                result = handle.get()
+            finally:
+                with self._lock:
+                    self._handle = None
+        seconds = time.perf_counter() - started
+        if best.models == 0:
+            if result.unsatisfiable:
+                status = "unsatisfiable"
+            else:
+                status = "interrupted" if finished else "unknown"
+            return SolveResult(status, seconds=seconds)
+        status = "feasible" if not finished or result.interrupted else "optimal"
+        plan, violations = self._decode(best.symbols)
+        return SolveResult(status, plan, violations, tuple(best.cost), best.models, seconds)
+
+    def interrupt(self) -> None:
+        """Stop a running solve from another thread (LSP $/cancelRequest)."""
+        with self._lock:
+            if self._handle is not None:
+                self._handle.cancel()
+
+    # ---- helpers -----------------------------------------------------------------------
+    def _literal(self, symbol: clingo.Symbol) -> int | None:
+        atom = self.ctl.symbolic_atoms[symbol]
+        return None if atom is None else atom.literal
+
+    def _assumptions(self, plan: Plan) -> list[int] | None:
+        out: list[int] = []
+        for p in plan:
+            a = to_symbol(p.agent)
+            wanted = [(clingo.Function("planLength", [a, clingo.Number(p.length)]), True)]
+            for t, x in enumerate(p.path):
+                where = clingo.Function(INTRANSIT) if x == INTRANSIT else to_symbol(x)
+                wanted.append((clingo.Function("plan", [a, clingo.Number(t), where]), True))
+                if t < p.length and x in self.instance.charging:
+                    wanted.append((clingo.Function("charge", [a, clingo.Number(t)]), t in p.charges))
+            if any(t >= p.length or p.path[t] not in self.instance.charging for t in p.charges):
+                return None
+            for symbol, value in wanted:
+                literal = self._literal(symbol)
+                if literal is None:
+                    if value:
+                        return None
+                    continue
+                out.append(literal if value else -literal)
+        return out
+
+    def _blocker(self, violations: frozenset[Violation]) -> int:
+        """An external that, when true, rejects answer sets with exactly this violation set."""
+        if violations in self._blockers:
+            return self._blockers[violations]
+        wanted = {_violation_symbol(v) for v in violations}
+        with self.ctl.backend() as backend:
+            guard = backend.add_atom(clingo.Function("block", [clingo.Number(len(self._blockers))]))
+            backend.add_external(guard, clingo.TruthValue.False_)
+            other = backend.add_atom()
+            inside = []
+            for name, (_, arity) in CONSTRAINTS.items():
+                for atom in self.ctl.symbolic_atoms.by_signature(f"violate_{name}", arity):
+                    literal = backend.add_atom(atom.symbol)
+                    if atom.symbol in wanted:
+                        inside.append(literal)
+                    else:
+                        backend.add_rule([other], [literal])
+            if len(inside) == len(wanted):
+                backend.add_rule([], [guard, *inside, -other])
+        self._blockers[violations] = guard
+        return guard
+
+    def _decode(self, symbols: Sequence[clingo.Symbol]) -> tuple[Plan, tuple[Violation, ...]]:
+        steps: dict[Name, dict[int, Name]] = {}
+        charges: dict[Name, list[int]] = {}
+        violations = []
+        for s in symbols:
+            args = s.arguments
+            if s.name == "plan":
+                where = args[2]
+                steps.setdefault(from_symbol(args[0]), {})[args[1].number] = (
+                    INTRANSIT if where.type == clingo.SymbolType.Function and where.name == INTRANSIT
+                    else from_symbol(where))
+            elif s.name == "charge":
+                charges.setdefault(from_symbol(args[0]), []).append(args[1].number)
+            elif s.name.startswith("violate_"):
+                violations.append(_violation(s.name[len("violate_"):], [from_symbol(a) for a in args]))
+        agents = []
+        for agent in self.instance.agent_ids:
+            by_time = steps.get(agent, {})
+            path = tuple(by_time[t] for t in sorted(by_time))
+            agents.append(AgentPlan(agent, path, tuple(sorted(charges.get(agent, [])))))
+        return Plan(tuple(agents)), tuple(sorted(violations, key=Violation.sort_key))
+
+    def weights(self) -> dict[str, tuple[int, int]]:
+        return {c: (w, p) for c, w, p in (self.key.weights or default_weights())}
+
+
+def _violation(name: str, args: list[Name]) -> Violation:
+    if name in ("collision",):
+        return Violation(name, (args[0], args[1]), args[2], args[3])
+    if name in ("swap", "slow_collision1", "slow_collision2"):
+        return Violation(name, (args[0], args[1]), args[2], args[3], args[4])
+    if name in ("goal", "waypoint"):
+        return Violation(name, (args[0],), None, args[1])
+    return Violation(name, (args[0],), args[1], args[2])  # obstacle, min_battery
+
+
+def _violation_symbol(v: Violation) -> clingo.Symbol:
+    agents = [to_symbol(a) for a in v.agents]
+    where = clingo.Function(INTRANSIT) if v.location == INTRANSIT else to_symbol(v.location)
+    if v.constraint in ("goal", "waypoint"):
+        args = [*agents, where]
+    elif v.to is not None:
+        args = [*agents, clingo.Number(v.time), where, to_symbol(v.to)]
+    else:
+        args = [*agents, clingo.Number(v.time), where]
+    return clingo.Function(f"violate_{v.constraint}", args)
+
+
+def solve_instance(instance: Instance, objective: str = "soc", time_limit: float | None = None,
+                   progress: Progress | None = None, threads: int = 1) -> SolveResult:
+    """The optimal plan of an instance, with every constraint hard."""
+    return GroundedProgram(instance, ProgramKey(objective=objective), threads).solve(
+        time_limit=time_limit, progress=progress)
