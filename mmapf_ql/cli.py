@@ -90,6 +90,38 @@ def cmd_convert(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def read_script(path: str) -> tuple[str, str, Path]:
+    """The script text, the name to report errors under, and the folder paths are relative to."""
+    if path == "-":
+        return sys.stdin.read(), "<stdin>", Path.cwd()
+    script = Path(path)
+    if not script.is_file():
+        raise InputError(f"script not found: {path}", file=path)
+    return script.read_text(encoding="utf-8"), path, script.resolve().parent
+
+
+def cmd_parse(args: argparse.Namespace) -> int:
+    from mmapf_ql.query import Query, parse_script, print_statement
+
+    text, name, _ = read_script(args.script)
+    failed = False
+    for entry in parse_script(text, name):
+        if entry.error is not None:
+            failed = True
+            print(f"mmapf-ql: {entry.error}", file=sys.stderr)
+            continue
+        st = entry.statement
+        if args.json:
+            record = {"line": entry.line, "text": print_statement(st)}
+            if isinstance(st, Query):
+                record.update(type=st.type, args=dict(zip(st.kind.fields, st.args)))
+            record["span"] = {"line": st.span.line, "column": st.span.column, "end_column": st.span.end_column}
+            print(json.dumps(record))
+        else:
+            print(print_statement(st))
+    return EXIT_FAIL if failed else EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="mmapf-ql", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -108,6 +140,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("plan", help="plan file (.json, .lp or table)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=cmd_check)
+
+    p = sub.add_parser("parse", help="check a query script without solving; print canonical forms")
+    p.add_argument("script", help="a .mmq script, or - for standard input")
+    p.add_argument("--json", action="store_true", help="one JSON object per statement")
+    p.set_defaults(run=cmd_parse)
 
     p = sub.add_parser("convert", help="write an instance as ASP facts")
     _instance_args(p)

@@ -1,0 +1,111 @@
+"""The typed AST of queries and session commands; every node keeps its source span."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from mmapf_ql.model import Name
+from mmapf_ql.program import CONSTRAINTS
+from mmapf_ql.query.types import QUERY_TYPES, QueryType
+
+
+@dataclass(frozen=True)
+class Span:
+    line: int  # 1-based
+    column: int  # 1-based
+    end_line: int
+    end_column: int  # exclusive, 1-based
+
+
+def _span() -> Span | None:
+    return field(default=None, compare=False, hash=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Query:
+    """One question; ``type`` is QW1..QU, the other fields are those the type uses."""
+
+    type: str
+    agent: Name | None = None
+    place: Name | None = None  # x (the edge's start for QP4/QP5)
+    to: Name | None = None  # y
+    time: int | None = None  # s
+    count: int | None = None  # n steps, m charges or l length
+    span: Span | None = _span()
+
+    @property
+    def kind(self) -> QueryType:
+        return QUERY_TYPES[self.type]
+
+    @property
+    def args(self) -> tuple[Name, ...]:
+        """The template's arguments, in its parameter order."""
+        return tuple(getattr(self, f) for f in self.kind.fields)
+
+    def words(self) -> dict[str, object]:
+        """Values for the type's sentence templates."""
+        plural = self.count != 1
+        return {"agent": self.agent, "place": self.place, "to": self.to, "time": self.time,
+                "count": self.count, "steps": "steps" if plural else "step",
+                "times": "times" if plural else "time"}
+
+
+@dataclass(frozen=True)
+class Load:
+    path: str
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True)
+class UsePlan:
+    path: str
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True)
+class Assume:
+    query: Query
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True)
+class Accept:
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True)
+class Undo:
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True)
+class Reset:
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True)
+class Show:
+    what: str  # plan | assumptions | state
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True)
+class SetOption:
+    option: str  # time-limit | objective | weight | priority | ties | threads
+    value: str | int | float
+    target: str | None = None  # the constraint, for weight and priority
+    span: Span | None = _span()
+
+
+Statement = Query | Load | UsePlan | Assume | Accept | Undo | Reset | Show | SetOption
+
+OPTIONS = {  # option → (needs a constraint name, value kind, description)
+    "time-limit": (False, "number", "seconds per solver call (0 for none); anytime search"),
+    "objective": (False, ("soc", "makespan"), "what optimal means: sum of costs or makespan"),
+    "weight": (True, "int", "weight of a relaxed constraint's weak constraint"),
+    "priority": (True, "int", "priority of a relaxed constraint's weak constraint"),
+    "ties": (False, "int", "how many equally minimal violation sets to report"),
+    "threads": (False, "int", "clingo solver threads"),
+    "keep": (False, ("on", "off"), "keep an alternative's constraint and make it the current plan"),
+}
+CONSTRAINT_NAMES = tuple(CONSTRAINTS)

@@ -1,0 +1,313 @@
+"""Parse scripts line by line into the AST, with errors that say what was expected, in words.
+
+The LALR parser is built once per process. A bad line becomes a QuerySyntaxError (line,
+column, the line with a caret) and the lines after it are still parsed.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import cache
+
+from lark import Lark, Token, Transformer, Tree, v_args
+from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken, VisitError
+
+from mmapf_ql.errors import InputError, caret
+from mmapf_ql.model import Name
+from mmapf_ql.query.ast import (CONSTRAINT_NAMES, OPTIONS, Accept, Assume, Load, Query, Reset,
+                                SetOption, Show, Span, Statement, Undo, UsePlan)
+from mmapf_ql.resources import grammar
+
+
+class QuerySyntaxError(InputError):
+    """A line that is not a statement of the language."""
+
+
+@cache
+def line_parser() -> Lark:
+    return Lark(grammar("mmq.lark").read_text(encoding="utf-8"), parser="lalr",
+                propagate_positions=True, maybe_placeholders=False)
+
+
+# ---- tree → AST ----------------------------------------------------------------------------
+
+def _name(tok: Token) -> Name:
+    return int(tok) if tok.type == "INT" else str(tok)
+
+
+def _span(meta, line: int) -> Span:
+    return Span(line, meta.column, line, meta.end_column)
+
+
+class _ToAst(Transformer):
+    def __init__(self, line: int):
+        super().__init__()
+        self.line = line
+
+    # pieces: each returns (field, value) pairs
+    def agent(self, children):
+        return [("agent", _name(children[-1]))]
+
+    def place_name(self, children):
+        return [("_name", _name(children[-1]))]
+
+    def place(self, children):
+        return [("place", children[-1][0][1])]
+
+    def at_time(self, children):
+        return [("time", int(children[-1]))]
+
+    def count(self, children):
+        return [("count", int(children[0]))]
+
+    def length_bound(self, children):
+        return children[-1]
+
+    def negation(self, children):
+        return []
+
+    def time_word(self, children):
+        return []
+
+    def _query(self, type_id: str, children, meta) -> Query:
+        fields: dict[str, object] = {}
+        names = []
+        for child in children:
+            if isinstance(child, list):
+                for key, value in child:
+                    if key == "_name":
+                        names.append(value)
+                    else:
+                        fields[key] = value
+            elif isinstance(child, Token) and child.type == "INT" and type_id == "QC2":
+                fields["time"] = int(child)
+        if names:  # visit/move place names: x then y
+            fields["place"] = names[0]
+            if len(names) > 1:
+                fields["to"] = names[1]
+        return Query(type_id, span=_span(meta, self.line), **fields)
+
+    @v_args(meta=True)
+    def query(self, meta, children):
+        q = children[0]
+        return Query(q.type, q.agent, q.place, q.to, q.time, q.count, span=_span(meta, self.line))
+
+    @v_args(meta=True)
+    def load(self, meta, children):
+        return Load(_string(children[-1]), span=_span(meta, self.line))
+
+    @v_args(meta=True)
+    def plan_file(self, meta, children):
+        return UsePlan(_string(children[-1]), span=_span(meta, self.line))
+
+    @v_args(meta=True)
+    def assume(self, meta, children):
+        return Assume(children[-1], span=_span(meta, self.line))
+
+    @v_args(meta=True)
+    def accept(self, meta, children):
+        return Accept(span=_span(meta, self.line))
+
+    @v_args(meta=True)
+    def undo(self, meta, children):
+        return Undo(span=_span(meta, self.line))
+
+    @v_args(meta=True)
+    def reset(self, meta, children):
+        return Reset(span=_span(meta, self.line))
+
+    @v_args(meta=True)
+    def show(self, meta, children):
+        return Show(str(children[-1]).lower(), span=_span(meta, self.line))
+
+    @v_args(meta=True)
+    def set(self, meta, children):
+        return _set_option(children[1], children[2:], _span(meta, self.line))
+
+
+for _type_id in ("QW1", "QW2", "QW3", "QW4", "QC1", "QC2", "QC3", "QC4", "QP1", "QP2", "QP3", "QP4", "QP5",
+                 "QU"):
+    setattr(_ToAst, _type_id.lower(),
+            v_args(meta=True)(lambda self, meta, children, _id=_type_id: self._query(_id, children, meta)))
+
+
+def _string(tok: Token) -> str:
+    return re.sub(r"\\(.)", r"\1", tok[1:-1])
+
+
+class _BadSetting(Exception):
+    def __init__(self, message: str, tok: Token):
+        super().__init__(message)
+        self.message, self.tok = message, tok
+
+
+def _set_option(option_tok: Token, values: list[Token], span: Span) -> SetOption:
+    option = str(option_tok).lower()
+    if option not in OPTIONS:
+        raise _BadSetting(f"unknown option {option!r} (options: {', '.join(OPTIONS)})", option_tok)
+    needs_target, kind, _ = OPTIONS[option]
+    target = None
+    if needs_target:
+        if not values or str(values[0]) not in CONSTRAINT_NAMES:
+            raise _BadSetting(f"set {option} needs a constraint: {', '.join(CONSTRAINT_NAMES)}",
+                              values[0] if values else option_tok)
+        target, values = str(values[0]), values[1:]
+    if len(values) != 1:
+        raise _BadSetting(f"set {option} takes one value", values[1] if len(values) > 1 else option_tok)
+    raw = values[0]
+    if kind == "number":
+        if raw.type not in ("INT", "DECIMAL"):
+            raise _BadSetting(f"set {option} takes a number of seconds", raw)
+        value: str | int | float = float(raw)
+    elif kind == "int":
+        if raw.type != "INT":
+            raise _BadSetting(f"set {option} takes a whole number", raw)
+        value = int(raw)
+    else:
+        if str(raw).lower() not in kind:
+            raise _BadSetting(f"set {option} takes one of: {', '.join(kind)}", raw)
+        value = str(raw).lower()
+    return SetOption(option, value, target, span=span)
+
+
+# ---- friendly errors -----------------------------------------------------------------------
+
+_SLIPS = {
+    "missing-agent": ["why does agent wait at 8", "why does robot charge at 3", "why does agent visit 5",
+                      "why does agent move from 4 to 5", "why doesn't agent charge less than 2 times",
+                      "why doesn't robot have a plan shorter than 5"],
+    "wait-in": ["why does agent 2 wait in 8", "why does agent 2 wait on 8", "why does agent 2 charge in 8",
+                "why does agent 2 wait in cell 8"],
+    "spelled-number": ["why does agent 2 wait at 8 at 3 for two steps",
+                       "why doesn't agent 2 charge less than two times",
+                       "why doesn't agent 2 wait at 8 at 3 for less than two steps",
+                       "why doesn't agent 1 have a plan shorter than twenty"],
+    "trailing-word": ["why does agent 2 wait at 8 please", "why is there no solution now",
+                      "why does agent 1 visit 5 at 3 now", "why does agent 1 move from 4 to 5 at 3 now",
+                      "why does agent 2 wait at 8 at 3 for 2 steps now",
+                      "why does the instance have no solution now"],
+}
+
+_WORDS = {  # terminal → how the error message names it
+    "INT": "a number", "CONST": "a name", "STRING": 'a quoted path ("...")', "AGENT_WORD": "'agent'",
+    "PLACE_WORD": "'cell'", "STEP_WORD": "'steps'", "TIMES_WORD": "'times'", "DOESNT": "'doesn't'",
+    "OPTION": "an option", "DECIMAL": "a number", "$END": "the end of the line", "QMARK": "'?'",
+}
+
+
+def _describe(terminal: str) -> str:
+    if terminal in _WORDS:
+        return _WORDS[terminal]
+    pattern = line_parser().get_terminal(terminal).pattern
+    return f"'{pattern.value}'" if pattern.type == "str" else terminal.lower()
+
+
+def expected_words(terminals) -> list[str]:
+    return sorted({_describe(t) for t in terminals if not t.startswith("__ANON")} |
+                  {"'?'" for t in terminals if t.startswith("__ANON")})
+
+
+def expected_after(prefix: str) -> set[str]:
+    """The terminals the parser accepts after ``prefix`` (for errors and completion)."""
+    interactive = line_parser().parse_interactive(prefix)
+    try:
+        interactive.exhaust_lexer()
+    except UnexpectedInput:
+        return set()
+    return {t for t in interactive.accepts() if t != "$END"} | (
+        {"$END"} if "$END" in interactive.accepts() else set())
+
+
+def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> QuerySyntaxError:
+    column = getattr(exc, "column", 1)
+    at_end = isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
+    if column in (None, -1) or at_end:
+        column = len(text.rstrip()) + 1
+    before = text[:column - 1].split()
+    last = before[-1].lower() if before else ""
+    word = text[column - 1:].split()[0] if text[column - 1:].split() else ""
+    label = None
+    if isinstance(exc, UnexpectedToken):
+        try:
+            label = exc.match_examples(line_parser().parse, _SLIPS, use_accepts=True)
+        except LarkError:
+            label = None
+    if isinstance(exc, UnexpectedToken):
+        expected = expected_words(exc.expected)
+    else:  # the lexer's "allowed" set is too wide: ask the parser what fits here
+        expected = expected_words(expected_after(text[:column - 1]))
+    if label == "missing-agent" and last in ("agent", "robot"):
+        message = f"expected an agent id after '{before[-1]}' (a number or a name)"
+    elif label == "wait-in":
+        message = f"say 'at', not '{word}': for example 'wait at 8'"
+    elif label == "spelled-number" and word and not word[0].isdigit():
+        message = f"write numbers as digits: '{word}' should be a number such as 2"
+    elif label == "trailing-word" and word:
+        message = f"unexpected '{word}' after a complete question"
+    elif word[:1].isupper() and "a name" in expected:
+        message = (f"names are numbers or ASP constants, which start with a lower-case letter: "
+                   f"'{word}' should be '{word[0].lower() + word[1:]}'")
+    elif isinstance(exc, UnexpectedCharacters):
+        message = f"unexpected character {text[column - 1]!r}" + (
+            f"; expected {' or '.join(expected)}" if expected else "")
+    elif word == "" and expected:
+        noun = "a time" if last in ("time", "step", "at") and "a number" in expected else " or ".join(expected)
+        message = f"expected {noun} after '{' '.join(before[-2:])}'"
+    elif expected:
+        message = f"unexpected '{word}'; expected {' or '.join(expected)}"
+    else:
+        message = f"unexpected '{word}'"
+    return QuerySyntaxError(message, file, line, column, caret(text, column, max(1, len(word))))
+
+
+# ---- entry points --------------------------------------------------------------------------
+
+def parse_statement(text: str, line: int = 1, file: str | None = None) -> Statement | None:
+    """One line: a statement, or None for a blank or comment line."""
+    try:
+        tree = line_parser().parse(text)
+    except UnexpectedInput as exc:
+        raise _friendly(exc, text, line, file) from None
+    except LarkError as exc:  # anything else the parser may raise is still a syntax error
+        raise QuerySyntaxError(f"cannot parse this line ({exc.__class__.__name__})", file, line, 1,
+                               caret(text, 1)) from None
+    if isinstance(tree, Tree) and tree.data == "start" and not tree.children:
+        return None
+    try:
+        return _ToAst(line).transform(tree)
+    except VisitError as exc:
+        bad = exc.orig_exc
+        if isinstance(bad, _BadSetting):
+            col = bad.tok.column or 1
+            raise QuerySyntaxError(bad.message, file, line, col, caret(text, col, len(bad.tok))) from None
+        raise
+
+
+def parse_query(text: str, line: int = 1, file: str | None = None) -> Query:
+    statement = parse_statement(text, line, file)
+    if not isinstance(statement, Query):
+        raise QuerySyntaxError("expected a question such as 'why does agent 2 wait at 8'", file, line, 1,
+                               caret(text, 1, len(text.strip()) or 1))
+    return statement
+
+
+@dataclass(frozen=True)
+class ScriptLine:
+    line: int
+    text: str
+    statement: Statement | None = None
+    error: QuerySyntaxError | None = None
+
+
+def parse_script(text: str, file: str | None = None) -> list[ScriptLine]:
+    """Every non-blank line, parsed on its own: a bad line never hides the ones after it."""
+    out = []
+    for number, raw in enumerate(text.splitlines(), 1):
+        if not raw.strip() or raw.lstrip().startswith("#"):
+            continue
+        try:
+            out.append(ScriptLine(number, raw, parse_statement(raw, number, file)))
+        except QuerySyntaxError as exc:
+            out.append(ScriptLine(number, raw, error=exc))
+    return [entry for entry in out if entry.statement is not None or entry.error is not None]
