@@ -15,7 +15,8 @@ time(0..t).
 
 % ----------------------------------------------------------------------------------
 %  Plan length: agent A leaves the floor after standing on its goal at planLength(A,L).
-%  An agent that does not reach its goal (goal relaxed) stays on the floor until t.
+%  An agent that stops short of its goal (goal relaxed) stays parked where it stopped
+%  until the horizon: it is still on the floor, in the other agents' way.
 % ----------------------------------------------------------------------------------
 { planLength(A,L) : time(L), poss(A,L,G) } = 1 :- agent(A), goal(A,G), not relax(goal).
 { planLength(A,L) : time(L) } = 1                :- agent(A), relax(goal).
@@ -37,6 +38,11 @@ plan(A,T+2,Y)         :- slow(A,T,X,Y).
 
 visit(A,X) :- plan(A,T,X), vertex(X).
 
+parked(A,L+1,X) :- relax(goal), violate_goal(A,_), planLength(A,L), plan(A,L,X), L < t.
+parked(A,T+1,X) :- parked(A,T,X), T < t.
+occupies(A,T,X) :- plan(A,T,X), vertex(X).
+occupies(A,T,X) :- parked(A,T,X).
+
 % ----------------------------------------------------------------------------------
 %  Battery: one unit per step off a charging station (intransit is off); on a station
 %  the agent may charge to b. Levels go below 0 only when the battery group is relaxed.
@@ -51,7 +57,7 @@ batteryLevel(A,T+1,B-1) :- batteryLevel(A,T,B), active(A,T), not charge(A,T), fl
 % ==================================================================================
 %  Constraint group: collision (vertex collisions, swaps, slow-edge conflicts)
 % ==================================================================================
-violate_collision(A1,A2,T,X) :- plan(A1,T,X), plan(A2,T,X), vertex(X), A1 < A2.
+violate_collision(A1,A2,T,X) :- occupies(A1,T,X), occupies(A2,T,X), A1 < A2.
 violate_swap(A1,A2,T,X,Y) :- move(A1,T,X,Y), move(A2,T,Y,X), A1 < A2.
 violate_slow_collision1(A1,A2,T,X,Y) :- slow(A1,T,X,Y), slow(A2,T-1,Y,X), A1 != A2.
 violate_slow_collision2(A1,A2,T,X,Y) :- slow(A1,T,X,Y), slow(A2,T,Y,X), A1 < A2.
@@ -69,7 +75,6 @@ violate_slow_collision2(A1,A2,T,X,Y) :- slow(A1,T,X,Y), slow(A2,T,Y,X), A1 < A2.
 %  Constraint group: goal (the agent ends its plan on its goal)
 % ==================================================================================
 violate_goal(A,X) :- goal(A,X), planLength(A,L), not plan(A,L,X).
-:- violate_goal(A,X), planLength(A,L), L < t.       % an agent that misses its goal stays
 :- violate_goal(A,X), not relax(goal).
 :~ violate_goal(A,X), relax(goal), weight(goal,W,P). [W@P, vg, A,X]
 

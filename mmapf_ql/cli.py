@@ -122,6 +122,80 @@ def cmd_parse(args: argparse.Namespace) -> int:
     return EXIT_FAIL if failed else EXIT_OK
 
 
+def _session_options(args: argparse.Namespace):
+    from mmapf_ql.engine.options import SessionOptions
+    return SessionOptions(objective=args.objective, time_limit=args.time_limit, ties=args.ties,
+                          threads=args.threads, keep=not args.no_keep)
+
+
+def _print_output(output, as_json: bool, progress=None) -> bool:
+    """Print one script output; errors go to stderr. True when the line ran."""
+    if progress is not None:
+        progress.done()
+    if output.error is not None:
+        print(f"mmapf-ql: {output.error}", file=sys.stderr)
+        return False
+    if as_json:
+        print(json.dumps(output.to_json()), flush=True)
+    else:
+        print(output.render() + "\n", flush=True)
+    return True
+
+
+def cmd_explain(args: argparse.Namespace) -> int:
+    from mmapf_ql.engine import Session
+    from mmapf_ql.engine.script import ScriptRunner
+    from mmapf_ql.formats.plans import load_plan
+    from mmapf_ql.progress import StderrProgress
+
+    instance = load_instance_from(args)
+    progress = StderrProgress("solving")
+    session = Session(instance, load_plan(args.plan) if args.plan else None, _session_options(args), progress)
+    runner = ScriptRunner(Path.cwd(), session, file="--query")
+    ok = True
+    for number, text in enumerate(args.query, 1):
+        from mmapf_ql.query.parser import parse_script
+        for entry in parse_script(text, f"--query {number}"):
+            ok &= _print_output(runner.run_line(entry), args.json, progress)
+    return EXIT_OK if ok else EXIT_FAIL
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from mmapf_ql.engine import snapshot
+    from mmapf_ql.engine.script import ScriptRunner
+    from mmapf_ql.progress import StderrProgress
+
+    text, name, base = read_script(args.script)
+    session = None
+    if args.restore:
+        path = Path(args.restore)
+        if not path.is_file():
+            raise InputError(f"snapshot not found: {path}", file=str(path))
+        session = snapshot.loads(path.read_bytes(), str(path))
+    progress = StderrProgress("solving")
+    if session is not None:
+        session.progress = progress
+    runner = ScriptRunner(base, session, _session_options(args), progress, file=name)
+    ok = True
+    for output in runner.run(text):
+        ok &= _print_output(output, args.json, progress)
+    if args.save:
+        if runner.session is None:
+            raise InputError("nothing to save: the script loaded no instance")
+        Path(args.save).write_bytes(snapshot.dumps(runner.session))
+    return EXIT_OK if ok else EXIT_FAIL
+
+
+def _engine_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="one answer record (JSON) per line")
+    p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
+    p.add_argument("--time-limit", type=float, help="seconds per solver call (anytime search)")
+    p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
+    p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
+    p.add_argument("--no-keep", action="store_true",
+                   help="do not keep an alternative's constraint nor make it the current plan")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="mmapf-ql", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -140,6 +214,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("plan", help="plan file (.json, .lp or table)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=cmd_check)
+
+    p = sub.add_parser("explain", help="answer questions about a plan")
+    _instance_args(p)
+    p.add_argument("--plan", help="the plan asked about (default: an optimal plan)")
+    p.add_argument("--query", "-q", action="append", required=True, help="a question; repeat for a chain")
+    _engine_args(p)
+    p.set_defaults(run=cmd_explain)
+
+    p = sub.add_parser("run", help="run a query script (.mmq)")
+    p.add_argument("script", help="a .mmq script, or - for standard input")
+    p.add_argument("--save", help="write the session to a msgpack snapshot at the end")
+    p.add_argument("--restore", help="start from a msgpack snapshot")
+    _engine_args(p)
+    p.set_defaults(run=cmd_run)
 
     p = sub.add_parser("parse", help="check a query script without solving; print canonical forms")
     p.add_argument("script", help="a .mmq script, or - for standard input")

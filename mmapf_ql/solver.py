@@ -89,6 +89,7 @@ class GroundedProgram:
         self.ctl.add("base", [], encoding("mmapf.lp").read_text())
         self.ctl.add("base", [], encoding(f"objective_{key.objective}.lp").read_text())
         self.ctl.add("base", [], encoding("queries.lp").read_text())
+        self.ctl.add("base", [], encoding("closeness.lp").read_text())
         self.ctl.add("facts", [], program_facts(instance, key))
         self.ctl.add("base", [], f"#const t={instance.horizon}. #const b={instance.max_battery}.")
         started = time.perf_counter()
@@ -115,9 +116,16 @@ class GroundedProgram:
     # ---- solving -----------------------------------------------------------------------
     def solve(self, active: Iterable[QueryPart] = (), fixed: Plan | None = None,
               exclude: Iterable[frozenset[Violation]] = (), time_limit: float | None = None,
-              progress: Progress | None = None) -> SolveResult:
+              progress: Progress | None = None, near: Plan | None = None) -> SolveResult:
+        """Solve with the given query parts on; ``fixed`` pins a plan (assumptions), ``exclude``
+        rejects violation sets, ``near`` is the plan an answer should stay close to."""
         active = set(active)
         self.ensure(active)
+        visited = {(p.agent, x) for p in near for x in p.path} if near is not None else set()
+        for agent in self.instance.agent_ids:
+            for v in self.instance.vertices:
+                self.ctl.assign_external(clingo.Function("was", [to_symbol(agent), to_symbol(v)]),
+                                         (agent, v) in visited)
         for part in self._grounded:
             self.ctl.assign_external(part.external, part in active)
         excluded = {self._blocker(v) for v in exclude}

@@ -36,6 +36,24 @@ def describe_violation(v: Violation, would: bool = False) -> str:
     return _PHRASES[v.constraint][1 if would else 0].format(a=a, b=b, t=v.time, x=v.location, y=v.to)
 
 
+_REPEATABLE = {"collision", "obstacle"}  # phrases that end "at {x} at step {t}" and can share a subject
+
+
+def describe_violations(violations, would: bool = False) -> str:
+    """Violations as one clause list; repeated collisions of one pair (or obstacle hits of one
+    agent) share their subject: "agents 1 and 2 would collide at 7 at step 1 and at 6 at step 2"."""
+    clauses: list[str] = []
+    groups: dict[tuple, int] = {}
+    for v in violations:
+        key = (v.constraint, v.agents)
+        if v.constraint in _REPEATABLE and key in groups:
+            clauses[groups[key]] += f" and at {v.location} at step {v.time}"
+        else:
+            groups[key] = len(clauses)
+            clauses.append(describe_violation(v, would))
+    return join_clauses(clauses)
+
+
 def join_clauses(parts: list[str]) -> str:
     """'p', 'p and q', 'p, q and r'."""
     if len(parts) <= 1:

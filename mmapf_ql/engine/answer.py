@@ -1,0 +1,77 @@
+"""The answer record of one query (SEMANTICS.md section 5); field names are an interface."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from mmapf_ql.model import Cost, Plan, Violation
+
+OUTCOMES = ("alternative", "necessary", "no-solution", "solvable", "unknown")
+PROGRAMS = ("current-plan", "any-plan", "obstacles-hard", "obstacles-only")
+
+
+@dataclass
+class Stats:
+    calls: int = 0
+    models: int = 0
+    seconds: float = 0.0
+    optimal: bool = True  # false once a time limit cut a search
+
+    def add(self, result) -> None:
+        self.calls += 1
+        self.models += result.models
+        self.seconds += result.seconds
+        if result.status in ("feasible", "unknown"):
+            self.optimal = False
+
+    def to_json(self) -> dict:
+        return {"calls": self.calls, "models": self.models, "seconds": round(self.seconds, 3)}
+
+
+def plan_positions(plan: Plan) -> dict[str, list]:
+    return {str(p.agent): list(p.path) for p in plan}
+
+
+@dataclass(frozen=True)
+class Alternative:
+    comparison: str  # better | same | worse
+    cost: Cost
+    plan: Plan
+
+    def to_json(self) -> dict:
+        return {"comparison": self.comparison, "cost": self.cost.to_json(), "plan": plan_positions(self.plan),
+                "charges": {str(p.agent): list(p.charges) for p in self.plan}}
+
+
+@dataclass(frozen=True)
+class Counterfactual:
+    program: str  # one of PROGRAMS
+    violations: tuple[Violation, ...]
+    plan: Plan | None  # None: even the relaxed program has no answer set
+
+    def to_json(self) -> dict:
+        return {"program": self.program, "violations": [v.to_json() for v in self.violations],
+                "plan": plan_positions(self.plan) if self.plan is not None else None}
+
+
+@dataclass
+class Answer:
+    query: str  # the canonical sentence
+    type: str
+    outcome: str
+    explanation: str = ""
+    alternative: Alternative | None = None
+    counterfactuals: list[Counterfactual] = field(default_factory=list)
+    stats: Stats = field(default_factory=Stats)
+    current: Plan | None = None  # the plan the query was asked about (for marking differences)
+    solution: Plan | None = None  # QU: the plan that shows the instance is solvable
+
+    @property
+    def optimal(self) -> bool:
+        return self.stats.optimal
+
+    def to_json(self) -> dict:
+        return {"query": self.query, "type": self.type, "outcome": self.outcome,
+                "alternative": self.alternative.to_json() if self.alternative else None,
+                "counterfactuals": [c.to_json() for c in self.counterfactuals],
+                "explanation": self.explanation, "optimal": self.optimal, "stats": self.stats.to_json()}

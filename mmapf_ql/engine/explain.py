@@ -1,0 +1,117 @@
+"""The paper's Algorithm 1 (SEMANTICS.md section 4) for one query over a session.
+
+QW1-QP5: Π_h = Π + the query's constraint. An answer set is an alternative plan; none makes the
+observation necessary, explained by counterfactuals from Π_w (the relevant constraints relaxed)
+and, for waits and charges, Π_c (the current plan revised, fixed in Π_w). QU: solvable, or
+explained by Π_w1 (obstacles hard) and Π_w2 (only obstacles relaxed).
+"""
+
+from __future__ import annotations
+
+from mmapf_ql.engine.answer import Alternative, Answer, Counterfactual, Stats
+from mmapf_ql.engine.narrate import narrate
+from mmapf_ql.engine.revise import revise
+from mmapf_ql.errors import InputError
+from mmapf_ql.model import Cost, Plan, Violation
+from mmapf_ql.query.ast import Query
+from mmapf_ql.query.printer import print_query
+from mmapf_ql.query.semantic import check_query
+from mmapf_ql.query.types import ALL_RELEVANT
+
+# Which kinds of violation tell an engineer most, when several sets are equally minimal.
+_INFORMATIVE = ["collision", "swap", "slow_collision1", "slow_collision2", "min_battery", "obstacle",
+                "waypoint", "goal"]
+
+
+def compare(new: Cost, old: Cost, objective: str) -> str:
+    a, b = new.key(objective), old.key(objective)
+    return "better" if a < b else "worse" if a > b else "same"
+
+
+def explain(session, query: Query) -> tuple[Answer, Plan | None]:
+    check_query(query, session.instance)
+    answer = Answer(print_query(query), query.type, "unknown")
+    stats = answer.stats
+    if query.type == "QU":
+        _explain_unsat(session, answer, stats)
+        answer.explanation = narrate(answer, query, session.options)
+        return answer, None
+    current = session.current_plan()
+    if current is None:
+        raise InputError("there is no current plan: the instance has no solution within the horizon; "
+                         "ask 'why does the instance have no solution'")
+    answer.current = current
+    active = [*session.kept_parts(), _part(query)]
+    hard = session.solve(frozenset(), active)
+    stats.add(hard)
+    alternative = None
+    if hard.found:
+        answer.outcome = "alternative"
+        answer.alternative = Alternative(compare(hard.plan.cost, current.cost, session.options.objective),
+                                         hard.plan.cost, hard.plan)
+        alternative = hard.plan
+    elif hard.status == "unsatisfiable":
+        answer.outcome = "necessary"
+        relevant = query.kind.relevant
+        if query.kind.family in ("wait", "charge"):
+            revised = revise(current, query)
+            if revised is not None:
+                fixed = session.solve(relevant, active, fixed=revised)
+                stats.add(fixed)
+                answer.counterfactuals.append(
+                    Counterfactual("current-plan", fixed.violations, fixed.plan if fixed.found else revised))
+                if not fixed.found:
+                    answer.counterfactuals[-1] = Counterfactual("current-plan", (), None)
+        answer.counterfactuals += _minimal_sets(session, relevant, active, "any-plan", stats, query)
+    answer.explanation = narrate(answer, query, session.options)
+    return answer, alternative
+
+
+def _part(query: Query):
+    from mmapf_ql.engine.session import part
+    return part(query)
+
+
+def _explain_unsat(session, answer: Answer, stats: Stats) -> None:
+    active = session.kept_parts()
+    hard = session.solve(frozenset(), active)
+    stats.add(hard)
+    if hard.found:
+        answer.outcome, answer.solution = "solvable", hard.plan
+    elif hard.status == "unsatisfiable":
+        answer.outcome = "no-solution"
+        answer.counterfactuals += _minimal_sets(session, ALL_RELEVANT - {"obstacle"}, active,
+                                                "obstacles-hard", stats, None)
+        answer.counterfactuals += _minimal_sets(session, frozenset({"obstacle"}), active,
+                                                "obstacles-only", stats, None)
+
+
+def _minimal_sets(session, relaxed: frozenset[str], active, program: str, stats: Stats,
+                  query: Query | None) -> list[Counterfactual]:
+    """Up to ``ties`` distinct violation sets of minimal penalty, most informative first."""
+    first = session.solve(relaxed, active)
+    stats.add(first)
+    if not first.found:
+        return [Counterfactual(program, (), None)]
+    found = [first]
+    target = _tie_key(session, first)
+    while first.optimal and len(found) < session.options.ties:
+        more = session.solve(relaxed, active, exclude=[frozenset(r.violations) for r in found])
+        stats.add(more)
+        if not more.found or not more.optimal or _tie_key(session, more) != target:
+            break
+        found.append(more)
+    found.sort(key=lambda r: _informative(r.violations, query))
+    return [Counterfactual(program, r.violations, r.plan) for r in found]
+
+
+def _tie_key(session, result) -> tuple:
+    """Answer sets tie when they are equally good: the same penalty and the same plan cost."""
+    return session.options.penalty(result.violations), result.plan.cost.key(session.options.objective)
+
+
+def _informative(violations: tuple[Violation, ...], query: Query | None) -> tuple:
+    about_agent = query is not None and any(query.agent in v.agents for v in violations)
+    kinds = min((_INFORMATIVE.index(v.constraint) for v in violations), default=len(_INFORMATIVE))
+    first_time = min((v.time for v in violations if v.time is not None), default=1 << 30)
+    return (not about_agent, kinds, len(violations), first_time)

@@ -1,0 +1,137 @@
+"""Explanations in plain English, in the paper's voice, and the text form of an answer."""
+
+from __future__ import annotations
+
+from mmapf_ql.engine.answer import Answer, Counterfactual
+from mmapf_ql.formats.plans import plan_table
+from mmapf_ql.model import Cost, Plan
+from mmapf_ql.query.ast import Query
+from mmapf_ql.wording import describe_violations, join_clauses
+
+_GROUP_WORDS = {"collision": "collisions", "obstacle": "obstacles", "waypoint": "waypoints",
+                "goal": "goals", "battery": "the battery limit"}
+_COST_WORDS = (("sum_of_costs", "sum of costs"), ("makespan", "makespan"), ("charges", "charges"))
+
+
+def _consequences(cf: Counterfactual) -> str:
+    return describe_violations(cf.violations, would=True)
+
+
+def _groups(relevant) -> str:
+    return join_clauses([_GROUP_WORDS[g] for g in sorted(relevant)])
+
+
+def _cost_change(new: Cost, old: Cost, objective: str) -> str:
+    order = _COST_WORDS if objective == "soc" else (_COST_WORDS[1], _COST_WORDS[2], _COST_WORDS[0])
+    for field, words in order:
+        a, b = getattr(new, field), getattr(old, field)
+        if a != b:
+            return f"{words} {a} instead of {b}"
+    return ""
+
+
+def narrate(answer: Answer, query: Query, options) -> str:
+    words = query.words()
+    observation = query.kind.observation.format(**words)
+    agent = f"agent {query.agent}"
+    match answer.outcome:
+        case "alternative":
+            alt = answer.alternative
+            quality = {"same": "as good", "better": "better", "worse": "worse"}[alt.comparison]
+            change = _cost_change(alt.cost, answer.current.cost, options.objective)
+            return (f"Actually, {agent} does not have to {observation}. Here is an alternative plan that is "
+                    f"{quality}{f' ({change})' if change else ''}.")
+        case "necessary":
+            return _necessary(answer, query, f"{agent[0].upper()}{agent[1:]} has to {observation}")
+        case "solvable":
+            return "The instance has a solution; here is an optimal plan."
+        case "no-solution":
+            return _no_solution(answer)
+    limit = options.time_limit
+    return (f"No answer within the time limit of {limit:g} s per solver call." if limit
+            else "The solver stopped before it found an answer.")
+
+
+def _necessary(answer: Answer, query: Query, subject: str) -> str:
+    current = [c for c in answer.counterfactuals if c.program == "current-plan"]
+    others = [c for c in answer.counterfactuals if c.program == "any-plan"]
+    relaxed = _groups(query.kind.relevant)
+    sentences = []
+    if current:
+        cf = current[0]
+        if cf.plan is None:
+            sentences.append(f"{subject} in the current plan: without it, the current plan cannot be carried "
+                             f"out even when {relaxed} may be violated.")
+        elif cf.violations:
+            sentences.append(f"{subject} in the current plan; otherwise {_consequences(cf)}.")
+    found = [c for c in others if c.plan is not None]
+    if not found:
+        sentences.append(f"{'Also, with' if current else subject + ';'} no plan exists even when {relaxed} "
+                         f"may be violated, so these constraints do not explain it."
+                         if current else f"{subject}: no plan exists even when {relaxed} may be violated, "
+                                         f"so these constraints do not explain it.")
+        return " ".join(sentences)
+    options = ", or ".join(_consequences(c) for c in found)
+    if current:
+        sentences.append(f"With another plan, {options}.")
+    else:
+        sentences.append(f"{subject}; otherwise {options}.")
+    return " ".join(sentences)
+
+
+def _no_solution(answer: Answer) -> str:
+    hard = [c for c in answer.counterfactuals if c.program == "obstacles-hard"]
+    only = [c for c in answer.counterfactuals if c.program == "obstacles-only"]
+    parts = []
+    reasons = [c for c in hard if c.plan is not None]
+    if reasons:
+        parts.append("There is no solution because " + ", or because ".join(_consequences(c) for c in reasons))
+    else:
+        parts.append("There is no solution, and not even allowing collisions, missed waypoints and goals "
+                     "or an empty battery gives one")
+    removals = []
+    for c in only:
+        if c.plan is not None:
+            cells = sorted({v.location for v in c.violations}, key=str)
+            phrase = ("the obstacle at " if len(cells) == 1 else "the obstacles at ") + join_clauses(
+                [str(x) for x in cells])
+            if phrase not in removals:
+                removals.append(phrase)
+    if removals:
+        parts.append(f"removing {' (or '.join(removals)}{')' * (len(removals) - 1)} would allow one")
+    elif only:
+        parts.append("removing obstacles would not help")
+    return "; ".join(parts) + "."
+
+
+def _marked(plan: Plan, reference: Plan | None):
+    if reference is None:
+        return []
+    marks = []
+    for p in plan:
+        other = reference.of(p.agent) if p.agent in {q.agent for q in reference} else None
+        for t, x in enumerate(p.path):
+            if other is None or other.at(t) != x:
+                marks.append((p.agent, t))
+    return marks
+
+
+def render_answer(answer: Answer) -> str:
+    """The text form for a terminal: the explanation, the plans as tables, the solver stats."""
+    head = f"? {answer.query}  [{answer.type}: {answer.outcome}" + (
+        f", {answer.alternative.comparison}]" if answer.alternative else "]")
+    out = [head, answer.explanation]
+    if answer.alternative:
+        out += ["", "Alternative plan (* differs from the current plan):",
+                plan_table(answer.alternative.plan, _marked(answer.alternative.plan, answer.current))]
+    if answer.solution:
+        out += ["", plan_table(answer.solution)]
+    for cf in answer.counterfactuals:
+        if cf.plan is not None and cf.violations:
+            marks = [(a, v.time) for v in cf.violations for a in v.agents if v.time is not None]
+            out += ["", f"Counterfactual ({cf.program}; * marks a violation):", plan_table(cf.plan, marks)]
+    s = answer.stats
+    calls = f"{s.calls} solver call" + ("s" if s.calls != 1 else "")
+    out += ["", f"({calls}, {s.models} models, {s.seconds:.2f} s"
+                + ("" if answer.optimal else ", not proven optimal") + ")"]
+    return "\n".join(out)

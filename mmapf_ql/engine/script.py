@@ -1,0 +1,126 @@
+"""Run a query script against a session, one statement at a time, never stopping at a bad line.
+
+The CLI (``mmapf-ql run``) and the daemons share this runner, so a script means the same thing
+wherever it runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+from mmapf_ql.engine.answer import Answer
+from mmapf_ql.engine.narrate import render_answer
+from mmapf_ql.engine.options import SessionOptions
+from mmapf_ql.engine.session import Session
+from mmapf_ql.errors import InputError
+from mmapf_ql.formats import load_instance
+from mmapf_ql.formats.plans import load_plan, plan_table
+from mmapf_ql.query import (Accept, Assume, Load, Query, Reset, SetOption, Show, Undo, UsePlan,
+                            parse_script, print_query, print_statement)
+from mmapf_ql.query.parser import ScriptLine
+from mmapf_ql.query.semantic import check_query
+from mmapf_ql.solver import Progress
+
+
+@dataclass
+class Output:
+    line: int
+    statement: str  # the canonical statement, or the raw line for a syntax error
+    answer: Answer | None = None
+    text: str = ""
+    error: InputError | None = None
+
+    def to_json(self) -> dict:
+        if self.answer is not None:
+            return self.answer.to_json()
+        if self.error is not None:
+            return {"line": self.line, "error": self.error.message, "column": self.error.column}
+        return {"line": self.line, "command": self.statement, "text": self.text}
+
+    def render(self) -> str:
+        return render_answer(self.answer) if self.answer is not None else self.text
+
+
+class ScriptRunner:
+    def __init__(self, base: Path, session: Session | None = None, options: SessionOptions | None = None,
+                 progress: Progress | None = None, file: str | None = None):
+        self.base, self.session, self.progress, self.file = base, session, progress, file
+        self.options = session.options if session else (options or SessionOptions())
+
+    def run(self, text: str) -> Iterator[Output]:
+        for entry in parse_script(text, self.file):
+            yield self.run_line(entry)
+
+    def run_line(self, entry: ScriptLine) -> Output:
+        if entry.error is not None:
+            return Output(entry.line, entry.text, error=entry.error)
+        statement = entry.statement
+        try:
+            return self._execute(entry.line, statement)
+        except InputError as exc:
+            if exc.line is None:
+                exc.file, exc.line = exc.file or self.file, entry.line
+                exc.column = statement.span.column if statement.span else 1
+            return Output(entry.line, print_statement(statement), error=exc)
+
+    def _need_session(self) -> Session:
+        if self.session is None:
+            raise InputError("no instance loaded: start the script with load \"warehouse.toml\"")
+        return self.session
+
+    def _execute(self, line: int, st) -> Output:
+        out = Output(line, print_statement(st))
+        match st:
+            case Load(path=path):
+                instance = load_instance(self.base / path)
+                self.session = Session(instance, options=self.options, progress=self.progress)
+                out.text = (f"loaded {instance.name}: {len(instance.agents)} agents, {len(instance.vertices)} "
+                            f"vertices, horizon {instance.horizon}, max battery {instance.max_battery}")
+            case UsePlan(path=path):
+                session = self._need_session()
+                session.use_plan(load_plan(self.base / path))
+                out.text = f"current plan from {path}:\n{plan_table(session.current_plan())}"
+            case Query():
+                out.answer = self._need_session().explain(st)
+            case Assume(query=query):
+                session = self._need_session()
+                check_query(query, session.instance)
+                replaced = session.assume(query)
+                out.text = f"assumed: {print_query(query)}" + (
+                    f"\nthe current plan broke it; the new current plan:\n{plan_table(replaced)}" if replaced else "")
+            case Accept():
+                plan = self._need_session().accept()
+                out.text = f"accepted; the current plan is now:\n{plan_table(plan)}"
+            case Undo():
+                out.text = f"undone: {print_query(self._need_session().undo())}"
+            case Reset():
+                self._need_session().reset()
+                out.text = "reset: no constraints kept"
+            case Show(what=what):
+                out.text = self._show(what)
+            case SetOption():
+                if self.session is not None:
+                    self.session.set_option(st)
+                    self.options = self.session.options
+                else:
+                    self.options = self.options.apply(st)
+                out.text = f"{print_statement(st)}: ok"
+        return out
+
+    def _show(self, what: str) -> str:
+        session = self._need_session()
+        parts = []
+        if what in ("plan", "state"):
+            plan = session.current_plan()
+            parts.append("no current plan (the instance has no solution)" if plan is None else
+                         f"current plan (sum of costs {plan.cost.sum_of_costs}, makespan {plan.cost.makespan}, "
+                         f"charges {plan.cost.charges}):\n{plan_table(plan)}")
+        if what in ("assumptions", "state"):
+            kept = session.kept
+            parts.append("assumptions: none" if not kept else
+                         "assumptions:\n" + "\n".join(f"  {i}. {print_query(q)}" for i, q in enumerate(kept, 1)))
+        if what == "state":
+            parts.append(f"options: {session.options.to_json()}")
+        return "\n".join(parts)

@@ -1,0 +1,179 @@
+"""A session: the hypothetical-reasoning state the paper's Π^k_h builds up over queries.
+
+It holds the instance, the current plan, the stack of constraints kept from earlier queries and
+the options; and it owns one grounded program per relaxation set, so the second question about
+a warehouse is answered without grounding again.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from typing import Callable
+
+from mmapf_ql.errors import InputError
+from mmapf_ql.check import check_plan
+from mmapf_ql.engine.answer import Answer
+from mmapf_ql.engine.options import SessionOptions
+from mmapf_ql.model import Instance, Plan
+from mmapf_ql.program import ProgramKey
+from mmapf_ql.query.ast import Query, SetOption
+from mmapf_ql.solver import GroundedProgram, Progress, QueryPart, SolveResult
+from mmapf_ql.wording import describe_violation
+
+
+class Cancelled(Exception):
+    """The session was interrupted (LSP $/cancelRequest, Ctrl-C) while solving."""
+
+
+@dataclass(frozen=True)
+class Step:
+    """One kept constraint and the plan that was current before it."""
+
+    query: Query
+    previous: Plan | None
+
+
+def part(query: Query) -> QueryPart:
+    return QueryPart(query.kind.template, query.args)
+
+
+class Session:
+    def __init__(self, instance: Instance, plan: Plan | None = None,
+                 options: SessionOptions | None = None, progress: Progress | None = None):
+        self.instance = instance
+        self.options = options or SessionOptions()
+        self.progress = progress
+        self._programs: dict[ProgramKey, GroundedProgram] = {}
+        self._cache: dict[tuple, tuple[Answer, Plan | None]] = {}
+        self._lock = threading.Lock()
+        self._cancelled = False
+        self.steps: list[Step] = []
+        self.last_alternative: tuple[Query, Plan] | None = None
+        self.given_plan: Plan | None = None
+        self._current: Plan | None = None
+        self._current_known = False
+        if plan is not None:
+            self.use_plan(plan)
+
+    # ---- state ---------------------------------------------------------------------------
+    @property
+    def kept(self) -> tuple[Query, ...]:
+        return tuple(step.query for step in self.steps)
+
+    def kept_parts(self) -> list[QueryPart]:
+        return [part(q) for q in self.kept]
+
+    def use_plan(self, plan: Plan) -> None:
+        """Take a given plan as the current one; it must be a valid plan of the instance."""
+        broken = check_plan(self.instance, plan)
+        if broken:
+            listed = "; ".join(describe_violation(v) for v in broken[:5])
+            raise InputError(f"the plan is not valid for this instance: {listed}")
+        self.given_plan = plan
+        self.steps.clear()
+        self._set_current(plan)
+
+    def _set_current(self, plan: Plan | None) -> None:
+        self._current, self._current_known = plan, True
+
+    def current_plan(self) -> Plan | None:
+        """The plan queries are about: the given plan, else the optimum of Π (computed once)."""
+        if not self._current_known:
+            result = self.solve(frozenset(), self.kept_parts())
+            self._set_current(result.plan)
+        return self._current
+
+    def set_option(self, setting: SetOption) -> None:
+        before = self.options
+        self.options = self.options.apply(setting)
+        if self.options.objective != before.objective and self.given_plan is None:
+            self._current_known = False  # what "optimal" means changed
+
+    # ---- hypothetical steps --------------------------------------------------------------
+    def keep(self, query: Query, plan: Plan | None) -> None:
+        self.steps.append(Step(query, self._current))
+        if plan is not None:
+            self._set_current(plan)
+
+    def assume(self, query: Query) -> Plan | None:
+        """Keep the query's constraint without asking. If the current plan breaks it, the optimum
+        of the new Π becomes the current plan (returned); otherwise the plan stays."""
+        current = self.current_plan()
+        replacement = None
+        if current is not None:
+            check = self.solve(frozenset(), [*self.kept_parts(), part(query)], fixed=current)
+            if not check.found:
+                replacement = self.solve(frozenset(), [*self.kept_parts(), part(query)]).plan
+        self.steps.append(Step(query, current))
+        if replacement is not None or current is None:
+            self._set_current(replacement)
+        return replacement
+
+    def accept(self) -> Plan:
+        if self.last_alternative is None:
+            raise InputError("there is no alternative plan to accept: ask a question first")
+        query, plan = self.last_alternative
+        if self._current != plan:
+            self.keep(query, plan)
+        return plan
+
+    def undo(self) -> Query:
+        if not self.steps:
+            raise InputError("nothing to undo: no constraint is kept")
+        step = self.steps.pop()
+        self._set_current(step.previous)
+        return step.query
+
+    def reset(self) -> None:
+        self.steps.clear()
+        self.last_alternative = None
+        if self.given_plan is not None:
+            self._set_current(self.given_plan)
+        else:
+            self._current_known = False
+
+    # ---- solving -------------------------------------------------------------------------
+    def program(self, relaxed: frozenset[str]) -> GroundedProgram:
+        key = self.options.key(relaxed)
+        with self._lock:
+            if key not in self._programs:
+                self._programs[key] = GroundedProgram(self.instance, key, self.options.threads)
+            return self._programs[key]
+
+    def solve(self, relaxed: frozenset[str], active: list[QueryPart], fixed: Plan | None = None,
+              exclude=()) -> SolveResult:
+        if self._cancelled:
+            raise Cancelled()
+        result = self.program(relaxed).solve(active, fixed=fixed, exclude=exclude,
+                                             time_limit=self.options.time_limit, progress=self.progress,
+                                             near=self._current)
+        if self._cancelled or result.status == "interrupted":
+            raise Cancelled()
+        return result
+
+    def interrupt(self) -> None:
+        """Stop the running solve and the rest of the current explanation (from another thread)."""
+        self._cancelled = True
+        with self._lock:
+            programs = list(self._programs.values())
+        for program in programs:
+            program.interrupt()
+
+    def explain(self, query: Query) -> Answer:
+        """Answer a query and, for an alternative, keep its constraint if the options say so."""
+        from mmapf_ql.engine.explain import explain
+        self._cancelled = False
+        current = self.current_plan() if query.type != "QU" else self._current
+        key = (query, self.kept, current, self.options)
+        if key not in self._cache:
+            self._cache[key] = explain(self, query)
+        answer, alternative = self._cache[key]
+        if alternative is not None:
+            self.last_alternative = (query, alternative)
+            if self.options.keep:
+                self.keep(query, alternative)
+        return answer
+
+    def ground_sizes(self) -> dict[str, dict[str, int]]:
+        return {",".join(sorted(k.relaxed)) or "hard": p.size() for k, p in self._programs.items()}
