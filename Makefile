@@ -16,8 +16,8 @@ $(VENV)/.test: $(VENV)/.base
 	touch $@
 
 demo: $(VENV)/.base
-	for f in examples/scenario1.toml examples/m1.toml examples/warehouse12.toml; do \
-	  echo "== $$f"; $(VENV)/bin/mmapf-ql solve $$f || exit 1; done
+	$(VENV)/bin/mmapf-ql solve examples/m1.toml
+	$(VENV)/bin/mmapf-ql run examples/tour.mmq
 
 test: $(VENV)/.test
 	$(PY) -m pytest

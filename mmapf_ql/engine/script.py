@@ -60,9 +60,11 @@ class ScriptRunner:
         try:
             return self._execute(entry.line, statement)
         except InputError as exc:
-            if exc.line is None:
-                exc.file, exc.line = exc.file or self.file, entry.line
+            if exc.line is None:  # point at the script line (the message names any other file)
+                exc.file, exc.line = self.file, entry.line
                 exc.column = statement.span.column if statement.span else 1
+            elif exc.file is None:
+                exc.file = self.file
             return Output(entry.line, print_statement(statement), error=exc)
 
     def _need_session(self) -> Session:

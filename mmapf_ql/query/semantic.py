@@ -25,8 +25,9 @@ def problems(query: Query, instance: Instance) -> list[str]:
     """What is wrong with the query for this instance, in words (empty when it fits)."""
     out = []
     if query.agent is not None and query.agent not in instance.agent_ids:
-        out.append(f"unknown agent {query.agent} (agents: {', '.join(map(str, instance.agent_ids))})"
-                   + _suggest(query.agent, instance.agent_ids))
+        ids = instance.agent_ids
+        out.append(f"unknown agent {query.agent} (agents: {', '.join(map(str, ids))})" if len(ids) <= 10
+                   else f"unknown agent {query.agent}" + _suggest(query.agent, ids))
     for place in (query.place, query.to):
         if place is not None and not instance.has_vertex(place):
             out.append(f"unknown place {place}" + _suggest(place, instance.vertices))
