@@ -122,6 +122,7 @@ class GroundedProgram:
         active = set(active)
         self.ensure(active)
         visited = {(p.agent, x) for p in near for x in p.path} if near is not None else set()
+        self.ctl.assign_external(clingo.Function("near"), near is not None)
         for agent in self.instance.agent_ids:
             for v in self.instance.vertices:
                 self.ctl.assign_external(clingo.Function("was", [to_symbol(agent), to_symbol(v)]),

@@ -38,7 +38,8 @@ def m1_instance():
 
 
 def m1(instance, **options) -> Session:
-    return Session(instance, options=SessionOptions(keep=False, **options))
+    """M1 with a pinned optimal plan, so the questions below are about a known plan."""
+    return Session(instance, load_plan(example("m1-plan.json")), SessionOptions(keep=False, **options))
 
 
 # ---- the paper's scenarios ---------------------------------------------------------------
@@ -258,13 +259,19 @@ def test_bad_snapshots_are_clear_errors(data, message):
 
 
 def test_time_limit_reports_not_optimal():
-    session = Session(load_instance(example("m3.toml")), options=SessionOptions(time_limit=0.5, keep=False))
-    runner = ScriptRunner(example("."), session)
-    out = list(runner.run("why does agent 1 visit 25\n"))[0]
-    if out.error is not None:  # no plan at all within 0.5 s: a clear error, not a crash
-        assert "no current plan" in out.error.message or "time limit" in out.error.message
-    else:
-        assert out.answer.to_json()["optimal"] is False
+    session = Session(load_instance(example("m2.toml")), options=SessionOptions(time_limit=2.0, keep=False))
+    record = ask(session, "why does agent 1 visit 2")
+    assert record["optimal"] is False
+    assert record["outcome"] in ("alternative", "necessary", "unknown")
+    if record["alternative"]:
+        from mmapf_ql.formats.plans import plan_from_json
+        assert check_plan(session.instance, plan_from_json(record["alternative"])) == []
+
+
+def test_time_limit_without_any_plan_is_a_clear_error():
+    session = Session(load_instance(example("m3.toml")), options=SessionOptions(time_limit=0.001, keep=False))
+    out = list(ScriptRunner(example("."), session).run("why does agent 1 visit 25\n"))[0]
+    assert out.answer is None and "within the time limit of 0.001 s" in out.error.message
 
 
 def test_unknown_agent_and_cell_are_errors_not_crashes(scenario1):

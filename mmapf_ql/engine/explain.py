@@ -11,7 +11,6 @@ from __future__ import annotations
 from mmapf_ql.engine.answer import Alternative, Answer, Counterfactual, Stats
 from mmapf_ql.engine.narrate import narrate
 from mmapf_ql.engine.revise import revise
-from mmapf_ql.errors import InputError
 from mmapf_ql.model import Cost, Plan, Violation
 from mmapf_ql.query.ast import Query
 from mmapf_ql.query.printer import print_query
@@ -36,13 +35,10 @@ def explain(session, query: Query) -> tuple[Answer, Plan | None]:
         _explain_unsat(session, answer, stats)
         answer.explanation = narrate(answer, query, session.options)
         return answer, None
-    current = session.current_plan()
-    if current is None:
-        raise InputError("there is no current plan: the instance has no solution within the horizon; "
-                         "ask 'why does the instance have no solution'")
+    current = session.require_plan()
     answer.current = current
     active = [*session.kept_parts(), _part(query)]
-    hard = session.solve(frozenset(), active)
+    hard = session.solve(frozenset(), active, near=current)
     stats.add(hard)
     alternative = None
     if hard.found:

@@ -53,6 +53,7 @@ class Session:
         self.given_plan: Plan | None = None
         self._current: Plan | None = None
         self._current_known = False
+        self.current_status = "unknown"  # how the current plan was found: given, optimal, feasible, ...
         if plan is not None:
             self.use_plan(plan)
 
@@ -76,13 +77,26 @@ class Session:
 
     def _set_current(self, plan: Plan | None) -> None:
         self._current, self._current_known = plan, True
+        self.current_status = "given" if plan is not None else "unsatisfiable"
 
     def current_plan(self) -> Plan | None:
         """The plan queries are about: the given plan, else the optimum of Π (computed once)."""
         if not self._current_known:
             result = self.solve(frozenset(), self.kept_parts())
             self._set_current(result.plan)
+            self.current_status = result.status
         return self._current
+
+    def require_plan(self) -> Plan:
+        """The current plan, or an error that says why there is none."""
+        plan = self.current_plan()
+        if plan is not None:
+            return plan
+        if self.current_status == "unsatisfiable":
+            raise InputError("there is no current plan: the instance has no solution within the horizon; "
+                             "ask 'why does the instance have no solution'")
+        raise InputError(f"no plan was found within the time limit of {self.options.time_limit:g} s; "
+                         "raise it with 'set time-limit'")
 
     def set_option(self, setting: SetOption) -> None:
         before = self.options
@@ -142,12 +156,12 @@ class Session:
             return self._programs[key]
 
     def solve(self, relaxed: frozenset[str], active: list[QueryPart], fixed: Plan | None = None,
-              exclude=()) -> SolveResult:
+              exclude=(), near: Plan | None = None) -> SolveResult:
         if self._cancelled:
             raise Cancelled()
         result = self.program(relaxed).solve(active, fixed=fixed, exclude=exclude,
                                              time_limit=self.options.time_limit, progress=self.progress,
-                                             near=self._current)
+                                             near=near)
         if self._cancelled or result.status == "interrupted":
             raise Cancelled()
         return result
