@@ -1,0 +1,132 @@
+"""mmapf-ql benchmarks: `make bench` (or `python bench/run.py [--quick]`).
+
+1. parse: a 1,000-line script through the query parser.
+2. explain: the paper's experiment (Tables 1-2). For each bundled instance, the optimal plan, every
+   query instance the paper would ask about it, each explained by mmapf-ql and by the seed-style
+   baseline (bench/baseline.py). Prints the table in the paper's form plus the baseline ratio, and
+   exits non-zero if the two disagree on any outcome or optimal cost.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import statistics
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "bench"))
+
+from baseline import BaselineSession  # noqa: E402
+
+from mmapf_ql.engine import Session, SessionOptions  # noqa: E402
+from mmapf_ql.formats import load_instance  # noqa: E402
+from mmapf_ql.query import parse_script, print_query  # noqa: E402
+from mmapf_ql.query.generate import query_instances  # noqa: E402
+
+TYPES = ["QW1", "QW2", "QW3", "QW4", "QC1", "QC2", "QC3", "QC4", "QP1", "QP2", "QP3", "QP4", "QP5"]
+
+
+def bench_parse() -> None:
+    lines = ["why does robot 2 wait at cell 8 at time 3 for 2 steps?", "why doesn't agent 1 have a plan "
+             "whose length is less than 22", "set weight collision 2", "# a comment",
+             "why does agent 1 move from 4 to 14 at 5"]
+    script = "\n".join(lines[i % len(lines)] for i in range(1000))
+    parse_script("why is there no solution")  # build the parser once, as a process does
+    runs = []
+    for _ in range(5):
+        started = time.perf_counter()
+        parsed = parse_script(script)
+        runs.append(time.perf_counter() - started)
+    assert all(entry.error is None for entry in parsed)
+    print(f"parse: 1,000-line script, median {statistics.median(runs) * 1000:.0f} ms over 5 runs "
+          f"({len(parsed)} statements)\n")
+
+
+def outcome_key(answer) -> tuple:
+    cost = answer.alternative.cost.to_json() if answer.alternative else None
+    return answer.outcome, cost
+
+
+def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool) -> bool:
+    instance = load_instance(ROOT / "examples" / f"{name}.toml")
+    options = SessionOptions(keep=False)
+    fast = Session(instance, options=options)
+    started = time.perf_counter()
+    plan = fast.current_plan()
+    print(f"== {name}: {len(instance.agents)} agents, {len(instance.vertices)} vertices, horizon "
+          f"{instance.horizon}; optimal plan {plan.cost.to_json()} in {time.perf_counter() - started:.2f} s")
+    queries = list(query_instances(plan))
+    if sample is not None:
+        by_type = defaultdict(list)
+        for q in queries:
+            by_type[q.type].append(q)
+        rng = random.Random(seed)
+        queries = [q for t in TYPES for q in rng.sample(by_type[t], min(sample, len(by_type[t])))]
+    base = BaselineSession(instance, plan, options) if with_baseline else None
+    rows: dict[str, dict] = defaultdict(lambda: {"n": 0, "calls": 0, "models": 0, "t": [], "b": []})
+    agree = True
+    for q in queries:
+        started = time.perf_counter()
+        answer = fast.explain(q)
+        row = rows[q.type]
+        row["t"].append(time.perf_counter() - started)
+        row["n"] += 1
+        row["calls"] += answer.stats.calls
+        row["models"] += answer.stats.models
+        if base is not None:
+            started = time.perf_counter()
+            reference = base.explain(q)
+            row["b"].append(time.perf_counter() - started)
+            if outcome_key(reference) != outcome_key(answer):
+                agree = False
+                print(f"!! DISAGREEMENT on {print_query(q)}: mmapf-ql {outcome_key(answer)} "
+                      f"vs baseline {outcome_key(reference)}", file=sys.stderr)
+    header = f"{'query':6} {'#inst':>5} {'#calls [#models]':>18} {'mean s':>8} {'median s':>9}"
+    if base is not None:
+        header += f" {'base mean':>10} {'ratio':>7}"
+    print(header)
+    all_t, all_b = [], []
+    for t in TYPES:
+        if t not in rows:
+            continue
+        row = rows[t]
+        line = (f"{t:6} {row['n']:>5} {row['calls']:>8} [{row['models']:>6}] "
+                f"{statistics.mean(row['t']):>8.3f} {statistics.median(row['t']):>9.3f}")
+        all_t += row["t"]
+        if row["b"]:
+            all_b += row["b"]
+            line += f" {statistics.mean(row['b']):>10.3f} {sum(row['b']) / sum(row['t']):>6.1f}x"
+        print(line)
+    summary = f"{'all':6} {len(all_t):>5} {'':>18} {statistics.mean(all_t):>8.3f} {statistics.median(all_t):>9.3f}"
+    if all_b:
+        summary += f" {statistics.mean(all_b):>10.3f} {sum(all_b) / sum(all_t):>6.1f}x"
+    print(summary)
+    sizes = fast.ground_sizes()
+    print("grounded (atoms/rules): " + ", ".join(f"{k}: {v['atoms']}/{v['rules']}" for k, v in sizes.items()))
+    print("same outcomes and optimal costs as the baseline" if base is not None and agree else
+          "" if base is None else "!! the baseline disagrees (see above)")
+    print()
+    return agree
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="two query instances per type, M1 and 12x12 only")
+    parser.add_argument("--instances", nargs="*", help="instances from examples/ (default: all four)")
+    parser.add_argument("--no-baseline", action="store_true")
+    parser.add_argument("--seed", type=int, default=7)
+    args = parser.parse_args()
+    bench_parse()
+    names = args.instances or (["m1", "warehouse12"] if args.quick else ["m1", "m2", "m3", "warehouse12"])
+    ok = True
+    for name in names:
+        ok &= bench_explain(name, 2 if args.quick else None, args.seed, not args.no_baseline)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
