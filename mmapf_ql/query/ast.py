@@ -69,18 +69,25 @@ class Assume:
 
 
 @dataclass(frozen=True)
-class Accept:
+class _Bare:
+    """A command without arguments."""
+
     span: Span | None = _span()
 
 
 @dataclass(frozen=True)
-class Undo:
-    span: Span | None = _span()
+class Accept(_Bare):
+    pass
 
 
 @dataclass(frozen=True)
-class Reset:
-    span: Span | None = _span()
+class Undo(_Bare):
+    pass
+
+
+@dataclass(frozen=True)
+class Reset(_Bare):
+    pass
 
 
 @dataclass(frozen=True)
