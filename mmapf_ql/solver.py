@@ -97,7 +97,8 @@ class GroundedProgram:
         self.ground_seconds = time.perf_counter() - started
         self._grounded: set[QueryPart] = set()
         self._blockers: dict[frozenset[Violation], int] = {}
-        self._lock = threading.Lock()
+        self._lock = threading.Lock()  # guards the running handle, for interrupt()
+        self._solving = threading.Lock()  # one solve at a time: a Control is not thread-safe
         self._handle: clingo.SolveHandle | None = None
         self.calls = 0
 
@@ -119,7 +120,10 @@ class GroundedProgram:
               progress: Progress | None = None, near: Plan | None = None) -> SolveResult:
         """Solve with the given query parts on; ``fixed`` pins a plan (assumptions), ``exclude``
         rejects violation sets, ``near`` is the plan an answer should stay close to."""
-        active = set(active)
+        with self._solving:
+            return self._solve(set(active), fixed, exclude, time_limit, progress, near)
+
+    def _solve(self, active, fixed, exclude, time_limit, progress, near) -> SolveResult:
         self.ensure(active)
         visited = {(p.agent, x) for p in near for x in p.path} if near is not None else set()
         self.ctl.assign_external(clingo.Function("near"), near is not None)
@@ -270,6 +274,31 @@ def _violation_symbol(v: Violation) -> clingo.Symbol:
     else:
         args = [*agents, clingo.Number(v.time), where]
     return clingo.Function(f"violate_{v.constraint}", args)
+
+
+class ProgramPool:
+    """Grounded programs shared by every session of a process (the daemons' warm state),
+    the least recently used dropped beyond ``capacity``."""
+
+    def __init__(self, capacity: int = 24):
+        self.capacity = capacity
+        self._programs: dict[tuple, GroundedProgram] = {}
+        self._lock = threading.Lock()
+
+    def get(self, instance: Instance, key: ProgramKey, threads: int = 1) -> GroundedProgram:
+        pool_key = (instance, key, threads)
+        with self._lock:
+            program = self._programs.pop(pool_key, None)
+            if program is None:
+                program = GroundedProgram(instance, key, threads)
+            self._programs[pool_key] = program
+            while len(self._programs) > self.capacity:
+                self._programs.pop(next(iter(self._programs)))
+            return program
+
+    def programs(self, instance: Instance) -> list[GroundedProgram]:
+        with self._lock:
+            return [p for (i, _, _), p in self._programs.items() if i == instance]
 
 
 def solve_instance(instance: Instance, objective: str = "soc", time_limit: float | None = None,

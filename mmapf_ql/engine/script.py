@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
+from typing import Callable, Iterator
 
 from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.narrate import render_answer
@@ -43,11 +43,20 @@ class Output:
         return render_answer(self.answer) if self.answer is not None else self.text
 
 
+OpenSession = Callable[[Path, SessionOptions], Session]
+"""How a ``load`` line gets its session: the daemons hand out warm ones."""
+
+
 class ScriptRunner:
     def __init__(self, base: Path, session: Session | None = None, options: SessionOptions | None = None,
-                 progress: Progress | None = None, file: str | None = None):
+                 progress: Progress | None = None, file: str | None = None,
+                 open_session: OpenSession | None = None):
         self.base, self.session, self.progress, self.file = base, session, progress, file
         self.options = session.options if session else (options or SessionOptions())
+        self.open_session = open_session or self._new_session
+
+    def _new_session(self, path: Path, options: SessionOptions) -> Session:
+        return Session(load_instance(path), options=options, progress=self.progress)
 
     def run(self, text: str) -> Iterator[Output]:
         for entry in parse_script(text, self.file):
@@ -57,6 +66,8 @@ class ScriptRunner:
         if entry.error is not None:
             return Output(entry.line, entry.text, error=entry.error)
         statement = entry.statement
+        if self.session is not None:
+            self.session.resume()
         try:
             return self._execute(entry.line, statement)
         except InputError as exc:
@@ -76,8 +87,8 @@ class ScriptRunner:
         out = Output(line, print_statement(st))
         match st:
             case Load(path=path):
-                instance = load_instance(self.base / path)
-                self.session = Session(instance, options=self.options, progress=self.progress)
+                self.session = self.open_session(self.base / path, self.options)
+                instance = self.session.instance
                 out.text = (f"loaded {instance.name}: {len(instance.agents)} agents, {len(instance.vertices)} "
                             f"vertices, horizon {instance.horizon}, max battery {instance.max_battery}")
             case UsePlan(path=path):

@@ -7,18 +7,15 @@ a warehouse is answered without grounding again.
 
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass
-from typing import Callable
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Instance, Plan
-from mmapf_ql.program import ProgramKey
 from mmapf_ql.query.ast import Query, SetOption
-from mmapf_ql.solver import GroundedProgram, Progress, QueryPart, SolveResult
+from mmapf_ql.solver import GroundedProgram, ProgramPool, Progress, QueryPart, SolveResult
 from mmapf_ql.wording import describe_violation
 
 
@@ -40,13 +37,14 @@ def part(query: Query) -> QueryPart:
 
 class Session:
     def __init__(self, instance: Instance, plan: Plan | None = None,
-                 options: SessionOptions | None = None, progress: Progress | None = None):
+                 options: SessionOptions | None = None, progress: Progress | None = None,
+                 pool: ProgramPool | None = None):
         self.instance = instance
         self.options = options or SessionOptions()
         self.progress = progress
-        self._programs: dict[ProgramKey, GroundedProgram] = {}
+        self.pool = pool or ProgramPool()
         self._cache: dict[tuple, tuple[Answer, Plan | None]] = {}
-        self._lock = threading.Lock()
+        self._optimum: dict[tuple, SolveResult] = {}
         self._cancelled = False
         self.steps: list[Step] = []
         self.last_alternative: tuple[Query, Plan] | None = None
@@ -80,9 +78,13 @@ class Session:
         self.current_status = "given" if plan is not None else "unsatisfiable"
 
     def current_plan(self) -> Plan | None:
-        """The plan queries are about: the given plan, else the optimum of Π (computed once)."""
+        """The plan queries are about: the given plan, else the optimum of Π (computed once per
+        kept constraints and options)."""
         if not self._current_known:
-            result = self.solve(frozenset(), self.kept_parts())
+            key = (self.kept, self.options)
+            if key not in self._optimum:
+                self._optimum[key] = self.solve(frozenset(), self.kept_parts())
+            result = self._optimum[key]
             self._set_current(result.plan)
             self.current_status = result.status
         return self._current
@@ -147,13 +149,16 @@ class Session:
         else:
             self._current_known = False
 
+    def restart(self, options: SessionOptions) -> None:
+        """Back to a freshly loaded instance (no given plan, nothing kept), keeping what was
+        grounded and answered: replaying a script costs no new solving."""
+        self.given_plan = None
+        self.options = options
+        self.reset()
+
     # ---- solving -------------------------------------------------------------------------
     def program(self, relaxed: frozenset[str]) -> GroundedProgram:
-        key = self.options.key(relaxed)
-        with self._lock:
-            if key not in self._programs:
-                self._programs[key] = GroundedProgram(self.instance, key, self.options.threads)
-            return self._programs[key]
+        return self.pool.get(self.instance, self.options.key(relaxed), self.options.threads)
 
     def solve(self, relaxed: frozenset[str], active: list[QueryPart], fixed: Plan | None = None,
               exclude=(), near: Plan | None = None) -> SolveResult:
@@ -167,17 +172,25 @@ class Session:
         return result
 
     def interrupt(self) -> None:
-        """Stop the running solve and the rest of the current explanation (from another thread)."""
+        """Stop the running solve and the rest of the current operation (from another thread)."""
         self._cancelled = True
-        with self._lock:
-            programs = list(self._programs.values())
-        for program in programs:
+        for program in self.pool.programs(self.instance):
             program.interrupt()
+
+    def resume(self) -> None:
+        """Clear an interruption before the next operation."""
+        self._cancelled = False
+
+    def cached(self, query: Query) -> Answer | None:
+        """The answer to ``query`` in the current state if it is known, without solving."""
+        if query.type != "QU" and not self._current_known:
+            return None
+        hit = self._cache.get((query, self.kept, self._current, self.options))
+        return hit[0] if hit else None
 
     def explain(self, query: Query) -> Answer:
         """Answer a query and, for an alternative, keep its constraint if the options say so."""
         from mmapf_ql.engine.explain import explain
-        self._cancelled = False
         current = self.current_plan() if query.type != "QU" else self._current
         key = (query, self.kept, current, self.options)
         if key not in self._cache:
@@ -190,4 +203,4 @@ class Session:
         return answer
 
     def ground_sizes(self) -> dict[str, dict[str, int]]:
-        return {",".join(sorted(k.relaxed)) or "hard": p.size() for k, p in self._programs.items()}
+        return {",".join(sorted(p.key.relaxed)) or "hard": p.size() for p in self.pool.programs(self.instance)}
