@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -186,6 +187,29 @@ def cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK if ok else EXIT_FAIL
 
 
+def cmd_serve(args: argparse.Namespace) -> int:
+    import logging
+
+    from mmapf_ql.lsp.server import build_server
+    from mmapf_ql.lsp.transport import serve_stdio, serve_tcp
+
+    # stdout carries protocol messages only: anything printed by mistake goes to stderr
+    protocol_out = sys.stdout.buffer
+    sys.stdout = sys.stderr
+    logging.basicConfig(stream=sys.stderr, level=getattr(logging, args.log_level.upper()),
+                        format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    server = build_server()
+    if args.tcp:
+        host, _, port = args.tcp.rpartition(":")
+        try:
+            serve_tcp(server, host or "127.0.0.1", int(port))
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+    else:
+        serve_stdio(server, sys.stdin.buffer, protocol_out)
+    return EXIT_OK
+
+
 def _engine_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="one answer record (JSON) per line")
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
@@ -229,6 +253,11 @@ def build_parser() -> argparse.ArgumentParser:
     _engine_args(p)
     p.set_defaults(run=cmd_run)
 
+    p = sub.add_parser("serve", help="the language server for .mmq scripts (LSP over stdio)")
+    p.add_argument("--tcp", metavar="HOST:PORT", help="listen on a loopback TCP port instead of stdio")
+    p.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"))
+    p.set_defaults(run=cmd_serve)
+
     p = sub.add_parser("parse", help="check a query script without solving; print canonical forms")
     p.add_argument("script", help="a .mmq script, or - for standard input")
     p.add_argument("--json", action="store_true", help="one JSON object per statement")
@@ -252,3 +281,6 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("mmapf-ql: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (`| head`): not an error worth a traceback
+        sys.stdout = open(os.devnull, "w")
+        return EXIT_OK

@@ -116,20 +116,28 @@ def _marked(plan: Plan, reference: Plan | None):
     return marks
 
 
+def plan_blocks(answer: Answer) -> list[tuple[str, str]]:
+    """The plans an answer shows, as (title, Fig. 1 table) pairs, the interesting cells marked."""
+    blocks = []
+    if answer.alternative:
+        blocks.append(("Alternative plan (* differs from the current plan):",
+                       plan_table(answer.alternative.plan, _marked(answer.alternative.plan, answer.current))))
+    if answer.solution:
+        blocks.append(("A plan:", plan_table(answer.solution)))
+    for cf in answer.counterfactuals:
+        if cf.plan is not None and cf.violations:
+            marks = [(a, v.time) for v in cf.violations for a in v.agents if v.time is not None]
+            blocks.append((f"Counterfactual ({cf.program}; * marks a violation):", plan_table(cf.plan, marks)))
+    return blocks
+
+
 def render_answer(answer: Answer) -> str:
     """The text form for a terminal: the explanation, the plans as tables, the solver stats."""
     head = f"? {answer.query}  [{answer.type}: {answer.outcome}" + (
         f", {answer.alternative.comparison}]" if answer.alternative else "]")
     out = [head, answer.explanation]
-    if answer.alternative:
-        out += ["", "Alternative plan (* differs from the current plan):",
-                plan_table(answer.alternative.plan, _marked(answer.alternative.plan, answer.current))]
-    if answer.solution:
-        out += ["", plan_table(answer.solution)]
-    for cf in answer.counterfactuals:
-        if cf.plan is not None and cf.violations:
-            marks = [(a, v.time) for v in cf.violations for a in v.agents if v.time is not None]
-            out += ["", f"Counterfactual ({cf.program}; * marks a violation):", plan_table(cf.plan, marks)]
+    for title, table in plan_blocks(answer):
+        out += ["", title, table]
     s = answer.stats
     calls = f"{s.calls} solver call" + ("s" if s.calls != 1 else "")
     out += ["", f"({calls}, {s.models} models, {s.seconds:.2f} s"

@@ -1,0 +1,58 @@
+"""textDocument/completion: the words that can follow at the cursor, from the parser's expected
+tokens, and the agent ids and places of the instance loaded above the cursor."""
+
+from __future__ import annotations
+
+import re
+
+from lsprotocol import types
+
+from mmapf_ql.query.parser import expected_after, line_parser
+
+_AFTER_AGENT = {"agent", "robot"}
+_AFTER_PLACE = {"at", "visit", "from", "to", "cell", "location", "vertex"}
+_REGEX_WORDS = {"AGENT_WORD": ["agent", "robot"], "PLACE_WORD": ["cell", "location", "vertex"],
+                "STEP_WORD": ["steps", "step"], "TIMES_WORD": ["times", "time"], "DOESNT": ["doesn't"]}
+MAX_PLACES = 500
+
+
+def keywords(terminals) -> list[str]:
+    words = []
+    for name in terminals:
+        if name in _REGEX_WORDS:
+            words += _REGEX_WORDS[name]
+            continue
+        if name.startswith("__ANON") or name == "$END":
+            words += ["?"] if name != "$END" else []
+            continue
+        pattern = line_parser().get_terminal(name).pattern
+        if pattern.type == "str":
+            words.append(pattern.value)
+    return sorted(set(words))
+
+
+def items_at(doc, line: int, text: str) -> list[types.CompletionItem]:
+    partial = re.search(r"[\w'-]*$", text).group()
+    prefix = text[: len(text) - len(partial)]
+    terminals = expected_after(prefix)
+    items = [types.CompletionItem(label=w, kind=types.CompletionItemKind.Keyword) for w in keywords(terminals)]
+    if terminals & {"INT", "CONST"}:
+        previous = prefix.split()[-1].lower() if prefix.split() else ""
+        instance = doc.instance_at(line)
+        if instance is not None and previous in _AFTER_AGENT:
+            items += [types.CompletionItem(label=str(a.id), kind=types.CompletionItemKind.Variable,
+                                           detail=f"agent {a.id}: {a.start} → {a.goal}") for a in instance.agents]
+        elif instance is not None and previous in _AFTER_PLACE:
+            items += [types.CompletionItem(label=str(v), kind=types.CompletionItemKind.Constant)
+                      for v in instance.vertices[:MAX_PLACES]]
+    return [item for item in items if item.label.lower().startswith(partial.lower())]
+
+
+def register(server) -> None:
+    @server.feature(types.TEXT_DOCUMENT_COMPLETION, types.CompletionOptions(trigger_characters=[" "]))
+    def completion(ls, params: types.CompletionParams):
+        doc = ls.document(params.text_document.uri)
+        lines = doc.text.splitlines()
+        row = params.position.line
+        text = lines[row][: params.position.character] if row < len(lines) else ""
+        return types.CompletionList(is_incomplete=False, items=items_at(doc, row + 1, text))

@@ -1,0 +1,120 @@
+"""An open script and the session state it builds, line by line.
+
+Evaluating a document replays its statements in order through the script runner. Sessions (one
+per instance a document loads) and their groundings and answers are kept between replays, so
+replaying the lines before a hovered question costs no new solving.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+from mmapf_ql.engine.options import SessionOptions
+from mmapf_ql.engine.script import Output, ScriptRunner
+from mmapf_ql.engine.session import Session
+from mmapf_ql.errors import InputError
+from mmapf_ql.formats import load_instance
+from mmapf_ql.model import Instance
+from mmapf_ql.query import Assume, Load, Query, parse_script
+from mmapf_ql.query.parser import ScriptLine
+from mmapf_ql.solver import ProgramPool, Progress
+
+
+@dataclass
+class Step:
+    entry: ScriptLine
+    output: Output | None  # None: not evaluated (it would need solving)
+    session: Session | None  # the session after the line ran
+
+
+class Document:
+    def __init__(self, uri: str, path: Path | None, text: str, pool: ProgramPool):
+        self.uri, self.path, self.pool = uri, path, pool
+        self.base = path.parent if path else Path.cwd()
+        self.lock = threading.RLock()  # one evaluation of a document at a time
+        self._sessions: dict[Path, tuple[float, Session]] = {}
+        self.progress: Progress | None = None
+        self.update(text)
+
+    def update(self, text: str) -> None:
+        self.text = text
+        self.lines = parse_script(text, str(self.path) if self.path else self.uri)
+
+    # ---- sessions ------------------------------------------------------------------------
+    def _known(self, path: Path) -> tuple[Path, float, Session | None]:
+        path = path.resolve()
+        try:
+            stamp = path.stat().st_mtime
+        except OSError:
+            raise InputError(f"instance file not found: {path}") from None
+        known = self._sessions.get(path)
+        return path, stamp, known[1] if known and known[0] == stamp else None
+
+    def instance_of(self, path: Path) -> Instance:
+        _, _, session = self._known(path)
+        return session.instance if session is not None else load_instance(path.resolve())
+
+    def open_session(self, path: Path, options: SessionOptions) -> Session:
+        path, stamp, session = self._known(path)
+        if session is not None:
+            session.restart(options)
+        else:
+            session = Session(load_instance(path), options=options, pool=self.pool)
+            self._sessions[path] = (stamp, session)
+        session.progress = self._report
+        return session
+
+    def _report(self, models, cost, elapsed) -> None:
+        if self.progress is not None:
+            self.progress(models, cost, elapsed)
+
+    def interrupt(self) -> None:
+        for _, session in list(self._sessions.values()):
+            session.interrupt()
+
+    # ---- evaluation ----------------------------------------------------------------------
+    def replay(self, upto: int | None = None, solve: bool = True) -> Iterator[Step]:
+        """Run the statements up to line ``upto`` (1-based, inclusive). Without ``solve``, stop
+        before the first question or assumption whose answer is not known yet."""
+        runner = ScriptRunner(self.base, open_session=self.open_session,
+                              file=str(self.path) if self.path else self.uri)
+        for entry in self.lines:
+            if upto is not None and entry.line > upto:
+                return
+            st = entry.statement
+            if not solve and isinstance(st, (Query, Assume)):
+                query = st if isinstance(st, Query) else None
+                if runner.session is None or query is None or runner.session.cached(query) is None:
+                    yield Step(entry, None, runner.session)
+                    return
+            out = runner.run_line(entry)
+            yield Step(entry, out, runner.session)
+
+    def evaluate(self, line: int, solve: bool = True) -> Step | None:
+        """The step of the statement on ``line`` after replaying everything before it."""
+        last = None
+        for step in self.replay(line, solve):
+            last = step
+        return last if last is not None and last.entry.line == line else None
+
+    def instance_at(self, line: int) -> Instance | None:
+        """The instance loaded before ``line``, without solving anything."""
+        current: Instance | None = None
+        for entry in self.lines:
+            if entry.line >= line:
+                break
+            if isinstance(entry.statement, Load):
+                try:
+                    current = self.instance_of(self.base / entry.statement.path)
+                except InputError:
+                    current = None
+        return current
+
+    def entry_at(self, line: int) -> ScriptLine | None:
+        for entry in self.lines:
+            if entry.line == line:
+                return entry
+        return None

@@ -1,0 +1,176 @@
+"""The language server end to end, driven by a real LSP client (pytest-lsp) over stdio."""
+
+from __future__ import annotations
+
+import asyncio
+import sys
+
+import pytest
+import pytest_lsp
+from lsprotocol import types
+from pytest_lsp import ClientServerConfig, LanguageClient
+
+from conftest import EXAMPLES
+
+SCENARIO = f'''# the paper's Scenarios 1 and 2
+load "{EXAMPLES / "scenario1.toml"}"
+plan "{EXAMPLES / "scenario1-plan1.json"}"
+why does robot 2 wait at cell 8?
+why does robot 1 wait at cell 11?
+why does agent 1 visit 9
+why does agent wait at 8
+'''
+
+
+@pytest_lsp.fixture(config=ClientServerConfig(server_command=[sys.executable, "-m", "mmapf_ql", "serve"]))
+async def client(lsp_client: LanguageClient):
+    await lsp_client.initialize_session(types.InitializeParams(capabilities=types.ClientCapabilities(
+        window=types.WindowClientCapabilities(work_done_progress=True))))
+    yield
+    await lsp_client.shutdown_session()
+
+
+def plain(value):
+    """The client hands custom results back as namedtuples; compare them as JSON values."""
+    if hasattr(value, "_asdict"):
+        return {k: plain(v) for k, v in value._asdict().items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    return value
+
+
+async def request(client: LanguageClient, method: str, params: dict):
+    return plain(await client.protocol.send_request_async(method, params))
+
+
+def open_doc(client: LanguageClient, text: str, name: str = "s.mmq") -> str:
+    uri = (EXAMPLES / name).as_uri()
+    client.text_document_did_open(types.DidOpenTextDocumentParams(
+        text_document=types.TextDocumentItem(uri=uri, language_id="mmapf-ql", version=1, text=text)))
+    return uri
+
+
+async def diagnostics_for(client: LanguageClient, uri: str, want=lambda ds: True, tries: int = 40):
+    for _ in range(tries):
+        if uri in client.diagnostics and want(client.diagnostics[uri]):
+            return client.diagnostics[uri]
+        await asyncio.sleep(0.25)
+    raise AssertionError(f"no matching diagnostics for {uri}: {client.diagnostics.get(uri)}")
+
+
+@pytest.mark.asyncio
+async def test_diagnostics_for_a_bad_line_and_a_hint(client: LanguageClient):
+    uri = open_doc(client, SCENARIO)
+    found = await diagnostics_for(client, uri)
+    errors = [d for d in found if d.severity == types.DiagnosticSeverity.Error]
+    assert len(errors) == 1
+    assert errors[0].range.start == types.Position(line=6, character=15)
+    assert "expected an agent id" in errors[0].message
+    client.text_document_did_change(types.DidChangeTextDocumentParams(
+        text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=2),
+        content_changes=[types.TextDocumentContentChangeWholeDocument(
+            text=SCENARIO.replace("why does agent wait at 8\n", "why does agent 7 visit 99\n"))]))
+    found = await diagnostics_for(client, uri, lambda ds: any("unknown agent 7" in d.message for d in ds))
+    assert any("unknown place 99" in d.message for d in found)
+    client.text_document_did_change(types.DidChangeTextDocumentParams(
+        text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=3),
+        content_changes=[types.TextDocumentContentChangeWholeDocument(
+            text=SCENARIO.replace("why does agent wait at 8\n", "").replace("robot 2 wait at cell 8", "robot 2 wait at cell 7"))]))
+    found = await diagnostics_for(client, uri, lambda ds: any(d.severity == types.DiagnosticSeverity.Hint for d in ds))
+    hint = next(d for d in found if d.severity == types.DiagnosticSeverity.Hint)
+    assert hint.message == "agent 2 never waits at 7 in the current plan" and hint.range.start.line == 3
+
+
+@pytest.mark.asyncio
+async def test_hover_explains_scenario1_and_caches(client: LanguageClient):
+    uri = open_doc(client, SCENARIO)
+    hover = await client.text_document_hover_async(types.HoverParams(
+        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=3, character=5)))
+    text = hover.contents.value
+    assert text.startswith("**alternative (same)**")
+    assert "Actually, agent 2 does not have to wait at 8." in text and "```" in text
+    second = await client.text_document_hover_async(types.HoverParams(
+        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=4, character=5)))
+    assert second.contents.value.startswith("**necessary**")
+    assert "collide at 7 at step 1 and at 6 at step 2" in second.contents.value
+    again = await client.text_document_hover_async(types.HoverParams(
+        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=4, character=5)))
+    assert again.contents.value == second.contents.value
+    load = await client.text_document_hover_async(types.HoverParams(
+        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=1, character=2)))
+    assert "**scenario1**" in load.contents.value and "horizon 4" in load.contents.value
+
+
+@pytest.mark.asyncio
+async def test_completion_offers_keywords_agents_and_places(client: LanguageClient):
+    uri = open_doc(client, SCENARIO + "why does agent \n")
+    result = await client.text_document_completion_async(types.CompletionParams(
+        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=7, character=15)))
+    labels = {i.label for i in result.items}
+    assert {"1", "2"} <= labels
+    result = await client.text_document_completion_async(types.CompletionParams(
+        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=7, character=4)))
+    assert {i.label for i in result.items} == {"does", "doesn't", "is"}
+
+
+@pytest.mark.asyncio
+async def test_code_lens_and_explain_command(client: LanguageClient):
+    uri = open_doc(client, SCENARIO)
+    lenses = await client.text_document_code_lens_async(types.CodeLensParams(
+        text_document=types.TextDocumentIdentifier(uri=uri)))
+    assert [l.range.start.line for l in lenses] == [3, 4, 5]
+    assert lenses[0].command.command == "mmapf-ql.explain"
+    record = plain(await client.workspace_execute_command_async(types.ExecuteCommandParams(
+        command="mmapf-ql.explain", arguments=[uri, 3])))
+    assert record["outcome"] == "alternative" and record["type"] == "QW1"
+    lenses = await client.text_document_code_lens_async(types.CodeLensParams(
+        text_document=types.TextDocumentIdentifier(uri=uri)))
+    assert lenses[0].command.title.startswith("alternative (same)")
+
+
+@pytest.mark.asyncio
+async def test_custom_requests(client: LanguageClient):
+    uri = open_doc(client, SCENARIO)
+    record = await request(client, "mmapf/explain", {"uri": uri, "position": {"line": 3, "character": 0}})
+    assert record["outcome"] == "alternative"
+    record = await request(client, "mmapf/explain", {"uri": uri, "query": "why does agent 1 visit 6"})
+    assert record["type"] == "QP2"
+    state = await request(client, "mmapf/state", {"uri": uri, "line": 3})
+    assert state["assumptions"] == ["why does agent 2 wait at 8"]
+    solved = await request(client, "mmapf/solve", {"instance": str(EXAMPLES / "scenario1.toml")})
+    assert solved["cost"]["sum_of_costs"] == 7 and solved["optimal"]
+
+
+@pytest.mark.asyncio
+async def test_a_failing_request_then_a_good_one(client: LanguageClient):
+    uri = open_doc(client, SCENARIO)
+    with pytest.raises(Exception, match="holds no question"):
+        await request(client, "mmapf/explain", {"uri": uri, "line": 0})
+    with pytest.raises(Exception, match="expected an agent id"):
+        await request(client, "mmapf/explain", {"uri": uri, "query": "why does agent wait"})
+    record = await request(client, "mmapf/explain", {"uri": uri, "line": 3})
+    assert record["outcome"] == "alternative"
+
+
+M3_SCRIPT = f'load "{EXAMPLES / "m3.toml"}"\nwhy does agent 1 visit 25\n'
+
+
+@pytest.mark.asyncio
+async def test_cancel_a_long_solve_and_progress(client: LanguageClient):
+    uri = open_doc(client, M3_SCRIPT, "long.mmq")
+    task = asyncio.ensure_future(client.protocol.send_request_async(
+        types.TEXT_DOCUMENT_HOVER, types.HoverParams(text_document=types.TextDocumentIdentifier(uri=uri),
+                                                     position=types.Position(line=1, character=3)),
+        msg_id="long-hover"))
+    await asyncio.sleep(3.0)
+    assert not task.done()  # M3's optimum takes far longer than this
+    client.protocol.notify(types.CANCEL_REQUEST, types.CancelParams(id="long-hover"))
+    with pytest.raises(Exception, match="cancel"):
+        await task
+    started = asyncio.get_running_loop().time()
+    solved = await request(client, "mmapf/solve", {"instance": str(EXAMPLES / "scenario1.toml")})
+    assert solved["optimal"]
+    assert asyncio.get_running_loop().time() - started < 10  # the one solver thread was freed
+    reports = [r for rs in client.progress_reports.values() for r in rs]
+    assert any(isinstance(r, types.WorkDoneProgressBegin) and "Explaining" in r.title for r in reports)
+    assert any(isinstance(r, types.WorkDoneProgressEnd) for r in reports)
