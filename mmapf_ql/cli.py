@@ -129,18 +129,65 @@ def _session_options(args: argparse.Namespace):
                           threads=args.threads, keep=not args.no_keep)
 
 
-def _print_output(output, as_json: bool, progress=None) -> bool:
-    """Print one script output; errors go to stderr. True when the line ran."""
+def _emit(record: dict | None, text: str, error: str | None, as_json: bool, progress=None) -> bool:
+    """Print one script line's result as `run` does (errors on stderr); True when it ran."""
     if progress is not None:
         progress.done()
-    if output.error is not None:
-        print(f"mmapf-ql: {output.error}", file=sys.stderr)
+    if error is not None:
+        print(f"mmapf-ql: {error}", file=sys.stderr)
         return False
     if as_json:
-        print(json.dumps(output.to_json()), flush=True)
+        print(json.dumps(record), flush=True)
     else:
-        print(output.render() + "\n", flush=True)
+        print(text + "\n", flush=True)
     return True
+
+
+def _print_output(output, as_json: bool, progress=None) -> bool:
+    if output.error is not None:
+        return _emit(None, "", str(output.error), as_json, progress)
+    return _emit(output.to_json(), output.render(), None, as_json, progress)
+
+
+def _run_connected(args: argparse.Namespace, text: str, name: str, base: Path) -> int:
+    from mmapf_ql.pipe.client import DaemonClient
+    from mmapf_ql.progress import StderrProgress
+
+    if args.save or args.restore:
+        raise InputError("--save and --restore work in-process only, not with --connect")
+    progress = StderrProgress("solving")
+    client = DaemonClient(args.connect, progress)
+    options = {"objective": args.objective, "time_limit": args.time_limit, "ties": args.ties,
+               "threads": args.threads, "keep": not args.no_keep}
+    ok = True
+    try:
+        client.call("open", {"base": str(base), "file": name, "options": options})
+        for number, raw in enumerate(text.splitlines(), 1):
+            result = client.call("line", {"line": number, "text": raw})
+            if not result.get("skip"):
+                ok &= _emit(result.get("json"), result.get("text", ""), result.get("error"), args.json, progress)
+    finally:
+        client.close()
+    return EXIT_OK if ok else EXIT_FAIL
+
+
+def cmd_daemon(args: argparse.Namespace) -> int:
+    import asyncio
+    import logging
+
+    from mmapf_ql.pipe.daemon import serve
+
+    logging.basicConfig(stream=sys.stderr, level=getattr(logging, args.log_level.upper()),
+                        format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    try:
+        asyncio.run(serve(Path(args.socket), ready=lambda: print(f"mmapf-ql daemon listening on {args.socket}",
+                                                                  file=sys.stderr, flush=True)))
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if Path(args.socket).is_socket():
+            Path(args.socket).unlink()
+    return EXIT_OK
 
 
 def cmd_explain(args: argparse.Namespace) -> int:
@@ -167,6 +214,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     from mmapf_ql.progress import StderrProgress
 
     text, name, base = read_script(args.script)
+    if args.connect:
+        return _run_connected(args, text, name, base)
     session = None
     if args.restore:
         path = Path(args.restore)
@@ -250,8 +299,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("script", help="a .mmq script, or - for standard input")
     p.add_argument("--save", help="write the session to a msgpack snapshot at the end")
     p.add_argument("--restore", help="start from a msgpack snapshot")
+    p.add_argument("--connect", metavar="SOCKET", help="run through a daemon (mmapf-ql daemon) at SOCKET")
     _engine_args(p)
     p.set_defaults(run=cmd_run)
+
+    p = sub.add_parser("daemon", help="serve scripts over msgpack-RPC on a Unix socket, with warm groundings")
+    p.add_argument("--socket", required=True, help="the socket file to create (owner-only)")
+    p.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"))
+    p.set_defaults(run=cmd_daemon)
 
     p = sub.add_parser("serve", help="the language server for .mmq scripts (LSP over stdio)")
     p.add_argument("--tcp", metavar="HOST:PORT", help="listen on a loopback TCP port instead of stdio")

@@ -283,7 +283,13 @@ class ProgramPool:
     def __init__(self, capacity: int = 24):
         self.capacity = capacity
         self._programs: dict[tuple, GroundedProgram] = {}
+        self._memos: dict[tuple, dict] = {}
         self._lock = threading.Lock()
+
+    def memo(self, instance: Instance, name: str) -> dict:
+        """A dictionary shared by every session of ``instance`` (answers, optimal plans)."""
+        with self._lock:
+            return self._memos.setdefault((instance, name), {})
 
     def get(self, instance: Instance, key: ProgramKey, threads: int = 1) -> GroundedProgram:
         pool_key = (instance, key, threads)

@@ -43,8 +43,9 @@ class Session:
         self.options = options or SessionOptions()
         self.progress = progress
         self.pool = pool or ProgramPool()
-        self._cache: dict[tuple, tuple[Answer, Plan | None]] = {}
-        self._optimum: dict[tuple, SolveResult] = {}
+        # shared through the pool: a second client of a daemon gets the answers the first one got
+        self._cache: dict[tuple, tuple[Answer, Plan | None]] = self.pool.memo(instance, "answers")
+        self._optimum: dict[tuple, SolveResult] = self.pool.memo(instance, "optima")
         self._cancelled = False
         self.steps: list[Step] = []
         self.last_alternative: tuple[Query, Plan] | None = None

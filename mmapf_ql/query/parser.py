@@ -300,14 +300,16 @@ class ScriptLine:
     error: QuerySyntaxError | None = None
 
 
+def parse_line(raw: str, number: int, file: str | None = None) -> ScriptLine | None:
+    """One script line; None for a blank or comment line."""
+    try:
+        statement = parse_statement(raw, number, file)
+    except QuerySyntaxError as exc:
+        return ScriptLine(number, raw, error=exc)
+    return ScriptLine(number, raw, statement) if statement is not None else None
+
+
 def parse_script(text: str, file: str | None = None) -> list[ScriptLine]:
-    """Every non-blank line, parsed on its own: a bad line never hides the ones after it."""
-    out = []
-    for number, raw in enumerate(text.splitlines(), 1):
-        if not raw.strip() or raw.lstrip().startswith("#"):
-            continue
-        try:
-            out.append(ScriptLine(number, raw, parse_statement(raw, number, file)))
-        except QuerySyntaxError as exc:
-            out.append(ScriptLine(number, raw, error=exc))
-    return [entry for entry in out if entry.statement is not None or entry.error is not None]
+    """Every statement line, parsed on its own: a bad line never hides the ones after it."""
+    lines = (parse_line(raw, number, file) for number, raw in enumerate(text.splitlines(), 1))
+    return [entry for entry in lines if entry is not None]
