@@ -1,7 +1,8 @@
 """mmapf-ql benchmarks: `make bench` (or `python bench/run.py [--quick]`).
 
 1. parse: a 1,000-line script through the query parser.
-2. explain: the paper's experiment (Tables 1-2). For each bundled instance, the optimal plan, every
+2. pipe: a script through the daemon twice (cold, then warm) against the in-process run.
+3. explain: the paper's experiment (Tables 1-2). For each bundled instance, the optimal plan, every
    query instance the paper would ask about it, each explained by mmapf-ql and by the seed-style
    baseline (bench/baseline.py). Prints the table in the paper's form plus the baseline ratio, and
    exits non-zero if the two disagree on any outcome or optimal cost.
@@ -44,6 +45,33 @@ def bench_parse() -> None:
     assert all(entry.error is None for entry in parsed)
     print(f"parse: 1,000-line script, median {statistics.median(runs) * 1000:.0f} ms over 5 runs "
           f"({len(parsed)} statements)\n")
+
+
+def bench_pipe(script: Path) -> None:
+    """A script through the daemon twice: the second run finds groundings and answers warm."""
+    import subprocess
+    import tempfile
+
+    def timed(*args: str) -> float:
+        started = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "mmapf_ql", *args], check=True, capture_output=True, cwd=ROOT)
+        return time.perf_counter() - started
+
+    with tempfile.TemporaryDirectory() as tmp:
+        sock = Path(tmp) / "bench.sock"
+        daemon = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(sock)],
+                                  stderr=subprocess.DEVNULL)
+        try:
+            while not sock.exists():
+                time.sleep(0.05)
+            local = timed("run", str(script))
+            first = timed("run", "--connect", str(sock), str(script))
+            second = timed("run", "--connect", str(sock), str(script))
+        finally:
+            daemon.terminate()
+            daemon.wait()
+    print(f"pipe: {script.name} in-process {local:.2f} s; through the daemon: first run {first:.2f} s, "
+          f"second run {second:.2f} s (warm, {first / second:.0f}x faster)\n")
 
 
 def outcome_key(answer) -> tuple:
@@ -121,6 +149,7 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=7)
     args = parser.parse_args()
     bench_parse()
+    bench_pipe(ROOT / "examples" / "tour.mmq")
     names = args.instances or (["m1", "warehouse12"] if args.quick else ["m1", "m2", "m3", "warehouse12"])
     ok = True
     for name in names:
