@@ -5,6 +5,7 @@
 %    vertex/1 edge/2 mode/3 obstacle/1 charging/1 agent/1 init/2 goal/2 waypoint/2
 %    init_battery/2, #const t (horizon), #const b (max battery),
 %    poss(A,T,X)   agent A may stand on vertex X at time T (reachability window),
+%    minLength(A,M) no plan of A is shorter than M (its waypoint tour; windows on only),
 %    relax(G)      constraint group G is relaxed into violate_* atoms and weak constraints,
 %    weight(C,W,P) weight W at priority P of the weak constraint for violate_C.
 %  Every constraint group derives its violate_* atoms once; the hard form rejects them unless
@@ -18,7 +19,8 @@ time(0..t).
 %  An agent that stops short of its goal (goal relaxed) stays parked where it stopped
 %  until the horizon: it is still on the floor, in the other agents' way.
 % ----------------------------------------------------------------------------------
-{ planLength(A,L) : time(L), poss(A,L,G) } = 1 :- agent(A), goal(A,G), not relax(goal).
+{ planLength(A,L) : time(L), poss(A,L,G), not shorter(A,L) } = 1 :- agent(A), goal(A,G), not relax(goal).
+shorter(A,L) :- minLength(A,M), time(L), L < M.     % below the waypoint-tour bound
 { planLength(A,L) : time(L) } = 1                :- agent(A), relax(goal).
 active(A,T) :- planLength(A,L), time(T), T < L.
 
@@ -45,14 +47,15 @@ occupies(A,T,X) :- parked(A,T,X).
 
 % ----------------------------------------------------------------------------------
 %  Battery: one unit per step off a charging station (intransit is off); on a station
-%  the agent may charge to b. Levels go below 0 only when the battery group is relaxed.
+%  the agent may charge to b. With the battery group relaxed an empty battery stays at 0
+%  (SEMANTICS.md lets it go below 0; only the moment it reaches 0 counts, so levels below
+%  0 need not be grounded).
 % ----------------------------------------------------------------------------------
-floor(0)  :- not relax(battery).
-floor(-t) :- relax(battery).
 batteryLevel(A,0,B) :- init_battery(A,B).
 { charge(A,T) } :- plan(A,T,X), charging(X), active(A,T).
 batteryLevel(A,T+1,b)   :- charge(A,T).
-batteryLevel(A,T+1,B-1) :- batteryLevel(A,T,B), active(A,T), not charge(A,T), floor(F), B > F.
+batteryLevel(A,T+1,B-1) :- batteryLevel(A,T,B), active(A,T), not charge(A,T), B > 0.
+batteryLevel(A,T+1,0)   :- batteryLevel(A,T,0), active(A,T), not charge(A,T), relax(battery).
 
 % ==================================================================================
 %  Constraint group: collision (vertex collisions, swaps, slow-edge conflicts)
@@ -94,9 +97,9 @@ violate_obstacle(A,T,X) :- plan(A,T,X), obstacle(X).
 
 % ==================================================================================
 %  Constraint group: battery (the level stays above 0 before the end of the plan;
-%  violate_min_battery marks the moment it runs out)
+%  violate_min_battery marks the moment it runs out, not the steps it stays empty)
 % ==================================================================================
-violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T).
+violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T), not batteryLevel(A,T-1,0).
 :- violate_min_battery(A,T,X), not relax(battery).
 :~ violate_min_battery(A,T,X), relax(battery), weight(min_battery,W,P). [W@P, vb, A,T]
 
@@ -111,3 +114,13 @@ violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T).
 #show violate_waypoint/2.
 #show violate_obstacle/3.
 #show violate_min_battery/3.
+
+% Ties: equally good answer sets that differ in what they violate (projection on violate_*).
+#project violate_collision/4.
+#project violate_swap/5.
+#project violate_slow_collision1/5.
+#project violate_slow_collision2/5.
+#project violate_goal/2.
+#project violate_waypoint/2.
+#project violate_obstacle/3.
+#project violate_min_battery/3.

@@ -17,7 +17,7 @@ from typing import Callable, Iterable, Sequence
 import clingo
 
 from mmapf_ql.model import INTRANSIT, AgentPlan, Instance, Name, Plan, Violation
-from mmapf_ql.program import CONSTRAINTS, ProgramKey, default_weights, program_facts
+from mmapf_ql.program import ProgramKey, default_weights, program_facts
 from mmapf_ql.resources import encoding
 
 log = logging.getLogger("mmapf_ql.solver")
@@ -62,6 +62,7 @@ class SolveResult:
     cost: tuple[int, ...] = ()
     models: int = 0
     seconds: float = 0.0
+    ties: tuple[tuple[Plan, tuple[Violation, ...]], ...] = ()  # other optimal answers, other violations
 
     @property
     def found(self) -> bool:
@@ -77,6 +78,7 @@ class _Best:
     symbols: list = field(default_factory=list)
     cost: list = field(default_factory=list)
     models: int = 0
+    optimal: list = field(default_factory=list)  # proven-optimal models' symbols (optN)
 
 
 class GroundedProgram:
@@ -96,7 +98,6 @@ class GroundedProgram:
         self.ctl.ground([("base", []), ("facts", [])])
         self.ground_seconds = time.perf_counter() - started
         self._grounded: set[QueryPart] = set()
-        self._blockers: dict[frozenset[Violation], int] = {}
         self._lock = threading.Lock()  # guards the running handle, for interrupt()
         self._solving = threading.Lock()  # one solve at a time: a Control is not thread-safe
         self._handle: clingo.SolveHandle | None = None
@@ -115,15 +116,16 @@ class GroundedProgram:
         return {"atoms": int(lp.get("atoms", 0)), "rules": int(lp.get("rules", 0))}
 
     # ---- solving -----------------------------------------------------------------------
-    def solve(self, active: Iterable[QueryPart] = (), fixed: Plan | None = None,
-              exclude: Iterable[frozenset[Violation]] = (), time_limit: float | None = None,
-              progress: Progress | None = None, near: Plan | None = None) -> SolveResult:
-        """Solve with the given query parts on; ``fixed`` pins a plan (assumptions), ``exclude``
-        rejects violation sets, ``near`` is the plan an answer should stay close to."""
+    def solve(self, active: Iterable[QueryPart] = (), fixed: Plan | None = None, ties: int = 1,
+              time_limit: float | None = None, progress: Progress | None = None,
+              near: Plan | None = None) -> SolveResult:
+        """Solve with the given query parts on. ``fixed`` pins a plan (assumptions); ``ties`` > 1
+        also collects that many equally good answers with different violations (optN, projected
+        on the violate_* atoms); ``near`` is the plan an answer should stay close to."""
         with self._solving:
-            return self._solve(set(active), fixed, exclude, time_limit, progress, near)
+            return self._solve(set(active), fixed, ties, time_limit, progress, near)
 
-    def _solve(self, active, fixed, exclude, time_limit, progress, near) -> SolveResult:
+    def _solve(self, active, fixed, ties, time_limit, progress, near) -> SolveResult:
         self.ensure(active)
         visited = {(p.agent, x) for p in near for x in p.path} if near is not None else set()
         self.ctl.assign_external(clingo.Function("near"), near is not None)
@@ -133,9 +135,6 @@ class GroundedProgram:
                                          (agent, v) in visited)
         for part in self._grounded:
             self.ctl.assign_external(part.external, part in active)
-        excluded = {self._blocker(v) for v in exclude}
-        for vset, literal in self._blockers.items():
-            self.ctl.assign_external(literal, literal in excluded)
         assumptions = self._assumptions(fixed) if fixed is not None else []
         started = time.perf_counter()
         self.calls += 1
@@ -144,13 +143,23 @@ class GroundedProgram:
         # Unsatisfiable-core optimisation proves optima fastest (2-3x on M2/M3); branch-and-bound
         # finds good plans early, which is what a time-limited anytime search reports.
         self.ctl.configuration.solver.opt_strategy = "bb,lin" if time_limit else "usc"
+        enumerate_ties = ties > 1
+        self.ctl.configuration.solve.opt_mode = "optN" if enumerate_ties else "opt"
+        self.ctl.configuration.solve.project = "project" if enumerate_ties else "no"
+        self.ctl.configuration.solve.models = 0  # 0: go on to the optimum (and, with optN, past it)
         best = _Best()
 
-        def on_model(model: clingo.Model) -> None:
+        def on_model(model: clingo.Model) -> bool:
             best.models += 1
+            if model.optimality_proven:
+                best.optimal.append(model.symbols(shown=True))
+                if not best.symbols or len(best.optimal) == 1:
+                    best.symbols, best.cost = best.optimal[0], list(model.cost)
+                return len(best.optimal) < ties
             best.symbols, best.cost = model.symbols(shown=True), list(model.cost)
             if progress:
                 progress(best.models, best.cost, time.perf_counter() - started)
+            return True
 
         with self.ctl.solve(assumptions=assumptions, on_model=on_model, async_=True) as handle:
             with self._lock:
@@ -170,9 +179,11 @@ class GroundedProgram:
             else:
                 status = "interrupted" if finished else "unknown"
             return SolveResult(status, seconds=seconds)
-        status = "feasible" if not finished or result.interrupted else "optimal"
+        stopped_early = enumerate_ties and len(best.optimal) >= ties  # enough ties: stopped on purpose
+        status = "feasible" if not finished or (result.interrupted and not stopped_early) else "optimal"
         plan, violations = self._decode(best.symbols)
-        return SolveResult(status, plan, violations, tuple(best.cost), best.models, seconds)
+        others = tuple(self._decode(symbols) for symbols in best.optimal[1:])
+        return SolveResult(status, plan, violations, tuple(best.cost), best.models, seconds, others)
 
     def interrupt(self) -> None:
         """Stop a running solve from another thread (LSP $/cancelRequest)."""
@@ -205,28 +216,6 @@ class GroundedProgram:
                     continue
                 out.append(literal if value else -literal)
         return out
-
-    def _blocker(self, violations: frozenset[Violation]) -> int:
-        """An external that, when true, rejects answer sets with exactly this violation set."""
-        if violations in self._blockers:
-            return self._blockers[violations]
-        wanted = {_violation_symbol(v) for v in violations}
-        with self.ctl.backend() as backend:
-            guard = backend.add_atom(clingo.Function("block", [clingo.Number(len(self._blockers))]))
-            backend.add_external(guard, clingo.TruthValue.False_)
-            other = backend.add_atom()
-            inside = []
-            for name, (_, arity) in CONSTRAINTS.items():
-                for atom in self.ctl.symbolic_atoms.by_signature(f"violate_{name}", arity):
-                    literal = backend.add_atom(atom.symbol)
-                    if atom.symbol in wanted:
-                        inside.append(literal)
-                    else:
-                        backend.add_rule([other], [literal])
-            if len(inside) == len(wanted):
-                backend.add_rule([], [guard, *inside, -other])
-        self._blockers[violations] = guard
-        return guard
 
     def _decode(self, symbols: Sequence[clingo.Symbol]) -> tuple[Plan, tuple[Violation, ...]]:
         steps: dict[Name, dict[int, Name]] = {}
@@ -262,18 +251,6 @@ def _violation(name: str, args: list[Name]) -> Violation:
     if name in ("goal", "waypoint"):
         return Violation(name, (args[0],), None, args[1])
     return Violation(name, (args[0],), args[1], args[2])  # obstacle, min_battery
-
-
-def _violation_symbol(v: Violation) -> clingo.Symbol:
-    agents = [to_symbol(a) for a in v.agents]
-    where = clingo.Function(INTRANSIT) if v.location == INTRANSIT else to_symbol(v.location)
-    if v.constraint in ("goal", "waypoint"):
-        args = [*agents, where]
-    elif v.to is not None:
-        args = [*agents, clingo.Number(v.time), where, to_symbol(v.to)]
-    else:
-        args = [*agents, clingo.Number(v.time), where]
-    return clingo.Function(f"violate_{v.constraint}", args)
 
 
 class ProgramPool:

@@ -9,6 +9,7 @@ cuts off a plan the program allows.
 from __future__ import annotations
 
 import heapq
+import itertools
 
 from mmapf_ql.model import Instance, Name
 
@@ -36,10 +37,38 @@ def distances(instance: Instance, source: Name, passable, reverse: bool = False)
     return dist
 
 
+def _passable(instance: Instance, relaxed: frozenset[str]):
+    if "obstacle" in relaxed:
+        return lambda v: True
+    return lambda v: v not in instance.obstacles
+
+
+def min_lengths(instance: Instance, relaxed: frozenset[str]) -> dict[Name, int]:
+    """Per agent, a lower bound on its plan length: the shortest walk from its start through
+    all its waypoints (in the best order) to its goal. With waypoints relaxed only the goal
+    counts; with the goal relaxed an agent may stop anywhere (0)."""
+    passable = _passable(instance, relaxed)
+    out: dict[Name, int] = {}
+    for agent in instance.agents:
+        if "goal" in relaxed:
+            out[agent.id] = 0
+            continue
+        stops = [] if "waypoint" in relaxed else list(dict.fromkeys(agent.waypoints))
+        points = [agent.start, *stops, agent.goal]
+        dist = {p: distances(instance, p, passable) for p in points}
+        far = lambda a, b: dist[a].get(b, UNREACHABLE)  # noqa: E731
+        if len(stops) <= 6:
+            best = min((sum(far(a, b) for a, b in zip((agent.start, *order), (*order, agent.goal)))
+                        for order in itertools.permutations(stops)), default=far(agent.start, agent.goal))
+        else:  # too many orders to try: the farthest single detour is still a bound
+            best = max([far(agent.start, agent.goal)] + [far(agent.start, w) + far(w, agent.goal) for w in stops])
+        out[agent.id] = min(best, UNREACHABLE)
+    return out
+
+
 def windows(instance: Instance, relaxed: frozenset[str]) -> dict[Name, dict[Name, tuple[int, int]]]:
     """Per agent, per vertex, the time interval [earliest, latest] it may stand there."""
-    through_obstacles = "obstacle" in relaxed
-    passable = (lambda v: True) if through_obstacles else (lambda v: v not in instance.obstacles)
+    passable = _passable(instance, relaxed)
     out: dict[Name, dict[Name, tuple[int, int]]] = {}
     for agent in instance.agents:
         early = distances(instance, agent.start, passable)

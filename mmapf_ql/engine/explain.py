@@ -84,26 +84,15 @@ def _explain_unsat(session, answer: Answer, stats: Stats) -> None:
 
 def _minimal_sets(session, relaxed: frozenset[str], active, program: str, stats: Stats,
                   query: Query | None) -> list[Counterfactual]:
-    """Up to ``ties`` distinct violation sets of minimal penalty, most informative first."""
-    first = session.solve(relaxed, active)
-    stats.add(first)
-    if not first.found:
+    """Up to ``ties`` distinct violation sets of the optimal answers (equal penalty and plan
+    cost), most informative first; one solver call."""
+    result = session.solve(relaxed, active, ties=session.options.ties)
+    stats.add(result)
+    if not result.found:
         return [Counterfactual(program, (), None)]
-    found = [first]
-    target = _tie_key(session, first)
-    while first.optimal and len(found) < session.options.ties:
-        more = session.solve(relaxed, active, exclude=[frozenset(r.violations) for r in found])
-        stats.add(more)
-        if not more.found or not more.optimal or _tie_key(session, more) != target:
-            break
-        found.append(more)
-    found.sort(key=lambda r: _informative(r.violations, query))
-    return [Counterfactual(program, r.violations, r.plan) for r in found]
-
-
-def _tie_key(session, result) -> tuple:
-    """Answer sets tie when they are equally good: the same penalty and the same plan cost."""
-    return session.options.penalty(result.violations), result.plan.cost.key(session.options.objective)
+    found = [(result.plan, result.violations), *result.ties]
+    found.sort(key=lambda pv: _informative(pv[1], query))
+    return [Counterfactual(program, violations, plan) for plan, violations in found]
 
 
 def _informative(violations: tuple[Violation, ...], query: Query | None) -> tuple:

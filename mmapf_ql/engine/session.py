@@ -162,10 +162,10 @@ class Session:
         return self.pool.get(self.instance, self.options.key(relaxed), self.options.threads)
 
     def solve(self, relaxed: frozenset[str], active: list[QueryPart], fixed: Plan | None = None,
-              exclude=(), near: Plan | None = None) -> SolveResult:
+              ties: int = 1, near: Plan | None = None) -> SolveResult:
         if self._cancelled:
             raise Cancelled()
-        result = self.program(relaxed).solve(active, fixed=fixed, exclude=exclude,
+        result = self.program(relaxed).solve(active, fixed=fixed, ties=ties,
                                              time_limit=self.options.time_limit, progress=self.progress,
                                              near=near)
         if self._cancelled or result.status == "interrupted":
