@@ -5,7 +5,8 @@
 %    vertex/1 edge/2 mode/3 obstacle/1 charging/1 agent/1 init/2 goal/2 waypoint/2
 %    init_battery/2, #const t (horizon), #const b (max battery),
 %    poss(A,T,X)   agent A may stand on vertex X at time T (reachability window),
-%    minLength(A,M) no plan of A is shorter than M (its waypoint tour; windows on only),
+%    goalDistance(A,G), tourLength(A,W): the shortest way to A's goal, and through all its
+%                  waypoints to its goal (windows on only; see the redundant constraints),
 %    relax(G)      constraint group G is relaxed into violate_* atoms and weak constraints,
 %    weight(C,W,P) weight W at priority P of the weak constraint for violate_C.
 %  Every constraint group derives its violate_* atoms once; the hard form rejects them unless
@@ -19,8 +20,7 @@ time(0..t).
 %  An agent that stops short of its goal (goal relaxed) stays parked where it stopped
 %  until the horizon: it is still on the floor, in the other agents' way.
 % ----------------------------------------------------------------------------------
-{ planLength(A,L) : time(L), poss(A,L,G), not shorter(A,L) } = 1 :- agent(A), goal(A,G), not relax(goal).
-shorter(A,L) :- minLength(A,M), time(L), L < M.     % below the waypoint-tour bound
+{ planLength(A,L) : time(L), poss(A,L,G) } = 1 :- agent(A), goal(A,G), not relax(goal).
 { planLength(A,L) : time(L) } = 1                :- agent(A), relax(goal).
 active(A,T) :- planLength(A,L), time(T), T < L.
 
@@ -124,3 +124,10 @@ violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T), not
 #project violate_waypoint/2.
 #project violate_obstacle/3.
 #project violate_min_battery/3.
+% Redundant with the rules above, stated so the solver need not rediscover them: a plan
+% shorter than the way to the goal misses the goal; one shorter than the waypoint tour
+% misses the goal or a waypoint (bounds from mmapf_ql.windows, valid for this relaxation).
+missesWaypoint(A) :- violate_waypoint(A,_).
+missesGoal(A) :- violate_goal(A,_).
+:- planLength(A,L), goalDistance(A,G), L < G, not missesGoal(A).
+:- planLength(A,L), tourLength(A,W), L < W, not missesGoal(A), not missesWaypoint(A).

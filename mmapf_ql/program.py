@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mmapf_ql.model import Instance
-from mmapf_ql.windows import min_lengths, windows
+from mmapf_ql.windows import tour_lengths, windows
 
 GROUPS = ("collision", "goal", "waypoint", "obstacle", "battery")
 """The constraint groups that can be relaxed, as the encoding names them."""
@@ -55,7 +55,8 @@ def program_facts(instance: Instance, key: ProgramKey) -> str:
     if key.pruning:
         for agent, spans in windows(instance, key.relaxed).items():
             out += [f"poss({agent},{lo}..{hi},{v})." for v, (lo, hi) in spans.items()]
-        out += [f"minLength({agent},{m})." for agent, m in min_lengths(instance, key.relaxed).items()]
+        out += [f"goalDistance({a},{m})." for a, m in tour_lengths(instance, key.relaxed, waypoints=False).items()]
+        out += [f"tourLength({a},{m})." for a, m in tour_lengths(instance, key.relaxed).items()]
     else:
         out += [f"poss(A,0..{instance.horizon},X) :- agent(A), vertex(X)."]
     out += [f"relax({g})." for g in sorted(key.relaxed)]

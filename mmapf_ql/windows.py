@@ -43,17 +43,14 @@ def _passable(instance: Instance, relaxed: frozenset[str]):
     return lambda v: v not in instance.obstacles
 
 
-def min_lengths(instance: Instance, relaxed: frozenset[str]) -> dict[Name, int]:
-    """Per agent, a lower bound on its plan length: the shortest walk from its start through
-    all its waypoints (in the best order) to its goal. With waypoints relaxed only the goal
-    counts; with the goal relaxed an agent may stop anywhere (0)."""
+def tour_lengths(instance: Instance, relaxed: frozenset[str], waypoints: bool = True) -> dict[Name, int]:
+    """Per agent, the shortest walk from its start (through all its waypoints, in the best
+    order, if ``waypoints``) to its goal: no plan that reaches its goal (and visits its
+    waypoints) is shorter. Obstacles count as passable when they are relaxed."""
     passable = _passable(instance, relaxed)
     out: dict[Name, int] = {}
     for agent in instance.agents:
-        if "goal" in relaxed:
-            out[agent.id] = 0
-            continue
-        stops = [] if "waypoint" in relaxed else list(dict.fromkeys(agent.waypoints))
+        stops = list(dict.fromkeys(agent.waypoints)) if waypoints else []
         points = [agent.start, *stops, agent.goal]
         dist = {p: distances(instance, p, passable) for p in points}
         far = lambda a, b: dist[a].get(b, UNREACHABLE)  # noqa: E731

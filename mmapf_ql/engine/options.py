@@ -16,7 +16,7 @@ class SessionOptions:
     weights: tuple[tuple[str, int, int], ...] = field(
         default_factory=lambda: tuple((c, 1, DEFAULT_PRIORITY) for c in CONSTRAINTS))
     ties: int = 3  # equally minimal violation sets to report
-    threads: int = 1
+    threads: int = 1  # more makes clingo a parallel portfolio: faster on hard programs, not deterministic
     keep: bool = True  # an alternative's constraint is kept and it becomes the current plan
 
     def apply(self, setting: SetOption) -> SessionOptions:
