@@ -5,8 +5,7 @@
 %    vertex/1 edge/2 mode/3 obstacle/1 charging/1 agent/1 init/2 goal/2 waypoint/2
 %    init_battery/2, #const t (horizon), #const b (max battery),
 %    poss(A,T,X)   agent A may stand on vertex X at time T (reachability window),
-%    goalDistance(A,G), tourLength(A,W): the shortest way to A's goal, and through all its
-%                  waypoints to its goal (windows on only; see the redundant constraints),
+%    window/3, goalDistance/3, tourLength/3: bounds for the redundant constraints (below),
 %    relax(G)      constraint group G is relaxed into violate_* atoms and weak constraints,
 %    weight(C,W,P) weight W at priority P of the weak constraint for violate_C.
 %  Every constraint group derives its violate_* atoms once; the hard form rejects them unless
@@ -124,10 +123,19 @@ violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T), not
 #project violate_waypoint/2.
 #project violate_obstacle/3.
 #project violate_min_battery/3.
-% Redundant with the rules above, stated so the solver need not rediscover them: a plan
-% shorter than the way to the goal misses the goal; one shorter than the waypoint tour
-% misses the goal or a waypoint (bounds from mmapf_ql.windows, valid for this relaxation).
+% ==================================================================================
+%  Redundant constraints: consequences of the rules above, stated so the solver need not
+%  rediscover them while it proves an optimum (facts from mmapf_ql.windows):
+%    window(A,T,X)          the window with every constraint hard (given when windowed),
+%    goalDistance(A,G,K), tourLength(A,W,K): the shortest way to A's goal (through all its
+%                           waypoints), with obstacles impassable (K=hard) or passable (K=soft).
+%  An agent that reaches its goal and stands on no obstacle stays inside its hard window and
+%  is no shorter than its hard bounds; with obstacles relaxed the soft bounds hold for all.
+% ==================================================================================
+missesGoal(A)     :- violate_goal(A,_).
 missesWaypoint(A) :- violate_waypoint(A,_).
-missesGoal(A) :- violate_goal(A,_).
-:- planLength(A,L), goalDistance(A,G), L < G, not missesGoal(A).
-:- planLength(A,L), tourLength(A,W), L < W, not missesGoal(A), not missesWaypoint(A).
+hitsObstacle(A)   :- violate_obstacle(A,_,_).
+exempt(A,hard) :- hitsObstacle(A).
+:- plan(A,T,X), vertex(X), windowed, not window(A,T,X), not missesGoal(A), not hitsObstacle(A).
+:- planLength(A,L), goalDistance(A,G,K), L < G, not missesGoal(A), not exempt(A,K).
+:- planLength(A,L), tourLength(A,W,K), L < W, not missesGoal(A), not missesWaypoint(A), not exempt(A,K).

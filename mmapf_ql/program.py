@@ -50,13 +50,28 @@ def instance_facts(instance: Instance) -> list[str]:
     return out
 
 
+def _bounds(instance: Instance, relaxed: frozenset[str]) -> list[str]:
+    """Facts for the encoding's redundant constraints: hard windows and plan-length bounds."""
+    out = []
+    if relaxed:
+        out.append("windowed.")
+        for agent, spans in windows(instance, frozenset()).items():
+            out += [f"window({agent},{lo}..{hi},{v})." for v, (lo, hi) in spans.items()]
+    kinds = [("hard", frozenset())] + ([("soft", frozenset({"obstacle"}))] if "obstacle" in relaxed else [])
+    for kind, assumed in kinds:
+        for a, m in tour_lengths(instance, assumed, waypoints=False).items():
+            out.append(f"goalDistance({a},{m},{kind}).")
+        for a, m in tour_lengths(instance, assumed).items():
+            out.append(f"tourLength({a},{m},{kind}).")
+    return out
+
+
 def program_facts(instance: Instance, key: ProgramKey) -> str:
     out = instance_facts(instance)
     if key.pruning:
         for agent, spans in windows(instance, key.relaxed).items():
             out += [f"poss({agent},{lo}..{hi},{v})." for v, (lo, hi) in spans.items()]
-        out += [f"goalDistance({a},{m})." for a, m in tour_lengths(instance, key.relaxed, waypoints=False).items()]
-        out += [f"tourLength({a},{m})." for a, m in tour_lengths(instance, key.relaxed).items()]
+        out += _bounds(instance, key.relaxed)
     else:
         out += [f"poss(A,0..{instance.horizon},X) :- agent(A), vertex(X)."]
     out += [f"relax({g})." for g in sorted(key.relaxed)]
