@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench bench-quick clean
 
 $(VENV)/.base: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,9 @@ test: $(VENV)/.test
 
 bench: $(VENV)/.test
 	$(PY) bench/run.py
+
+bench-quick: $(VENV)/.test
+	$(PY) bench/run.py --quick
 
 clean:
 	rm -rf $(VENV) build dist *.egg-info

@@ -6,6 +6,8 @@
    query instance the paper would ask about it, each explained by mmapf-ql and by the seed-style
    baseline (bench/baseline.py). Prints the table in the paper's form plus the baseline ratio, and
    exits non-zero if the two disagree on any outcome or optimal cost.
+4. scaling: agents 2 -> 8 on a fixed floor, width 10 -> 40 with 2 agents; table and SVG plots in
+   bench/results/.
 """
 
 from __future__ import annotations
@@ -79,9 +81,9 @@ def outcome_key(answer) -> tuple:
     return answer.outcome, cost
 
 
-def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool) -> bool:
+def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool, threads: int = 1) -> bool:
     instance = load_instance(ROOT / "examples" / f"{name}.toml")
-    options = SessionOptions(keep=False)
+    options = SessionOptions(keep=False, threads=threads)
     fast = Session(instance, options=options)
     started = time.perf_counter()
     plan = fast.current_plan()
@@ -147,13 +149,18 @@ def main() -> int:
     parser.add_argument("--instances", nargs="*", help="instances from examples/ (default: all four)")
     parser.add_argument("--no-baseline", action="store_true")
     parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--threads", type=int, default=1, help="clingo threads, for both engines")
+    parser.add_argument("--no-scaling", action="store_true")
     args = parser.parse_args()
     bench_parse()
     bench_pipe(ROOT / "examples" / "tour.mmq")
     names = args.instances or (["m1", "warehouse12"] if args.quick else ["m1", "m2", "m3", "warehouse12"])
     ok = True
     for name in names:
-        ok &= bench_explain(name, 2 if args.quick else None, args.seed, not args.no_baseline)
+        ok &= bench_explain(name, 2 if args.quick else None, args.seed, not args.no_baseline, args.threads)
+    if not args.no_scaling:
+        from scaling import run as run_scaling
+        run_scaling(ROOT / "bench" / "results", args.quick)
     return 0 if ok else 1
 
 

@@ -152,7 +152,8 @@ async def test_a_failing_request_then_a_good_one(client: LanguageClient):
     assert record["outcome"] == "alternative"
 
 
-M3_SCRIPT = f'load "{EXAMPLES / "m3.toml"}"\nwhy does agent 1 visit 25\n'
+# Charging never, on M3's long floor, is necessary, and its relaxed program takes minutes.
+M3_SCRIPT = f'load "{EXAMPLES / "m3.toml"}"\nwhy doesn\'t agent 1 charge less than 1 time\n'
 
 
 @pytest.mark.asyncio
@@ -163,7 +164,7 @@ async def test_cancel_a_long_solve_and_progress(client: LanguageClient):
                                                      position=types.Position(line=1, character=3)),
         msg_id="long-hover"))
     await asyncio.sleep(3.0)
-    assert not task.done()  # M3's optimum takes far longer than this
+    assert not task.done()  # the relaxed program takes far longer than this
     client.protocol.notify(types.CANCEL_REQUEST, types.CancelParams(id="long-hover"))
     with pytest.raises(Exception, match="cancel"):
         await task
