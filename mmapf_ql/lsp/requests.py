@@ -94,6 +94,27 @@ async def _run(ls, doc: Document, work, title: str | None = None):
         raise JsonRpcInvalidParams(str(exc)) from None
 
 
+def _solve_record(session, plan) -> dict:
+    record = plan_to_json(plan) if plan is not None else {"plan": None, "charges": None}
+    return {**record, "cost": plan.cost.to_json() if plan else None, "status": session.current_status,
+            "optimal": session.current_status in ("optimal", "unsatisfiable")}
+
+
+def _state_record(session, plan) -> dict:
+    return {"instance": session.instance.name, "plan": plan_to_json(plan) if plan is not None else None,
+            "assumptions": [print_query(q) for q in session.kept], "options": session.options.to_json()}
+
+
+async def _about_session(ls, params, record, title: str | None = None) -> dict:
+    """``record(session, current plan)`` for the session a request names, on the solver thread."""
+    doc = _document(ls, params)
+
+    def work():
+        session = _session_before(doc, _line(params))
+        return record(session, session.current_plan())
+    return await _run(ls, doc, work, title)
+
+
 def register(server) -> None:
     @server.feature(EXPLAIN)
     async def explain(ls, params):
@@ -101,25 +122,8 @@ def register(server) -> None:
 
     @server.feature(SOLVE)
     async def solve(ls, params):
-        doc = _document(ls, params)
-
-        def work():
-            session = _session_before(doc, _line(params))
-            plan = session.current_plan()
-            record = plan_to_json(plan) if plan is not None else {"plan": None, "charges": None}
-            return {**record, "cost": plan.cost.to_json() if plan else None, "status": session.current_status,
-                    "optimal": session.current_status in ("optimal", "unsatisfiable")}
-        return await _run(ls, doc, work, "Solving")
+        return await _about_session(ls, params, _solve_record, "Solving")
 
     @server.feature(STATE)
     async def state(ls, params):
-        doc = _document(ls, params)
-
-        def work():
-            session = _session_before(doc, _line(params))
-            plan = session.current_plan()
-            return {"instance": session.instance.name,
-                    "plan": plan_to_json(plan) if plan is not None else None,
-                    "assumptions": [print_query(q) for q in session.kept],
-                    "options": session.options.to_json()}
-        return await _run(ls, doc, work)
+        return await _about_session(ls, params, _state_record)
