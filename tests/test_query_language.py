@@ -50,6 +50,10 @@ TABLE = [
     ("why does agent 1 charge at step 5", Q("QC2", 1, time=5)),
     ("why does robot 1 move from cell 4 to location 14 at time step 5", Q("QP5", 1, 4, 14, time=5)),
     ("why does agent 1 visit vertex 55 at step 7 ?", Q("QP3", 1, 55, time=7)),
+    # the paper's own phrasing
+    ("Why does Robot 2 wait at Cell 8 (at any time)?", Q("QW1", 2, 8)),
+    ("why does robot 1 move from cell 4 to cell 14 at any time", Q("QP4", 1, 4, 14)),
+    ("Why does Agent 1 charge at location 14 (at any time)?", Q("QC1", 1, 14)),
     # names: numbers or ASP constants
     ("why does agent r1 visit dock_a", Q("QP2", "r1", "dock_a")),
     ("why does robot picker2 move from dock_a to aisle_3", Q("QP4", "picker2", "dock_a", "aisle_3")),

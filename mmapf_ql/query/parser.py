@@ -70,6 +70,9 @@ class _ToAst(Transformer):
     def time_word(self, children):
         return []
 
+    def any_time(self, children):
+        return []
+
     def _query(self, type_id: str, children, meta) -> Query:
         fields: dict[str, object] = {}
         names = []
