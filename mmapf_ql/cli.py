@@ -334,7 +334,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"mmapf-ql: {exc}", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
-        print("mmapf-ql: interrupted", file=sys.stderr)
+        print("\nmmapf-ql: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # the reader went away (`| head`): not an error worth a traceback
         sys.stdout = open(os.devnull, "w")

@@ -165,10 +165,13 @@ class GroundedProgram:
             with self._lock:
                 self._handle = handle
             try:
-                finished = handle.wait(time_limit) if time_limit else handle.wait()
+                finished = _wait(handle, time_limit)
                 if not finished:
                     handle.cancel()
                 result = handle.get()
+            except KeyboardInterrupt:  # Ctrl-C: stop clingo too, then let the caller report it
+                handle.cancel()
+                raise
             finally:
                 with self._lock:
                     self._handle = None
@@ -241,6 +244,17 @@ class GroundedProgram:
 
     def weights(self) -> dict[str, tuple[int, int]]:
         return {c: (w, p) for c, w, p in (self.key.weights or default_weights())}
+
+
+def _wait(handle: clingo.SolveHandle, time_limit: float | None) -> bool:
+    """Wait for the search in short slices, so Ctrl-C is noticed; False when the limit ran out."""
+    deadline = time.perf_counter() + time_limit if time_limit else None
+    while True:
+        step = 0.2 if deadline is None else max(0.0, min(0.2, deadline - time.perf_counter()))
+        if handle.wait(step):
+            return True
+        if deadline is not None and time.perf_counter() >= deadline:
+            return False
 
 
 def _violation(name: str, args: list[Name]) -> Violation:
