@@ -76,9 +76,16 @@ def bench_pipe(script: Path) -> None:
           f"second run {second:.2f} s (warm, {first / second:.0f}x faster)\n")
 
 
-def outcome_key(answer) -> tuple:
-    cost = answer.alternative.cost.to_json() if answer.alternative else None
-    return answer.outcome, cost
+def outcome_key(answer, objective: str = "soc") -> tuple:
+    """What both engines must agree on: the outcome, the comparison, the optimal cost under the
+    objective (other cost fields, such as the makespan under soc, are not optimised), and how
+    many constraints the counterfactuals break."""
+    alt = answer.alternative
+    broken: dict[str, int] = {}
+    for cf in answer.counterfactuals:
+        broken[cf.program] = min(broken.get(cf.program, 1 << 30), len(cf.violations))
+    return (answer.outcome, alt.comparison if alt else None, alt.cost.key(objective) if alt else None,
+            tuple(sorted(broken.items())))
 
 
 def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool, threads: int = 1) -> bool:
