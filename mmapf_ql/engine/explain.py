@@ -11,6 +11,7 @@ from __future__ import annotations
 from mmapf_ql.engine.answer import Alternative, Answer, Counterfactual, Stats
 from mmapf_ql.engine.narrate import narrate
 from mmapf_ql.engine.revise import revise
+from mmapf_ql.engine.session import part
 from mmapf_ql.model import Cost, Plan, Violation
 from mmapf_ql.query.ast import Query
 from mmapf_ql.query.printer import print_query
@@ -37,7 +38,7 @@ def explain(session, query: Query) -> tuple[Answer, Plan | None]:
         return answer, None
     current = session.require_plan()
     answer.current = current
-    active = [*session.kept_parts(), _part(query)]
+    active = [*session.kept_parts(), part(query)]
     hard = session.solve(frozenset(), active, near=current)
     stats.add(hard)
     alternative = None
@@ -61,11 +62,6 @@ def explain(session, query: Query) -> tuple[Answer, Plan | None]:
         answer.counterfactuals += _minimal_sets(session, relevant, active, "any-plan", stats, query)
     answer.explanation = narrate(answer, query, session.options)
     return answer, alternative
-
-
-def _part(query: Query):
-    from mmapf_ql.engine.session import part
-    return part(query)
 
 
 def _explain_unsat(session, answer: Answer, stats: Stats) -> None:
