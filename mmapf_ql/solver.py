@@ -98,6 +98,7 @@ class GroundedProgram:
         self.ctl.ground([("base", []), ("facts", [])])
         self.ground_seconds = time.perf_counter() - started
         self._grounded: set[QueryPart] = set()
+        self._was: set[tuple[Name, Name]] = set()  # the was/2 externals currently true
         self._lock = threading.Lock()  # guards the running handle, for interrupt()
         self._solving = threading.Lock()  # one solve at a time: a Control is not thread-safe
         self._handle: clingo.SolveHandle | None = None
@@ -127,12 +128,11 @@ class GroundedProgram:
 
     def _solve(self, active, fixed, ties, time_limit, progress, near) -> SolveResult:
         self.ensure(active)
-        visited = {(p.agent, x) for p in near for x in p.path} if near is not None else set()
+        visited = {(p.agent, x) for p in near for x in p.path if x != INTRANSIT} if near is not None else set()
         self.ctl.assign_external(clingo.Function("near"), near is not None)
-        for agent in self.instance.agent_ids:
-            for v in self.instance.vertices:
-                self.ctl.assign_external(clingo.Function("was", [to_symbol(agent), to_symbol(v)]),
-                                         (agent, v) in visited)
+        for agent, v in visited ^ self._was:  # externals start false; only changes are assigned
+            self.ctl.assign_external(clingo.Function("was", [to_symbol(agent), to_symbol(v)]), (agent, v) in visited)
+        self._was = visited
         for part in self._grounded:
             self.ctl.assign_external(part.external, part in active)
         assumptions = self._assumptions(fixed) if fixed is not None else []
