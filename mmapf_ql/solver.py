@@ -99,6 +99,7 @@ class GroundedProgram:
         self.ground_seconds = time.perf_counter() - started
         self._grounded: set[QueryPart] = set()
         self._was: set[tuple[Name, Name]] = set()  # the was/2 externals currently true
+        self._active: set[QueryPart] = set()  # the query externals currently true
         self._lock = threading.Lock()  # guards the running handle, for interrupt()
         self._solving = threading.Lock()  # one solve at a time: a Control is not thread-safe
         self._handle: clingo.SolveHandle | None = None
@@ -133,8 +134,9 @@ class GroundedProgram:
         for agent, v in visited ^ self._was:  # externals start false; only changes are assigned
             self.ctl.assign_external(clingo.Function("was", [to_symbol(agent), to_symbol(v)]), (agent, v) in visited)
         self._was = visited
-        for part in self._grounded:
+        for part in active ^ self._active:  # query externals: only the changes are assigned
             self.ctl.assign_external(part.external, part in active)
+        self._active = active
         assumptions = self._assumptions(fixed) if fixed is not None else []
         started = time.perf_counter()
         self.calls += 1
@@ -153,7 +155,7 @@ class GroundedProgram:
             best.models += 1
             if model.optimality_proven:
                 best.optimal.append(model.symbols(shown=True))
-                if not best.symbols or len(best.optimal) == 1:
+                if len(best.optimal) == 1:  # the first proven optimum represents the answer
                     best.symbols, best.cost = best.optimal[0], list(model.cost)
                 return len(best.optimal) < ties
             best.symbols, best.cost = model.symbols(shown=True), list(model.cost)

@@ -1,8 +1,8 @@
 """A session: the hypothetical-reasoning state the paper's Π^k_h builds up over queries.
 
 It holds the instance, the current plan, the stack of constraints kept from earlier queries and
-the options; and it owns one grounded program per relaxation set, so the second question about
-a warehouse is answered without grounding again.
+the options; its grounded programs (one per relaxation set) and answers live in a ProgramPool,
+so the second question about a warehouse is answered without grounding again.
 """
 
 from __future__ import annotations
@@ -117,11 +117,10 @@ class Session:
         """Keep the query's constraint without asking. If the current plan breaks it, the optimum
         of the new Π becomes the current plan (returned); otherwise the plan stays."""
         current = self.current_plan()
+        active = [*self.kept_parts(), part(query)]
         replacement = None
-        if current is not None:
-            check = self.solve(frozenset(), [*self.kept_parts(), part(query)], fixed=current)
-            if not check.found:
-                replacement = self.solve(frozenset(), [*self.kept_parts(), part(query)]).plan
+        if current is not None and not self.solve(frozenset(), active, fixed=current).found:
+            replacement = self.solve(frozenset(), active).plan
         self.steps.append(Step(query, current))
         if replacement is not None or current is None:
             self._set_current(replacement)
