@@ -55,10 +55,7 @@ def explain(session, query: Query) -> tuple[Answer, Plan | None]:
             if revised is not None:
                 fixed = session.solve(relevant, active, fixed=revised)
                 stats.add(fixed)
-                answer.counterfactuals.append(
-                    Counterfactual("current-plan", fixed.violations, fixed.plan if fixed.found else revised))
-                if not fixed.found:
-                    answer.counterfactuals[-1] = Counterfactual("current-plan", (), None)
+                answer.counterfactuals.append(Counterfactual("current-plan", fixed.violations, fixed.plan))
         answer.counterfactuals += _minimal_sets(session, relevant, active, "any-plan", stats, query)
     answer.explanation = narrate(answer, query, session.options)
     return answer, alternative

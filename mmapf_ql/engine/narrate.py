@@ -66,10 +66,8 @@ def _necessary(answer: Answer, query: Query, subject: str) -> str:
             sentences.append(f"{subject} in the current plan; otherwise {_consequences(cf)}.")
     found = [c for c in others if c.plan is not None]
     if not found:
-        sentences.append(f"{'Also, with' if current else subject + ';'} no plan exists even when {relaxed} "
-                         f"may be violated, so these constraints do not explain it."
-                         if current else f"{subject}: no plan exists even when {relaxed} may be violated, "
-                                         f"so these constraints do not explain it.")
+        tail = f"no plan exists even when {relaxed} may be violated, so these constraints do not explain it."
+        sentences.append(f"Also, {tail}" if current else f"{subject}: {tail}")
         return " ".join(sentences)
     options = ", or ".join(_consequences(c) for c in found)
     if current:

@@ -12,7 +12,6 @@ from lsprotocol import types
 
 from mmapf_ql.engine.applies import does_not_apply
 from mmapf_ql.errors import InputError
-from mmapf_ql.formats import load_instance
 from mmapf_ql.lsp.documents import Document
 from mmapf_ql.query import Assume, Load, Query
 from mmapf_ql.query.semantic import problems
@@ -46,7 +45,7 @@ def static_diagnostics(doc: Document) -> list[types.Diagnostic]:
         span = st.span
         if isinstance(st, Load):
             try:
-                instance = load_instance(doc.base / st.path)
+                instance = doc.instance_of(doc.base / st.path)
             except InputError as exc:
                 instance = None
                 out.append(_diagnostic(line_range(entry.line, span.column, span.end_column), str(exc)))

@@ -35,7 +35,8 @@ class Document:
         self.uri, self.path, self.pool = uri, path, pool
         self.base = path.parent if path else Path.cwd()
         self.lock = threading.RLock()  # one evaluation of a document at a time
-        self._sessions: dict[Path, tuple[float, Session]] = {}
+        self._instances: dict[Path, tuple[float, Instance]] = {}  # by file, with its mtime
+        self._sessions: dict[Path, Session] = {}
         self.progress: Progress | None = None
         self.update(text)
 
@@ -44,26 +45,25 @@ class Document:
         self.lines = parse_script(text, str(self.path) if self.path else self.uri)
 
     # ---- sessions ------------------------------------------------------------------------
-    def _known(self, path: Path) -> tuple[Path, float, Session | None]:
+    def instance_of(self, path: Path) -> Instance:
+        """The instance in a file, read again only when the file changed."""
         path = path.resolve()
         try:
             stamp = path.stat().st_mtime
         except OSError:
             raise InputError(f"instance file not found: {path}") from None
-        known = self._sessions.get(path)
-        return path, stamp, known[1] if known and known[0] == stamp else None
-
-    def instance_of(self, path: Path) -> Instance:
-        _, _, session = self._known(path)
-        return session.instance if session is not None else load_instance(path.resolve())
+        known = self._instances.get(path)
+        if known is None or known[0] != stamp:
+            known = self._instances[path] = (stamp, load_instance(path))
+        return known[1]
 
     def open_session(self, path: Path, options: SessionOptions) -> Session:
-        path, stamp, session = self._known(path)
-        if session is not None:
+        instance = self.instance_of(path)
+        session = self._sessions.get(path.resolve())
+        if session is not None and session.instance is instance:
             session.restart(options)
         else:
-            session = Session(load_instance(path), options=options, pool=self.pool)
-            self._sessions[path] = (stamp, session)
+            session = self._sessions[path.resolve()] = Session(instance, options=options, pool=self.pool)
         session.progress = self._report
         return session
 
@@ -72,7 +72,7 @@ class Document:
             self.progress(models, cost, elapsed)
 
     def interrupt(self) -> None:
-        for _, session in list(self._sessions.values()):
+        for session in list(self._sessions.values()):
             session.interrupt()
 
     # ---- evaluation ----------------------------------------------------------------------
