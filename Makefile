@@ -3,7 +3,12 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 
-.PHONY: demo test bench bench-quick clean
+# What the editor and picture tests drive: real editors, a real SVG renderer, a real browser.
+SYSTEM_PACKAGES := neovim emacs-nox elpa-eglot librsvg2-bin chromium
+# `npm ci` leaves this file behind; it is newer than the lock file once the install is complete.
+NODE_MODULES := editors/vscode/node_modules/.package-lock.json
+
+.PHONY: demo test bench bench-quick system-deps vsix clean
 
 $(VENV)/.base: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -19,8 +24,23 @@ demo: $(VENV)/.base
 	$(VENV)/bin/mmapf-ql solve examples/m1.toml
 	$(VENV)/bin/mmapf-ql run examples/tour.mmq
 
-test: $(VENV)/.test
+$(NODE_MODULES): editors/vscode/package-lock.json
+	cd editors/vscode && npm ci --no-audit --no-fund --loglevel=error
+
+test: $(VENV)/.test $(NODE_MODULES)
 	$(PY) -m pytest
+
+# Debian packages for the editor and picture tests (CI calls this; elsewhere it says what to install).
+system-deps:
+	@if command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ]; then \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(SYSTEM_PACKAGES) >/dev/null; \
+	else \
+	  echo "system-deps: install these with your package manager: $(SYSTEM_PACKAGES)"; \
+	fi
+
+# The VS Code extension as editors/vscode/mmapf-ql.vsix (`code --install-extension` takes it).
+vsix: $(NODE_MODULES)
+	cd editors/vscode && npm run build && npm run package -- --out mmapf-ql.vsix
 
 bench: $(VENV)/.test
 	$(PY) bench/run.py
@@ -29,4 +49,4 @@ bench-quick: $(VENV)/.test
 	$(PY) bench/run.py --quick
 
 clean:
-	rm -rf $(VENV) build dist *.egg-info
+	rm -rf $(VENV) build dist *.egg-info editors/vscode/node_modules editors/vscode/out editors/vscode/*.vsix

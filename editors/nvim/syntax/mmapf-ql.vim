@@ -1,0 +1,25 @@
+" Highlighting for mmapf-ql query scripts (*.mmq); the VS Code grammar uses the same groups.
+if exists('b:current_syntax')
+  finish
+endif
+syntax case ignore
+syntax keyword mmqQuestion why does doesnt not is there
+syntax match mmqQuestion "\<doesn['’]t\>"
+syntax keyword mmqAction wait charge visit move have follow
+syntax keyword mmqWord the instance a no solution from to at for less smaller shorter than whose length time times step steps any
+syntax keyword mmqName agent robot cell location vertex nextgroup=mmqId skipwhite
+syntax match mmqId "\<[A-Za-z0-9_]\+\>" contained
+syntax match mmqCommand "^\s*\<\(load\|plan\|assume\|accept\|undo\|reset\|show\|set\)\>"
+syntax match mmqNumber "\<\d\+\(\.\d\+\)\=\>"
+syntax region mmqString start=+"+ skip=+\\.+ end=+"\|$+
+syntax match mmqComment "#.*$"
+highlight default link mmqQuestion Keyword
+highlight default link mmqAction Statement
+highlight default link mmqWord Keyword
+highlight default link mmqName Type
+highlight default link mmqId Identifier
+highlight default link mmqCommand PreProc
+highlight default link mmqNumber Number
+highlight default link mmqString String
+highlight default link mmqComment Comment
+let b:current_syntax = 'mmapf-ql'

@@ -1,0 +1,98 @@
+"""The editor integrations in editors/, each driven by the real editor or toolchain against the
+real server: the VS Code extension's build, grammar tests and package; headless Neovim; Emacs
+in batch mode with eglot. Each skips, saying why, only where its editor is not installed."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EDITORS = ROOT / "editors"
+VSCODE = EDITORS / "vscode"
+SCRIPT = ROOT / "tests" / "editors" / "scenario1.mmq"
+SERVER = [sys.executable, "-m", "mmapf_ql", "serve"]
+
+
+def need(program: str, hint: str) -> str:
+    path = shutil.which(program)
+    if path is None:
+        pytest.skip(f"{program} is not installed ({hint}; `make system-deps` installs it)")
+    return path
+
+
+def run_editor(argv: list[str], tmp_path: Path, **env: str) -> dict:
+    """Runs an editor test script, which writes what it saw to $MMAPF_QL_RESULT."""
+    result = tmp_path / "result.json"
+    environment = {**os.environ, "MMAPF_QL_CMD": json.dumps(SERVER), "MMAPF_QL_RESULT": str(result),
+                   "PYTHONPATH": str(ROOT), **env}
+    done = subprocess.run(argv, cwd=SCRIPT.parent, env=environment, capture_output=True, text=True,
+                          timeout=180)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert result.exists(), f"the editor wrote no result:\n{done.stdout}{done.stderr}"
+    return json.loads(result.read_text())
+
+
+def assert_scenario1(seen: dict) -> None:
+    """What the server says about tests/editors/scenario1.mmq, as the editor received it."""
+    assert [d["line"] for d in seen["diagnostics"]] == [4]
+    assert "unknown agent 9 (agents: 1, 2)" in seen["diagnostics"][0]["message"]
+    assert seen["hover"].startswith("**alternative (same)**")
+    assert "Actually, agent 2 does not have to wait at 8." in seen["hover"]
+
+
+# ---- VS Code ------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def npm() -> str:
+    path = need("npm", "Node.js")
+    if not (VSCODE / "node_modules").is_dir():
+        pytest.skip("editors/vscode has no node_modules: `make test` runs `npm ci` there first")
+    return path
+
+
+def test_vscode_extension_builds_and_passes_grammar_and_manifest_tests(npm):
+    done = subprocess.run([npm, "test"], cwd=VSCODE, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "questions.mmq run successfuly" in done.stdout and "# fail 0" in done.stdout
+
+
+def test_vscode_extension_packages_as_vsix(npm, tmp_path):
+    vsix = tmp_path / "mmapf-ql.vsix"
+    done = subprocess.run([npm, "run", "package", "--", "--out", str(vsix)], cwd=VSCODE,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    names = set(zipfile.ZipFile(vsix).namelist())
+    assert {"extension/package.json", "extension/out/extension.js", "extension/syntaxes/mmq.tmLanguage.json",
+            "extension/language-configuration.json"} <= names
+    assert not any(name.startswith("extension/node_modules/") for name in names)  # bundled
+
+
+# ---- Neovim -------------------------------------------------------------------------------
+
+def test_neovim_headless_gets_diagnostics_and_a_hover_explanation(tmp_path):
+    nvim = need("nvim", "Debian: neovim")
+    seen = run_editor([nvim, "--headless", "--clean", "-u", str(ROOT / "tests/editors/nvim_init.lua"), SCRIPT.name],
+                      tmp_path, MMAPF_QL_NVIM=str(EDITORS / "nvim"))
+    assert seen["filetype"] == "mmapf-ql" and seen["attached"]
+    assert_scenario1(seen)
+
+
+# ---- Emacs --------------------------------------------------------------------------------
+
+def test_emacs_batch_with_eglot_gets_diagnostics_and_a_hover_explanation(tmp_path):
+    emacs = need("emacs", "Debian: emacs-nox")
+    seen = run_editor([emacs, "--batch", "-q", "-l", str(ROOT / "tests/editors/emacs_test.el"), SCRIPT.name],
+                      tmp_path, MMAPF_QL_EMACS=str(EDITORS / "emacs"))
+    if "skip" in seen:
+        pytest.skip(seen["skip"])
+    assert seen["mode"] == "mmapf-ql-mode" and seen["connected"] is True
+    assert seen["faces"] == {"comment": "font-lock-comment-delimiter-face", "question": "font-lock-keyword-face"}
+    assert_scenario1(seen)
