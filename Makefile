@@ -22,7 +22,8 @@ $(VENV)/.test: $(VENV)/.base
 
 demo: $(VENV)/.base
 	$(VENV)/bin/mmapf-ql solve examples/m1.toml
-	$(VENV)/bin/mmapf-ql run examples/tour.mmq
+	$(VENV)/bin/mmapf-ql run examples/tour.mmq --svg pictures
+	$(VENV)/bin/mmapf-ql render examples/m1.toml --plan examples/m1-plan.json --animate -o pictures/m1.html
 
 $(NODE_MODULES): editors/vscode/package-lock.json
 	cd editors/vscode && npm ci --no-audit --no-fund --loglevel=error
@@ -49,4 +50,4 @@ bench-quick: $(VENV)/.test
 	$(PY) bench/run.py --quick
 
 clean:
-	rm -rf $(VENV) build dist *.egg-info editors/vscode/node_modules editors/vscode/out editors/vscode/*.vsix
+	rm -rf $(VENV) build dist *.egg-info pictures editors/vscode/node_modules editors/vscode/out editors/vscode/*.vsix

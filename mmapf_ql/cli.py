@@ -91,6 +91,46 @@ def cmd_convert(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_render(args: argparse.Namespace) -> int:
+    from mmapf_ql.check import check_plan
+    from mmapf_ql.formats.plans import load_plan
+    from mmapf_ql.picture import animation_html, plan_svg
+    from mmapf_ql.picture.draw import DRAWN
+    from mmapf_ql.wording import describe_violation
+
+    instance = load_instance_from(args)
+    plan, broken = None, ()
+    if args.plan:
+        plan = load_plan(args.plan)
+        found = check_plan(instance, plan)
+        unknown = [v for v in found if v.constraint in ("unknown_vertex", "unknown_agent")]
+        if unknown:
+            raise InputError(f"cannot draw the plan: {describe_violation(unknown[0])}", file=args.plan)
+        broken = tuple(v for v in found if v.constraint in DRAWN)
+        for v in found:
+            print(f"mmapf-ql: note: {describe_violation(v)}", file=sys.stderr)
+    elif args.animate:
+        plan = _optimal_plan(instance)
+    suffix = ".html" if args.animate else ".svg"
+    out = Path(args.output) if args.output else Path(Path(args.instance).stem + suffix)
+    text = animation_html(instance, plan) if args.animate else plan_svg(instance, plan, violations=broken).svg
+    out.write_text(text, encoding="utf-8")
+    print(f"wrote {out}", file=sys.stderr)
+    return EXIT_OK
+
+
+def _optimal_plan(instance):
+    from mmapf_ql.progress import StderrProgress
+    from mmapf_ql.solver import solve_instance
+
+    progress = StderrProgress(f"solving {instance.name}")
+    result = solve_instance(instance, "soc", None, progress)
+    progress.done()
+    if not result.found:
+        raise InputError(f"{instance.name} has no plan within the horizon {instance.horizon}: give one with --plan")
+    return result.plan
+
+
 def read_script(path: str) -> tuple[str, str, Path]:
     """The script text, the name to report errors under, and the folder paths are relative to."""
     if path == "-":
@@ -149,12 +189,37 @@ def _print_output(output, as_json: bool, progress=None) -> bool:
     return _emit(output.to_json(), output.render(), None, as_json, progress)
 
 
+class _Pictures:
+    """``--svg DIR``: each answer's picture as DIR/<what>-<type>.svg, its path on stderr."""
+
+    def __init__(self, directory: str | None):
+        self.directory = Path(directory) if directory else None
+        if self.directory is not None:
+            try:
+                self.directory.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise InputError(f"--svg: cannot use {directory} as a folder: {exc.strerror}") from None
+
+    def save(self, stem: str, svg: str | None) -> None:
+        if self.directory is None or svg is None:
+            return
+        path = self.directory / f"{stem}.svg"
+        path.write_text(svg, encoding="utf-8")
+        print(f"picture: {path}", file=sys.stderr)
+
+    def save_answer(self, stem: str, session, output) -> None:
+        if self.directory is not None and output.answer is not None:
+            from mmapf_ql.picture import answer_svg
+            self.save(f"{stem}-{output.answer.type.lower()}", answer_svg(session.instance, output.answer).svg)
+
+
 def _run_connected(args: argparse.Namespace, text: str, name: str, base: Path) -> int:
     from mmapf_ql.pipe.client import DaemonClient
     from mmapf_ql.progress import StderrProgress
 
     if args.save or args.restore:
         raise InputError("--save and --restore work in-process only, not with --connect")
+    pictures = _Pictures(args.svg)
     progress = StderrProgress("solving")
     client = DaemonClient(args.connect, progress)
     options = {"objective": args.objective, "time_limit": args.time_limit, "ties": args.ties,
@@ -163,9 +228,11 @@ def _run_connected(args: argparse.Namespace, text: str, name: str, base: Path) -
     try:
         client.call("open", {"base": str(base), "file": name, "options": options})
         for number, raw in enumerate(text.splitlines(), 1):
-            result = client.call("line", {"line": number, "text": raw})
+            result = client.call("line", {"line": number, "text": raw, "svg": pictures.directory is not None})
             if not result.get("skip"):
                 ok &= _emit(result.get("json"), result.get("text", ""), result.get("error"), args.json, progress)
+                if result.get("svg"):
+                    pictures.save(f"line{number:03d}-{result['json']['type'].lower()}", result["svg"])
     finally:
         client.close()
     return EXIT_OK if ok else EXIT_FAIL
@@ -196,15 +263,19 @@ def cmd_explain(args: argparse.Namespace) -> int:
     from mmapf_ql.formats.plans import load_plan
     from mmapf_ql.progress import StderrProgress
 
+    from mmapf_ql.query.parser import parse_script
+
     instance = load_instance_from(args)
+    pictures = _Pictures(args.svg)
     progress = StderrProgress("solving")
     session = Session(instance, load_plan(args.plan) if args.plan else None, _session_options(args), progress)
     runner = ScriptRunner(Path.cwd(), session, file="--query")
     ok = True
     for number, text in enumerate(args.query, 1):
-        from mmapf_ql.query.parser import parse_script
         for entry in parse_script(text, f"--query {number}"):
-            ok &= _print_output(runner.run_line(entry), args.json, progress)
+            output = runner.run_line(entry)
+            ok &= _print_output(output, args.json, progress)
+            pictures.save_answer(f"query{number}", session, output)
     return EXIT_OK if ok else EXIT_FAIL
 
 
@@ -216,6 +287,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     text, name, base = read_script(args.script)
     if args.connect:
         return _run_connected(args, text, name, base)
+    pictures = _Pictures(args.svg)
     session = None
     if args.restore:
         path = Path(args.restore)
@@ -229,6 +301,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     ok = True
     for output in runner.run(text):
         ok &= _print_output(output, args.json, progress)
+        pictures.save_answer(f"line{output.line:03d}", runner.session, output)
     if args.save:
         if runner.session is None:
             raise InputError("nothing to save: the script loaded no instance")
@@ -267,6 +340,7 @@ def _engine_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
     p.add_argument("--no-keep", action="store_true",
                    help="do not keep an alternative's constraint nor make it the current plan")
+    p.add_argument("--svg", metavar="DIR", help="also draw each answer as DIR/<line>-<type>.svg")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -317,6 +391,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("script", help="a .mmq script, or - for standard input")
     p.add_argument("--json", action="store_true", help="one JSON object per statement")
     p.set_defaults(run=cmd_parse)
+
+    p = sub.add_parser("render", help="draw an instance and a plan as SVG, or animate a plan as HTML")
+    _instance_args(p)
+    p.add_argument("--plan", help="the plan to draw (.json, .lp or table); --animate solves one if absent")
+    p.add_argument("--animate", action="store_true",
+                   help="write a self-contained HTML page with a time slider instead of an SVG")
+    p.add_argument("--output", "-o", help="the file to write (default: the instance's name, .svg or .html)")
+    p.set_defaults(run=cmd_render)
 
     p = sub.add_parser("convert", help="write an instance as ASP facts")
     _instance_args(p)

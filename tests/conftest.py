@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -27,3 +28,19 @@ def write(tmp_path: Path):
         path.write_text(text, encoding="utf-8")
         return path
     return _write
+
+
+@pytest.fixture
+def daemon(tmp_path):
+    """A real `mmapf-ql daemon` on a socket in tmp_path."""
+    path = tmp_path / "mmapf.sock"
+    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)],
+                            stderr=subprocess.PIPE)
+    for _ in range(100):
+        if path.exists():
+            break
+        time.sleep(0.1)
+    assert path.exists(), "the daemon did not start"
+    yield path
+    proc.terminate()
+    proc.wait(timeout=10)

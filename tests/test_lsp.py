@@ -30,6 +30,15 @@ async def client(lsp_client: LanguageClient):
     await lsp_client.shutdown_session()
 
 
+@pytest_lsp.fixture(config=ClientServerConfig(server_command=[sys.executable, "-m", "mmapf_ql", "serve"]))
+async def picture_client(lsp_client: LanguageClient):
+    """A client that renders Markdown images from file: URIs, as VS Code does, and says so."""
+    await lsp_client.initialize_session(types.InitializeParams(capabilities=types.ClientCapabilities(),
+                                                               initialization_options={"pictures": True}))
+    yield
+    await lsp_client.shutdown_session()
+
+
 def plain(value):
     """The client hands custom results back as namedtuples; compare them as JSON values."""
     if hasattr(value, "_asdict"):
@@ -89,6 +98,7 @@ async def test_hover_explains_scenario1_and_caches(client: LanguageClient):
     text = hover.contents.value
     assert text.startswith("**alternative (same)**")
     assert "Actually, agent 2 does not have to wait at 8." in text and "```" in text
+    assert "![" not in text  # this client did not ask for pictures
     second = await client.text_document_hover_async(types.HoverParams(
         text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=4, character=5)))
     assert second.contents.value.startswith("**necessary**")
@@ -175,3 +185,22 @@ async def test_cancel_a_long_solve_and_progress(client: LanguageClient):
     reports = [r for rs in client.progress_reports.values() for r in rs]
     assert any(isinstance(r, types.WorkDoneProgressBegin) and "Explaining" in r.title for r in reports)
     assert any(isinstance(r, types.WorkDoneProgressEnd) for r in reports)
+
+
+@pytest.mark.asyncio
+async def test_hover_embeds_the_answers_picture_for_clients_that_ask(picture_client: LanguageClient):
+    import re
+    import xml.etree.ElementTree as ET
+    from urllib.parse import unquote, urlparse
+
+    uri = open_doc(picture_client, SCENARIO)
+    await picture_client.text_document_hover_async(types.HoverParams(
+        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=3, character=5)))
+    hover = await picture_client.text_document_hover_async(types.HoverParams(
+        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=4, character=5)))
+    text = hover.contents.value
+    assert text.startswith("**necessary**")
+    (image,) = re.findall(r"!\[[^\]]*\]\((file://[^)]+\.svg)\)", text)
+    path = unquote(urlparse(image).path)
+    marks = [e for e in ET.parse(path).iter() if e.get("class") == "violation"]
+    assert [(m.get("data-location"), m.get("data-time")) for m in marks][:2] == [("7", "1"), ("6", "2")]

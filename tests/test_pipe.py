@@ -6,31 +6,13 @@ from __future__ import annotations
 import json
 import socket
 import stat
-import subprocess
-import sys
 import threading
-import time
 
 import msgpack
 import pytest
 
 from conftest import EXAMPLES, example, run_cli
 from mmapf_ql.pipe.client import DaemonClient
-
-
-@pytest.fixture
-def daemon(tmp_path):
-    path = tmp_path / "mmapf.sock"
-    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)],
-                            stderr=subprocess.PIPE)
-    for _ in range(100):
-        if path.exists():
-            break
-        time.sleep(0.1)
-    assert path.exists(), "the daemon did not start"
-    yield path
-    proc.terminate()
-    proc.wait(timeout=10)
 
 
 def normalized(stdout: str) -> list[dict]:

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from mmapf_ql.engine.answer import Answer, Counterfactual
 from mmapf_ql.formats.plans import plan_table
-from mmapf_ql.model import Cost, Plan
+from mmapf_ql.model import Cost, Name, Plan, Violation
 from mmapf_ql.query.ast import Query
 from mmapf_ql.wording import describe_violations, join_clauses
 
@@ -102,7 +104,8 @@ def _no_solution(answer: Answer) -> str:
     return "; ".join(parts) + "."
 
 
-def _marked(plan: Plan, reference: Plan | None):
+def differences(plan: Plan, reference: Plan | None) -> list[tuple[Name, int]]:
+    """(agent, T) wherever ``plan`` puts an agent elsewhere than ``reference`` does."""
     if reference is None:
         return []
     marks = []
@@ -114,19 +117,39 @@ def _marked(plan: Plan, reference: Plan | None):
     return marks
 
 
-def plan_blocks(answer: Answer) -> list[tuple[str, str]]:
-    """The plans an answer shows, as (title, Fig. 1 table) pairs, the interesting cells marked."""
-    blocks = []
+@dataclass(frozen=True)
+class Shown:
+    """A plan an answer shows, as a table in text (``title``) and as a panel in pictures
+    (``caption``), its notable steps marked: what differs from the current plan, or where a
+    constraint breaks."""
+
+    title: str
+    caption: str
+    plan: Plan
+    marks: tuple[tuple[Name, int], ...] = ()
+    violations: tuple[Violation, ...] = ()
+
+
+def shown_plans(answer: Answer) -> list[Shown]:
+    shown = []
     if answer.alternative:
-        blocks.append(("Alternative plan (* differs from the current plan):",
-                       plan_table(answer.alternative.plan, _marked(answer.alternative.plan, answer.current))))
+        alt = answer.alternative
+        shown.append(Shown("Alternative plan (* differs from the current plan):",
+                           f"Alternative plan ({alt.comparison})", alt.plan,
+                           tuple(differences(alt.plan, answer.current))))
     if answer.solution:
-        blocks.append(("A plan:", plan_table(answer.solution)))
+        shown.append(Shown("A plan:", "A plan", answer.solution))
     for cf in answer.counterfactuals:
         if cf.plan is not None and cf.violations:
-            marks = [(a, v.time) for v in cf.violations for a in v.agents if v.time is not None]
-            blocks.append((f"Counterfactual ({cf.program}; * marks a violation):", plan_table(cf.plan, marks)))
-    return blocks
+            marks = tuple((a, v.time) for v in cf.violations for a in v.agents if v.time is not None)
+            shown.append(Shown(f"Counterfactual ({cf.program}; * marks a violation):",
+                               f"Counterfactual ({cf.program})", cf.plan, marks, cf.violations))
+    return shown
+
+
+def plan_blocks(answer: Answer) -> list[tuple[str, str]]:
+    """The plans an answer shows, as (title, Fig. 1 table) pairs, the notable cells marked."""
+    return [(s.title, plan_table(s.plan, list(s.marks))) for s in shown_plans(answer)]
 
 
 def render_answer(answer: Answer) -> str:

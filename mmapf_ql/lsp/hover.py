@@ -37,4 +37,7 @@ def register(server) -> None:
             return None
         if step.output.error is not None:
             return _markdown(f"**error**: {step.output.error.message}", rng)
-        return _markdown(answer_markdown(step.output.answer), rng)
+        text = answer_markdown(step.output.answer)
+        if ls.pictures is not None:
+            text += "\n\n" + ls.pictures.markdown(step.session.instance, step.output.answer)
+        return _markdown(text, rng)

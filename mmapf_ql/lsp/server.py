@@ -1,6 +1,6 @@
 """The mmapf-ql language server: documents, the solver thread, progress and cancellation.
 
-Features live in their own modules (diagnostics, hover, completion, lenses, requests) and
+Features live in their own modules (pictures, diagnostics, hover, completion, lenses, requests) and
 register themselves here. Solving never runs on the event loop: it runs on a small executor of
 its own, so the loop (and the reader thread) stay free to take $/cancelRequest, which stops
 clingo through Session.interrupt().
@@ -45,6 +45,7 @@ class MmqServer(LanguageServer):
         self.documents: dict[str, Document] = {}
         self.solver = ThreadPoolExecutor(max_workers=SOLVER_THREADS, thread_name_prefix="solver")
         self._debounce: dict[str, asyncio.TimerHandle] = {}
+        self.pictures = None  # a PictureStore once the client asks for pictures in hovers
 
     # ---- documents -------------------------------------------------------------------------
     def document(self, uri: str) -> Document:
@@ -58,6 +59,8 @@ class MmqServer(LanguageServer):
         for doc in self.documents.values():
             doc.interrupt()
         self.solver.shutdown(wait=False, cancel_futures=True)
+        if self.pictures is not None:
+            self.pictures.close()
 
     # ---- running solver work ---------------------------------------------------------------
     async def in_solver(self, doc: Document, work: Callable[[], Any], title: str | None = None,
@@ -133,8 +136,8 @@ class _Reporter:
 
 
 def build_server() -> MmqServer:
-    from mmapf_ql.lsp import completion, diagnostics, hover, lenses, requests
+    from mmapf_ql.lsp import completion, diagnostics, hover, lenses, pictures, requests
     server = MmqServer()
-    for feature in (diagnostics, hover, completion, lenses, requests):
+    for feature in (pictures, diagnostics, hover, completion, lenses, requests):
         feature.register(server)
     return server

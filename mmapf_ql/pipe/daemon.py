@@ -2,7 +2,8 @@
 groundings and answers of the process, so a second run of a script does not ground again.
 
 Methods: ``open {base, file, options}`` starts a client's script, ``line {line, text}`` runs one
-line and returns what ``mmapf-ql run`` would print. During solves the daemon sends
+line and returns what ``mmapf-ql run`` would print (with ``svg: true``, also the answer's
+picture as SVG text). During solves the daemon sends
 ``[2, "progress", {models, cost, elapsed}]``. A malformed or oversized frame closes that
 connection after a ``[2, "error", {message}]``; the daemon and its other clients go on.
 """
@@ -23,6 +24,7 @@ from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats import load_instance
 from mmapf_ql.pipe import rpc
+from mmapf_ql.picture import answer_svg
 from mmapf_ql.query.parser import parse_line
 from mmapf_ql.solver import ProgramPool
 
@@ -65,7 +67,10 @@ class Client:
             output = self.runner.run_line(entry)
             if output.error is not None:
                 return {"error": str(output.error)}
-            return {"json": output.to_json(), "text": output.render()}
+            result = {"json": output.to_json(), "text": output.render()}
+            if params.get("svg") and output.answer is not None:
+                result["svg"] = answer_svg(self.runner.session.instance, output.answer).svg
+            return result
         raise InputError(f"unknown method {method!r} (open, line)")
 
     def close(self) -> None:

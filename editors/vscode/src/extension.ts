@@ -22,10 +22,13 @@ export function serverExecutable(config: vscode.WorkspaceConfiguration): Executa
 }
 
 async function start(context: vscode.ExtensionContext): Promise<void> {
-  const run = serverExecutable(vscode.workspace.getConfiguration(SECTION));
+  const config = vscode.workspace.getConfiguration(SECTION);
+  const run = serverExecutable(config);
   const serverOptions: ServerOptions = { run, debug: run };
   const clientOptions: LanguageClientOptions = {
     documentSelector: [{ language: "mmapf-ql" }],
+    // VS Code renders Markdown images from file: URIs, so hovers can carry the answer's picture
+    initializationOptions: { pictures: config.get<boolean>("hover.pictures", true) },
     synchronize: { fileEvents: vscode.workspace.createFileSystemWatcher("**/*.{toml,lp,json,map,scen}") },
   };
   client = new LanguageClient(SECTION, "mmapf-ql", serverOptions, clientOptions);
