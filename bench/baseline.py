@@ -9,8 +9,19 @@ from mmapf_ql.solver import GroundedProgram
 
 
 class BaselineSession(Session):
+    bounded = False  # the horizon's program only, as the paper solved it
+
+    def __init__(self, *args, **kwargs):
+        self._last: dict[frozenset[str], GroundedProgram] = {}
+        super().__init__(*args, **kwargs)
+
     def program(self, relaxed: frozenset[str]) -> GroundedProgram:
-        return GroundedProgram(self.instance, self.options.key(relaxed, pruning=False), self.options.threads)
+        program = GroundedProgram(self.instance, self.options.key(relaxed, pruning=False), self.options.threads)
+        self._last[relaxed] = program  # kept only so ground_sizes() can report it
+        return program
+
+    def ground_sizes(self) -> dict[str, dict[str, int]]:
+        return {",".join(sorted(r)) or "hard": p.size() for r, p in self._last.items()}
 
     def explain(self, query):
         self._cache.clear()

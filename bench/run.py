@@ -142,8 +142,10 @@ def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool,
     if all_b:
         summary += f" {statistics.mean(all_b):>10.3f} {sum(all_b) / sum(all_t):>6.1f}x"
     print(summary)
-    sizes = fast.ground_sizes()
-    print("grounded (atoms/rules): " + ", ".join(f"{k}: {v['atoms']}/{v['rules']}" for k, v in sizes.items()))
+    for who, session in (("mmapf-ql", fast), ("baseline", base)):
+        if session is not None:
+            print(f"grounded by {who} (atoms/rules): " + ", ".join(
+                f"{k}: {v['atoms']}/{v['rules']}" for k, v in sorted(session.ground_sizes().items())))
     print("same outcomes and optimal costs as the baseline" if base is not None and agree else
           "" if base is None else "!! the baseline disagrees (see above)")
     print()
@@ -154,6 +156,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="two query instances per type, M1 and 12x12 only")
     parser.add_argument("--instances", nargs="*", help="instances from examples/ (default: all four)")
+    parser.add_argument("--sample", type=int, help="this many query instances per type (default: all)")
     parser.add_argument("--no-baseline", action="store_true")
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--threads", type=int, default=1, help="clingo threads, for both engines")
@@ -164,7 +167,7 @@ def main() -> int:
     names = args.instances or (["m1", "warehouse12"] if args.quick else ["m1", "m2", "m3", "warehouse12"])
     ok = True
     for name in names:
-        ok &= bench_explain(name, 2 if args.quick else None, args.seed, not args.no_baseline, args.threads)
+        ok &= bench_explain(name, 2 if args.quick else args.sample, args.seed, not args.no_baseline, args.threads)
     if not args.no_scaling:
         from scaling import run as run_scaling
         run_scaling(ROOT / "bench" / "results", args.quick)

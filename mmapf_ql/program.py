@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mmapf_ql.model import Instance
+from mmapf_ql.model import Instance, Name
 from mmapf_ql.windows import tour_lengths, windows
 
 GROUPS = ("collision", "goal", "waypoint", "obstacle", "battery")
@@ -32,6 +32,7 @@ class ProgramKey:
     objective: str = "soc"
     weights: tuple[tuple[str, int, int], ...] = ()  # (constraint, weight, priority)
     pruning: bool = True  # reachability windows on (off for the seed-style baseline)
+    lengths: tuple[tuple[Name, int], ...] = ()  # (agent, longest plan): a cost bound's windows
 
 
 def default_weights() -> tuple[tuple[str, int, int], ...]:
@@ -69,7 +70,7 @@ def _bounds(instance: Instance, relaxed: frozenset[str]) -> list[str]:
 def program_facts(instance: Instance, key: ProgramKey) -> str:
     out = instance_facts(instance)
     if key.pruning:
-        for agent, spans in windows(instance, key.relaxed).items():
+        for agent, spans in windows(instance, key.relaxed, dict(key.lengths)).items():
             out += [f"poss({agent},{lo}..{hi},{v})." for v, (lo, hi) in spans.items()]
         out += _bounds(instance, key.relaxed)
     else:

@@ -63,16 +63,19 @@ def tour_lengths(instance: Instance, relaxed: frozenset[str], waypoints: bool = 
     return out
 
 
-def windows(instance: Instance, relaxed: frozenset[str]) -> dict[Name, dict[Name, tuple[int, int]]]:
-    """Per agent, per vertex, the time interval [earliest, latest] it may stand there."""
+def windows(instance: Instance, relaxed: frozenset[str],
+            lengths: dict[Name, int] | None = None) -> dict[Name, dict[Name, tuple[int, int]]]:
+    """Per agent, per vertex, the time interval [earliest, latest] it may stand there; an agent
+    in ``lengths`` has a plan no longer than that (a cost bound, see engine/bounded.py)."""
     passable = _passable(instance, relaxed)
     out: dict[Name, dict[Name, tuple[int, int]]] = {}
     for agent in instance.agents:
         early = distances(instance, agent.start, passable)
         late = None if "goal" in relaxed else distances(instance, agent.goal, passable, reverse=True)
+        end = min(instance.horizon, (lengths or {}).get(agent.id, instance.horizon))
         spans = {}
         for v, d in early.items():
-            last = instance.horizon if late is None else instance.horizon - late.get(v, UNREACHABLE)
+            last = end if late is None else end - late.get(v, UNREACHABLE)
             if d <= last:
                 spans[v] = (d, last)
         out[agent.id] = spans
