@@ -22,7 +22,7 @@ WORTH = 0.5
 """A bounded program is used while its windows keep at most this share of the horizon's slack."""
 
 
-def solve(session, active: list[QueryPart], near, lower: int | None) -> SolveResult:
+def bounded_optimum(session, active: list[QueryPart], near, lower: int | None) -> SolveResult:
     """The optimum of the hard program with ``active`` on; ``lower`` is a known lower bound on
     its main cost (the optimum of a program with fewer constraints), or None."""
     instance, objective = session.instance, session.options.objective

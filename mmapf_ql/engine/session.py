@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from mmapf_ql.errors import InputError
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine.answer import Answer
+from mmapf_ql.engine.bounded import bounded_optimum
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.query.ast import Query, SetOption
@@ -165,8 +166,7 @@ class Session:
     def solve(self, relaxed: frozenset[str], active: list[QueryPart], fixed: Plan | None = None,
               ties: int = 1, near: Plan | None = None) -> SolveResult:
         if self.bounded and not relaxed and fixed is None and ties == 1 and self.options.time_limit is None:
-            from mmapf_ql.engine import bounded
-            return bounded.solve(self, active, near, self._known_optimum())
+            return bounded_optimum(self, active, near, self._known_optimum())
         return self.run(self.program(relaxed), active, fixed, ties, near)
 
     def run(self, program: GroundedProgram, active: list[QueryPart], fixed: Plan | None = None,
