@@ -37,13 +37,9 @@ def load_instance_from(args: argparse.Namespace):
 
 def cmd_solve(args: argparse.Namespace) -> int:
     from mmapf_ql.formats.plans import plan_table, plan_to_json, write_plan
-    from mmapf_ql.solver import solve_instance
-    from mmapf_ql.progress import StderrProgress
 
     instance = load_instance_from(args)
-    progress = StderrProgress(f"solving {instance.name}")
-    result = solve_instance(instance, args.objective, args.time_limit, progress, threads=args.threads)
-    progress.done()
+    result = _solve(instance, args.objective, args.time_limit, args.threads)
     if not result.found:
         if result.status == "unknown":
             print(f"no plan found within the time limit of {args.time_limit}s", file=sys.stderr)
@@ -119,13 +115,20 @@ def cmd_render(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _optimal_plan(instance):
+def _solve(instance, objective: str, time_limit: float | None, threads: int):
+    """The instance's optimal plan through a session, so it gets the cost-bounded search."""
+    from mmapf_ql.engine import Session, SessionOptions
     from mmapf_ql.progress import StderrProgress
-    from mmapf_ql.solver import solve_instance
 
     progress = StderrProgress(f"solving {instance.name}")
-    result = solve_instance(instance, "soc", None, progress)
+    options = SessionOptions(objective=objective, time_limit=time_limit, threads=threads)
+    result = Session(instance, options=options, progress=progress).solve(frozenset(), [])
     progress.done()
+    return result
+
+
+def _optimal_plan(instance):
+    result = _solve(instance, "soc", None, 1)
     if not result.found:
         raise InputError(f"{instance.name} has no plan within the horizon {instance.horizon}: give one with --plan")
     return result.plan
@@ -200,17 +203,17 @@ class _Pictures:
             except OSError as exc:
                 raise InputError(f"--svg: cannot use {directory} as a folder: {exc.strerror}") from None
 
-    def save(self, stem: str, svg: str | None) -> None:
+    def save(self, stem: str, query_type: str, svg: str | None) -> None:
         if self.directory is None or svg is None:
             return
-        path = self.directory / f"{stem}.svg"
+        path = self.directory / f"{stem}-{query_type.lower()}.svg"
         path.write_text(svg, encoding="utf-8")
         print(f"picture: {path}", file=sys.stderr)
 
     def save_answer(self, stem: str, session, output) -> None:
         if self.directory is not None and output.answer is not None:
             from mmapf_ql.picture import answer_svg
-            self.save(f"{stem}-{output.answer.type.lower()}", answer_svg(session.instance, output.answer).svg)
+            self.save(stem, output.answer.type, answer_svg(session.instance, output.answer).svg)
 
 
 def _run_connected(args: argparse.Namespace, text: str, name: str, base: Path) -> int:
@@ -232,7 +235,7 @@ def _run_connected(args: argparse.Namespace, text: str, name: str, base: Path) -
             if not result.get("skip"):
                 ok &= _emit(result.get("json"), result.get("text", ""), result.get("error"), args.json, progress)
                 if result.get("svg"):
-                    pictures.save(f"line{number:03d}-{result['json']['type'].lower()}", result["svg"])
+                    pictures.save(f"line{number:03d}", result["json"]["type"], result["svg"])
     finally:
         client.close()
     return EXIT_OK if ok else EXIT_FAIL
@@ -262,7 +265,6 @@ def cmd_explain(args: argparse.Namespace) -> int:
     from mmapf_ql.engine.script import ScriptRunner
     from mmapf_ql.formats.plans import load_plan
     from mmapf_ql.progress import StderrProgress
-
     from mmapf_ql.query.parser import parse_script
 
     instance = load_instance_from(args)
