@@ -9,8 +9,6 @@ from mmapf_ql.solver import GroundedProgram
 
 
 class BaselineSession(Session):
-    bounded = False  # the horizon's program only, as the paper solved it
-
     def __init__(self, *args, **kwargs):
         self._last: dict[frozenset[str], GroundedProgram] = {}
         super().__init__(*args, **kwargs)

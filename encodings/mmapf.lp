@@ -128,14 +128,30 @@ violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T), not
 %  rediscover them while it proves an optimum (facts from mmapf_ql.windows):
 %    window(A,T,X)          the window with every constraint hard (given when windowed),
 %    goalDistance(A,G,K), tourLength(A,W,K): the shortest way to A's goal (through all its
-%                           waypoints), with obstacles impassable (K=hard) or passable (K=soft).
+%                           waypoints), with obstacles impassable (K=hard) or passable (K=soft),
+%    ahead(A,X,W,D,K), behind(A,W,X,D): from X to waypoint W (K=waypoint) or through it to
+%                           the goal (K=goal) takes D steps; from the start through W to X took
+%                           D steps (obstacles impassable),
+%    beyond(A,S,X,K)        without charging at S, A's battery runs out before it gets to X,
+%                           even standing on up to K obstacle cells (K=1 only if relaxed).
 %  An agent that reaches its goal and stands on no obstacle stays inside its hard window and
 %  is no shorter than its hard bounds; with obstacles relaxed the soft bounds hold for all.
 % ==================================================================================
 missesGoal(A)     :- violate_goal(A,_).
 missesWaypoint(A) :- violate_waypoint(A,_).
 hitsObstacle(A)   :- violate_obstacle(A,_,_).
+ranOut(A)         :- violate_min_battery(A,_,_).
+crosses(A,K)      :- agent(A), K = 0..1, #count { T : violate_obstacle(A,T,_) } > K.
 exempt(A,hard) :- hitsObstacle(A).
 :- plan(A,T,X), vertex(X), windowed, not window(A,T,X), not missesGoal(A), not hitsObstacle(A).
 :- planLength(A,L), goalDistance(A,G,K), L < G, not missesGoal(A), not exempt(A,K).
 :- planLength(A,L), tourLength(A,W,K), L < W, not missesGoal(A), not missesWaypoint(A), not exempt(A,K).
+
+% The waypoints still to visit bound the rest of the plan; those visited, the time taken so far
+% (without these the solver searches the order of the visits blindly: 17 s -> 0.3 s on M2).
+seen(A,W,T)   :- plan(A,T,W), waypoint(A,W).
+seen(A,W,T+1) :- seen(A,W,T), time(T+1).
+unless(A,goal) :- missesGoal(A).
+:- plan(A,T,X), ahead(A,X,W,D,K), not seen(A,W,T), not active(A,T+D-1),
+   not violate_waypoint(A,W), not unless(A,K), not hitsObstacle(A).
+:- plan(A,T,X), behind(A,W,X,D), seen(A,W,T), T < D, not hitsObstacle(A).

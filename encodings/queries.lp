@@ -29,6 +29,9 @@
 #program qc1(a,x).
 #external query(qc1,a,x).
 :- query(qc1,a,x), charge(a,T), plan(a,T,x).
+% so a cannot get beyond the stations left (redundant: otherwise its battery runs out first,
+% or it crosses more than K obstacle cells)
+:- query(qc1,a,x), plan(a,T,X), beyond(a,x,X,K), not ranOut(a), not crosses(a,K).
 
 % ---- QC2: a does not charge at time s (at any station) ------------------------------
 #program qc2(a,s).
@@ -54,6 +57,8 @@
 #program qp2(a,x).
 #external query(qp2,a,x).
 :- query(qp2,a,x), plan(a,T,x).
+% so a does not charge at x either: as for QC1 (beyond/4 is only given for stations)
+:- query(qp2,a,x), plan(a,T,X), beyond(a,x,X,K), not ranOut(a), not crosses(a,K).
 
 % ---- QP3: a is not at x at s -------------------------------------------------------
 #program qp3(a,x,s).

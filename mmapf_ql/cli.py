@@ -116,7 +116,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def _solve(instance, objective: str, time_limit: float | None, threads: int):
-    """The instance's optimal plan through a session, so it gets the cost-bounded search."""
+    """The instance's optimal plan, solved as a session solves it (same program, progress)."""
     from mmapf_ql.engine import Session, SessionOptions
     from mmapf_ql.progress import StderrProgress
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mmapf_ql.model import Instance, Name
-from mmapf_ql.windows import tour_lengths, windows
+from mmapf_ql.model import Instance
+from mmapf_ql.windows import battery_reach, tour_lengths, waypoint_legs, windows
 
 GROUPS = ("collision", "goal", "waypoint", "obstacle", "battery")
 """The constraint groups that can be relaxed, as the encoding names them."""
@@ -32,7 +32,6 @@ class ProgramKey:
     objective: str = "soc"
     weights: tuple[tuple[str, int, int], ...] = ()  # (constraint, weight, priority)
     pruning: bool = True  # reachability windows on (off for the seed-style baseline)
-    lengths: tuple[tuple[Name, int], ...] = ()  # (agent, longest plan): a cost bound's windows
 
 
 def default_weights() -> tuple[tuple[str, int, int], ...]:
@@ -52,7 +51,8 @@ def instance_facts(instance: Instance) -> list[str]:
 
 
 def _bounds(instance: Instance, relaxed: frozenset[str]) -> list[str]:
-    """Facts for the encoding's redundant constraints: hard windows and plan-length bounds."""
+    """Facts for the encoding's redundant constraints: hard windows, plan-length bounds, waypoint
+    legs and how far the battery goes without each station."""
     out = []
     if relaxed:
         out.append("windowed.")
@@ -64,13 +64,21 @@ def _bounds(instance: Instance, relaxed: frozenset[str]) -> list[str]:
             out.append(f"goalDistance({a},{m},{kind}).")
         for a, m in tour_lengths(instance, assumed).items():
             out.append(f"tourLength({a},{m},{kind}).")
+    for a, v, w, there, ahead, behind in waypoint_legs(instance):
+        out.append(f"ahead({a},{v},{w},{there},waypoint). ahead({a},{v},{w},{ahead},goal). "
+                   f"behind({a},{w},{v},{behind}).")
+    for agent in instance.agents:  # for "never charges at s" (queries.lp, QC1)
+        for s in sorted(instance.charging, key=str):
+            for crossings in (0, 1) if "obstacle" in relaxed else (0,):
+                reach = battery_reach(instance, agent, instance.charging - {s}, crossings)
+                out += [f"beyond({agent.id},{s},{v},{crossings})." for v in instance.vertices if v not in reach]
     return out
 
 
 def program_facts(instance: Instance, key: ProgramKey) -> str:
     out = instance_facts(instance)
     if key.pruning:
-        for agent, spans in windows(instance, key.relaxed, dict(key.lengths)).items():
+        for agent, spans in windows(instance, key.relaxed).items():
             out += [f"poss({agent},{lo}..{hi},{v})." for v, (lo, hi) in spans.items()]
         out += _bounds(instance, key.relaxed)
     else:

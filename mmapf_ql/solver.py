@@ -273,7 +273,7 @@ class ProgramPool:
     """Grounded programs shared by every session of a process (the daemons' warm state),
     the least recently used dropped beyond ``capacity``."""
 
-    def __init__(self, capacity: int = 48):  # bounded programs are small; relaxed ones are few
+    def __init__(self, capacity: int = 24):
         self.capacity = capacity
         self._programs: dict[tuple, GroundedProgram] = {}
         self._memos: dict[tuple, dict] = {}

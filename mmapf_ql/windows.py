@@ -1,9 +1,10 @@
-"""Reachability windows: where an agent can possibly be at each time (the main speed lever).
+"""Reachability windows and the other distance facts behind the encoding's redundant constraints.
 
 An agent can be at x at time T only if it can get there from its start by T and, unless the
 goal is relaxed, can still reach its goal by the horizon; slow edges count 2. With obstacles
 relaxed, obstacles are passable. Other agents and batteries are ignored, so the window never
-cuts off a plan the program allows.
+cuts off a plan the program allows. The same distances give the shortest tours, the waypoint
+legs, and (with the battery, but still without time) how far an agent gets between charges.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from __future__ import annotations
 import heapq
 import itertools
 
-from mmapf_ql.model import Instance, Name
+from mmapf_ql.model import Agent, Instance, Name
 
 UNREACHABLE = 1 << 30
 
@@ -63,20 +64,62 @@ def tour_lengths(instance: Instance, relaxed: frozenset[str], waypoints: bool = 
     return out
 
 
-def windows(instance: Instance, relaxed: frozenset[str],
-            lengths: dict[Name, int] | None = None) -> dict[Name, dict[Name, tuple[int, int]]]:
-    """Per agent, per vertex, the time interval [earliest, latest] it may stand there; an agent
-    in ``lengths`` has a plan no longer than that (a cost bound, see engine/bounded.py)."""
+def windows(instance: Instance, relaxed: frozenset[str]) -> dict[Name, dict[Name, tuple[int, int]]]:
+    """Per agent, per vertex, the time interval [earliest, latest] it may stand there."""
     passable = _passable(instance, relaxed)
     out: dict[Name, dict[Name, tuple[int, int]]] = {}
     for agent in instance.agents:
         early = distances(instance, agent.start, passable)
         late = None if "goal" in relaxed else distances(instance, agent.goal, passable, reverse=True)
-        end = min(instance.horizon, (lengths or {}).get(agent.id, instance.horizon))
         spans = {}
         for v, d in early.items():
-            last = end if late is None else end - late.get(v, UNREACHABLE)
+            last = instance.horizon if late is None else instance.horizon - late.get(v, UNREACHABLE)
             if d <= last:
                 spans[v] = (d, last)
         out[agent.id] = spans
     return out
+
+
+def waypoint_legs(instance: Instance) -> list[tuple[Name, Name, Name, int, int, int]]:
+    """(agent, vertex v, waypoint w, to w, ahead, behind): an agent standing on v that has yet to
+    visit w needs ``to w`` more steps to get there and ``ahead`` to go on to its goal; one that
+    has visited w took ``behind`` steps to reach v (start to w to v). Obstacles are impassable;
+    beyond the horizon is horizon + 1."""
+    passable = _passable(instance, frozenset())
+    never = instance.horizon + 1
+    out = []
+    for agent in instance.agents:
+        from_start = distances(instance, agent.start, passable)
+        to_goal = distances(instance, agent.goal, passable, reverse=True)
+        for w in dict.fromkeys(agent.waypoints):
+            from_w, to_w = distances(instance, w, passable), distances(instance, w, passable, reverse=True)
+            for v in instance.vertices:
+                there = to_w.get(v, UNREACHABLE)
+                ahead = there + to_goal.get(w, UNREACHABLE)
+                behind = from_start.get(w, UNREACHABLE) + from_w.get(v, UNREACHABLE)
+                if min(there, behind) < never:
+                    out.append((agent.id, v, w, *(min(d, never) for d in (there, ahead, behind))))
+    return out
+
+
+def battery_reach(instance: Instance, agent: Agent, stations: frozenset[Name], crossings: int = 0) -> set[Name]:
+    """The vertices ``agent`` can stand on before its battery runs out when it may charge only at
+    ``stations`` and stand on at most ``crossings`` obstacle cells (time and other agents ignored,
+    so no plan gets farther): the highest level it can arrive with on each vertex, after each
+    number of crossings, found by a label-correcting search."""
+    best = {(agent.start, 0): agent.battery}
+    queue = [(agent.start, 0)]
+    while queue:
+        x, used = state = queue.pop()
+        if best[state] == 0:  # out of battery: it cannot take another step
+            continue
+        after = instance.max_battery if x in stations else best[state] - 1
+        for e in instance.edges:
+            if e.src != x or (e.slow and after == 0):  # in transit with 0 is out
+                continue
+            reached = (e.dst, used + (e.dst in instance.obstacles))
+            arrive = after - 1 if e.slow else after
+            if reached[1] <= crossings and arrive > best.get(reached, -1):
+                best[reached] = arrive
+                queue.append(reached)
+    return {x for x, _ in best}

@@ -9,6 +9,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
+DATA = Path(__file__).resolve().parent / "data"
+LONG_SOLVE = DATA / "bottleneck.toml"  # proving its plan optimal takes a minute
 
 
 def example(name: str) -> Path:

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from conftest import example, run_cli
+from conftest import LONG_SOLVE, example, run_cli
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions
 from mmapf_ql.engine import snapshot
@@ -259,7 +259,7 @@ def test_bad_snapshots_are_clear_errors(data, message):
 
 
 def test_time_limit_reports_not_optimal():
-    session = Session(load_instance(example("m2.toml")), options=SessionOptions(time_limit=2.0, keep=False))
+    session = Session(load_instance(LONG_SOLVE), options=SessionOptions(time_limit=2.0, keep=False))
     record = ask(session, "why does agent 1 visit 2")
     assert record["optimal"] is False
     assert record["outcome"] in ("alternative", "necessary", "unknown")

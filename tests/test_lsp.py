@@ -10,7 +10,7 @@ import pytest_lsp
 from lsprotocol import types
 from pytest_lsp import ClientServerConfig, LanguageClient
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, LONG_SOLVE
 
 SCENARIO = f'''# the paper's Scenarios 1 and 2
 load "{EXAMPLES / "scenario1.toml"}"
@@ -162,19 +162,19 @@ async def test_a_failing_request_then_a_good_one(client: LanguageClient):
     assert record["outcome"] == "alternative"
 
 
-# Charging never, on M3's long floor, is necessary, and its relaxed program takes minutes.
-M3_SCRIPT = f'load "{EXAMPLES / "m3.toml"}"\nwhy doesn\'t agent 1 charge less than 1 time\n'
+# Eight robots through one door: proving their plan optimal takes a minute.
+LONG_SCRIPT = f'load "{LONG_SOLVE}"\nwhy does agent 1 visit 2\n'
 
 
 @pytest.mark.asyncio
 async def test_cancel_a_long_solve_and_progress(client: LanguageClient):
-    uri = open_doc(client, M3_SCRIPT, "long.mmq")
+    uri = open_doc(client, LONG_SCRIPT, "long.mmq")
     task = asyncio.ensure_future(client.protocol.send_request_async(
         types.TEXT_DOCUMENT_HOVER, types.HoverParams(text_document=types.TextDocumentIdentifier(uri=uri),
                                                      position=types.Position(line=1, character=3)),
         msg_id="long-hover"))
     await asyncio.sleep(3.0)
-    assert not task.done()  # the relaxed program takes far longer than this
+    assert not task.done()  # the proof takes far longer than this
     client.protocol.notify(types.CANCEL_REQUEST, types.CancelParams(id="long-hover"))
     with pytest.raises(Exception, match="cancel"):
         await task

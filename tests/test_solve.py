@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from conftest import example, run_cli
+from conftest import LONG_SOLVE, example, run_cli
 from mmapf_ql.check import check_plan
 from mmapf_ql.formats import load_instance
 from mmapf_ql.program import GROUPS, ProgramKey
@@ -48,7 +48,7 @@ def test_windows_do_not_change_the_optimum():
 
 
 def test_time_limit_reports_not_proven_optimal():
-    inst = load_instance(example("m3.toml"))
+    inst = load_instance(LONG_SOLVE)
     result = solve_instance(inst, time_limit=1.0)
     assert result.status in ("feasible", "unknown")
     assert not result.optimal

@@ -43,9 +43,9 @@ class SessionOptions:
                     for c, w, p in self.weights))
         raise InputError(f"unknown option {setting.option}")
 
-    def key(self, relaxed: frozenset[str] = frozenset(), pruning: bool = True, lengths=()) -> ProgramKey:
+    def key(self, relaxed: frozenset[str] = frozenset(), pruning: bool = True) -> ProgramKey:
         # weights only matter where something is relaxed; sharing the hard program's key saves a grounding
-        return ProgramKey(relaxed, self.objective, self.weights if relaxed else (), pruning, lengths)
+        return ProgramKey(relaxed, self.objective, self.weights if relaxed else (), pruning)
 
     def penalty(self, violations) -> tuple[int, ...]:
         """The weak constraints' cost of a violation set, highest priority first."""

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from mmapf_ql.errors import InputError
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine.answer import Answer
-from mmapf_ql.engine.bounded import bounded_optimum
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.query.ast import Query, SetOption
@@ -37,8 +36,6 @@ def part(query: Query) -> QueryPart:
 
 
 class Session:
-    bounded = True  # hard optima through cost-bounded programs (engine/bounded.py)
-
     def __init__(self, instance: Instance, plan: Plan | None = None,
                  options: SessionOptions | None = None, progress: Progress | None = None,
                  pool: ProgramPool | None = None):
@@ -165,25 +162,14 @@ class Session:
 
     def solve(self, relaxed: frozenset[str], active: list[QueryPart], fixed: Plan | None = None,
               ties: int = 1, near: Plan | None = None) -> SolveResult:
-        if self.bounded and not relaxed and fixed is None and ties == 1 and self.options.time_limit is None:
-            return bounded_optimum(self, active, near, self._known_optimum())
-        return self.run(self.program(relaxed), active, fixed, ties, near)
-
-    def run(self, program: GroundedProgram, active: list[QueryPart], fixed: Plan | None = None,
-            ties: int = 1, near: Plan | None = None) -> SolveResult:
-        """One solver call on ``program``, stopped by interrupt()."""
         if self._cancelled:
             raise Cancelled()
-        result = program.solve(active, fixed=fixed, ties=ties, time_limit=self.options.time_limit,
-                               progress=self.progress, near=near)
+        result = self.program(relaxed).solve(active, fixed=fixed, ties=ties,
+                                             time_limit=self.options.time_limit, progress=self.progress,
+                                             near=near)
         if self._cancelled or result.status == "interrupted":
             raise Cancelled()
         return result
-
-    def _known_optimum(self) -> int | None:
-        """The main cost of Π's optimum if it is known: no query's Π_h (Π plus a constraint) does better."""
-        known = self._optimum.get((self.kept, self.options))
-        return known.cost[0] if known is not None and known.optimal and known.cost else None
 
     def interrupt(self) -> None:
         """Stop the running solve and the rest of the current operation (from another thread)."""
@@ -217,12 +203,4 @@ class Session:
         return answer
 
     def ground_sizes(self) -> dict[str, dict[str, int]]:
-        """Per relaxation set, the size of its horizon program; "hard, bounded" is the largest
-        cost-bounded program solved."""
-        sizes: dict[str, dict[str, int]] = {}
-        for p in self.pool.programs(self.instance):
-            name = (",".join(sorted(p.key.relaxed)) or "hard") + (", bounded" if p.key.lengths else "")
-            size = p.size()
-            if name not in sizes or size["atoms"] > sizes[name]["atoms"]:
-                sizes[name] = size
-        return sizes
+        return {",".join(sorted(p.key.relaxed)) or "hard": p.size() for p in self.pool.programs(self.instance)}
