@@ -229,6 +229,21 @@ def test_assume_and_accept():
     assert replaced is not None and not any(x == 8 for t, x in replaced.waits(2))
 
 
+def test_assuming_what_no_plan_allows_leaves_no_current_plan(m1_instance):
+    session = Session(m1_instance, options=SessionOptions(keep=False))
+    robot1 = session.current_plan().of(1)
+    assert 17 in {robot1.at(t) for t in robot1.charges}
+    assert session.assume(parse_query("why does agent 1 charge at 17")) is None  # it must, to get there
+    assert session.current_plan() is None
+    with pytest.raises(InputError, match="no current plan"):
+        session.require_plan()
+    session.undo()
+    assert session.current_plan() is not None
+    script = f'load "{example("m1.toml")}"\nassume why does agent 1 charge at 17\n'
+    out = list(ScriptRunner(example("."), Session(m1_instance)).run(script))[-1]
+    assert "there is no current plan now" in out.text
+
+
 def test_answers_are_cached_per_state(scenario1):
     session = Session(scenario1.instance, options=SessionOptions(keep=False))
     first = session.explain(parse_query("why does agent 1 visit 6"))

@@ -101,8 +101,11 @@ class ScriptRunner:
                 session = self._need_session()
                 check_query(query, session.instance)
                 replaced = session.assume(query)
-                out.text = f"assumed: {print_query(query)}" + (
-                    f"\nthe current plan broke it; the new current plan:\n{plan_table(replaced)}" if replaced else "")
+                out.text = f"assumed: {print_query(query)}"
+                if replaced:
+                    out.text += f"\nthe current plan broke it; the new current plan:\n{plan_table(replaced)}"
+                elif session.current_status == "unsatisfiable":
+                    out.text += "\nno plan keeps it: there is no current plan now ('undo' takes it back)"
             case Accept():
                 plan = self._need_session().accept()
                 out.text = f"accepted; the current plan is now:\n{plan_table(plan)}"

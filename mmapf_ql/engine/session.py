@@ -115,14 +115,14 @@ class Session:
 
     def assume(self, query: Query) -> Plan | None:
         """Keep the query's constraint without asking. If the current plan breaks it, the optimum
-        of the new Π becomes the current plan (returned); otherwise the plan stays."""
+        of the new Π becomes the current plan (returned), or there is none when Π has no plan;
+        otherwise the plan stays."""
         current = self.current_plan()
         active = [*self.kept_parts(), part(query)]
-        replacement = None
-        if current is not None and not self.solve(frozenset(), active, fixed=current).found:
-            replacement = self.solve(frozenset(), active).plan
+        broken = current is not None and not self.solve(frozenset(), active, fixed=current).found
+        replacement = self.solve(frozenset(), active).plan if broken else None
         self.steps.append(Step(query, current))
-        if replacement is not None or current is None:
+        if broken or current is None:
             self._set_current(replacement)
         return replacement
 
