@@ -17,12 +17,19 @@ from mmapf_ql.model import Agent, Instance, Name
 UNREACHABLE = 1 << 30
 
 
-def distances(instance: Instance, source: Name, passable, reverse: bool = False) -> dict[Name, int]:
-    """Dijkstra over the edges (or the reversed edges) with slow edges weighing 2."""
+def steps(instance: Instance, reverse: bool = False) -> dict[Name, list[tuple[Name, int]]]:
+    """Per vertex, the vertices one edge away (along the edges, or against them) and the steps
+    that edge takes: 2 for a slow one."""
     adjacency: dict[Name, list[tuple[Name, int]]] = {v: [] for v in instance.vertices}
     for e in instance.edges:
         a, b = (e.dst, e.src) if reverse else (e.src, e.dst)
         adjacency[a].append((b, 2 if e.slow else 1))
+    return adjacency
+
+
+def distances(instance: Instance, source: Name, passable, reverse: bool = False) -> dict[Name, int]:
+    """Dijkstra over the edges (or the reversed edges) with slow edges weighing 2."""
+    adjacency = steps(instance, reverse)
     dist = {source: 0}
     queue = [(0, 0, source)]
     counter = 0
@@ -107,6 +114,7 @@ def battery_reach(instance: Instance, agent: Agent, stations: frozenset[Name], c
     ``stations`` and stand on at most ``crossings`` obstacle cells (time and other agents ignored,
     so no plan gets farther): the highest level it can arrive with on each vertex, after each
     number of crossings, found by a label-correcting search."""
+    adjacency = steps(instance)
     best = {(agent.start, 0): agent.battery}
     queue = [(agent.start, 0)]
     while queue:
@@ -114,11 +122,11 @@ def battery_reach(instance: Instance, agent: Agent, stations: frozenset[Name], c
         if best[state] == 0:  # out of battery: it cannot take another step
             continue
         after = instance.max_battery if x in stations else best[state] - 1
-        for e in instance.edges:
-            if e.src != x or (e.slow and after == 0):  # in transit with 0 is out
+        for y, duration in adjacency[x]:
+            if duration == 2 and after == 0:  # in transit with 0 is out
                 continue
-            reached = (e.dst, used + (e.dst in instance.obstacles))
-            arrive = after - 1 if e.slow else after
+            reached = (y, used + (y in instance.obstacles))
+            arrive = after - (duration - 1)
             if reached[1] <= crossings and arrive > best.get(reached, -1):
                 best[reached] = arrive
                 queue.append(reached)
