@@ -141,7 +141,8 @@ missesGoal(A)     :- violate_goal(A,_).
 missesWaypoint(A) :- violate_waypoint(A,_).
 hitsObstacle(A)   :- violate_obstacle(A,_,_).
 ranOut(A)         :- violate_min_battery(A,_,_).
-crosses(A,K)      :- agent(A), K = 0..1, #count { T : violate_obstacle(A,T,_) } > K.
+crosses(A,0)      :- hitsObstacle(A).  % stands on more than 0 (1) obstacle cells
+crosses(A,1)      :- agent(A), #count { T : violate_obstacle(A,T,_) } > 1.
 exempt(A,hard) :- hitsObstacle(A).
 :- plan(A,T,X), vertex(X), windowed, not window(A,T,X), not missesGoal(A), not hitsObstacle(A).
 :- planLength(A,L), goalDistance(A,G,K), L < G, not missesGoal(A), not exempt(A,K).
