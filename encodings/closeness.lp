@@ -5,5 +5,5 @@
 %  was(A,X) is set from the current plan.
 % =====================================================================================
 #external near.
-#external was(A,X) : agent(A), vertex(X).
+#external was(A,X) : poss(A,_,X).
 #minimize { 1@0,A,X : visit(A,X), not was(A,X), near }.

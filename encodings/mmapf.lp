@@ -3,25 +3,39 @@
 %
 %  Input facts (from mmapf_ql.program, never from user text):
 %    vertex/1 edge/2 mode/3 obstacle/1 charging/1 agent/1 init/2 goal/2 waypoint/2
-%    init_battery/2, #const t (horizon), #const b (max battery),
-%    poss(A,T,X)   agent A may stand on vertex X at time T (reachability window),
-%    window/3, goalDistance/3, tourLength/3: bounds for the redundant constraints (below),
+%    init_battery/2, #const t (horizon), #const b (max battery), at_goal(stay) (the goal rule),
+%    poss(A,T,X)   agent A may stand on vertex X at time T (its window; see mmapf_ql.windows),
+%    socBound(B)   only plans whose sum of plan lengths is at most B (cost-bounded programs),
+%    window/3, goalDistance/3, tourLength/3, ahead/5, behind/4, beyond/4: bounds for the
+%                  redundant constraints (below),
 %    relax(G)      constraint group G is relaxed into violate_* atoms and weak constraints,
+%    strict(A)     agent A keeps its own constraints even where they are relaxed (a bounded
+%                  program proved that an optimal answer breaks none of them),
 %    weight(C,W,P) weight W at priority P of the weak constraint for violate_C.
-%  Every constraint group derives its violate_* atoms once; the hard form rejects them unless
-%  the group is relaxed, the relaxed form pays for them at priority 7 (above the objective).
+%  Every constraint group derives its violate_* atoms only where it is relaxed (they pay at
+%  priority 7, above the objective); where it is hard, its constraint is stated directly, in
+%  a form whose size grows with the windows, not with the pairs of agents.
 % =====================================================================================
 
 time(0..t).
 
+% The groups an agent keeps or breaks on its own; firm(A,G): A keeps G.
+own(goal;waypoint;obstacle;battery).
+firm(A,G) :- agent(A), own(G), not relax(G).
+firm(A,G) :- strict(A), own(G).
+
 % ----------------------------------------------------------------------------------
-%  Plan length: agent A leaves the floor after standing on its goal at planLength(A,L).
+%  Plan length: agent A stands on its goal at planLength(A,L). After that it has left the
+%  floor, or with at_goal(stay) it stands on its goal until the longest plan ends.
 %  An agent that stops short of its goal (goal relaxed) stays parked where it stopped
 %  until the horizon: it is still on the floor, in the other agents' way.
 % ----------------------------------------------------------------------------------
-{ planLength(A,L) : time(L), poss(A,L,G) } = 1 :- agent(A), goal(A,G), not relax(goal).
-{ planLength(A,L) : time(L) } = 1                :- agent(A), relax(goal).
-active(A,T) :- planLength(A,L), time(T), T < L.
+{ planLength(A,L) : poss(A,L,G) } = 1 :- agent(A), goal(A,G), firm(A,goal).
+{ planLength(A,L) : poss(A,L,_) } = 1 :- agent(A), not firm(A,goal).
+active(A,L-1) :- planLength(A,L), L > 0.
+active(A,T-1) :- active(A,T), T > 0.
+busy(T+1) :- active(_,T).                          % some plan lasts until T+1 or longer
+:- socBound(B), #sum { L,A : planLength(A,L) } > B.
 
 % ----------------------------------------------------------------------------------
 %  Generation: at each active step an agent on a vertex waits, moves along a normal
@@ -35,14 +49,14 @@ plan(A,T+1,X)         :- wait(A,T,X).
 plan(A,T+1,Y)         :- move(A,T,X,Y).
 plan(A,T+1,intransit) :- slow(A,T,X,Y).
 plan(A,T+2,Y)         :- slow(A,T,X,Y).
-:- slow(A,T,X,Y), planLength(A,L), T+2 > L.        % a slow traversal ends by L
+:- slow(A,T,X,Y), not active(A,T+1).               % a slow traversal ends by the plan's end
 
 visit(A,X) :- plan(A,T,X), vertex(X).
 
-parked(A,L+1,X) :- relax(goal), violate_goal(A,_), planLength(A,L), plan(A,L,X), L < t.
+parked(A,L+1,X) :- violate_goal(A,_), planLength(A,L), plan(A,L,X), L < t.
 parked(A,T+1,X) :- parked(A,T,X), T < t.
-occupies(A,T,X) :- plan(A,T,X), vertex(X).
-occupies(A,T,X) :- parked(A,T,X).
+stays(A,L+1,G)  :- at_goal(stay), planLength(A,L), goal(A,G), plan(A,L,G), busy(L+1).
+stays(A,T+1,G)  :- stays(A,T,G), busy(T+1).
 
 % ----------------------------------------------------------------------------------
 %  Battery: one unit per step off a charging station (intransit is off); on a station
@@ -54,53 +68,62 @@ batteryLevel(A,0,B) :- init_battery(A,B).
 { charge(A,T) } :- plan(A,T,X), charging(X), active(A,T).
 batteryLevel(A,T+1,b)   :- charge(A,T).
 batteryLevel(A,T+1,B-1) :- batteryLevel(A,T,B), active(A,T), not charge(A,T), B > 0.
-batteryLevel(A,T+1,0)   :- batteryLevel(A,T,0), active(A,T), not charge(A,T), relax(battery).
+batteryLevel(A,T+1,0)   :- batteryLevel(A,T,0), active(A,T), not charge(A,T), not firm(A,battery).
 
 % ==================================================================================
 %  Constraint group: collision (vertex collisions, swaps, slow-edge conflicts)
+%  Hard: at most one agent on a cell at a time (one count per cell and time, not one
+%  constraint per pair of agents), no edge used both ways at once.
 % ==================================================================================
-violate_collision(A1,A2,T,X) :- occupies(A1,T,X), occupies(A2,T,X), A1 < A2.
-violate_swap(A1,A2,T,X,Y) :- move(A1,T,X,Y), move(A2,T,Y,X), A1 < A2.
-violate_slow_collision1(A1,A2,T,X,Y) :- slow(A1,T,X,Y), slow(A2,T-1,Y,X), A1 != A2.
-violate_slow_collision2(A1,A2,T,X,Y) :- slow(A1,T,X,Y), slow(A2,T,Y,X), A1 < A2.
+spot(T,X)        :- poss(_,T,X).                   % where an agent may be at T
+spot(T,X)        :- parked(_,T,X).
+spot(T,G)        :- at_goal(stay), goal(_,G), time(T).
+:- spot(T,X), #count { A : plan(A,T,X) ; A : parked(A,T,X) ; A : stays(A,T,X) } > 1, not relax(collision).
+:- move(A1,T,X,Y), move(A2,T,Y,X), A1 < A2, not relax(collision).
+:- slow(A1,T,X,Y), slow(A2,T-1,Y,X), A1 != A2, not relax(collision).
+:- slow(A1,T,X,Y), slow(A2,T,Y,X), A1 < A2, not relax(collision).
 
-:- violate_collision(A1,A2,T,X),        not relax(collision).
-:- violate_swap(A1,A2,T,X,Y),           not relax(collision).
-:- violate_slow_collision1(A1,A2,T,X,Y), not relax(collision).
-:- violate_slow_collision2(A1,A2,T,X,Y), not relax(collision).
-:~ violate_collision(A1,A2,T,X),        relax(collision), weight(collision,W,P).        [W@P, vc,  A1,A2,T,X]
-:~ violate_swap(A1,A2,T,X,Y),           relax(collision), weight(swap,W,P).             [W@P, vs,  A1,A2,T,X,Y]
-:~ violate_slow_collision1(A1,A2,T,X,Y), relax(collision), weight(slow_collision1,W,P). [W@P, vsc1,A1,A2,T,X,Y]
-:~ violate_slow_collision2(A1,A2,T,X,Y), relax(collision), weight(slow_collision2,W,P). [W@P, vsc2,A1,A2,T,X,Y]
+occupies(A,T,X) :- relax(collision), plan(A,T,X), vertex(X).
+occupies(A,T,X) :- relax(collision), parked(A,T,X).
+occupies(A,T,X) :- relax(collision), stays(A,T,X).
+violate_collision(A1,A2,T,X)        :- occupies(A1,T,X), occupies(A2,T,X), A1 < A2.
+violate_swap(A1,A2,T,X,Y)           :- relax(collision), move(A1,T,X,Y), move(A2,T,Y,X), A1 < A2.
+violate_slow_collision1(A1,A2,T,X,Y) :- relax(collision), slow(A1,T,X,Y), slow(A2,T-1,Y,X), A1 != A2.
+violate_slow_collision2(A1,A2,T,X,Y) :- relax(collision), slow(A1,T,X,Y), slow(A2,T,Y,X), A1 < A2.
+:~ violate_collision(A1,A2,T,X),        weight(collision,W,P).        [W@P, vc,  A1,A2,T,X]
+:~ violate_swap(A1,A2,T,X,Y),           weight(swap,W,P).             [W@P, vs,  A1,A2,T,X,Y]
+:~ violate_slow_collision1(A1,A2,T,X,Y), weight(slow_collision1,W,P). [W@P, vsc1,A1,A2,T,X,Y]
+:~ violate_slow_collision2(A1,A2,T,X,Y), weight(slow_collision2,W,P). [W@P, vsc2,A1,A2,T,X,Y]
 
 % ==================================================================================
 %  Constraint group: goal (the agent ends its plan on its goal)
 % ==================================================================================
-violate_goal(A,X) :- goal(A,X), planLength(A,L), not plan(A,L,X).
-:- violate_goal(A,X), not relax(goal).
-:~ violate_goal(A,X), relax(goal), weight(goal,W,P). [W@P, vg, A,X]
+:- goal(A,X), planLength(A,L), not plan(A,L,X), firm(A,goal).
+violate_goal(A,X) :- goal(A,X), planLength(A,L), not plan(A,L,X), not firm(A,goal).
+:~ violate_goal(A,X), weight(goal,W,P). [W@P, vg, A,X]
 
 % ==================================================================================
 %  Constraint group: waypoint (every waypoint is visited by the end of the plan)
 % ==================================================================================
-violate_waypoint(A,X) :- waypoint(A,X), not visit(A,X).
-:- violate_waypoint(A,X), not relax(waypoint).
-:~ violate_waypoint(A,X), relax(waypoint), weight(waypoint,W,P). [W@P, vw, A,X]
+:- waypoint(A,X), not visit(A,X), firm(A,waypoint).
+violate_waypoint(A,X) :- waypoint(A,X), not visit(A,X), not firm(A,waypoint).
+:~ violate_waypoint(A,X), weight(waypoint,W,P). [W@P, vw, A,X]
 
 % ==================================================================================
 %  Constraint group: obstacle (no agent stands on an obstacle)
 % ==================================================================================
-violate_obstacle(A,T,X) :- plan(A,T,X), obstacle(X).
-:- violate_obstacle(A,T,X), not relax(obstacle).
-:~ violate_obstacle(A,T,X), relax(obstacle), weight(obstacle,W,P). [W@P, vo, A,T,X]
+:- plan(A,T,X), obstacle(X), firm(A,obstacle).
+violate_obstacle(A,T,X) :- plan(A,T,X), obstacle(X), not firm(A,obstacle).
+:~ violate_obstacle(A,T,X), weight(obstacle,W,P). [W@P, vo, A,T,X]
 
 % ==================================================================================
 %  Constraint group: battery (the level stays above 0 before the end of the plan;
 %  violate_min_battery marks the moment it runs out, not the steps it stays empty)
 % ==================================================================================
-violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T), not batteryLevel(A,T-1,0).
-:- violate_min_battery(A,T,X), not relax(battery).
-:~ violate_min_battery(A,T,X), relax(battery), weight(min_battery,W,P). [W@P, vb, A,T]
+:- batteryLevel(A,T,0), active(A,T), firm(A,battery).
+violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T), not firm(A,battery),
+                              not batteryLevel(A,T-1,0).
+:~ violate_min_battery(A,T,X), weight(min_battery,W,P). [W@P, vb, A,T]
 
 #show plan/3.
 #show planLength/2.

@@ -20,7 +20,7 @@ def check_plan(instance: Instance, plan: Plan) -> list[Violation]:
             found.append(Violation("unknown_agent", (p.agent,)))
             continue
         found += _check_agent(instance, plan, p.agent)
-    found += _check_collisions(plan)
+    found += _check_collisions(plan, instance)
     return sorted(found, key=Violation.sort_key)
 
 
@@ -70,17 +70,20 @@ def _check_agent(instance: Instance, plan: Plan, agent_id) -> list[Violation]:
     return out
 
 
-def _check_collisions(plan: Plan) -> list[Violation]:
-    """Vertex collisions, swaps on normal edges, slow edges used both ways at overlapping times."""
+def _check_collisions(plan: Plan, instance: Instance) -> list[Violation]:
+    """Vertex collisions (under STAY also with the agents that stand on their goals after their
+    plans end), swaps on normal edges, slow edges used both ways at overlapping times."""
     out: list[Violation] = []
     agents = sorted(plan.agents, key=lambda p: (isinstance(p.agent, str), p.agent))
     steps = {p.agent: _traversals(plan, p) for p in agents}
+    floor = plan.occupancy(instance)
     for i, p in enumerate(agents):
         for q in agents[i + 1:]:
             pair = (p.agent, q.agent)
-            for t in range(min(len(p.path), len(q.path))):
-                if p.path[t] == q.path[t] != INTRANSIT:
-                    out.append(Violation("collision", pair, t, p.path[t]))
+            here, there = floor[p.agent], floor[q.agent]
+            for t in range(min(len(here), len(there))):
+                if here[t] == there[t] != INTRANSIT:
+                    out.append(Violation("collision", pair, t, here[t]))
             normal_p, slow_p = steps[p.agent]
             normal_q, slow_q = steps[q.agent]
             out += [Violation("swap", pair, t, x, y) for t, x, y in normal_p if (t, y, x) in normal_q]

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from mmapf_ql.errors import InputError
+from mmapf_ql.model import GOAL_RULES
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
 
@@ -20,6 +21,9 @@ def _instance_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--horizon", type=int, help="override the instance's horizon")
     p.add_argument("--max-battery", type=int, help="Moving AI: the battery capacity")
     p.add_argument("--charging", default="", help="Moving AI: charging cells, comma separated")
+    p.add_argument("--at-goal", choices=GOAL_RULES,
+                   help="after its plan an agent leaves the floor or stays on its goal until every plan "
+                        "has ended (default: the instance's rule; Moving AI: stay)")
 
 
 def load_instance_from(args: argparse.Namespace):
@@ -32,6 +36,8 @@ def load_instance_from(args: argparse.Namespace):
     instance = load_instance(args.instance, **options)
     if args.horizon is not None and instance.horizon != args.horizon:
         instance = instance.with_horizon(args.horizon)
+    if args.at_goal is not None and instance.at_goal != args.at_goal:
+        instance = instance.with_at_goal(args.at_goal)
     return instance
 
 
@@ -65,7 +71,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     from mmapf_ql.formats.plans import load_plan
 
     instance = load_instance_from(args)
-    violations = check_plan(instance, load_plan(args.plan))
+    violations = check_plan(instance, load_plan(args.plan, instance))
     if args.json:
         print(json.dumps({"valid": not violations, "violations": [v.to_json() for v in violations]}))
     else:
@@ -97,7 +103,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     instance = load_instance_from(args)
     plan, broken = None, ()
     if args.plan:
-        plan = load_plan(args.plan)
+        plan = load_plan(args.plan, instance)
         found = check_plan(instance, plan)
         unknown = [v for v in found if v.constraint in ("unknown_vertex", "unknown_agent")]
         if unknown:
@@ -270,7 +276,8 @@ def cmd_explain(args: argparse.Namespace) -> int:
     instance = load_instance_from(args)
     pictures = _Pictures(args.svg)
     progress = StderrProgress("solving")
-    session = Session(instance, load_plan(args.plan) if args.plan else None, _session_options(args), progress)
+    session = Session(instance, load_plan(args.plan, instance) if args.plan else None, _session_options(args),
+                      progress)
     runner = ScriptRunner(Path.cwd(), session, file="--query")
     ok = True
     for number, text in enumerate(args.query, 1):
@@ -360,7 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("check", help="validate a plan against an instance")
     _instance_args(p)
-    p.add_argument("plan", help="plan file (.json, .lp or table)")
+    p.add_argument("plan", help="plan file (.json, .lp, a table, or a LaCAM result)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=cmd_check)
 
@@ -396,7 +403,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="draw an instance and a plan as SVG, or animate a plan as HTML")
     _instance_args(p)
-    p.add_argument("--plan", help="the plan to draw (.json, .lp or table); --animate solves one if absent")
+    p.add_argument("--plan", help="the plan to draw (.json, .lp, a table or a LaCAM result); --animate solves "
+                                  "one if absent")
     p.add_argument("--animate", action="store_true",
                    help="write a self-contained HTML page with a time slider instead of an SVG")
     p.add_argument("--output", "-o", help="the file to write (default: the instance's name, .svg or .html)")

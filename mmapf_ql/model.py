@@ -7,7 +7,7 @@ Vertices and agent ids are ints (grid cells, numbered row-major from 1) or ASP c
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Iterable, Iterator
 
@@ -19,6 +19,10 @@ Position = Name  # a vertex, or INTRANSIT in the middle of a slow edge
 
 _CONSTANT = re.compile(r"[a-z][A-Za-z0-9_']*\Z")
 NORMAL, SLOW = "n", "s"
+LEAVE, STAY = "leave", "stay"
+GOAL_RULES = (LEAVE, STAY)
+"""What an agent does after its plan ends (SEMANTICS.md 2): leaves the floor, or stays on its goal
+until the longest plan of the instance ends (the MAPF benchmarks' rule)."""
 
 
 def is_constant(text: str) -> bool:
@@ -81,6 +85,17 @@ class Instance:
     max_battery: int
     grid: Grid | None = None
     name: str = ""
+    at_goal: str = LEAVE  # LEAVE or STAY
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    @cached_property
+    def _hash(self) -> int:
+        """Instances key every grounding and memo; a real floor has tens of thousands of edges,
+        so the hash is computed once."""
+        return hash((self.vertices, self.edges, self.obstacles, self.charging, self.agents, self.horizon,
+                     self.max_battery, self.grid, self.name, self.at_goal))
 
     @cached_property
     def edge_modes(self) -> dict[tuple[Name, Name], str]:
@@ -111,8 +126,12 @@ class Instance:
         return frozenset(self.vertices)
 
     def with_horizon(self, horizon: int) -> Instance:
-        return Instance(self.vertices, self.edges, self.obstacles, self.charging, self.agents,
-                        horizon, self.max_battery, self.grid, self.name)
+        return replace(self, horizon=horizon)
+
+    def with_at_goal(self, rule: str) -> Instance:
+        if rule not in GOAL_RULES:
+            raise ValueError(f"the goal rule is {' or '.join(GOAL_RULES)}, not {rule!r}")
+        return replace(self, at_goal=rule)
 
 
 @dataclass(frozen=True)
@@ -164,6 +183,14 @@ class Plan:
     @property
     def makespan(self) -> int:
         return max((p.length for p in self.agents), default=0)
+
+    def occupancy(self, instance: Instance) -> dict[Name, tuple[Position, ...]]:
+        """Each agent's positions at times 0, 1, ... while it is on the floor: its path, and under
+        the instance's STAY rule, when the path ends on the agent's goal, the goal again at every
+        step until the makespan (an agent that ends elsewhere breaks the goal rule, and stays not)."""
+        goals = {a.id: a.goal for a in instance.agents} if instance.at_goal == STAY else {}
+        return {p.agent: p.path + (p.path[-1],) * (self.makespan - p.length) if goals.get(p.agent) == p.path[-1]
+                else p.path for p in self.agents}
 
     @property
     def cost(self) -> Cost:

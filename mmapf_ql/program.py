@@ -7,9 +7,10 @@ never from query text, so nothing a user types can become ASP.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
-from mmapf_ql.model import Instance
-from mmapf_ql.windows import battery_reach, tour_lengths, waypoint_legs, windows
+from mmapf_ql.model import INTRANSIT, STAY, Instance, Name, Plan
+from mmapf_ql.windows import NONE, Restriction, geometry
 
 GROUPS = ("collision", "goal", "waypoint", "obstacle", "battery")
 """The constraint groups that can be relaxed, as the encoding names them."""
@@ -20,8 +21,35 @@ CONSTRAINTS = {  # violate_* suffix → (group, arity of the violate atom)
     "goal": ("goal", 2), "waypoint": ("waypoint", 2),
     "obstacle": ("obstacle", 3), "min_battery": ("battery", 3),
 }
+OWN = ("goal", "waypoint", "obstacle", "battery")
+"""The groups an agent breaks on its own; a collision takes two."""
 DEFAULT_PRIORITY = 7
 OBJECTIVES = ("soc", "makespan")
+TRIPLE_BYTES = 11_000
+"""clingo's memory per window triple (agent, time, vertex), grounded and solved: measured on the
+warehouse floor with 50 agents (93,000 triples, 1.0 GB)."""
+MAX_TRIPLES = 150_000
+"""The largest program grounded: about 1.6 GB with Python's share, under the 2 GB a real floor's
+answers are promised in."""
+POOL_TRIPLES = 200_000
+"""The warm groundings a process keeps, in triples."""
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """A cost-bounded program. ``caps``: per agent, the longest plan it may have while it keeps
+    its own constraints (its hard window). ``loose``: per exempt agent, the longest plan it may
+    have while it breaks them as the relaxation allows, standing on at most ``crossings`` obstacle
+    cells (None: any number); agents without an entry break none of theirs. ``soc``: a bound on
+    the sum of plan lengths."""
+
+    caps: tuple[tuple[Name, int], ...]
+    loose: tuple[tuple[Name, int], ...] = ()
+    crossings: int | None = None
+    soc: int | None = None
+
+    def cap(self, agent: Name) -> int:
+        return max(dict(self.caps)[agent], dict(self.loose).get(agent, -1))
 
 
 @dataclass(frozen=True)
@@ -32,57 +60,150 @@ class ProgramKey:
     objective: str = "soc"
     weights: tuple[tuple[str, int, int], ...] = ()  # (constraint, weight, priority)
     pruning: bool = True  # reachability windows on (off for the seed-style baseline)
+    bounds: Bounds | None = None  # None: the horizon program, where every agent is exempt
+    restrictions: tuple[tuple[Name, Restriction], ...] = ()  # known from the program's query parts
+    fixed: Plan | None = None  # the windows are exactly this plan (the paper's Π_c)
+
+    def restriction(self, agent: Name) -> Restriction:
+        return dict(self.restrictions).get(agent, NONE)
 
 
 def default_weights() -> tuple[tuple[str, int, int], ...]:
     return tuple((c, 1, DEFAULT_PRIORITY) for c in CONSTRAINTS)
 
 
-def instance_facts(instance: Instance) -> list[str]:
-    out = [f"vertex({v})." for v in instance.vertices]
-    out += [f"edge({e.src},{e.dst}). mode({e.src},{e.dst},{e.mode})." for e in instance.edges]
-    out += [f"obstacle({v})." for v in instance.obstacles]
-    out += [f"charging({v})." for v in instance.charging]
+def instance_facts(instance: Instance, within: set[Name] | None = None) -> list[str]:
+    """The instance's facts; ``within``: only these vertices and the edges between them (the
+    windows': a program never needs the rest of a large floor)."""
+    keep = (lambda v: True) if within is None else within.__contains__
+    out = [f"vertex({v})." for v in instance.vertices if keep(v)]
+    out += [f"edge({e.src},{e.dst}). mode({e.src},{e.dst},{e.mode})." for e in instance.edges
+            if keep(e.src) and keep(e.dst)]
+    out += [f"obstacle({v})." for v in instance.obstacles if keep(v)]
+    out += [f"charging({v})." for v in instance.charging if keep(v)]
     for a in instance.agents:
         out.append(f"agent({a.id}). init({a.id},{a.start}). goal({a.id},{a.goal}). "
                    f"init_battery({a.id},{a.battery}).")
         out += [f"waypoint({a.id},{w})." for w in a.waypoints]
+    if instance.at_goal == STAY:
+        out.append("at_goal(stay).")
     return out
 
 
-def _bounds(instance: Instance, relaxed: frozenset[str]) -> list[str]:
+@lru_cache(maxsize=64)
+def windows(instance: Instance, key: ProgramKey) -> dict[Name, list[tuple[Name, int, int]]]:
+    """Per agent, (vertex, earliest, latest): when it may stand there in this program (a vertex
+    may appear twice, for the hard and the relaxed window; not for a fixed plan's program).
+    Read-only: the result is cached."""
+    g = geometry(instance)
+    relaxed_crossings = None if "obstacle" in key.relaxed else 0
+    to_goal = "goal" not in key.relaxed
+    out: dict[Name, list[tuple[Name, int, int]]] = {}
+    for a in instance.agents:
+        r = key.restriction(a.id)
+        if key.bounds is None:  # the horizon program: every agent as the relaxation allows
+            spans = [g.window(a, instance.horizon, relaxed_crossings, to_goal, r)]
+        else:
+            spans = [g.window(a, dict(key.bounds.caps)[a.id], 0, True, r)]
+            loose = dict(key.bounds.loose).get(a.id)
+            if loose is not None:
+                crossings = key.bounds.crossings if relaxed_crossings is None else 0
+                spans.append(g.window(a, loose, crossings, to_goal, r))
+        out[a.id] = _union(spans)
+    return out
+
+
+def _union(windows: list[dict[Name, tuple[int, int]]]) -> list[tuple[Name, int, int]]:
+    """Per vertex, the times of any of the windows, as few intervals as they make."""
+    if len(windows) == 1:
+        return [(v, lo, hi) for v, (lo, hi) in windows[0].items()]
+    out = []
+    for v in dict.fromkeys(v for w in windows for v in w):
+        spans = sorted(w[v] for w in windows if v in w)
+        lo, hi = spans[0]
+        for nlo, nhi in spans[1:]:
+            if nlo > hi + 1:
+                out.append((v, lo, hi))
+                lo = nlo
+            hi = max(hi, nhi)
+        out.append((v, lo, hi))
+    return out
+
+
+def window_size(spans: dict[Name, list[tuple[Name, int, int]]]) -> int:
+    """How many (agent, time, vertex) triples the windows hold: what a grounding grows with."""
+    return sum(hi - lo + 1 for agent in spans.values() for _, lo, hi in agent)
+
+
+def grounding_size(instance: Instance, key: ProgramKey) -> int:
+    """The windows' triples, and where the goal is relaxed, the steps an agent that stops short
+    may stay parked (until the horizon, from each cell it may stop on)."""
+    if not key.pruning:
+        return len(instance.agents) * len(instance.vertices) * (instance.horizon + 1)
+    if key.fixed is not None:
+        return sum(len(p.path) for p in key.fixed)
+    spans = windows(instance, key)
+    size = window_size(spans)
+    if "goal" in key.relaxed:
+        loose = None if key.bounds is None else dict(key.bounds.loose)
+        for agent, cells in spans.items():
+            if loose is None or agent in loose:
+                size += sum(instance.horizon - lo for _, lo, _ in cells)
+    return size
+
+
+def _fixed_windows(plan: Plan) -> list[str]:
+    """A fixed plan's windows: each agent only where and when the plan puts it."""
+    return [f"poss({p.agent},{t},{x})." for p in plan for t, x in enumerate(p.path) if x != INTRANSIT]
+
+
+def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Name, int, int]]]) -> list[str]:
     """Facts for the encoding's redundant constraints: hard windows, plan-length bounds, waypoint
     legs and how far the battery goes without each station."""
+    g = geometry(instance)
+    relaxed = key.relaxed
     out = []
     if relaxed:
         out.append("windowed.")
-        for agent, spans in windows(instance, frozenset()).items():
-            out += [f"window({agent},{lo}..{hi},{v})." for v, (lo, hi) in spans.items()]
-    kinds = [("hard", frozenset())] + ([("soft", frozenset({"obstacle"}))] if "obstacle" in relaxed else [])
-    for kind, assumed in kinds:
-        for a, m in tour_lengths(instance, assumed, waypoints=False).items():
-            out.append(f"goalDistance({a},{m},{kind}).")
-        for a, m in tour_lengths(instance, assumed).items():
-            out.append(f"tourLength({a},{m},{kind}).")
-    for a, v, w, there, ahead, behind in waypoint_legs(instance):
-        out.append(f"ahead({a},{v},{w},{there},waypoint). ahead({a},{v},{w},{ahead},goal). "
-                   f"behind({a},{w},{v},{behind}).")
-    for agent in instance.agents:  # for "never charges at s" (queries.lp, QC1)
-        for s in sorted(instance.charging, key=str):
+        for a in instance.agents:
+            cap = instance.horizon if key.bounds is None else key.bounds.cap(a.id)
+            hard = g.window(a, cap, restriction=key.restriction(a.id))
+            out += [f"window({a.id},{lo}..{hi},{v})." for v, (lo, hi) in hard.items()]
+    kinds = [("hard", 0)] + ([("soft", None)] if "obstacle" in relaxed else [])
+    for kind, crossings in kinds:
+        for a in instance.agents:
+            r = key.restriction(a.id)
+            out.append(f"goalDistance({a.id},{g.tour(a, crossings, False, r)},{kind}).")
+            out.append(f"tourLength({a.id},{g.tour(a, crossings, True, r)},{kind}).")
+    for a in instance.agents:
+        vertices = list(dict.fromkeys(v for v, _, _ in spans[a.id]))
+        for v, w, there, ahead, behind in g.waypoint_legs(a, vertices):
+            out.append(f"ahead({a.id},{v},{w},{there},waypoint). ahead({a.id},{v},{w},{ahead},goal). "
+                       f"behind({a.id},{w},{v},{behind}).")
+        for s in sorted(instance.charging, key=str):  # for "never charges at s" (queries.lp, QC1)
             for crossings in (0, 1) if "obstacle" in relaxed else (0,):
-                reach = battery_reach(instance, agent, instance.charging - {s}, crossings)
-                out += [f"beyond({agent.id},{s},{v},{crossings})." for v in instance.vertices if v not in reach]
+                reach = g.battery_reach(a, instance.charging - {s}, crossings)
+                out += [f"beyond({a.id},{s},{v},{crossings})." for v in vertices if v not in reach]
     return out
 
 
 def program_facts(instance: Instance, key: ProgramKey) -> str:
-    out = instance_facts(instance)
-    if key.pruning:
-        for agent, spans in windows(instance, key.relaxed).items():
-            out += [f"poss({agent},{lo}..{hi},{v})." for v, (lo, hi) in spans.items()]
-        out += _bounds(instance, key.relaxed)
+    if not key.pruning:
+        out = instance_facts(instance) + [f"poss(A,0..{instance.horizon},X) :- agent(A), vertex(X)."]
+    elif key.fixed is not None:
+        out = instance_facts(instance, {x for p in key.fixed for x in p.path}) + _fixed_windows(key.fixed)
     else:
-        out += [f"poss(A,0..{instance.horizon},X) :- agent(A), vertex(X)."]
+        spans = windows(instance, key)
+        out = instance_facts(instance, {v for agent in spans.values() for v, _, _ in agent})
+        for agent, agent_spans in spans.items():
+            out += [f"poss({agent},{lo}..{hi},{v})." for v, lo, hi in agent_spans]
+        out += _bounds(instance, key, spans)
+        if key.bounds is not None:
+            if key.bounds.soc is not None:
+                out.append(f"socBound({key.bounds.soc}).")
+            if key.relaxed:
+                loose = dict(key.bounds.loose)
+                out += [f"strict({a.id})." for a in instance.agents if a.id not in loose]
     out += [f"relax({g})." for g in sorted(key.relaxed)]
     out += [f"weight({c},{w},{p})." for c, w, p in (key.weights or default_weights())]
     return "\n".join(out) + "\n"

@@ -17,7 +17,7 @@ from typing import Callable, Iterable, Sequence
 import clingo
 
 from mmapf_ql.model import INTRANSIT, AgentPlan, Instance, Name, Plan, Violation
-from mmapf_ql.program import ProgramKey, default_weights, program_facts
+from mmapf_ql.program import POOL_TRIPLES, ProgramKey, default_weights, grounding_size, program_facts
 from mmapf_ql.resources import encoding
 
 log = logging.getLogger("mmapf_ql.solver")
@@ -63,6 +63,7 @@ class SolveResult:
     models: int = 0
     seconds: float = 0.0
     ties: tuple[tuple[Plan, tuple[Violation, ...]], ...] = ()  # other optimal answers, other violations
+    stopped: str = "time"  # what cut a search that is not proven: the time limit, or "memory"
 
     @property
     def found(self) -> bool:
@@ -71,6 +72,11 @@ class SolveResult:
     @property
     def optimal(self) -> bool:
         return self.status == "optimal"
+
+    @property
+    def proven(self) -> bool:
+        """Whether the result is the program's answer: its optimum, or that it has none."""
+        return self.status in ("optimal", "unsatisfiable")
 
 
 @dataclass
@@ -97,6 +103,7 @@ class GroundedProgram:
         started = time.perf_counter()
         self.ctl.ground([("base", []), ("facts", [])])
         self.ground_seconds = time.perf_counter() - started
+        self.triples = grounding_size(instance, key)
         self._grounded: set[QueryPart] = set()
         self._was: set[tuple[Name, Name]] = set()  # the was/2 externals currently true
         self._active: set[QueryPart] = set()  # the query externals currently true
@@ -120,14 +127,15 @@ class GroundedProgram:
     # ---- solving -----------------------------------------------------------------------
     def solve(self, active: Iterable[QueryPart] = (), fixed: Plan | None = None, ties: int = 1,
               time_limit: float | None = None, progress: Progress | None = None,
-              near: Plan | None = None) -> SolveResult:
+              near: Plan | None = None, decide: bool = False) -> SolveResult:
         """Solve with the given query parts on. ``fixed`` pins a plan (assumptions); ``ties`` > 1
         also collects that many equally good answers with different violations (optN, projected
-        on the violate_* atoms); ``near`` is the plan an answer should stay close to."""
+        on the violate_* atoms); ``near`` is the plan an answer should stay close to; ``decide``
+        stops at the first plan (status feasible): is there one at all?"""
         with self._solving:
-            return self._solve(set(active), fixed, ties, time_limit, progress, near)
+            return self._solve(set(active), fixed, ties, time_limit, progress, near, decide)
 
-    def _solve(self, active, fixed, ties, time_limit, progress, near) -> SolveResult:
+    def _solve(self, active, fixed, ties, time_limit, progress, near, decide=False) -> SolveResult:
         self.ensure(active)
         visited = {(p.agent, x) for p in near for x in p.path if x != INTRANSIT} if near is not None else set()
         self.ctl.assign_external(clingo.Function("near"), near is not None)
@@ -145,10 +153,10 @@ class GroundedProgram:
         # Unsatisfiable-core optimisation proves optima fastest (2-3x on M2/M3); branch-and-bound
         # finds good plans early, which is what a time-limited anytime search reports.
         self.ctl.configuration.solver.opt_strategy = "bb,lin" if time_limit else "usc"
-        enumerate_ties = ties > 1
-        self.ctl.configuration.solve.opt_mode = "optN" if enumerate_ties else "opt"
+        enumerate_ties = ties > 1 and not decide
+        self.ctl.configuration.solve.opt_mode = "ignore" if decide else "optN" if enumerate_ties else "opt"
         self.ctl.configuration.solve.project = "project" if enumerate_ties else "no"
-        self.ctl.configuration.solve.models = 0  # 0: go on to the optimum (and, with optN, past it)
+        self.ctl.configuration.solve.models = 1 if decide else 0  # 0: on to the optimum (with optN, past it)
         best = _Best()
 
         def on_model(model: clingo.Model) -> bool:
@@ -185,7 +193,7 @@ class GroundedProgram:
                 status = "interrupted" if finished else "unknown"
             return SolveResult(status, seconds=seconds)
         stopped_early = enumerate_ties and len(best.optimal) >= ties  # enough ties: stopped on purpose
-        status = "feasible" if not finished or (result.interrupted and not stopped_early) else "optimal"
+        status = "feasible" if decide or not finished or (result.interrupted and not stopped_early) else "optimal"
         plan, violations = self._decode(best.symbols)
         others = tuple(self._decode(symbols) for symbols in best.optimal[1:])
         return SolveResult(status, plan, violations, tuple(best.cost), best.models, seconds, others)
@@ -270,11 +278,12 @@ def _violation(name: str, args: list[Name]) -> Violation:
 
 
 class ProgramPool:
-    """Grounded programs shared by every session of a process (the daemons' warm state),
-    the least recently used dropped beyond ``capacity``."""
+    """Grounded programs shared by every session of a process (the daemons' warm state), the
+    least recently used dropped beyond ``capacity`` programs or ``budget`` window triples
+    (what clingo's memory grows with: see program.TRIPLE_BYTES)."""
 
-    def __init__(self, capacity: int = 24):
-        self.capacity = capacity
+    def __init__(self, capacity: int = 24, budget: int = POOL_TRIPLES):
+        self.capacity, self.budget = capacity, budget
         self._programs: dict[tuple, GroundedProgram] = {}
         self._memos: dict[tuple, dict] = {}
         self._lock = threading.Lock()
@@ -289,10 +298,12 @@ class ProgramPool:
         with self._lock:
             program = self._programs.pop(pool_key, None)
             if program is None:
+                size = grounding_size(instance, key)
+                while self._programs and (len(self._programs) >= self.capacity or
+                                          sum(p.triples for p in self._programs.values()) + size > self.budget):
+                    self._programs.pop(next(iter(self._programs)))
                 program = GroundedProgram(instance, key, threads)
             self._programs[pool_key] = program
-            while len(self._programs) > self.capacity:
-                self._programs.pop(next(iter(self._programs)))
             return program
 
     def programs(self, instance: Instance) -> list[GroundedProgram]:

@@ -110,6 +110,36 @@ def test_movingai_import(write):
         load_instance(map_path, agents=5)
 
 
+def test_movingai_terrains(write):
+    # . G passable, @ O T obstacles, S swamp (a slow zone), W water (joined to water only)
+    map_path = write("t.map", "type octile\nheight 2\nwidth 5\nmap\n.GS@W\nOT.WW\n")
+    write("t.map.scen", "version 1\n0\tt.map\t5\t2\t0\t0\t4\t1\t5.0\n")
+    inst = load_instance(map_path, agents=1)
+    assert inst.obstacles == frozenset({4, 6, 7})
+    modes = inst.edge_modes
+    assert modes[(2, 3)] == modes[(3, 2)] == modes[(3, 8)] == modes[(3, 4)] == SLOW  # every edge at the swamp
+    assert modes[(1, 2)] == modes[(6, 7)] == "n"
+    water = {5, 9, 10}
+    assert {(x, y) for x, y in modes if x in water or y in water} == {(5, 10), (10, 5), (9, 10), (10, 9)}
+    assert len(inst.vertices) == 10  # water and obstacles stay vertices
+
+
+@pytest.mark.parametrize("scen,agents,message,line,column", [
+    ("version 1\n0\ttiny.map\t4\t3\t4\t0\t0\t0\t1\n", 1, "(4, 0) is outside the 4 x 3 map", 2, 16),
+    ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t3\t1\n", 1, "(1, 3) is outside the 4 x 3 map", 2, 20),
+    ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t-1\t1\n", 1, "(1, -1) is outside the 4 x 3 map", 2, 20),
+    ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t1\t1\n", 0, "must be at least 1, not 0", None, None),
+    ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t1\t1\n", 2, "the scenario has 1 agents, 2 asked for", None, None),
+])
+def test_movingai_scenario_refusals(write, scen, agents, message, line, column):
+    map_path = write("tiny.map", "type octile\nheight 3\nwidth 4\nmap\n....\n....\n....\n")
+    write("tiny.map.scen", scen)
+    with pytest.raises(InputError) as err:
+        load_instance(map_path, agents=agents)
+    assert message in err.value.message
+    assert (err.value.file.endswith("tiny.map.scen"), err.value.line, err.value.column) == (True, line, column)
+
+
 def test_movingai_bad_header(write):
     with pytest.raises(InputError, match="starts with 'type octile'"):
         load_instance(write("bad.map", "type octile\nmap\n...\n"))

@@ -124,6 +124,21 @@ async def test_completion_offers_keywords_agents_and_places(client: LanguageClie
 
 
 @pytest.mark.asyncio
+async def test_completion_and_diagnostics_know_the_set_options(client: LanguageClient):
+    uri = open_doc(client, "set \nset at-goal \nset at-goal sit\n", "options.mmq")
+
+    async def labels(line: int, character: int) -> set[str]:
+        result = await client.text_document_completion_async(types.CompletionParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=line, character=character)))
+        return {i.label for i in result.items}
+
+    assert {"at-goal", "time-limit", "keep"} <= await labels(0, 4)
+    assert await labels(1, 12) == {"leave", "stay"}
+    found = await diagnostics_for(client, uri, lambda ds: any("at-goal" in d.message for d in ds))
+    assert any(d.range.start.line == 2 and "set at-goal takes one of: leave, stay" in d.message for d in found)
+
+
+@pytest.mark.asyncio
 async def test_code_lens_and_explain_command(client: LanguageClient):
     uri = open_doc(client, SCENARIO)
     lenses = await client.text_document_code_lens_async(types.CodeLensParams(

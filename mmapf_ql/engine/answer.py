@@ -15,14 +15,16 @@ class Stats:
     calls: int = 0
     models: int = 0
     seconds: float = 0.0
-    optimal: bool = True  # false once a time limit cut a search
+    optimal: bool = True  # false once a time limit (or the memory budget) cut a search
+    stopped: str = ""  # why: "time" or "memory"
 
     def add(self, result) -> None:
         self.calls += 1
         self.models += result.models
         self.seconds += result.seconds
-        if result.status in ("feasible", "unknown"):
+        if not result.proven:
             self.optimal = False
+            self.stopped = self.stopped or result.stopped
 
     def to_json(self) -> dict:
         return {"calls": self.calls, "models": self.models, "seconds": round(self.seconds, 3)}
@@ -47,7 +49,8 @@ class Alternative:
 class Counterfactual:
     program: str  # one of PROGRAMS
     violations: tuple[Violation, ...]
-    plan: Plan | None  # None: even the relaxed program has no answer set
+    plan: Plan | None  # None: even the relaxed program has no answer set (or none was found in time)
+    proven: bool = True  # False: the search stopped (time limit, memory budget) before it proved this
 
     def to_json(self) -> dict:
         return {"program": self.program, "violations": [v.to_json() for v in self.violations],

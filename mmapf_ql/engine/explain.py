@@ -55,7 +55,8 @@ def explain(session, query: Query) -> tuple[Answer, Plan | None]:
             if revised is not None:
                 fixed = session.solve(relevant, active, fixed=revised)
                 stats.add(fixed)
-                answer.counterfactuals.append(Counterfactual("current-plan", fixed.violations, fixed.plan))
+                answer.counterfactuals.append(Counterfactual("current-plan", fixed.violations, fixed.plan,
+                                                             fixed.proven))
         answer.counterfactuals += _minimal_sets(session, relevant, active, "any-plan", stats, query)
     answer.explanation = narrate(answer, query, session.options)
     return answer, alternative
@@ -82,10 +83,10 @@ def _minimal_sets(session, relaxed: frozenset[str], active, program: str, stats:
     result = session.solve(relaxed, active, ties=session.options.ties)
     stats.add(result)
     if not result.found:
-        return [Counterfactual(program, (), None)]
+        return [Counterfactual(program, (), None, result.proven)]
     found = [(result.plan, result.violations), *result.ties]
     found.sort(key=lambda pv: _informative(pv[1], query))
-    return [Counterfactual(program, violations, plan) for plan, violations in found]
+    return [Counterfactual(program, violations, plan, result.proven) for plan, violations in found]
 
 
 def _informative(violations: tuple[Violation, ...], query: Query | None) -> tuple:

@@ -36,25 +36,37 @@ def narrate(answer: Answer, query: Query, options) -> str:
     words = query.words()
     observation = query.kind.observation.format(**words)
     agent = f"agent {query.agent}"
+    stopped = _stopped(answer, options)
     match answer.outcome:
         case "alternative":
             alt = answer.alternative
             quality = {"same": "as good", "better": "better", "worse": "worse"}[alt.comparison]
             change = _cost_change(alt.cost, answer.current.cost, options.objective)
-            return (f"Actually, {agent} does not have to {observation}. Here is an alternative plan that is "
+            text = (f"Actually, {agent} does not have to {observation}. Here is an alternative plan that is "
                     f"{quality}{f' ({change})' if change else ''}.")
+            if answer.optimal:
+                return text
+            if alt.comparison == "worse":
+                return f"{text} A better one may exist: the search stopped at {stopped} before it proved this one best."
+            return f"{text} So a plan at least as good exists; that none is better is not proven (the search stopped at {stopped})."
         case "necessary":
-            return _necessary(answer, query, f"{agent[0].upper()}{agent[1:]} has to {observation}")
+            return _necessary(answer, query, f"{agent[0].upper()}{agent[1:]} has to {observation}", stopped)
         case "solvable":
-            return "The instance has a solution; here is an optimal plan."
+            return "The instance has a solution; here is " + (
+                "an optimal plan." if answer.optimal else f"a plan (not proven optimal: the search stopped at {stopped}).")
         case "no-solution":
             return _no_solution(answer)
+    return f"No answer: the search stopped at {stopped} before it found a plan or proved there is none."
+
+
+def _stopped(answer: Answer, options) -> str:
+    if answer.stats.stopped == "memory":
+        return "the memory budget (the program it needed was too large to ground)"
     limit = options.time_limit
-    return (f"No answer within the time limit of {limit:g} s per solver call." if limit
-            else "The solver stopped before it found an answer.")
+    return f"the time limit of {limit:g} s" if limit else "an interruption"
 
 
-def _necessary(answer: Answer, query: Query, subject: str) -> str:
+def _necessary(answer: Answer, query: Query, subject: str, stopped: str) -> str:
     current = [c for c in answer.counterfactuals if c.program == "current-plan"]
     others = [c for c in answer.counterfactuals if c.program == "any-plan"]
     relaxed = _groups(query.kind.relevant)
@@ -68,7 +80,11 @@ def _necessary(answer: Answer, query: Query, subject: str) -> str:
             sentences.append(f"{subject} in the current plan; otherwise {_consequences(cf)}.")
     found = [c for c in others if c.plan is not None]
     if not found:
-        tail = f"no plan exists even when {relaxed} may be violated, so these constraints do not explain it."
+        if others and not others[0].proven:
+            tail = (f"no plan was found even when {relaxed} may be violated before the search stopped at "
+                    f"{stopped}, so no reason is proven.")
+        else:
+            tail = f"no plan exists even when {relaxed} may be violated, so these constraints do not explain it."
         sentences.append(f"Also, {tail}" if current else f"{subject}: {tail}")
         return " ".join(sentences)
     options = ", or ".join(_consequences(c) for c in found)
@@ -76,6 +92,9 @@ def _necessary(answer: Answer, query: Query, subject: str) -> str:
         sentences.append(f"With another plan, {options}.")
     else:
         sentences.append(f"{subject}; otherwise {options}.")
+    if not found[0].proven:
+        sentences.append(f"These are the fewest violations found before the search stopped at {stopped}; "
+                         "that fewer are impossible is not proven.")
     return " ".join(sentences)
 
 

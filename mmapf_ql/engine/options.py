@@ -5,8 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from mmapf_ql.errors import InputError
+from mmapf_ql.model import GOAL_RULES
 from mmapf_ql.program import CONSTRAINTS, DEFAULT_PRIORITY, ProgramKey
-from mmapf_ql.query.ast import SetOption
+from mmapf_ql.query.ast import STRATEGIES, SetOption
 
 
 @dataclass(frozen=True)
@@ -18,6 +19,7 @@ class SessionOptions:
     ties: int = 3  # equally minimal violation sets to report
     threads: int = 1  # more makes clingo a parallel portfolio: faster on hard programs, not deterministic
     keep: bool = True  # an alternative's constraint is kept and it becomes the current plan
+    strategy: str = "auto"  # auto | horizon | bounded: which programs answer (engine/bounded.py)
 
     def apply(self, setting: SetOption) -> SessionOptions:
         value = setting.value
@@ -32,6 +34,12 @@ class SessionOptions:
                 return replace(self, threads=max(1, int(value)))
             case "keep":
                 return replace(self, keep=value == "on")
+            case "strategy":
+                return replace(self, strategy=str(value))
+            case "at-goal":  # a rule of the instance, not an option: Session.set_option applies it
+                if value not in GOAL_RULES:
+                    raise InputError(f"set at-goal takes {' or '.join(GOAL_RULES)}, not {value!r}")
+                return self
             case "weight" | "priority":
                 if setting.option == "priority" and int(value) <= 2:
                     raise InputError("relaxed constraints need a priority above the objective's (3 or more)")
@@ -58,7 +66,7 @@ class SessionOptions:
 
     def to_json(self) -> dict:
         return {"objective": self.objective, "time_limit": self.time_limit, "ties": self.ties,
-                "threads": self.threads, "keep": self.keep,
+                "threads": self.threads, "keep": self.keep, "strategy": self.strategy,
                 "weights": [list(entry) for entry in self.weights]}
 
     @classmethod
@@ -70,5 +78,8 @@ class SessionOptions:
         if objective not in ("soc", "makespan"):
             raise ValueError(f"unknown objective {objective!r}")
         limit = data.get("time_limit")
+        strategy = str(data.get("strategy", "auto"))
+        if strategy not in STRATEGIES:
+            raise ValueError(f"unknown strategy {strategy!r}")
         return cls(objective, float(limit) if limit else None, weights, int(data["ties"]),
-                   int(data["threads"]), bool(data["keep"]))
+                   int(data["threads"]), bool(data["keep"]), strategy)

@@ -93,7 +93,7 @@ class ScriptRunner:
                             f"vertices, horizon {instance.horizon}, max battery {instance.max_battery}")
             case UsePlan(path=path):
                 session = self._need_session()
-                session.use_plan(load_plan(self.base / path))
+                session.use_plan(load_plan(self.base / path, session.instance))
                 out.text = f"current plan from {path}:\n{plan_table(session.current_plan())}"
             case Query():
                 out.answer = self._need_session().explain(st)
@@ -117,8 +117,8 @@ class ScriptRunner:
             case Show(what=what):
                 out.text = self._show(what)
             case SetOption():
-                if self.session is not None:
-                    self.session.set_option(st)
+                if self.session is not None or st.option == "at-goal":  # at-goal changes the loaded instance
+                    self._need_session().set_option(st)
                     self.options = self.session.options
                 else:
                     self.options = self.options.apply(st)
@@ -139,4 +139,5 @@ class ScriptRunner:
                          "assumptions:\n" + "\n".join(f"  {i}. {print_query(q)}" for i, q in enumerate(kept, 1)))
         if what == "state":
             parts.append(f"options: {session.options.to_json()}")
+            parts.append(f"at-goal: {session.instance.at_goal}")
         return "\n".join(parts)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from mmapf_ql.errors import InputError
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine.answer import Answer
+from mmapf_ql.engine.bounded import BoundedSearch, choose
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.query.ast import Query, SetOption
@@ -47,6 +48,8 @@ class Session:
         self._cache: dict[tuple, tuple[Answer, Plan | None]] = self.pool.memo(instance, "answers")
         self._optimum: dict[tuple, SolveResult] = self.pool.memo(instance, "optima")
         self._cancelled = False
+        self.bounded = BoundedSearch(self)
+        self.strategy = choose(instance)  # the horizon program, or bounded programs (large floors)
         self.steps: list[Step] = []
         self.last_alternative: tuple[Query, Plan] | None = None
         self.given_plan: Plan | None = None
@@ -104,8 +107,26 @@ class Session:
     def set_option(self, setting: SetOption) -> None:
         before = self.options
         self.options = self.options.apply(setting)
-        if self.options.objective != before.objective and self.given_plan is None:
+        if setting.option == "at-goal":
+            self._use_goal_rule(str(setting.value))
+        elif self.options.objective != before.objective and self.given_plan is None:
             self._current_known = False  # what "optimal" means changed
+
+    def _use_goal_rule(self, rule: str) -> None:
+        """``set at-goal``: the instance with that rule. A given plan (and the current plan built on
+        it) must still be valid; without one the optimum is solved again. Answers are remembered
+        per instance, so each rule has its own."""
+        instance = self.instance.with_at_goal(rule)
+        if self.given_plan is not None:
+            for which, plan in (("given", self.given_plan), ("current", self._current)):
+                if plan is not None and (broken := check_plan(instance, plan)):
+                    listed = "; ".join(describe_violation(v) for v in broken[:5])
+                    raise InputError(f"the {which} plan is not valid under at-goal {rule}: {listed}")
+        self.instance = instance
+        self._cache = self.pool.memo(instance, "answers")
+        self._optimum = self.pool.memo(instance, "optima")
+        if self.given_plan is None:
+            self._current_known = False
 
     # ---- hypothetical steps --------------------------------------------------------------
     def keep(self, query: Query, plan: Plan | None) -> None:
@@ -164,12 +185,31 @@ class Session:
               ties: int = 1, near: Plan | None = None) -> SolveResult:
         if self._cancelled:
             raise Cancelled()
-        result = self.program(relaxed).solve(active, fixed=fixed, ties=ties,
-                                             time_limit=self.options.time_limit, progress=self.progress,
-                                             near=near)
+        if self.options.strategy == "bounded" or (self.options.strategy == "auto" and self.strategy == "bounded"):
+            result = self._solve_bounded(relaxed, active, fixed, ties, near)
+        else:
+            result = self.program(relaxed).solve(active, fixed=fixed, ties=ties,
+                                                 time_limit=self.options.time_limit, progress=self.progress,
+                                                 near=near)
         if self._cancelled or result.status == "interrupted":
             raise Cancelled()
         return result
+
+    def _solve_bounded(self, relaxed, active, fixed, ties, near) -> SolveResult:
+        """A question's Π_h costs at least what Π costs: that optimum (once per session) is
+        where the bounded search of every Π_h starts."""
+        floor = 0
+        kept = self.kept_parts()
+        if not relaxed and fixed is None and active != kept:
+            key = (self.kept, self.options)
+            if key not in self._optimum:
+                self._optimum[key] = self.solve(frozenset(), kept)
+            base = self._optimum[key]
+            if base.status == "unsatisfiable":
+                return SolveResult("unsatisfiable")
+            if base.optimal:
+                floor = base.plan.cost.key(self.options.objective)[0]
+        return self.bounded.solve(relaxed, active, fixed, ties, near, floor)
 
     def interrupt(self) -> None:
         """Stop the running solve and the rest of the current operation (from another thread)."""

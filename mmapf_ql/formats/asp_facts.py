@@ -12,10 +12,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mmapf_ql.errors import InputError, caret
-from mmapf_ql.model import NORMAL, SLOW, Agent, Edge, Grid, Instance, Name, parse_name
+from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, Agent, Edge, Grid, Instance, Name, parse_name
 
 VOCABULARY = {"vertex": 1, "edge": 2, "mode": 3, "obstacle": 1, "charging": 1, "agent": 1,
-              "init": 2, "goal": 2, "waypoint": 2, "init_battery": 2}
+              "init": 2, "goal": 2, "waypoint": 2, "init_battery": 2, "at_goal": 1}
 CONSTANTS = ("t", "b")
 _GRID_NOTE = re.compile(r"%\s*mmapf-ql:\s*grid\s+(\d+)\s+(\d+)")
 
@@ -200,7 +200,18 @@ def parse_facts(text: str, file: str = "<facts>", name: str = "") -> Instance:
     from mmapf_ql.formats.validate import validate
     return validate(Instance(vertices, tuple(edges), frozenset(singles["obstacle"]),
                              frozenset(singles["charging"]), tuple(agents), consts["t"], consts["b"],
-                             grid, name), file)
+                             grid, name, _goal_rule(facts["at_goal"], bad)), file)
+
+
+def _goal_rule(facts: list[tuple], bad) -> str:
+    """``at_goal(stay).`` or ``at_goal(leave).``, at most one of them; leave without any."""
+    rules = dict.fromkeys(rule for (rule,) in facts)
+    for rule in rules:
+        if rule not in GOAL_RULES:
+            raise bad("at_goal", (rule,), f"at_goal({rule}): the goal rule is leave or stay")
+    if len(rules) > 1:
+        raise bad("at_goal", (list(rules)[1],), "the instance has two goal rules (at_goal/1 facts)")
+    return next(iter(rules), LEAVE)
 
 
 def _product(args: list[list]) -> list[tuple]:
@@ -225,4 +236,6 @@ def write_facts(instance: Instance) -> str:
         out.append(f"agent({a.id}). init({a.id},{a.start}). goal({a.id},{a.goal}). "
                    f"init_battery({a.id},{a.battery}).")
         out += [f"waypoint({a.id},{w})." for w in a.waypoints]
+    if instance.at_goal != LEAVE:
+        out.append(f"at_goal({instance.at_goal}).")
     return "\n".join(out) + "\n"

@@ -1,4 +1,5 @@
-"""Plans as JSON (SEMANTICS.md section 5), as ASP facts, and as the paper's Fig. 1 table.
+"""Plans as JSON (SEMANTICS.md section 5), as ASP facts, and as the paper's Fig. 1 table;
+``load_plan`` also reads the plans LaCAM and PIBT write (``formats/lacam.py``).
 
 The table marks a charge with ``+`` after the position (``14+``: charges at 14 at that step),
 so every format carries the same information and round-trips.
@@ -12,7 +13,8 @@ from typing import Any, Iterable
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats.asp_facts import FactReader
-from mmapf_ql.model import INTRANSIT, AgentPlan, Name, Plan, Position, parse_name
+from mmapf_ql.formats.lacam import looks_like_lacam, plan_from_lacam
+from mmapf_ql.model import INTRANSIT, AgentPlan, Instance, Name, Plan, Position, parse_name
 
 PLAN_VOCABULARY = {"plan": 3, "charge": 2, "planLength": 2}
 
@@ -136,11 +138,15 @@ def plan_from_table(text: str, file: str = "<table>") -> Plan:
     return Plan(tuple(AgentPlan(a, tuple(paths[a]), tuple(charges[a])) for a in agents))
 
 
-def load_plan(path: str | Path) -> Plan:
+def load_plan(path: str | Path, instance: Instance | None = None) -> Plan:
+    """A plan file in any of the formats: LaCAM's by its content (it needs the grid ``instance``
+    it was planned for), the others by extension (.json, .lp, anything else a table)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"plan file not found: {path}", file=str(path))
-    text = path.read_text(encoding="utf-8")
+    text = _read_text(path)
+    if looks_like_lacam(text):
+        return plan_from_lacam(text, instance, str(path))
     if path.suffix == ".json":
         try:
             data = json.loads(text)
@@ -150,6 +156,16 @@ def load_plan(path: str | Path) -> Plan:
     if path.suffix == ".lp":
         return plan_from_facts(text, str(path))
     return plan_from_table(text, str(path))
+
+
+def _read_text(path: Path) -> str:
+    data = path.read_bytes()
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line_start = data.rfind(b"\n", 0, exc.start) + 1
+        raise InputError(f"not UTF-8 text: byte 0x{data[exc.start]:02x} cannot be read", str(path),
+                         data.count(b"\n", 0, exc.start) + 1, exc.start - line_start + 1) from None
 
 
 def write_plan(plan: Plan, path: Path) -> None:

@@ -9,7 +9,7 @@ from typing import Any
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.formats.validate import validate
-from mmapf_ql.model import NORMAL, SLOW, Agent, Edge, Instance, Name, parse_name
+from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, Agent, Edge, Instance, Name, parse_name
 
 LEGEND = {".": "free", "#": "obstacle", "C": "charging", "S": "slow"}
 _MODES = {"normal": NORMAL, "n": NORMAL, "slow": SLOW, "s": SLOW}
@@ -125,5 +125,8 @@ def _instance(data: dict, default_name: str) -> Instance:
     if not agents:
         raise _TomlError("the instance has no [[agent]] tables")
     edges = tuple(Edge(x, y, m) for (x, y), m in modes.items())
+    at_goal = data.get("at_goal", LEAVE)
+    if at_goal not in GOAL_RULES:
+        raise _TomlError(f"at_goal must be \"leave\" or \"stay\", not {at_goal!r}", "at_goal")
     return validate(Instance(floor.vertices, edges, floor.obstacles, floor.charging, tuple(agents),
-                    horizon, max_battery, floor.grid, str(data.get("name", default_name))))
+                    horizon, max_battery, floor.grid, str(data.get("name", default_name)), at_goal))

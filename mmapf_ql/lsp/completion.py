@@ -1,5 +1,6 @@
 """textDocument/completion: the words that can follow at the cursor, from the parser's expected
-tokens, and the agent ids and places of the instance loaded above the cursor."""
+tokens, the options of ``set`` lines, and the agent ids and places of the instance loaded above
+the cursor."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import re
 
 from lsprotocol import types
 
+from mmapf_ql.query.ast import CONSTRAINT_NAMES, OPTIONS
 from mmapf_ql.query.parser import expected_after, line_parser
 
 _AFTER_AGENT = {"agent", "robot"}
@@ -31,11 +33,28 @@ def keywords(terminals) -> list[str]:
     return sorted(set(words))
 
 
+def settings(words: list[str]) -> list[types.CompletionItem]:
+    """After ``set``: the option names; after ``set OPTION`` (and its constraint): its values when
+    they are words. The parser's OPTION token is a pattern, so it cannot list them itself."""
+    if len(words) == 1:
+        return [types.CompletionItem(label=name, kind=types.CompletionItemKind.Property, detail=about)
+                for name, (_, _, about) in OPTIONS.items()]
+    needs_target, kind, _ = OPTIONS.get(words[1].lower(), (False, None, ""))
+    if needs_target and len(words) == 2:
+        return [types.CompletionItem(label=c, kind=types.CompletionItemKind.EnumMember) for c in CONSTRAINT_NAMES]
+    if isinstance(kind, tuple) and len(words) == 2 + needs_target:
+        return [types.CompletionItem(label=v, kind=types.CompletionItemKind.EnumMember) for v in kind]
+    return []
+
+
 def items_at(doc, line: int, text: str) -> list[types.CompletionItem]:
     partial = re.search(r"[\w'-]*$", text).group()
     prefix = text[: len(text) - len(partial)]
     terminals = expected_after(prefix)
     items = [types.CompletionItem(label=w, kind=types.CompletionItemKind.Keyword) for w in keywords(terminals)]
+    words = prefix.split()
+    if "OPTION" in terminals and words and words[0].lower() == "set":
+        items += settings(words)
     if terminals & {"INT", "CONST"}:
         previous = prefix.split()[-1].lower() if prefix.split() else ""
         instance = doc.instance_at(line)

@@ -1,6 +1,7 @@
 """The animated view: one self-contained HTML file (inline SVG, a small script, no network, no
-external assets) with a time slider and a play button; agents move step by step, and one on a
-slow edge is drawn halfway along it."""
+external assets) with a time slider and a play button; agents move step by step, one on a slow
+edge is drawn halfway along it, and under ``at_goal = stay`` one whose plan has ended stands on
+its goal until the last plan ends."""
 
 from __future__ import annotations
 
@@ -43,7 +44,7 @@ function show(t) {{
     const disc = document.getElementById("agent-" + agent);
     const at = frames[Math.min(t, frames.length - 1)];
     disc.setAttribute("transform", "translate(" + at[0] + "," + at[1] + ")");
-    disc.style.opacity = t < frames.length ? 1 : 0.25;  // an agent that has arrived stays, faded
+    disc.style.opacity = t < frames.length ? 1 : 0.25;  // an agent that has left the floor, faded
   }}
   label.textContent = "step " + t + " of " + slider.max;
 }}
@@ -67,8 +68,9 @@ show(0);
 
 
 def frames(panel: Panel, plan: Plan) -> dict[str, list[tuple[float, float]]]:
-    """Each agent's drawn position (SVG pixels of the panel body) at every step of its plan."""
-    return {str(p.agent): [panel.position(p.path, t) for t in range(len(p.path))] for p in plan}
+    """Each agent's drawn position (SVG pixels of the panel body) at every step it is on the floor."""
+    floor = plan.occupancy(panel.instance)
+    return {str(agent): [panel.position(path, t) for t in range(len(path))] for agent, path in floor.items()}
 
 
 def animation_html(instance: Instance, plan: Plan, title: str | None = None) -> str:

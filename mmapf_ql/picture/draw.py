@@ -130,8 +130,19 @@ class Panel:
         """Each agent's path as a line with its time marks, waits ringed, charges as bolts;
         with ``highlight``, the ``marks`` (steps that differ) haloed."""
         marked = set(marks) if highlight else set()
+        floor = plan.occupancy(self.instance)
         for p in plan:
             self._agent_plan(p, list(plan.waits(p.agent)), marked)
+            if len(floor[p.agent]) > len(p.path):
+                self._stays(p, plan.makespan)
+
+    def _stays(self, p: AgentPlan, until: int) -> None:
+        """Under ``at_goal = stay``: a filled square where the agent stands after its plan ends."""
+        x, y = self.centre(p.path[-1])
+        d = self.offset[p.agent]
+        mark = add(self.body, "rect", class_="stay", data_agent=p.agent, x=x + d + 5, y=y + d + 5, width=7,
+                   height=7, fill=agent_colour(self.instance, p.agent), stroke="#fff", stroke_width=1)
+        add(mark, "title", f"agent {p.agent} stays on {p.path[-1]} from step {p.length + 1} to {until}")
 
     def _agent_plan(self, p: AgentPlan, waits: list[tuple[int, Name]], marked: set) -> None:
         colour, d = agent_colour(self.instance, p.agent), self.offset[p.agent]

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.narrate import shown_plans
-from mmapf_ql.model import Instance, Name, Plan, Violation
+from mmapf_ql.model import STAY, Instance, Name, Plan, Violation
 from mmapf_ql.picture.draw import Panel, agent_colour
 from mmapf_ql.picture.layout import Layout, Point, layout_of
 from mmapf_ql.picture.svg import add, document, to_string
@@ -72,8 +72,9 @@ def figure(instance: Instance, specs: list[PanelSpec], heading: str = "") -> Fig
 
 def _legend(root, instance: Instance, x: float, y: float) -> None:
     g = add(root, "g", class_="legend", font_size=11, fill="#333")
+    stays = " · small square: stays on its goal" if instance.at_goal == STAY else ""
     add(g, "text", "disc: start · dashed square: goal · star: waypoint · dotted ring: wait · bolt: charge · "
-        "red band: slow edge", x=x, y=y + 16, font_size=10, fill="#555")
+        "red band: slow edge" + stays, x=x, y=y + 16, font_size=10, fill="#555")
     for a in instance.agents:
         add(g, "circle", cx=x + 6, cy=y - 4, r=6, fill=agent_colour(instance, a.id))
         add(g, "text", f"agent {a.id}", x=x + 16, y=y)

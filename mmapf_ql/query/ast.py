@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from mmapf_ql.model import Name
+from mmapf_ql.model import GOAL_RULES, Name
+
+STRATEGIES = ("auto", "horizon", "bounded")
 from mmapf_ql.program import CONSTRAINTS
 from mmapf_ql.query.types import QUERY_TYPES, QueryType
 
@@ -98,7 +100,7 @@ class Show:
 
 @dataclass(frozen=True)
 class SetOption:
-    option: str  # time-limit | objective | weight | priority | ties | threads
+    option: str  # a key of OPTIONS
     value: str | int | float
     target: str | None = None  # the constraint, for weight and priority
     span: Span | None = _span()
@@ -114,5 +116,7 @@ OPTIONS = {  # option → (needs a constraint name, value kind, description)
     "ties": (False, "int", "how many equally minimal violation sets to report"),
     "threads": (False, "int", "clingo solver threads"),
     "keep": (False, ("on", "off"), "keep an alternative's constraint and make it the current plan"),
+    "at-goal": (False, GOAL_RULES, "after its plan an agent leaves the floor or stays on its goal"),
+    "strategy": (False, STRATEGIES, "which programs answer: chosen by size, the horizon program, or bounded ones"),
 }
 CONSTRAINT_NAMES = tuple(CONSTRAINTS)

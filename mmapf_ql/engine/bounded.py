@@ -1,0 +1,363 @@
+"""Exact optima on large floors: cost-bounded programs, and the certificates that make them exact.
+
+On the paper's floors the horizon program (every agent wherever it can get within the horizon)
+is small, and one warm grounding answers every question. On a real floor (thousands of cells,
+tens of agents, a loose horizon) it is gigabytes. A bounded program caps each agent's plan length
+and keeps it in the window that cap allows. It is a restriction of the horizon program, so its
+optimum is the horizon program's whenever every plan that could beat it lies inside: that is what
+each search below proves before it answers "optimal". Where it cannot within the time limit or
+the memory budget, it answers with the best plan it found, not proven optimal.
+
+Hard programs (Π, Π_h), sum of costs. LB, the sum of the agents' shortest tours (less what the
+query parts rule out), bounds every plan's cost from below. The program with the sum bound LB + D
+(each agent capped at its tour + D) holds every plan that costs at most LB + D, so if it has a
+plan, its optimum is the optimum, ties and the lower levels (charges, closeness) included. D
+grows until there is one. It starts at the optimum of the program without the question's
+constraint, a lower bound known once per session. Makespan: the same with one cap for all.
+
+Relaxed programs (Π_w). The violations come first, then the cost. The penalty is at least the
+smallest weight once Π_h is proven to have no plan, and at least one own violation per agent that
+cannot keep its own constraints even alone on the floor (``must``). A bounded program whose
+optimum meets that lower bound is exact if it also holds every plan with that penalty and no
+higher cost. How long such a plan can let each agent be follows from the cost found, the others'
+tours, and what the penalty left over lets them save by breaking their own constraints
+(``_Budget.required``). Otherwise the bounds widen, up to the horizon program.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import time
+from dataclasses import dataclass, replace
+
+from mmapf_ql.model import Instance, Name, Plan
+from mmapf_ql.model import Agent
+from mmapf_ql.program import CONSTRAINTS, MAX_TRIPLES, Bounds, ProgramKey, grounding_size, window_size, windows
+from mmapf_ql.query.types import QUERY_TYPES
+from mmapf_ql.solver import QueryPart, SolveResult
+from mmapf_ql.windows import NONE, UNREACHABLE, Restriction, geometry
+
+log = logging.getLogger("mmapf_ql.bounded")
+
+OWN = {"goal": "goal", "waypoint": "waypoint", "obstacle": "obstacle", "battery": "min_battery"}
+"""The groups an agent breaks on its own, and their violations (a collision takes two agents)."""
+HORIZON_TRIPLES = 40_000
+"""Horizon programs up to this many (agent, time, vertex) triples are solved as they are, warm."""
+ALONE_TRIPLES = 60_000
+"""The largest one-agent program asked whether an agent alone can keep its query parts."""
+
+
+@dataclass(frozen=True)
+class HardProof:
+    """What solving a hard program proved, for the relaxed programs of the same question."""
+
+    status: str  # the SolveResult status
+    must: frozenset[Name] = frozenset()  # agents that cannot keep their own constraints even alone
+
+
+def restrictions(parts: list[QueryPart]) -> dict[Name, Restriction]:
+    """What the query parts rule out for their agents before any solving."""
+    out: dict[Name, Restriction] = {}
+    for p in parts:
+        r = QUERY_TYPES[p.part.upper()].restriction(p.args)
+        if r is not None:
+            out[p.args[0]] = out.get(p.args[0], NONE) & r
+    return out
+
+
+def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozenset[str] = frozenset()) -> bool:
+    """The agent cannot keep its query parts at all, even alone, as the relaxation allows: no
+    tour within the horizon, or it cannot be anywhere but x at a time s it must not be at x."""
+    g = geometry(instance)
+    crossings = None if "obstacle" in relaxed else 0
+    free_goal = "goal" in relaxed
+    tour = 0 if free_goal else g.tour(agent, crossings, "waypoint" not in relaxed, r)
+    if tour > instance.horizon:
+        return True
+    for s, x in r.absent:
+        if s == 0 and x == agent.start:
+            return True
+        if free_goal or tour < s:  # it can stop, or end its plan, before s
+            continue
+        window = g.window(agent, instance.horizon, crossings, True, r)
+        if all(v == x for v, (lo, hi) in window.items() if lo <= s <= hi):
+            return True
+    return False
+
+
+def choose(instance: Instance) -> str:
+    """'horizon' or 'bounded', from the size of the horizon program's windows."""
+    return "horizon" if window_size(windows(instance, ProgramKey())) <= HORIZON_TRIPLES else "bounded"
+
+
+class TooLarge(Exception):
+    """A program whose windows exceed the memory budget."""
+
+
+class BoundedSearch:
+    """The searches of one session; ``Session.solve`` hands them its programs."""
+
+    def __init__(self, session):
+        self.session = session
+
+    @property
+    def instance(self) -> Instance:
+        return self.session.instance
+
+    @property
+    def proofs(self) -> dict[tuple, HardProof]:
+        return self.session.pool.memo(self.instance, "proofs")
+
+    def solve(self, relaxed: frozenset[str], parts: list[QueryPart], fixed: Plan | None = None,
+              ties: int = 1, near: Plan | None = None, floor: int = 0) -> SolveResult:
+        """``floor``: a proven lower bound on a hard program's objective."""
+        deadline = _deadline(self.session.options.time_limit)
+        if fixed is not None:  # the plan is given: its windows are the plan itself
+            return self._run(self._key(relaxed, parts, fixed=fixed), parts, deadline, ties)
+        if not relaxed:
+            return self.hard(parts, deadline, near, floor)
+        return self.relaxed(relaxed, parts, ties, deadline)
+
+    # ---- plumbing ------------------------------------------------------------------------
+    def _key(self, relaxed: frozenset[str], parts, bounds: Bounds | None = None,
+             fixed: Plan | None = None) -> ProgramKey:
+        found = sorted(restrictions(parts).items(), key=lambda kv: str(kv[0]))
+        return replace(self.session.options.key(relaxed), bounds=bounds, fixed=fixed, restrictions=tuple(found))
+
+    def _run(self, key: ProgramKey, parts, deadline: float | None, ties: int = 1, near: Plan | None = None,
+             decide: bool = False, instance: Instance | None = None) -> SolveResult:
+        instance = instance or self.instance
+        if grounding_size(instance, key) > MAX_TRIPLES:
+            raise TooLarge()
+        log.debug("program: relaxed %s, %s triples, bounds %s", sorted(key.relaxed), window_size(windows(instance, key))
+                  if key.fixed is None else "fixed", key.bounds)
+        program = self.session.pool.get(instance, key, self.session.options.threads)
+        left = None if deadline is None else max(0.01, deadline - time.perf_counter())
+        return program.solve(parts, fixed=key.fixed, ties=ties, time_limit=left, progress=self.session.progress,
+                             near=near, decide=decide)
+
+    def tours(self, parts) -> dict[Name, int]:
+        """Per agent, its shortest tour that keeps its own constraints and the query parts."""
+        g, found = geometry(self.instance), restrictions(parts)
+        return {a.id: g.tour(a, 0, True, found.get(a.id, NONE)) for a in self.instance.agents}
+
+    def _proof_key(self, parts) -> tuple:
+        return tuple(sorted(parts, key=repr)), self.session.options.objective
+
+    # ---- hard programs ---------------------------------------------------------------------
+    def hard(self, parts, deadline: float | None, near: Plan | None = None, floor: int = 0) -> SolveResult:
+        horizon = self.instance.horizon
+        lb = self.tours(parts)
+        spent = _Spent()
+        found = restrictions(parts)
+        stuck = frozenset(a.id for a in self.instance.agents if impossible(self.instance, a, found.get(a.id, NONE)))
+        if stuck:  # some agent cannot keep its constraints at all
+            return self._proved(parts, spent.final(SolveResult("unsatisfiable")), stuck)
+        total, longest = sum(lb.values()), max(lb.values())
+        makespan = self.session.options.objective == "makespan"
+        d = max(0, floor - (longest if makespan else total))
+        for tries in itertools.count():
+            caps = {a: min(horizon, (longest if makespan else lb[a]) + d) for a in lb}
+            full = all(c == horizon for c in caps.values())
+            soc = None if makespan or full else total + d
+            try:
+                result = spent.add(self._run(self._key(frozenset(), parts, Bounds(tuple(caps.items()), soc=soc)),
+                                             parts, deadline, near=near))
+            except TooLarge:
+                return spent.final(SolveResult("unknown", stopped="memory"))
+            if result.status != "unsatisfiable" or full:
+                return self._proved(parts, spent.final(result), frozenset())
+            if tries == 1:  # two bounds without a plan: is it the asking agent alone?
+                alone = self._alone(parts, deadline, spent)
+                if alone:
+                    return self._proved(parts, spent.final(SolveResult("unsatisfiable")), alone)
+            d = _widen(d)
+        raise AssertionError("unreachable")  # itertools.count() does not end
+
+    def _alone(self, parts, deadline: float | None, spent: _Spent) -> frozenset[Name]:
+        """The agents of the query parts that cannot keep their constraints even alone on the
+        floor (a one-agent horizon program each, where it fits): then no plan exists at all."""
+        out = set()
+        for agent in dict.fromkeys(p.args[0] for p in parts if p.args):
+            own = [p for p in parts if p.args and p.args[0] == agent]
+            solo = replace(self.instance, agents=(self.instance.agent(agent),))
+            if window_size(windows(solo, self._key(frozenset(), own))) > ALONE_TRIPLES:
+                continue
+            try:
+                result = spent.add(self._run(self._key(frozenset(), own), own, deadline, decide=True, instance=solo))
+            except TooLarge:
+                continue
+            if result.status == "unsatisfiable":
+                out.add(agent)
+        return frozenset(out)
+
+    def _proved(self, parts, result: SolveResult, must: frozenset[Name]) -> SolveResult:
+        self.proofs[self._proof_key(parts)] = HardProof(result.status, must)
+        return result
+
+    # ---- relaxed programs ------------------------------------------------------------------
+    def relaxed(self, relaxed: frozenset[str], parts, ties: int, deadline: float | None) -> SolveResult:
+        table = {c: (w, p) for c, w, p in self.session.options.weights}
+        broken = [c for c, (group, _) in CONSTRAINTS.items() if group in relaxed]
+        if len({table[c][1] for c in broken}) > 1:  # penalties on several levels: no single budget
+            return self._run(self._key(relaxed, parts), parts, deadline, ties)
+        proof = self.proofs.get(self._proof_key(parts))
+        if proof is None:
+            self.hard(parts, deadline)
+            proof = self.proofs[self._proof_key(parts)]
+        budget = _Budget(self, relaxed, parts, proof, table)
+        found = restrictions(parts)
+        if budget.lower is None or any(impossible(self.instance, a, found.get(a.id, NONE), relaxed)
+                                       for a in self.instance.agents):
+            return SolveResult("unsatisfiable")  # relaxing these constraints does not help
+        spent = _Spent()
+        d = 0
+        bounds = budget.first()
+        while True:
+            try:
+                key = self._key(relaxed, parts, None if budget.full(bounds) else bounds)
+                result = spent.add(self._run(key, parts, deadline, ties))
+            except TooLarge:
+                return spent.final(replace(spent.best or SolveResult("unknown"), stopped="memory"))
+            if key.bounds is None:  # the horizon program: its answer is final
+                return spent.final(result)
+            if result.status == "unsatisfiable" or (result.optimal and budget.penalty(result) > budget.lower):
+                spent.keep(result, budget)  # not yet as few violations as there can be
+                d = _widen(d)
+                bounds = budget.widened(bounds, d)
+                continue
+            if not result.optimal:  # out of time
+                return spent.final(result if result.found or spent.best is None else spent.best)
+            needed = budget.required(result)
+            if budget.holds(bounds, needed):
+                return spent.final(result)
+            bounds = budget.union(bounds, needed)
+
+
+class _Budget:
+    """One relaxed program's bounds, and what a penalty lets agents save by breaking their own
+    constraints (a goal given up, a waypoint skipped, a short cut across obstacle cells)."""
+
+    def __init__(self, search: BoundedSearch, relaxed: frozenset[str], parts, proof: HardProof,
+                 table: dict[str, tuple[int, int]]):
+        self.instance, self.relaxed, self.must = search.instance, relaxed, proof.must
+        self.objective = search.session.options.objective
+        self.table = table
+        self.g = geometry(self.instance)
+        self.found = restrictions(parts)
+        self.lb = search.tours(parts)
+        self.own_min = min((table[OWN[g]][0] for g in OWN if g in relaxed), default=None)
+        broken = [table[c][0] for c, (group, _) in CONSTRAINTS.items() if group in relaxed]
+        if self.must and self.own_min is None:
+            self.lower = None
+        else:
+            self.lower = max(min(broken) if proof.status == "unsatisfiable" else 0,
+                             (self.own_min or 0) * len(self.must))
+        self.crossings = self._crossings(self.lower or 0)
+
+    def penalty(self, result: SolveResult) -> int:
+        return sum(self.table[v.constraint][0] for v in result.violations)
+
+    def _crossings(self, penalty: int) -> int:
+        """How many obstacle cells a plan with this penalty can stand on."""
+        return penalty // self.table["obstacle"][0] if "obstacle" in self.relaxed else 0
+
+    def floor(self, agent: Name, crossings: int) -> int:
+        """The shortest plan an agent can have while it breaks its own relaxed constraints."""
+        if "goal" in self.relaxed:
+            return 0
+        return self.g.tour(self.instance.agent(agent), crossings, "waypoint" not in self.relaxed,
+                           self.found.get(agent, NONE))
+
+    def _capped(self, caps: dict[Name, int]) -> tuple[tuple[Name, int], ...]:
+        return tuple((a, min(self.instance.horizon, c)) for a, c in caps.items())
+
+    def first(self) -> Bounds:
+        """Every agent on its tour, the ones that must break their own constraints as short as that lets them."""
+        caps = {a: d if d < UNREACHABLE else 0 for a, d in self.lb.items()}
+        loose = {a: self.floor(a, self.crossings) for a in self.must}
+        return Bounds(self._capped(caps), self._capped(loose), self.crossings)
+
+    def widened(self, bounds: Bounds, d: int) -> Bounds:
+        """More room for everyone, and every agent may break its own constraints (that some other
+        agent does may be what an answer with fewer violations needs)."""
+        caps = {a: max(c, self.lb[a] + d if self.lb[a] < UNREACHABLE else 0) for a, c in bounds.caps}
+        loose = dict(bounds.loose)
+        if self.own_min is not None:
+            loose = {a: max(loose.get(a, -1), self.floor(a, self.crossings) + d) for a in self.lb}
+        return Bounds(self._capped(caps), self._capped(loose), bounds.crossings)
+
+    def required(self, result: SolveResult) -> Bounds:
+        """Bounds that hold every plan with this result's penalty and no higher cost."""
+        penalty = self.penalty(result)
+        crossings = self._crossings(penalty)
+        # each agent in ``must`` breaks one of its own; what is left may let ``extra`` others break theirs
+        extra = (penalty - self.own_min * len(self.must)) // self.own_min if self.own_min else 0
+        floor = {a: self.floor(a, crossings) if a in self.must else self.lb[a] for a in self.lb}
+        saving = {a: 0 if a in self.must else self.lb[a] - self.floor(a, crossings) for a in self.lb}
+        cost = result.plan.cost
+        need = {}
+        for a in self.lb:
+            if self.objective == "makespan":
+                need[a] = cost.makespan
+            else:
+                others = sorted((saving[b] for b in self.lb if b != a), reverse=True)[:extra]
+                need[a] = cost.sum_of_costs - (sum(floor.values()) - floor[a]) + sum(others)
+        caps = {a: need[a] if a not in self.must else 0 for a in self.lb}
+        loose = {a: need[a] for a in self.lb if a in self.must or extra > 0}
+        return Bounds(self._capped(caps), self._capped(loose), crossings)
+
+    @staticmethod
+    def holds(bounds: Bounds, needed: Bounds) -> bool:
+        caps, loose = dict(bounds.caps), dict(bounds.loose)
+        return (all(caps[a] >= c for a, c in needed.caps) and all(loose.get(a, -1) >= c for a, c in needed.loose)
+                and (bounds.crossings or 0) >= (needed.crossings or 0))
+
+    @staticmethod
+    def union(bounds: Bounds, needed: Bounds) -> Bounds:
+        caps, loose = dict(bounds.caps), dict(bounds.loose)
+        for a, c in needed.caps:
+            caps[a] = max(caps[a], c)
+        for a, c in needed.loose:
+            loose[a] = max(loose.get(a, -1), c)
+        return Bounds(tuple(caps.items()), tuple(loose.items()), max(bounds.crossings or 0, needed.crossings or 0))
+
+    def full(self, bounds: Bounds) -> bool:
+        """Whether the bounds allow all the horizon program does (then ground that one)."""
+        loose = dict(bounds.loose)
+        return all(loose.get(a, -1) >= self.instance.horizon for a in self.lb)
+
+
+class _Spent:
+    """The models and seconds of every program a search ran, and the best plan it saw."""
+
+    def __init__(self):
+        self.models, self.seconds = 0, 0.0
+        self.best: SolveResult | None = None
+        self._best_key: tuple | None = None
+
+    def add(self, result: SolveResult) -> SolveResult:
+        self.models += result.models
+        self.seconds += result.seconds
+        return result
+
+    def keep(self, result: SolveResult, budget: _Budget) -> None:
+        """A plan found on the way, not proven best: the answer if nothing better comes."""
+        if not result.found:
+            return
+        key = (budget.penalty(result), result.plan.cost.key(budget.objective))
+        if self._best_key is None or key < self._best_key:
+            self.best, self._best_key = replace(result, status="feasible"), key
+
+    def final(self, result: SolveResult) -> SolveResult:
+        return replace(result, models=self.models, seconds=self.seconds)
+
+
+def _deadline(limit: float | None) -> float | None:
+    return None if limit is None else time.perf_counter() + limit
+
+
+def _widen(d: int) -> int:
+    """The next bound: one step at a time while programs are small, then half again."""
+    return d + 1 if d < 4 else d + max(1, d // 2)
