@@ -62,10 +62,15 @@ class ProgramKey:
     pruning: bool = True  # reachability windows on (off for the seed-style baseline)
     bounds: Bounds | None = None  # None: the horizon program, where every agent is exempt
     restrictions: tuple[tuple[Name, Restriction], ...] = ()  # known from the program's query parts
-    fixed: Plan | None = None  # the windows are exactly this plan (the paper's Π_c)
+    fixed: Plan | None = None  # these agents' windows are exactly their plans (the paper's Π_c)
 
     def restriction(self, agent: Name) -> Restriction:
         return dict(self.restrictions).get(agent, NONE)
+
+    def free(self, instance: Instance) -> list:
+        """The agents the program plans (the others follow ``fixed``)."""
+        pinned = {p.agent for p in self.fixed} if self.fixed is not None else set()
+        return [a for a in instance.agents if a.id not in pinned]
 
 
 def default_weights() -> tuple[tuple[str, int, int], ...]:
@@ -92,14 +97,13 @@ def instance_facts(instance: Instance, within: set[Name] | None = None) -> list[
 
 @lru_cache(maxsize=64)
 def windows(instance: Instance, key: ProgramKey) -> dict[Name, list[tuple[Name, int, int]]]:
-    """Per agent, (vertex, earliest, latest): when it may stand there in this program (a vertex
-    may appear twice, for the hard and the relaxed window; not for a fixed plan's program).
-    Read-only: the result is cached."""
+    """Per agent the program plans, (vertex, earliest, latest): when it may stand there (a vertex
+    may appear twice, for the hard and the relaxed window). Read-only: the result is cached."""
     g = geometry(instance)
     relaxed_crossings = None if "obstacle" in key.relaxed else 0
     to_goal = "goal" not in key.relaxed
     out: dict[Name, list[tuple[Name, int, int]]] = {}
-    for a in instance.agents:
+    for a in key.free(instance):
         r = key.restriction(a.id)
         if key.bounds is None:  # the horizon program: every agent as the relaxation allows
             spans = [g.window(a, instance.horizon, relaxed_crossings, to_goal, r)]
@@ -140,10 +144,8 @@ def grounding_size(instance: Instance, key: ProgramKey) -> int:
     may stay parked (until the horizon, from each cell it may stop on)."""
     if not key.pruning:
         return len(instance.agents) * len(instance.vertices) * (instance.horizon + 1)
-    if key.fixed is not None:
-        return sum(len(p.path) for p in key.fixed)
     spans = windows(instance, key)
-    size = window_size(spans)
+    size = window_size(spans) + sum(len(p.path) for p in key.fixed or ())
     if "goal" in key.relaxed:
         loose = None if key.bounds is None else dict(key.bounds.loose)
         for agent, cells in spans.items():
@@ -163,19 +165,21 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
     g = geometry(instance)
     relaxed = key.relaxed
     out = []
+    agents = key.free(instance)
     if relaxed:
         out.append("windowed.")
-        for a in instance.agents:
+        out += [f"window({p.agent},{t},{x})." for p in key.fixed or () for t, x in enumerate(p.path) if x != INTRANSIT]
+        for a in agents:
             cap = instance.horizon if key.bounds is None else key.bounds.cap(a.id)
             hard = g.window(a, cap, restriction=key.restriction(a.id))
             out += [f"window({a.id},{lo}..{hi},{v})." for v, (lo, hi) in hard.items()]
     kinds = [("hard", 0)] + ([("soft", None)] if "obstacle" in relaxed else [])
     for kind, crossings in kinds:
-        for a in instance.agents:
+        for a in agents:
             r = key.restriction(a.id)
             out.append(f"goalDistance({a.id},{g.tour(a, crossings, False, r)},{kind}).")
             out.append(f"tourLength({a.id},{g.tour(a, crossings, True, r)},{kind}).")
-    for a in instance.agents:
+    for a in agents:
         vertices = list(dict.fromkeys(v for v, _, _ in spans[a.id]))
         for v, w, there, ahead, behind in g.waypoint_legs(a, vertices):
             out.append(f"ahead({a.id},{v},{w},{there},waypoint). ahead({a.id},{v},{w},{ahead},goal). "
@@ -190,20 +194,20 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
 def program_facts(instance: Instance, key: ProgramKey) -> str:
     if not key.pruning:
         out = instance_facts(instance) + [f"poss(A,0..{instance.horizon},X) :- agent(A), vertex(X)."]
-    elif key.fixed is not None:
-        out = instance_facts(instance, {x for p in key.fixed for x in p.path}) + _fixed_windows(key.fixed)
     else:
         spans = windows(instance, key)
-        out = instance_facts(instance, {v for agent in spans.values() for v, _, _ in agent})
+        cells = {v for agent in spans.values() for v, _, _ in agent} | {x for p in key.fixed or () for x in p.path}
+        out = instance_facts(instance, cells) + _fixed_windows(key.fixed or Plan())
         for agent, agent_spans in spans.items():
             out += [f"poss({agent},{lo}..{hi},{v})." for v, lo, hi in agent_spans]
-        out += _bounds(instance, key, spans)
+        if spans:
+            out += _bounds(instance, key, spans)
         if key.bounds is not None:
             if key.bounds.soc is not None:
                 out.append(f"socBound({key.bounds.soc}).")
             if key.relaxed:
                 loose = dict(key.bounds.loose)
-                out += [f"strict({a.id})." for a in instance.agents if a.id not in loose]
+                out += [f"strict({a.id})." for a in key.free(instance) if a.id not in loose]
     out += [f"relax({g})." for g in sorted(key.relaxed)]
     out += [f"weight({c},{w},{p})." for c, w, p in (key.weights or default_weights())]
     return "\n".join(out) + "\n"

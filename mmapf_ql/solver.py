@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Iterable, Sequence
 
 import clingo
@@ -21,6 +21,10 @@ from mmapf_ql.program import POOL_TRIPLES, ProgramKey, default_weights, groundin
 from mmapf_ql.resources import encoding
 
 log = logging.getLogger("mmapf_ql.solver")
+
+CLOSENESS_CONFLICTS = 5_000
+"""The effort the closeness preference gets once the objective is proven (under a second on a
+real floor; the paper's floors finish long before)."""
 
 Progress = Callable[[int, Sequence[int], float], None]
 """Called on every model: models found so far, the cost vector, seconds elapsed."""
@@ -64,6 +68,7 @@ class SolveResult:
     seconds: float = 0.0
     ties: tuple[tuple[Plan, tuple[Violation, ...]], ...] = ()  # other optimal answers, other violations
     stopped: str = "time"  # what cut a search that is not proven: the time limit, or "memory"
+    bound: int | None = None  # a proven lower bound on the objective's first level, where known
 
     @property
     def found(self) -> bool:
@@ -137,11 +142,6 @@ class GroundedProgram:
 
     def _solve(self, active, fixed, ties, time_limit, progress, near, decide=False) -> SolveResult:
         self.ensure(active)
-        visited = {(p.agent, x) for p in near for x in p.path if x != INTRANSIT} if near is not None else set()
-        self.ctl.assign_external(clingo.Function("near"), near is not None)
-        for agent, v in visited ^ self._was:  # externals start false; only changes are assigned
-            self.ctl.assign_external(clingo.Function("was", [to_symbol(agent), to_symbol(v)]), (agent, v) in visited)
-        self._was = visited
         for part in active ^ self._active:  # query externals: only the changes are assigned
             self.ctl.assign_external(part.external, part in active)
         self._active = active
@@ -150,13 +150,48 @@ class GroundedProgram:
         self.calls += 1
         if assumptions is None:  # the fixed plan uses an atom the program cannot derive
             return SolveResult("unsatisfiable", seconds=time.perf_counter() - started)
+        self._near(None)
+        result = self._search(assumptions, ties, time_limit, progress, decide)
+        if near is not None and result.optimal:
+            result = self._closest(assumptions, result, near, progress)
+        return replace(result, seconds=time.perf_counter() - started)
+
+    def _closest(self, assumptions: list[int], optimum: SolveResult, near: Plan, progress) -> SolveResult:
+        """Among the optimum's equally good plans, the one closest to ``near`` (the preference at
+        priority 0, encodings/closeness.lp): a second search bounded by the optimum's costs. It
+        is a courtesy, not part of the objective, so its effort is capped (by conflicts, not by
+        time: the same question gets the same plan on any machine); the plan it reports is
+        optimal either way."""
+        self._near(near)
+        bound = ",".join(str(c) for c in (*optimum.cost[:-1], 1 << 30))
+        closer = self._search(assumptions, 1, None, progress, False, f"opt,{bound}", CLOSENESS_CONFLICTS)
+        self._near(None)
+        if not closer.found:
+            return optimum
+        return replace(closer, status="optimal", models=optimum.models + closer.models)
+
+    def _near(self, near: Plan | None) -> None:
+        visited = {(p.agent, x) for p in near for x in p.path if x != INTRANSIT} if near is not None else set()
+        self.ctl.assign_external(clingo.Function("near"), near is not None)
+        for agent, v in visited ^ self._was:  # externals start false; only changes are assigned
+            self.ctl.assign_external(clingo.Function("was", [to_symbol(agent), to_symbol(v)]), (agent, v) in visited)
+        self._was = visited
+
+    def _search(self, assumptions: list[int], ties: int, time_limit: float | None, progress: Progress | None,
+                decide: bool, opt_mode: str | None = None, conflicts: int | None = None) -> SolveResult:
+        """One clingo search: the optimum (``ties`` of them with different violations), the first
+        model (``decide``), or the best model within ``opt_mode``'s bound and ``conflicts``."""
+        started = time.perf_counter()
         # Unsatisfiable-core optimisation proves optima fastest (2-3x on M2/M3); branch-and-bound
-        # finds good plans early, which is what a time-limited anytime search reports.
-        self.ctl.configuration.solver.opt_strategy = "bb,lin" if time_limit else "usc"
+        # finds good plans early, which is what a time-limited anytime search reports, and what a
+        # search bounded by costs already known needs.
+        self.ctl.configuration.solver.opt_strategy = "bb,lin" if time_limit or opt_mode else "usc"
         enumerate_ties = ties > 1 and not decide
-        self.ctl.configuration.solve.opt_mode = "ignore" if decide else "optN" if enumerate_ties else "opt"
+        self.ctl.configuration.solve.opt_mode = (opt_mode or "ignore" if decide else
+                                                 "optN" if enumerate_ties else opt_mode or "opt")
         self.ctl.configuration.solve.project = "project" if enumerate_ties else "no"
         self.ctl.configuration.solve.models = 1 if decide else 0  # 0: on to the optimum (with optN, past it)
+        self.ctl.configuration.solve.solve_limit = str(conflicts) if conflicts else "umax"
         best = _Best()
 
         def on_model(model: clingo.Model) -> bool:
@@ -190,10 +225,12 @@ class GroundedProgram:
             if result.unsatisfiable:
                 status = "unsatisfiable"
             else:
-                status = "interrupted" if finished else "unknown"
+                status = "interrupted" if finished and not conflicts else "unknown"
             return SolveResult(status, seconds=seconds)
         stopped_early = enumerate_ties and len(best.optimal) >= ties  # enough ties: stopped on purpose
         status = "feasible" if decide or not finished or (result.interrupted and not stopped_early) else "optimal"
+        if conflicts and not result.exhausted:
+            status = "feasible"
         plan, violations = self._decode(best.symbols)
         others = tuple(self._decode(symbols) for symbols in best.optimal[1:])
         return SolveResult(status, plan, violations, tuple(best.cost), best.models, seconds, others)

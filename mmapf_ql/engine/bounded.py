@@ -26,7 +26,6 @@ tours, and what the penalty left over lets them save by breaking their own const
 
 from __future__ import annotations
 
-import itertools
 import logging
 import time
 from dataclasses import dataclass, replace
@@ -44,6 +43,8 @@ OWN = {"goal": "goal", "waypoint": "waypoint", "obstacle": "obstacle", "battery"
 """The groups an agent breaks on its own, and their violations (a collision takes two agents)."""
 HORIZON_TRIPLES = 40_000
 """Horizon programs up to this many (agent, time, vertex) triples are solved as they are, warm."""
+REPAIR_NEIGHBOURS = 6
+"""How many agents whose paths cross the asking agent's a repair may move as well."""
 ALONE_TRIPLES = 60_000
 """The largest one-agent program asked whether an agent alone can keep its query parts."""
 
@@ -147,17 +148,42 @@ class BoundedSearch:
 
     # ---- hard programs ---------------------------------------------------------------------
     def hard(self, parts, deadline: float | None, near: Plan | None = None, floor: int = 0) -> SolveResult:
+        """The optimum of a hard program. When the exact search stops (time limit, memory
+        budget), the answer is the better of its best plan and a repair of ``near`` (the current
+        plan) that moves only the agents the query parts name: a plan, not proven optimal."""
+        spent = _Spent()
+        limit = self.session.options.time_limit
+        early = near is not None and limit is not None  # with a time limit, have an answer first
+        repaired = self._repair(parts, near, _deadline(limit / 4), spent) if early else None
+        result = self._exact(parts, deadline, near, floor, spent)
+        if result.proven or near is None:
+            return result
+        if not early:
+            repaired = self._repair(parts, near, None, spent)
+        found = [r for r in (result, repaired) if r is not None and r.found]
+        if not found:
+            return result
+        best = min(found, key=lambda r: r.plan.cost.key(self.session.options.objective))
+        return spent.final(replace(best, status="feasible", stopped=result.stopped))
+
+    def _exact(self, parts, deadline: float | None, near: Plan | None, floor: int, spent: _Spent) -> SolveResult:
+        """Sum bounds (or a makespan bound) from the shortest tours upwards, until there is a
+        plan or the caps reach the horizon."""
         horizon = self.instance.horizon
         lb = self.tours(parts)
-        spent = _Spent()
         found = restrictions(parts)
         stuck = frozenset(a.id for a in self.instance.agents if impossible(self.instance, a, found.get(a.id, NONE)))
         if stuck:  # some agent cannot keep its constraints at all
             return self._proved(parts, spent.final(SolveResult("unsatisfiable")), stuck)
         total, longest = sum(lb.values()), max(lb.values())
         makespan = self.session.options.objective == "makespan"
-        d = max(0, floor - (longest if makespan else total))
-        for tries in itertools.count():
+        base = longest if makespan else total
+        d = max(0, floor - base)
+        known = base + d  # nothing costs less: a proven lower bound
+        tries = 0
+        while True:
+            if _passed(deadline):
+                return spent.final(SolveResult("unknown", bound=known))
             caps = {a: min(horizon, (longest if makespan else lb[a]) + d) for a in lb}
             full = all(c == horizon for c in caps.values())
             soc = None if makespan or full else total + d
@@ -165,15 +191,63 @@ class BoundedSearch:
                 result = spent.add(self._run(self._key(frozenset(), parts, Bounds(tuple(caps.items()), soc=soc)),
                                              parts, deadline, near=near))
             except TooLarge:
-                return spent.final(SolveResult("unknown", stopped="memory"))
+                return spent.final(SolveResult("unknown", stopped="memory", bound=known))
+            if result.optimal:
+                result = replace(result, bound=result.plan.cost.key(self.session.options.objective)[0])
             if result.status != "unsatisfiable" or full:
                 return self._proved(parts, spent.final(result), frozenset())
-            if tries == 1:  # two bounds without a plan: is it the asking agent alone?
+            known = base + d + 1
+            tries += 1
+            if tries == 2:  # two bounds without a plan: is it the asking agent alone?
                 alone = self._alone(parts, deadline, spent)
                 if alone:
                     return self._proved(parts, spent.final(SolveResult("unsatisfiable")), alone)
             d = _widen(d)
-        raise AssertionError("unreachable")  # itertools.count() does not end
+
+    def _repair(self, parts, plan: Plan, deadline: float | None, spent: _Spent) -> SolveResult | None:
+        """A good plan that changes only a few agents of ``plan``: first those the query parts
+        name, then also the agents whose paths cross theirs (a large neighbourhood search's
+        step). Small programs: the moving agents' windows and the others' paths."""
+        movers = self._movers(parts)
+        if not movers:
+            return None
+        cells = {x for p in plan if p.agent in movers for x in p.path}
+        crossing = sorted((-len(cells.intersection(p.path)), str(p.agent), p.agent) for p in plan
+                          if p.agent not in movers and cells.intersection(p.path))
+        neighbours = {a for _, _, a in crossing[:REPAIR_NEIGHBOURS]}
+        for free in (movers, movers | neighbours):
+            result = self._replan(parts, plan, free, deadline, spent)
+            if result is not None:
+                return result
+        return None
+
+    def _replan(self, parts, plan: Plan, free: set[Name], deadline: float | None, spent: _Spent) -> SolveResult | None:
+        """The best plan within caps a little above the free agents' current lengths (growing
+        by half while there is none), the other agents as in ``plan``."""
+        horizon = self.instance.horizon
+        lb = {a: d for a, d in self.tours(parts).items() if a in free}
+        if any(d > horizon for d in lb.values()):
+            return None
+        others = Plan(tuple(p for p in plan if p.agent not in free))
+        length = {p.agent: p.length for p in plan}
+        slack = 2
+        while not _passed(deadline):
+            caps = {a: min(horizon, max(lb[a], length[a]) + slack) for a in lb}
+            key = replace(self._key(frozenset(), parts, Bounds(tuple(caps.items()))), fixed=others)
+            try:
+                result = spent.add(self._run(key, parts, deadline))
+            except TooLarge:
+                return None
+            if result.found:
+                return result
+            if result.status != "unsatisfiable" or all(c == horizon for c in caps.values()):
+                return None
+            slack += max(2, slack // 2)
+        return None
+
+    @staticmethod
+    def _movers(parts) -> set[Name]:
+        return {p.args[0] for p in parts if p.args}
 
     def _alone(self, parts, deadline: float | None, spent: _Spent) -> frozenset[Name]:
         """The agents of the query parts that cannot keep their constraints even alone on the
@@ -356,6 +430,10 @@ class _Spent:
 
 def _deadline(limit: float | None) -> float | None:
     return None if limit is None else time.perf_counter() + limit
+
+
+def _passed(deadline: float | None) -> bool:
+    return deadline is not None and time.perf_counter() >= deadline
 
 
 def _widen(d: int) -> int:

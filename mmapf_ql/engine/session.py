@@ -207,8 +207,7 @@ class Session:
             base = self._optimum[key]
             if base.status == "unsatisfiable":
                 return SolveResult("unsatisfiable")
-            if base.optimal:
-                floor = base.plan.cost.key(self.options.objective)[0]
+            floor = base.bound or 0
         return self.bounded.solve(relaxed, active, fixed, ties, near, floor)
 
     def interrupt(self) -> None:

@@ -1,0 +1,173 @@
+"""Cost-bounded programs (engine/bounded.py) give the horizon program's answers: the same outcome,
+comparison and optimal costs, and counterfactuals with the same penalty and cost, for every query
+type, under both goal rules; and where they cannot prove an answer in time, they say so."""
+
+from __future__ import annotations
+
+import os
+import sys
+from dataclasses import replace
+
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from conftest import ROOT, example, run_cli
+from mmapf_ql.check import check_plan
+from mmapf_ql.engine import Session, SessionOptions
+from mmapf_ql.engine.bounded import choose, impossible, restrictions
+from mmapf_ql.engine.session import part
+from mmapf_ql.formats import load_instance
+from mmapf_ql.model import STAY, AgentPlan, Plan
+from mmapf_ql.program import Bounds, ProgramKey, window_size, windows
+from mmapf_ql.query import parse_script
+from mmapf_ql.query.generate import query_instances
+from mmapf_ql.windows import Restriction
+
+sys.path.insert(0, str(ROOT / "bench"))
+from generate import FamilySpec, generate  # noqa: E402
+
+REAL = ROOT / "bench" / "real"
+
+
+def summary(session: Session, answer) -> tuple:
+    """What two engines must agree on (ties may differ in which plan or which violations)."""
+    objective = session.options.objective
+    alt = answer.alternative
+    relaxed = {}
+    for cf in answer.counterfactuals:
+        if cf.program not in relaxed:
+            cost = cf.plan.cost.key(objective) if cf.plan is not None else None
+            relaxed[cf.program] = (session.options.penalty(cf.violations), cost)
+    return (answer.outcome, alt.comparison if alt else None, alt.cost.key(objective) if alt else None,
+            tuple(sorted(relaxed.items())), answer.optimal)
+
+
+small_floors = st.builds(
+    FamilySpec, rows=st.integers(3, 4), cols=st.integers(3, 5), agents=st.integers(2, 3),
+    obstacles=st.integers(0, 2), stations=st.integers(0, 1), slow_edges=st.integers(0, 2),
+    waypoints=st.integers(0, 1), battery=st.integers(5, 12), slack=st.integers(1, 4))
+
+
+@settings(max_examples=int(os.environ.get("BOUNDED_EXAMPLES", 40)), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(spec=small_floors, seed=st.integers(0, 10_000), rule=st.sampled_from(["leave", "stay"]),
+       pick=st.integers(0, 10_000), objective=st.sampled_from(["soc", "soc", "makespan"]))
+def test_bounded_programs_answer_as_the_horizon_program(spec, seed, rule, pick, objective):
+    try:
+        instance = generate(spec, seed).with_at_goal(rule)
+    except ValueError:
+        assume(False)
+    engines = {s: Session(instance, options=SessionOptions(keep=False, objective=objective, strategy=s))
+               for s in ("horizon", "bounded")}
+    optimum = {s: e.solve(frozenset(), []) for s, e in engines.items()}
+    assert optimum["horizon"].status == optimum["bounded"].status
+    if not optimum["horizon"].found:  # no plan: both explain why
+        qu = parse_script("why does the instance have no solution")[0].statement
+        answers = {s: summary(e, e.explain(qu)) for s, e in engines.items()}
+        assert answers["horizon"] == answers["bounded"]
+        return
+    plan = optimum["horizon"].plan
+    assert optimum["bounded"].plan.cost.key(objective) == plan.cost.key(objective)
+    assert check_plan(instance, optimum["bounded"].plan) == []
+    questions = list(query_instances(plan))
+    query = questions[pick % len(questions)]
+    answers = {}
+    for strategy, engine in engines.items():
+        engine.use_plan(plan)
+        answers[strategy] = summary(engine, engine.explain(query))
+    assert answers["horizon"] == answers["bounded"], query
+
+
+@pytest.mark.parametrize("text", [
+    "why does agent 1 wait at 11", "why does agent 2 wait at 8",  # necessary, alternative
+    "why does agent 1 visit 7", "why does not agent 1 have a plan shorter than 3",
+    "why does agent 2 move from 8 to 7", "why does agent 1 visit 11 at 0",
+])
+@pytest.mark.parametrize("rule", ["leave", "stay"])
+def test_scenario1_questions(text, rule):
+    instance = load_instance(example("scenario1.toml")).with_at_goal(rule)
+    query = parse_script(text)[0].statement
+    plan = Session(instance).current_plan()
+    answers = {}
+    for strategy in ("horizon", "bounded"):
+        engine = Session(instance, plan, SessionOptions(keep=False, strategy=strategy))
+        answers[strategy] = summary(engine, engine.explain(query))
+    assert answers["horizon"] == answers["bounded"]
+
+
+def test_what_queries_rule_out():
+    parts = [part(parse_script(t)[0].statement) for t in
+             ("why does agent 1 visit 7", "why does agent 1 move from 11 to 7",
+              "why does not agent 2 have a plan shorter than 5", "why does agent 2 visit 8 at 0")]
+    found = restrictions(parts)
+    assert found[1] == Restriction(vertices=frozenset({7}), edges=frozenset({(11, 7)}))
+    assert found[2] == Restriction(longest=4, absent=frozenset({(0, 8)}))
+    instance = load_instance(example("scenario1.toml"))
+    assert impossible(instance, instance.agent(2), found[2])  # agent 2 starts on 8
+    assert impossible(instance, instance.agent(1), found[1])  # 7 is its waypoint
+    assert impossible(instance, instance.agent(1), Restriction(vertices=frozenset({6})))  # the detour is too long
+    assert not impossible(instance, instance.agent(1), Restriction(vertices=frozenset({12})))
+
+
+def test_caps_shape_the_windows():
+    instance = load_instance(example("scenario1.toml"))
+    tight = windows(instance, ProgramKey(bounds=Bounds(((1, 3), (2, 3)))))
+    assert {v for v, _, _ in tight[1]} == {11, 10, 9, 7, 6, 5}  # its shortest paths (waypoints aside)
+    roomy = windows(instance, ProgramKey(bounds=Bounds(((1, 4), (2, 3)))))
+    assert window_size({1: roomy[1]}) > window_size({1: tight[1]}) and roomy[2] == tight[2]
+    pinned = windows(instance, ProgramKey(bounds=Bounds(((1, 4),)), fixed=Plan((AgentPlan(2, (8, 7, 6, 2)),))))
+    assert set(pinned) == {1}  # agent 2 follows its plan
+
+
+def test_the_strategy_follows_the_size_of_the_floor():
+    assert choose(load_instance(example("m2.toml"))) == "horizon"
+    from mmapf_ql.formats.movingai import load_movingai
+    floor = load_movingai(REAL / "random-32-32-10.map", scen=REAL / "random-32-32-10-random-1.scen", agents=10,
+                          horizon=60)
+    assert choose(floor) == "bounded"
+
+
+def test_a_real_floor_explained_exactly_and_fast(tmp_path):
+    """LaCAM's plan for 10 agents on random-32-32-10: the optimum is the sum of shortest paths
+    (232, LaCAM's is 238), and a wait in LaCAM's plan has a better alternative."""
+    done = run_cli("explain", str(REAL / "random-32-32-10.map"), "--scen", str(REAL / "random-32-32-10-random-1.scen"),
+                   "--agents", "10", "--horizon", "60",
+                   "--plan", str(REAL / "plans" / "lacam-random-32-32-10-random-1-N10.txt"),
+                   "-q", "why does agent 5 wait at 552 at 13", "-q", "why does agent 9 visit 350 at 0", "--json")
+    assert done.returncode == 0, done.stderr
+    import json
+    first, second = (json.loads(line) for line in done.stdout.splitlines())
+    assert (first["outcome"], first["alternative"]["comparison"], first["optimal"]) == ("alternative", "better", True)
+    assert first["alternative"]["cost"]["sum_of_costs"] == 232
+    assert second["outcome"] == "necessary" and second["optimal"]  # it starts there
+
+
+def test_anytime_answers_say_what_is_not_proven():
+    """Eight robots through one door: proving the optimum takes a minute, so within a 2 s limit the
+    answer is the best plan found, marked not optimal, in words too."""
+    instance = load_instance(ROOT / "tests" / "data" / "bottleneck.toml")
+    for strategy in ("horizon", "bounded"):
+        engine = Session(instance, options=SessionOptions(keep=False, time_limit=2, strategy=strategy))
+        result = engine.solve(frozenset(), [])
+        assert not result.proven
+        plan = result.plan if result.found else None
+        if plan is None:
+            continue
+        engine.use_plan(plan)
+        question = next(q for q in query_instances(plan) if q.type == "QW2")
+        answer = engine.explain(question)
+        assert not answer.optimal and answer.to_json()["optimal"] is False
+        assert "not proven" in answer.explanation or answer.outcome == "unknown"
+
+
+def test_stay_blocks_a_goal():
+    """Under stay, an agent on its goal in a corridor blocks it for the others; the bounded and
+    the horizon programs agree that the cost goes up."""
+    instance = load_instance(example("scenario1.toml"))
+    costs = {}
+    for rule in ("leave", STAY):
+        for strategy in ("horizon", "bounded"):
+            engine = Session(replace(instance, at_goal=rule), options=SessionOptions(strategy=strategy))
+            costs[rule, strategy] = engine.solve(frozenset(), []).plan.cost.sum_of_costs
+    assert costs["leave", "horizon"] == costs["leave", "bounded"]
+    assert costs[STAY, "horizon"] == costs[STAY, "bounded"] >= costs["leave", "horizon"]
