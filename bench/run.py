@@ -8,6 +8,9 @@
    exits non-zero if the two disagree on any outcome or optimal cost.
 4. scaling: agents 2 -> 8 on a fixed floor, width 10 -> 40 with 2 agents; table and SVG plots in
    bench/results/.
+5. real floors (``--instances real``, bench/real.py): Moving AI maps and LaCAM's plans, every map
+   and N, both goal rules; ``--quick`` runs one case.
+6. a family of generated instances (``--family m2``, bench/family.py): every lever over seeds.
 """
 
 from __future__ import annotations
@@ -155,19 +158,30 @@ def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool,
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="two query instances per type, M1 and 12x12 only")
-    parser.add_argument("--instances", nargs="*", help="instances from examples/ (default: all four)")
+    parser.add_argument("--instances", nargs="*", help="instances from examples/, or real (default: all)")
     parser.add_argument("--sample", type=int, help="this many query instances per type (default: all)")
     parser.add_argument("--no-baseline", action="store_true")
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--threads", type=int, default=1, help="clingo threads, for both engines")
     parser.add_argument("--no-scaling", action="store_true")
+    parser.add_argument("--family", help="also measure the levers over a family of generated instances (m2, ...)")
+    parser.add_argument("--seeds", type=int, default=10, help="with --family: seeds 0..N-1")
     args = parser.parse_args()
     bench_parse()
     bench_pipe(ROOT / "examples" / "tour.mmq")
-    names = args.instances or (["m1", "warehouse12"] if args.quick else ["m1", "m2", "m3", "warehouse12"])
+    default = ["m1", "warehouse12", "real"] if args.quick else ["m1", "m2", "m3", "warehouse12", "real"]
+    names = args.instances or default
     ok = True
     for name in names:
+        if name == "real":
+            import real
+            quick = ["--maps", "random-32-32-10", "--agents", "10", "--rules", "stay", "--sample", "1"]
+            ok &= real.main(quick if args.quick else ["--sample", str(args.sample or 3), "--exact"]) == 0
+            continue
         ok &= bench_explain(name, 2 if args.quick else args.sample, args.seed, not args.no_baseline, args.threads)
+    if args.family:
+        import family
+        ok &= family.run(args.family, args.seeds, args.sample or 2, ["auto", "horizon", "bounded"], 60.0, False)
     if not args.no_scaling:
         from scaling import run as run_scaling
         run_scaling(ROOT / "bench" / "results", args.quick)

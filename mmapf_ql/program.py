@@ -21,18 +21,21 @@ CONSTRAINTS = {  # violate_* suffix → (group, arity of the violate atom)
     "goal": ("goal", 2), "waypoint": ("waypoint", 2),
     "obstacle": ("obstacle", 3), "min_battery": ("battery", 3),
 }
-OWN = ("goal", "waypoint", "obstacle", "battery")
-"""The groups an agent breaks on its own; a collision takes two."""
+OWN = {"goal": "goal", "waypoint": "waypoint", "obstacle": "obstacle", "battery": "min_battery"}
+"""The groups an agent breaks on its own (encodings/mmapf.lp's own/1), and their violations;
+a collision takes two agents."""
 DEFAULT_PRIORITY = 7
 OBJECTIVES = ("soc", "makespan")
 TRIPLE_BYTES = 11_000
 """clingo's memory per window triple (agent, time, vertex), grounded and solved: measured on the
 warehouse floor with 50 agents (93,000 triples, 1.0 GB)."""
-MAX_TRIPLES = 150_000
-"""The largest program grounded: about 1.6 GB with Python's share, under the 2 GB a real floor's
-answers are promised in."""
-POOL_TRIPLES = 200_000
-"""The warm groundings a process keeps, in triples."""
+MEMORY_BUDGET = 1_650_000_000
+"""Bytes one program may take: with Python's share, under the 2 GB a real floor's answers are
+promised in."""
+MAX_TRIPLES = MEMORY_BUDGET // TRIPLE_BYTES
+"""The largest program grounded (150,000 triples)."""
+POOL_TRIPLES = 4 * MAX_TRIPLES // 3
+"""The warm groundings a process keeps: a large program and a few small ones."""
 
 
 @dataclass(frozen=True)

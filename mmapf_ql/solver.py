@@ -150,10 +150,16 @@ class GroundedProgram:
         self.calls += 1
         if assumptions is None:  # the fixed plan uses an atom the program cannot derive
             return SolveResult("unsatisfiable", seconds=time.perf_counter() - started)
-        self._near(None)
-        result = self._search(assumptions, ties, time_limit, progress, decide)
-        if near is not None and result.optimal:
-            result = self._closest(assumptions, result, near, progress)
+        result = None
+        if near is not None and not decide:  # small programs prove the closest plan at once
+            self._near(near)
+            result = self._search(assumptions, ties, time_limit, progress, decide, conflicts=CLOSENESS_CONFLICTS)
+            result = result if result.optimal else None
+        if result is None:
+            self._near(None)
+            result = self._search(assumptions, ties, time_limit, progress, decide)
+            if near is not None and result.optimal:
+                result = self._closest(assumptions, result, near, progress)
         return replace(result, seconds=time.perf_counter() - started)
 
     def _closest(self, assumptions: list[int], optimum: SolveResult, near: Plan, progress) -> SolveResult:
@@ -161,7 +167,7 @@ class GroundedProgram:
         priority 0, encodings/closeness.lp): a second search bounded by the optimum's costs. It
         is a courtesy, not part of the objective, so its effort is capped (by conflicts, not by
         time: the same question gets the same plan on any machine); the plan it reports is
-        optimal either way."""
+        optimal either way. (Where the whole search fits that cap it runs as one: ``_solve``.)"""
         self._near(near)
         bound = ",".join(str(c) for c in (*optimum.cost[:-1], 1 << 30))
         closer = self._search(assumptions, 1, None, progress, False, f"opt,{bound}", CLOSENESS_CONFLICTS)

@@ -127,21 +127,6 @@ def test_the_strategy_follows_the_size_of_the_floor():
     assert choose(floor) == "bounded"
 
 
-def test_a_real_floor_explained_exactly_and_fast(tmp_path):
-    """LaCAM's plan for 10 agents on random-32-32-10: the optimum is the sum of shortest paths
-    (232, LaCAM's is 238), and a wait in LaCAM's plan has a better alternative."""
-    done = run_cli("explain", str(REAL / "random-32-32-10.map"), "--scen", str(REAL / "random-32-32-10-random-1.scen"),
-                   "--agents", "10", "--horizon", "60",
-                   "--plan", str(REAL / "plans" / "lacam-random-32-32-10-random-1-N10.txt"),
-                   "-q", "why does agent 5 wait at 552 at 13", "-q", "why does agent 9 visit 350 at 0", "--json")
-    assert done.returncode == 0, done.stderr
-    import json
-    first, second = (json.loads(line) for line in done.stdout.splitlines())
-    assert (first["outcome"], first["alternative"]["comparison"], first["optimal"]) == ("alternative", "better", True)
-    assert first["alternative"]["cost"]["sum_of_costs"] == 232
-    assert second["outcome"] == "necessary" and second["optimal"]  # it starts there
-
-
 def test_anytime_answers_say_what_is_not_proven():
     """Eight robots through one door: proving the optimum takes a minute, so within a 2 s limit the
     answer is the best plan found, marked not optimal, in words too."""
@@ -171,3 +156,20 @@ def test_stay_blocks_a_goal():
             costs[rule, strategy] = engine.solve(frozenset(), []).plan.cost.sum_of_costs
     assert costs["leave", "horizon"] == costs["leave", "bounded"]
     assert costs[STAY, "horizon"] == costs[STAY, "bounded"] >= costs["leave", "horizon"]
+
+
+def test_over_the_memory_budget_a_repair_answers(monkeypatch):
+    """When no exact program fits the budget, the answer is a repair of the current plan that
+    moves the asking agent: a valid plan, its outcome proven by it, its optimality not."""
+    from mmapf_ql.engine import bounded
+    instance = load_instance(example("m1.toml"))
+    plan = Session(instance).current_plan()
+    question = next(q for q in query_instances(plan) if q.type == "QP4")
+    monkeypatch.setattr(bounded, "MAX_TRIPLES", 230)  # the exact programs need 248 and more
+    engine = Session(instance, plan, SessionOptions(keep=False, strategy="bounded"))
+    answer = engine.explain(question)
+    assert answer.outcome == "alternative" and not answer.optimal
+    assert check_plan(instance, answer.alternative.plan) == []
+    assert "memory budget" in answer.explanation and "not proven" in answer.explanation
+    moved = {p.agent for p in answer.alternative.plan if p.path != plan.of(p.agent).path}
+    assert moved <= {question.agent}

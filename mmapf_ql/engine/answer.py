@@ -68,13 +68,19 @@ class Answer:
     stats: Stats = field(default_factory=Stats)
     current: Plan | None = None  # the plan the query was asked about (for marking differences)
     solution: Plan | None = None  # QU: the plan that shows the instance is solvable
+    at_goal: str = "leave"  # the instance's goal rule: every plan and cost above is under it
 
     @property
     def optimal(self) -> bool:
         return self.stats.optimal
 
     def to_json(self) -> dict:
-        return {"query": self.query, "type": self.type, "outcome": self.outcome,
-                "alternative": self.alternative.to_json() if self.alternative else None,
-                "counterfactuals": [c.to_json() for c in self.counterfactuals],
-                "explanation": self.explanation, "optimal": self.optimal, "stats": self.stats.to_json()}
+        """SEMANTICS.md section 5's record; under the stay rule it also says so (``at_goal``), since
+        its plans and costs mean something else then."""
+        out = {"query": self.query, "type": self.type, "outcome": self.outcome,
+               "alternative": self.alternative.to_json() if self.alternative else None,
+               "counterfactuals": [c.to_json() for c in self.counterfactuals],
+               "explanation": self.explanation, "optimal": self.optimal, "stats": self.stats.to_json()}
+        if self.at_goal != "leave":
+            out["at_goal"] = self.at_goal
+        return out

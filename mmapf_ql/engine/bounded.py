@@ -32,15 +32,13 @@ from dataclasses import dataclass, replace
 
 from mmapf_ql.model import Instance, Name, Plan
 from mmapf_ql.model import Agent
-from mmapf_ql.program import CONSTRAINTS, MAX_TRIPLES, Bounds, ProgramKey, grounding_size, window_size, windows
+from mmapf_ql.program import CONSTRAINTS, MAX_TRIPLES, OWN, Bounds, ProgramKey, grounding_size, window_size, windows
 from mmapf_ql.query.types import QUERY_TYPES
 from mmapf_ql.solver import QueryPart, SolveResult
 from mmapf_ql.windows import NONE, UNREACHABLE, Restriction, geometry
 
 log = logging.getLogger("mmapf_ql.bounded")
 
-OWN = {"goal": "goal", "waypoint": "waypoint", "obstacle": "obstacle", "battery": "min_battery"}
-"""The groups an agent breaks on its own, and their violations (a collision takes two agents)."""
 HORIZON_TRIPLES = 40_000
 """Horizon programs up to this many (agent, time, vertex) triples are solved as they are, warm."""
 REPAIR_NEIGHBOURS = 6
@@ -129,10 +127,10 @@ class BoundedSearch:
     def _run(self, key: ProgramKey, parts, deadline: float | None, ties: int = 1, near: Plan | None = None,
              decide: bool = False, instance: Instance | None = None) -> SolveResult:
         instance = instance or self.instance
-        if grounding_size(instance, key) > MAX_TRIPLES:
+        size = grounding_size(instance, key)
+        if size > MAX_TRIPLES:
             raise TooLarge()
-        log.debug("program: relaxed %s, %s triples, bounds %s", sorted(key.relaxed), window_size(windows(instance, key))
-                  if key.fixed is None else "fixed", key.bounds)
+        log.debug("program: relaxed %s, %d triples, bounds %s", sorted(key.relaxed), size, key.bounds)
         program = self.session.pool.get(instance, key, self.session.options.threads)
         left = None if deadline is None else max(0.01, deadline - time.perf_counter())
         return program.solve(parts, fixed=key.fixed, ties=ties, time_limit=left, progress=self.session.progress,

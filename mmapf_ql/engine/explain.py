@@ -30,7 +30,7 @@ def compare(new: Cost, old: Cost, objective: str) -> str:
 
 def explain(session, query: Query) -> tuple[Answer, Plan | None]:
     check_query(query, session.instance)
-    answer = Answer(print_query(query), query.type, "unknown")
+    answer = Answer(print_query(query), query.type, "unknown", at_goal=session.instance.at_goal)
     stats = answer.stats
     if query.type == "QU":
         _explain_unsat(session, answer, stats)

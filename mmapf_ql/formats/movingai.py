@@ -43,6 +43,8 @@ def load_movingai(path: Path, scen: str | Path | None = None, agents: int = 2,
 
 
 def _read_map(path: Path) -> _Map:
+    if not path.is_file():
+        raise InputError(f"map file not found: {path}", file=str(path))
     lines = path.read_text(encoding="utf-8").splitlines()
     header: dict[str, str] = {}
     i = 0

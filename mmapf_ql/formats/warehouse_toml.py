@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.formats.validate import validate
-from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, Agent, Edge, Instance, Name, parse_name
+from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, STAY, Agent, Edge, Instance, Name, parse_name
 
 LEGEND = {".": "free", "#": "obstacle", "C": "charging", "S": "slow"}
 _MODES = {"normal": NORMAL, "n": NORMAL, "slow": SLOW, "s": SLOW}
@@ -22,6 +23,8 @@ def load_toml(path: Path) -> Instance:
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"invalid TOML: {exc}", file=str(path)) from None
     try:
+        if "movingai" in data:
+            return _benchmark(data, path)
         return _instance(data, path.stem)
     except _TomlError as exc:
         raise InputError(exc.message, file=str(path), line=_line_of(text, exc.needle)) from None
@@ -52,6 +55,34 @@ def _require(data: dict, key: str, kind: type, where: str) -> Any:
     if kind is not int and not isinstance(value, kind):
         raise _TomlError(f"{where}: {key!r} must be a {kind.__name__}", f"{key}")
     return value
+
+
+def _benchmark(data: dict, path: Path) -> Instance:
+    """A floor that is a Moving AI map and scenario (paths relative to the TOML file), with what
+    the benchmark leaves out: how many agents, the horizon, batteries, stations, the goal rule.
+    So a script can ``load`` a real floor with its settings, as ``--agents`` and friends give
+    them on the command line."""
+    from mmapf_ql.formats.movingai import load_movingai
+
+    table = data["movingai"]
+    if not isinstance(table, dict):
+        raise _TomlError("[movingai] is a table: map = \"x.map\", agents = N (scen = \"x.scen\")", "movingai")
+    agents = _require(table, "agents", int, "[movingai]")
+    charging = table.get("charging", [])
+    if not isinstance(charging, list) or not all(isinstance(c, int) and not isinstance(c, bool) for c in charging):
+        raise _TomlError("[movingai] charging: a list of cell ids", "charging")
+    optional = {}
+    for key in ("horizon", "max_battery"):
+        if key in data:
+            optional[key] = _require(data, key, int, "instance")
+    at_goal = data.get("at_goal", STAY)
+    if at_goal not in GOAL_RULES:
+        raise _TomlError(f"at_goal must be \"leave\" or \"stay\", not {at_goal!r}", "at_goal")
+    scen = table.get("scen")
+    instance = load_movingai(path.parent / _require(table, "map", str, "[movingai]"),
+                             path.parent / scen if isinstance(scen, str) else None, agents,
+                             charging=tuple(charging), at_goal=at_goal, **optional)
+    return replace(instance, name=str(data.get("name", path.stem)))
 
 
 def _instance(data: dict, default_name: str) -> Instance:

@@ -1,0 +1,147 @@
+"""Levers measured over a family of generated instances, not one bundled instance.
+
+    python bench/family.py                                  # M2-sized family, seeds 0-9
+    python bench/family.py --family m2 --seeds 20 --sample 2 --levers auto horizon bounded baseline
+
+For every seed, bench/generate.py makes an instance; the ones with a plan get the paper's
+question set about their optimal plan (``--sample`` questions per type), and every lever answers
+the same questions. Per lever: the median, the 90th percentile and the maximum time per question,
+how many answers are not proven (the time limit cut them), and how many disagree with the first
+lever's outcome and optimal costs (where both are proven). Instances without a plan have no plan
+to ask about; they get the question QU, reported on its own line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import statistics
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from baseline import BaselineSession  # noqa: E402
+from generate import FAMILIES, generate  # noqa: E402
+
+from mmapf_ql import solver  # noqa: E402
+from mmapf_ql.engine import Session, SessionOptions  # noqa: E402
+from mmapf_ql.query import parse_script, print_query  # noqa: E402
+from mmapf_ql.query.generate import query_instances  # noqa: E402
+
+TYPES = ["QW1", "QW2", "QW3", "QW4", "QC1", "QC2", "QC3", "QC4", "QP1", "QP2", "QP3", "QP4", "QP5", "QU"]
+LEVERS = {
+    "auto": "the engine as it ships: horizon or bounded programs by size",
+    "horizon": "always the horizon program (windows, redundant constraints, warm groundings)",
+    "bounded": "always cost-bounded programs with their certificates",
+    "closeness": "as auto, but the closeness preference proven optimal (no effort cap)",
+    "baseline": "the seed-style baseline: a fresh plain program per call",
+}
+
+
+def session(lever: str, instance, plan, limit: float | None) -> Session:
+    options = SessionOptions(keep=False, time_limit=limit,
+                             strategy=lever if lever in ("horizon", "bounded") else "auto")
+    if lever == "baseline":
+        return BaselineSession(instance, plan, options)
+    return Session(instance, plan, options)
+
+
+def key(answer, objective: str = "soc") -> tuple:
+    alt = answer.alternative
+    fewest = {}
+    for cf in answer.counterfactuals:
+        fewest[cf.program] = min(fewest.get(cf.program, 1 << 30), len(cf.violations))
+    return (answer.outcome, alt.comparison if alt else None, alt.cost.key(objective) if alt else None,
+            tuple(sorted(fewest.items())))
+
+
+def questions(instance, plan, sample: int, seed: int) -> list:
+    if plan is None:
+        return [parse_script("why does the instance have no solution")[0].statement]
+    by_type = defaultdict(list)
+    for q in query_instances(plan):
+        by_type[q.type].append(q)
+    rng = random.Random(seed)
+    return [q for t in TYPES for q in rng.sample(by_type[t], min(sample, len(by_type[t])))]
+
+
+def quantile(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
+
+
+def run(family: str, seeds: int, sample: int, levers: list[str], limit: float | None, verbose: bool) -> bool:
+    spec = FAMILIES[family]
+    times: dict[str, list[float]] = defaultdict(list)
+    by_type: dict[tuple[str, str], list[float]] = defaultdict(list)
+    unproven: dict[str, int] = defaultdict(int)
+    differ: dict[str, int] = defaultdict(int)
+    made = solvable = 0
+    for seed in range(seeds):
+        try:
+            instance = generate(spec, seed)
+        except ValueError:
+            continue
+        made += 1
+        optimum = Session(instance, options=SessionOptions(time_limit=limit)).current_plan()
+        solvable += optimum is not None
+        asked = questions(instance, optimum, sample, seed)
+        reference: dict[int, tuple] = {}
+        for lever in levers:
+            if lever == "closeness":
+                solver.CLOSENESS_CONFLICTS, saved = 0, solver.CLOSENESS_CONFLICTS
+            engine = session(lever, instance, optimum, limit)
+            bucket = lever if optimum is not None else f"{lever} QU"
+            for i, q in enumerate(asked):
+                started = time.perf_counter()
+                answer = engine.explain(q)
+                seconds = time.perf_counter() - started
+                times[bucket].append(seconds)
+                by_type[lever, q.type].append(seconds)
+                unproven[bucket] += not answer.optimal
+                if answer.optimal:
+                    if i in reference and reference[i] != key(answer):
+                        differ[bucket] += 1
+                        print(f"!! {lever} disagrees on seed {seed}, {print_query(q)}: {key(answer)} "
+                              f"vs {reference[i]}", file=sys.stderr)
+                    reference.setdefault(i, key(answer))
+                if verbose:
+                    print(f"   seed {seed:3} {lever:9} {q.type} {seconds:7.2f} s {answer.outcome:11} "
+                          f"{'' if answer.optimal else '(not proven) '}{print_query(q)}", flush=True)
+            if lever == "closeness":
+                solver.CLOSENESS_CONFLICTS = saved
+    print(f"== family {family}: {made} instances from seeds 0-{seeds - 1}, {solvable} with a plan; "
+          f"{sample} questions per type; time limit {limit or 'none'} s per program")
+    print(f"{'lever':13} {'#q':>5} {'median s':>9} {'p90 s':>8} {'max s':>8} {'unproven':>9} {'differ':>7}  what")
+    for bucket in [*levers, *(f"{lever} QU" for lever in levers)]:
+        if bucket not in times:
+            continue
+        t = times[bucket]
+        what = LEVERS[bucket] if bucket in LEVERS else "QU on the instances without a plan"
+        print(f"{bucket:13} {len(t):>5} {statistics.median(t):>9.3f} {quantile(t, 0.9):>8.3f} "
+              f"{max(t):>8.3f} {unproven[bucket]:>9} {differ[bucket]:>7}  {what}")
+    first = levers[0]
+    print(f"\nper type ({first}): " + ", ".join(
+        f"{t} {statistics.median(by_type[first, t]):.2f}/{max(by_type[first, t]):.2f}"
+        for t in TYPES if by_type[first, t]) + "  (median/max s)\n")
+    return not any(differ.values())
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--family", choices=sorted(FAMILIES), default="m2")
+    parser.add_argument("--seeds", type=int, default=10, help="seeds 0..N-1")
+    parser.add_argument("--sample", type=int, default=2, help="questions per type")
+    parser.add_argument("--levers", nargs="*", default=["auto", "horizon", "bounded"], choices=sorted(LEVERS))
+    parser.add_argument("--time-limit", type=float, default=60.0, help="seconds per program (0: none)")
+    parser.add_argument("--verbose", "-v", action="store_true", help="one line per question")
+    args = parser.parse_args(argv)
+    ok = run(args.family, args.seeds, args.sample, args.levers, args.time_limit or None, args.verbose)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
