@@ -34,8 +34,8 @@ MEMORY_BUDGET = 1_650_000_000
 promised in."""
 MAX_TRIPLES = MEMORY_BUDGET // TRIPLE_BYTES
 """The largest program grounded (150,000 triples)."""
-POOL_TRIPLES = 4 * MAX_TRIPLES // 3
-"""The warm groundings a process keeps: a large program and a few small ones."""
+POOL_TRIPLES = MAX_TRIPLES
+"""The warm groundings a process keeps, together: no more than one large program's memory."""
 
 
 @dataclass(frozen=True)

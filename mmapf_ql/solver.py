@@ -115,6 +115,7 @@ class GroundedProgram:
         self._lock = threading.Lock()  # guards the running handle, for interrupt()
         self._solving = threading.Lock()  # one solve at a time: a Control is not thread-safe
         self._handle: clingo.SolveHandle | None = None
+        self._prove = False
         self.calls = 0
 
     # ---- query parts -------------------------------------------------------------------
@@ -132,12 +133,14 @@ class GroundedProgram:
     # ---- solving -----------------------------------------------------------------------
     def solve(self, active: Iterable[QueryPart] = (), fixed: Plan | None = None, ties: int = 1,
               time_limit: float | None = None, progress: Progress | None = None,
-              near: Plan | None = None, decide: bool = False) -> SolveResult:
+              near: Plan | None = None, decide: bool = False, prove: bool = False) -> SolveResult:
         """Solve with the given query parts on. ``fixed`` pins a plan (assumptions); ``ties`` > 1
         also collects that many equally good answers with different violations (optN, projected
         on the violate_* atoms); ``near`` is the plan an answer should stay close to; ``decide``
-        stops at the first plan (status feasible): is there one at all?"""
+        stops at the first plan (status feasible): is there one at all? ``prove``: search for the
+        proof even under a time limit (the caller has its own anytime answer)."""
         with self._solving:
+            self._prove = prove
             return self._solve(set(active), fixed, ties, time_limit, progress, near, decide)
 
     def _solve(self, active, fixed, ties, time_limit, progress, near, decide=False) -> SolveResult:
@@ -191,7 +194,8 @@ class GroundedProgram:
         # Unsatisfiable-core optimisation proves optima fastest (2-3x on M2/M3); branch-and-bound
         # finds good plans early, which is what a time-limited anytime search reports, and what a
         # search bounded by costs already known needs.
-        self.ctl.configuration.solver.opt_strategy = "bb,lin" if time_limit or opt_mode else "usc"
+        anytime = time_limit and not self._prove
+        self.ctl.configuration.solver.opt_strategy = "bb,lin" if anytime or opt_mode else "usc"
         enumerate_ties = ties > 1 and not decide
         self.ctl.configuration.solve.opt_mode = (opt_mode or "ignore" if decide else
                                                  "optN" if enumerate_ties else opt_mode or "opt")

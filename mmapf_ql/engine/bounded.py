@@ -109,13 +109,14 @@ class BoundedSearch:
         return self.session.pool.memo(self.instance, "proofs")
 
     def solve(self, relaxed: frozenset[str], parts: list[QueryPart], fixed: Plan | None = None,
-              ties: int = 1, near: Plan | None = None, floor: int = 0) -> SolveResult:
-        """``floor``: a proven lower bound on a hard program's objective."""
+              ties: int = 1, near: Plan | None = None, floor: int = 0, exact: bool = True) -> SolveResult:
+        """``floor``: a proven lower bound on a hard program's objective; ``exact``: whether to try
+        for the optimum at all (else only repair ``near``)."""
         deadline = _deadline(self.session.options.time_limit)
         if fixed is not None:  # the plan is given: its windows are the plan itself
             return self._run(self._key(relaxed, parts, fixed=fixed), parts, deadline, ties)
         if not relaxed:
-            return self.hard(parts, deadline, near, floor)
+            return self.hard(parts, deadline, near, floor, exact)
         return self.relaxed(relaxed, parts, ties, deadline)
 
     # ---- plumbing ------------------------------------------------------------------------
@@ -134,7 +135,7 @@ class BoundedSearch:
         program = self.session.pool.get(instance, key, self.session.options.threads)
         left = None if deadline is None else max(0.01, deadline - time.perf_counter())
         return program.solve(parts, fixed=key.fixed, ties=ties, time_limit=left, progress=self.session.progress,
-                             near=near, decide=decide)
+                             near=near, decide=decide, prove=True)
 
     def tours(self, parts) -> dict[Name, int]:
         """Per agent, its shortest tour that keeps its own constraints and the query parts."""
@@ -145,24 +146,36 @@ class BoundedSearch:
         return tuple(sorted(parts, key=repr)), self.session.options.objective
 
     # ---- hard programs ---------------------------------------------------------------------
-    def hard(self, parts, deadline: float | None, near: Plan | None = None, floor: int = 0) -> SolveResult:
+    def hard(self, parts, deadline: float | None, near: Plan | None = None, floor: int = 0,
+             exact: bool = True) -> SolveResult:
         """The optimum of a hard program. When the exact search stops (time limit, memory
         budget), the answer is the better of its best plan and a repair of ``near`` (the current
         plan) that moves only the agents the query parts name: a plan, not proven optimal."""
         spent = _Spent()
         limit = self.session.options.time_limit
-        early = near is not None and limit is not None  # with a time limit, have an answer first
+        early = near is not None and limit is not None and exact  # with a time limit, have an answer first
         repaired = self._repair(parts, near, _deadline(limit / 4), spent) if early else None
-        result = self._exact(parts, deadline, near, floor, spent)
+        if exact or near is None:
+            result = self._exact(parts, deadline, near, floor, spent)
+        else:
+            result = self._stopped(parts, spent, floor)
         if result.proven or near is None:
             return result
         if not early:
-            repaired = self._repair(parts, near, None, spent)
+            repaired = self._repair(parts, near, deadline if not exact else None, spent)
         found = [r for r in (result, repaired) if r is not None and r.found]
         if not found:
             return result
         best = min(found, key=lambda r: r.plan.cost.key(self.session.options.objective))
         return spent.final(replace(best, status="feasible", stopped=result.stopped))
+
+    def _stopped(self, parts, spent: _Spent, floor: int) -> SolveResult:
+        """What is proven without a search: impossible query parts, or only the floor."""
+        found = restrictions(parts)
+        stuck = frozenset(a.id for a in self.instance.agents if impossible(self.instance, a, found.get(a.id, NONE)))
+        if stuck:
+            return self._proved(parts, spent.final(SolveResult("unsatisfiable")), stuck)
+        return self._proved(parts, spent.final(SolveResult("unknown", bound=floor)), frozenset())
 
     def _exact(self, parts, deadline: float | None, near: Plan | None, floor: int, spent: _Spent) -> SolveResult:
         """Sum bounds (or a makespan bound) from the shortest tours upwards, until there is a

@@ -47,7 +47,7 @@ def narrate(answer: Answer, query: Query, options) -> str:
             if answer.optimal:
                 return text
             if alt.comparison == "worse":
-                return f"{text} A better one may exist: the search stopped at {stopped} before it proved this one best."
+                return f"{text} A better one may exist: that this one is the best is not proven (the search stopped at {stopped})."
             return f"{text} So a plan at least as good exists; that none is better is not proven (the search stopped at {stopped})."
         case "necessary":
             return _necessary(answer, query, f"{agent[0].upper()}{agent[1:]} has to {observation}", stopped)

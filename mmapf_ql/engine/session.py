@@ -198,7 +198,7 @@ class Session:
     def _solve_bounded(self, relaxed, active, fixed, ties, near) -> SolveResult:
         """A question's Π_h costs at least what Π costs: that optimum (once per session) is
         where the bounded search of every Π_h starts."""
-        floor = 0
+        floor, exact = 0, True
         kept = self.kept_parts()
         if not relaxed and fixed is None and active != kept:
             key = (self.kept, self.options)
@@ -208,7 +208,10 @@ class Session:
             if base.status == "unsatisfiable":
                 return SolveResult("unsatisfiable")
             floor = base.bound or 0
-        return self.bounded.solve(relaxed, active, fixed, ties, near, floor)
+            # Π_h has Π's plans and fewer: where Π's optimum did not come within the time limit,
+            # Π_h's would not either, and the time is better spent on a repair
+            exact = base.proven or base.stopped != "time"
+        return self.bounded.solve(relaxed, active, fixed, ties, near, floor, exact)
 
     def interrupt(self) -> None:
         """Stop the running solve and the rest of the current operation (from another thread)."""
