@@ -8,7 +8,7 @@ SYSTEM_PACKAGES := neovim emacs-nox elpa-eglot librsvg2-bin chromium
 # `npm ci` leaves this file behind; it is newer than the lock file once the install is complete.
 NODE_MODULES := editors/vscode/node_modules/.package-lock.json
 
-.PHONY: demo test bench bench-quick system-deps vsix clean
+.PHONY: demo test bench bench-quick soak system-deps vsix clean
 
 $(VENV)/.base: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -48,6 +48,10 @@ bench: $(VENV)/.test
 
 bench-quick: $(VENV)/.test
 	$(PY) bench/run.py --quick
+
+# The daemon under load: 4 clients x 1,000 questions, hang-ups and junk frames (not in CI).
+soak: $(VENV)/.test
+	$(PY) bench/soak.py
 
 clean:
 	rm -rf $(VENV) build dist *.egg-info pictures editors/vscode/node_modules editors/vscode/out editors/vscode/*.vsix

@@ -6,8 +6,9 @@ one bundled instance.
 
 A floor is a grid with random obstacles (the free cells stay connected), charging stations, slow
 edges (both ways) and agents with distinct starts and goals and random waypoints. The horizon is
-the longest shortest tour plus ``slack``, so every agent can make its tour alone; whether the team
-can is up to the instance (some generated instances have no plan, which QU explains).
+the longest shortest tour plus ``slack``, and every agent is drawn until it can make its tour
+alone (battery and charging included, solved); whether the team can is up to the instance (some
+generated instances have no plan, which QU explains).
 """
 
 from __future__ import annotations
@@ -15,12 +16,13 @@ from __future__ import annotations
 import argparse
 import random
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.formats.validate import validate
 from mmapf_ql.model import SLOW, Agent, Edge, Instance
+from mmapf_ql.solver import solve_instance
 from mmapf_ql.windows import UNREACHABLE, tour_lengths
 
 
@@ -79,17 +81,29 @@ def generate(spec: FamilySpec, seed: int) -> Instance:
     slow = set(rng.sample(pairs, min(spec.slow_edges, len(pairs))))
     edges = tuple(Edge(e.src, e.dst, SLOW if tuple(sorted((e.src, e.dst))) in slow else e.mode)
                   for e in floor.edges)
-    ends = rng.sample(free, 2 * spec.agents)
-    agents = tuple(
-        Agent(i + 1, ends[2 * i], ends[2 * i + 1], rng.randint(max(1, spec.battery - 2), spec.battery),
-              tuple(rng.sample([c for c in free if c not in (ends[2 * i], ends[2 * i + 1])], spec.waypoints)))
-        for i in range(spec.agents))
-    draft = Instance(floor.vertices, edges, floor.obstacles, floor.charging, agents, 0, spec.battery,
-                     floor.grid, f"{spec.rows}x{spec.cols}-a{spec.agents}-s{seed}")
+    base = Instance(floor.vertices, edges, floor.obstacles, floor.charging, (), 0, spec.battery, floor.grid,
+                    f"{spec.rows}x{spec.cols}-a{spec.agents}-s{seed}")
+    agents: list[Agent] = []
+    for number in range(1, spec.agents + 1):
+        agents.append(_agent(base, spec, number, agents, rng))
+    draft = replace(base, agents=tuple(agents))
     longest = max(tour_lengths(draft, frozenset()).values())
-    if longest >= UNREACHABLE:
-        raise ValueError("an agent cannot reach its goal")
     return validate(draft.with_horizon(longest + spec.slack))
+
+
+def _agent(base: Instance, spec: FamilySpec, number: int, others: list[Agent], rng: random.Random) -> Agent:
+    """An agent that can make its tour alone within its shortest tour plus the slack, its battery
+    and charging included: tour lengths alone do not see the battery, so each draw is solved."""
+    free = [v for v in base.vertices if v not in base.obstacles]
+    for _ in range(200):
+        start, goal = rng.sample([v for v in free if all(v not in (o.start, o.goal) for o in others)], 2)
+        agent = Agent(number, start, goal, rng.randint(max(1, spec.battery - 2), spec.battery),
+                      tuple(rng.sample([c for c in free if c not in (start, goal)], spec.waypoints)))
+        alone = replace(base, agents=(agent,))
+        tour = tour_lengths(alone, frozenset())[number]
+        if tour < UNREACHABLE and solve_instance(alone.with_horizon(tour + spec.slack), time_limit=10).optimal:
+            return agent
+    raise ValueError(f"could not place agent {number} so that it can make its tour")
 
 
 def to_toml(instance: Instance) -> str:

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from mmapf_ql.errors import InputError
+from mmapf_ql.files import read_bytes, read_text, write_atomic
 from mmapf_ql.model import GOAL_RULES
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
@@ -30,7 +31,11 @@ def load_instance_from(args: argparse.Namespace):
     from mmapf_ql.formats import load_instance
     options = {}
     if str(args.instance).lower().endswith(".map"):
-        charging = tuple(int(c) for c in args.charging.split(",") if c.strip())
+        from mmapf_ql.model import parse_name
+        try:
+            charging = tuple(parse_name(c) for c in args.charging.split(",") if c.strip())
+        except ValueError as exc:
+            raise InputError(f"--charging takes vertex numbers separated by commas: {exc}") from None
         options = dict(scen=args.scen, agents=args.agents, horizon=args.horizon,
                        max_battery=args.max_battery, charging=charging)
     instance = load_instance(args.instance, **options)
@@ -45,7 +50,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     from mmapf_ql.formats.plans import plan_table, plan_to_json, write_plan
 
     instance = load_instance_from(args)
-    result = _solve(instance, args.objective, args.time_limit, args.threads)
+    result = _solve(instance, args.objective, args.time_limit, args.threads, args.memory_limit)
     if not result.found:
         if result.status == "unknown":
             print(f"no plan found within the time limit of {args.time_limit}s", file=sys.stderr)
@@ -87,7 +92,7 @@ def cmd_convert(args: argparse.Namespace) -> int:
     from mmapf_ql.formats.asp_facts import write_facts
     text = write_facts(load_instance_from(args))
     if args.output:
-        Path(args.output).write_text(text, encoding="utf-8")
+        write_atomic(args.output, text)
     else:
         sys.stdout.write(text)
     return EXIT_OK
@@ -116,18 +121,19 @@ def cmd_render(args: argparse.Namespace) -> int:
     suffix = ".html" if args.animate else ".svg"
     out = Path(args.output) if args.output else Path(Path(args.instance).stem + suffix)
     text = animation_html(instance, plan) if args.animate else plan_svg(instance, plan, violations=broken).svg
-    out.write_text(text, encoding="utf-8")
+    write_atomic(out, text)
     print(f"wrote {out}", file=sys.stderr)
     return EXIT_OK
 
 
-def _solve(instance, objective: str, time_limit: float | None, threads: int):
+def _solve(instance, objective: str, time_limit: float | None, threads: int, memory_limit: float | None = None):
     """The instance's optimal plan, solved as a session solves it (same program, progress)."""
     from mmapf_ql.engine import Session, SessionOptions
     from mmapf_ql.progress import StderrProgress
 
     progress = StderrProgress(f"solving {instance.name}")
-    options = SessionOptions(objective=objective, time_limit=time_limit, threads=threads)
+    options = SessionOptions(objective=objective, time_limit=time_limit or None, threads=threads,
+                             memory_limit=memory_limit)
     result = Session(instance, options=options, progress=progress).solve(frozenset(), [])
     progress.done()
     return result
@@ -140,14 +146,22 @@ def _optimal_plan(instance):
     return result.plan
 
 
+def _parses(*scripts: tuple[str, str]) -> bool:
+    """Parse everything before the first solve: a slip on the last line should not cost a
+    long solve on the first. Prints every syntax error."""
+    from mmapf_ql.query.parser import parse_script
+    errors = [entry.error for text, file in scripts for entry in parse_script(text, file) if entry.error is not None]
+    for error in errors:
+        print(f"mmapf-ql: {error}", file=sys.stderr)
+    return not errors
+
+
 def read_script(path: str) -> tuple[str, str, Path]:
     """The script text, the name to report errors under, and the folder paths are relative to."""
     if path == "-":
         return sys.stdin.read(), "<stdin>", Path.cwd()
     script = Path(path)
-    if not script.is_file():
-        raise InputError(f"script not found: {path}", file=path)
-    return script.read_text(encoding="utf-8"), path, script.resolve().parent
+    return read_text(script, "script"), path, script.resolve().parent
 
 
 def cmd_parse(args: argparse.Namespace) -> int:
@@ -174,8 +188,8 @@ def cmd_parse(args: argparse.Namespace) -> int:
 
 def _session_options(args: argparse.Namespace):
     from mmapf_ql.engine.options import SessionOptions
-    return SessionOptions(objective=args.objective, time_limit=args.time_limit, ties=args.ties,
-                          threads=args.threads, keep=not args.no_keep)
+    return SessionOptions(objective=args.objective, time_limit=args.time_limit or None, ties=args.ties,
+                          threads=args.threads, keep=not args.no_keep, memory_limit=args.memory_limit)
 
 
 def _emit(record: dict | None, text: str, error: str | None, as_json: bool, progress=None) -> bool:
@@ -213,7 +227,7 @@ class _Pictures:
         if self.directory is None or svg is None:
             return
         path = self.directory / f"{stem}-{query_type.lower()}.svg"
-        path.write_text(svg, encoding="utf-8")
+        write_atomic(path, svg)
         print(f"picture: {path}", file=sys.stderr)
 
     def save_answer(self, stem: str, session, output) -> None:
@@ -231,8 +245,8 @@ def _run_connected(args: argparse.Namespace, text: str, name: str, base: Path) -
     pictures = _Pictures(args.svg)
     progress = StderrProgress("solving")
     client = DaemonClient(args.connect, progress)
-    options = {"objective": args.objective, "time_limit": args.time_limit, "ties": args.ties,
-               "threads": args.threads, "keep": not args.no_keep}
+    options = {"objective": args.objective, "time_limit": args.time_limit or None, "ties": args.ties,
+               "threads": args.threads, "keep": not args.no_keep, "memory_limit": args.memory_limit}
     ok = True
     try:
         client.call("open", {"base": str(base), "file": name, "options": options})
@@ -260,9 +274,8 @@ def cmd_daemon(args: argparse.Namespace) -> int:
                                                                   file=sys.stderr, flush=True)))
     except KeyboardInterrupt:
         pass
-    finally:
-        if Path(args.socket).is_socket():
-            Path(args.socket).unlink()
+    except OSError as exc:
+        raise InputError(f"cannot listen on {args.socket}: {exc.strerror or exc}") from None
     return EXIT_OK
 
 
@@ -273,6 +286,8 @@ def cmd_explain(args: argparse.Namespace) -> int:
     from mmapf_ql.progress import StderrProgress
     from mmapf_ql.query.parser import parse_script
 
+    if not _parses(*((text, f"--query {number}") for number, text in enumerate(args.query, 1))):
+        return EXIT_INPUT
     instance = load_instance_from(args)
     pictures = _Pictures(args.svg)
     progress = StderrProgress("solving")
@@ -294,15 +309,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     from mmapf_ql.progress import StderrProgress
 
     text, name, base = read_script(args.script)
+    if not _parses((text, name)):
+        return EXIT_INPUT
     if args.connect:
         return _run_connected(args, text, name, base)
     pictures = _Pictures(args.svg)
     session = None
     if args.restore:
-        path = Path(args.restore)
-        if not path.is_file():
-            raise InputError(f"snapshot not found: {path}", file=str(path))
-        session = snapshot.loads(path.read_bytes(), str(path))
+        session = snapshot.loads(read_bytes(args.restore, "snapshot", snapshot.MAX_BYTES), args.restore)
     progress = StderrProgress("solving")
     if session is not None:
         session.progress = progress
@@ -314,8 +328,31 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.save:
         if runner.session is None:
             raise InputError("nothing to save: the script loaded no instance")
-        Path(args.save).write_bytes(snapshot.dumps(runner.session))
+        write_atomic(args.save, snapshot.dumps(runner.session))
     return EXIT_OK if ok else EXIT_FAIL
+
+
+def _tcp_token(path: str | None) -> tuple[str, str]:
+    """The TCP server's token and where a client finds it: $MMAPF_QL_TOKEN, else the file
+    (made owner-only, with a new token, when it does not exist yet)."""
+    import secrets
+    if os.environ.get("MMAPF_QL_TOKEN"):
+        return os.environ["MMAPF_QL_TOKEN"], "in $MMAPF_QL_TOKEN"
+    file = Path(path) if path else Path(os.environ.get("XDG_RUNTIME_DIR") or Path.home() / ".cache") / \
+        "mmapf-ql" / "lsp-token"
+    if file.is_file():
+        if file.stat().st_mode & 0o077:
+            raise InputError(f"the token file {file} is readable by others: chmod 600 it, or remove it")
+        token = read_text(file, "token file").strip()
+        if token:
+            return token, f"in {file}"
+    file.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
+    token = secrets.token_urlsafe(32)
+    descriptor = os.open(file, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    with os.fdopen(descriptor, "w") as stream:
+        stream.write(token + "\n")
+    os.chmod(file, 0o600)
+    return token, f"in {file}"
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
@@ -329,14 +366,20 @@ def cmd_serve(args: argparse.Namespace) -> int:
     sys.stdout = sys.stderr
     logging.basicConfig(stream=sys.stderr, level=getattr(logging, args.log_level.upper()),
                         format="%(asctime)s %(name)s %(levelname)s %(message)s")
-    server = build_server()
     if args.tcp:
         host, _, port = args.tcp.rpartition(":")
+        if not (port.isascii() and port.isdigit() and len(port) <= 5):
+            raise InputError(f"--tcp takes HOST:PORT with a port from 1 to 65535, not {args.tcp!r}")
+        token, where = _tcp_token(args.token_file)
         try:
-            serve_tcp(server, host or "127.0.0.1", int(port))
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
+            serve_tcp(build_server(), host or "127.0.0.1", int(port), token,
+                      ready=lambda bound: print(f"mmapf-ql: listening on {host or '127.0.0.1'}:{bound}; "
+                                                f"clients authenticate with the token {where}",
+                                                file=sys.stderr, flush=True))
+        except (ValueError, OSError) as exc:
+            raise InputError(f"--tcp {args.tcp}: {exc}") from None
     else:
+        server = build_server()
         serve_stdio(server, sys.stdin.buffer, protocol_out)
     return EXIT_OK
 
@@ -347,6 +390,8 @@ def _engine_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time-limit", type=float, help="seconds per solver call (anytime search)")
     p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
     p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
+    p.add_argument("--memory-limit", type=float, metavar="MB", help="megabytes one program may take "
+                   "(default: 1650, at most half the machine's); larger programs are refused before grounding")
     p.add_argument("--no-keep", action="store_true",
                    help="do not keep an alternative's constraint nor make it the current plan")
     p.add_argument("--svg", metavar="DIR", help="also draw each answer as DIR/<line>-<type>.svg")
@@ -361,6 +406,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
     p.add_argument("--time-limit", type=float, help="seconds; report the best plan found so far")
     p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
+    p.add_argument("--memory-limit", type=float, metavar="MB", help="megabytes one program may take "
+                   "(default: 1650, at most half the machine's); larger programs are refused before grounding")
     p.add_argument("--json", action="store_true")
     p.add_argument("--output", "-o", help="write the plan to FILE (.json, .lp or .txt table)")
     p.set_defaults(run=cmd_solve)
@@ -392,7 +439,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_daemon)
 
     p = sub.add_parser("serve", help="the language server for .mmq scripts (LSP over stdio)")
-    p.add_argument("--tcp", metavar="HOST:PORT", help="listen on a loopback TCP port instead of stdio")
+    p.add_argument("--tcp", metavar="HOST:PORT", help="listen on a loopback TCP port instead of stdio "
+                   "(clients send a token: initializationOptions.token)")
+    p.add_argument("--token-file", help="where the TCP token is kept (default $XDG_RUNTIME_DIR/mmapf-ql/lsp-token; "
+                   "$MMAPF_QL_TOKEN overrides it)")
     p.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"))
     p.set_defaults(run=cmd_serve)
 

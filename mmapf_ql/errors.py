@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 
 @dataclass
@@ -17,6 +17,11 @@ class InputError(Exception):
         where = ":".join(str(p) for p in (self.file, self.line, self.column) if p is not None)
         text = f"{where}: {self.message}" if where else self.message
         return f"{text}\n{self.context}" if self.context else text
+
+    def brief(self) -> str:
+        """The message without the quoted line: what a server tells a client about a file the
+        client did not open (the client may not be allowed to read it)."""
+        return str(replace(self, context=None))
 
 
 def caret(line_text: str, column: int, width: int = 1) -> str:

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Iterable, Iterator
 
+from mmapf_ql.limits import MAX_HORIZON, MAX_INT, in_range
+
 Name = int | str
 """A vertex or an agent id: a number or an ASP constant."""
 
@@ -32,7 +34,9 @@ def is_constant(text: str) -> bool:
 def parse_name(text: str) -> Name:
     """A vertex or agent id as written by a person: digits are a number, else an ASP constant."""
     text = text.strip()
-    if text.isdigit():
+    if text.isascii() and text.isdigit():
+        if len(text) > 10 or int(text) > MAX_INT:
+            raise ValueError(f"{text[:12]}{'...' if len(text) > 12 else ''} is larger than {MAX_INT:,}")
         return int(text)
     if is_constant(text):
         return text
@@ -126,7 +130,7 @@ class Instance:
         return frozenset(self.vertices)
 
     def with_horizon(self, horizon: int) -> Instance:
-        return replace(self, horizon=horizon)
+        return replace(self, horizon=in_range(horizon, "the horizon", high=MAX_HORIZON))
 
     def with_at_goal(self, rule: str) -> Instance:
         if rule not in GOAL_RULES:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from concurrent.futures import Future
 from dataclasses import dataclass, field, replace
 from typing import Callable, Iterable, Sequence
 
@@ -116,6 +117,7 @@ class GroundedProgram:
         self._solving = threading.Lock()  # one solve at a time: a Control is not thread-safe
         self._handle: clingo.SolveHandle | None = None
         self._prove = False
+        self._owner: object = None
         self.calls = 0
 
     # ---- query parts -------------------------------------------------------------------
@@ -133,15 +135,20 @@ class GroundedProgram:
     # ---- solving -----------------------------------------------------------------------
     def solve(self, active: Iterable[QueryPart] = (), fixed: Plan | None = None, ties: int = 1,
               time_limit: float | None = None, progress: Progress | None = None,
-              near: Plan | None = None, decide: bool = False, prove: bool = False) -> SolveResult:
+              near: Plan | None = None, decide: bool = False, prove: bool = False,
+              owner: object = None) -> SolveResult:
         """Solve with the given query parts on. ``fixed`` pins a plan (assumptions); ``ties`` > 1
         also collects that many equally good answers with different violations (optN, projected
         on the violate_* atoms); ``near`` is the plan an answer should stay close to; ``decide``
         stops at the first plan (status feasible): is there one at all? ``prove``: search for the
-        proof even under a time limit (the caller has its own anytime answer)."""
+        proof even under a time limit (the caller has its own anytime answer). ``owner``: who may
+        interrupt this solve (the session that asked; programs are shared)."""
         with self._solving:
-            self._prove = prove
-            return self._solve(set(active), fixed, ties, time_limit, progress, near, decide)
+            self._prove, self._owner = prove, owner
+            try:
+                return self._solve(set(active), fixed, ties, time_limit, progress, near, decide)
+            finally:
+                self._owner = None
 
     def _solve(self, active, fixed, ties, time_limit, progress, near, decide=False) -> SolveResult:
         self.ensure(active)
@@ -245,10 +252,11 @@ class GroundedProgram:
         others = tuple(self._decode(symbols) for symbols in best.optimal[1:])
         return SolveResult(status, plan, violations, tuple(best.cost), best.models, seconds, others)
 
-    def interrupt(self) -> None:
-        """Stop a running solve from another thread (LSP $/cancelRequest)."""
+    def interrupt(self, owner: object = None) -> None:
+        """Stop the running solve from another thread (LSP $/cancelRequest), only if ``owner``
+        started it (None: whoever did)."""
         with self._lock:
-            if self._handle is not None:
+            if self._handle is not None and (owner is None or owner is self._owner):
                 self._handle.cancel()
 
     # ---- helpers -----------------------------------------------------------------------
@@ -333,6 +341,7 @@ class ProgramPool:
         self.capacity, self.budget = capacity, budget
         self._programs: dict[tuple, GroundedProgram] = {}
         self._memos: dict[tuple, dict] = {}
+        self._grounding: dict[tuple, Future] = {}
         self._lock = threading.Lock()
 
     def memo(self, instance: Instance, name: str) -> dict:
@@ -341,17 +350,36 @@ class ProgramPool:
             return self._memos.setdefault((instance, name), {})
 
     def get(self, instance: Instance, key: ProgramKey, threads: int = 1) -> GroundedProgram:
+        """The warm program for ``key``, grounded once even when several sessions ask at the same
+        time. Grounding happens outside the pool's lock, so that interrupts and other programs'
+        lookups never wait for it."""
         pool_key = (instance, key, threads)
         with self._lock:
             program = self._programs.pop(pool_key, None)
-            if program is None:
+            if program is not None:
+                self._programs[pool_key] = program
+                return program
+            pending, mine = self._grounding.get(pool_key), False
+            if pending is None:
+                pending, mine = self._grounding.setdefault(pool_key, Future()), True
                 size = grounding_size(instance, key)
                 while self._programs and (len(self._programs) >= self.capacity or
                                           sum(p.triples for p in self._programs.values()) + size > self.budget):
                     self._programs.pop(next(iter(self._programs)))
-                program = GroundedProgram(instance, key, threads)
+        if not mine:
+            return pending.result()  # another thread grounds it (and raises what it raised)
+        try:
+            program = GroundedProgram(instance, key, threads)
+        except BaseException as exc:
+            with self._lock:
+                del self._grounding[pool_key]
+            pending.set_exception(exc)
+            raise
+        with self._lock:
             self._programs[pool_key] = program
-            return program
+            del self._grounding[pool_key]
+        pending.set_result(program)
+        return program
 
     def programs(self, instance: Instance) -> list[GroundedProgram]:
         with self._lock:

@@ -151,7 +151,7 @@ def test_script_set_at_goal(write):
     result = run_script(write, "set at-goal stay")
     assert result.returncode == 1 and "s.mmq:1:1: no instance loaded" in result.stderr
     result = run_script(write, 'load "two_rows.toml"', "set at-goal sit")
-    assert result.returncode == 1 and "set at-goal takes one of: leave, stay" in result.stderr
+    assert result.returncode == 2 and "set at-goal takes one of: leave, stay" in result.stderr  # parsed first
 
 
 def test_options_accept_at_goal_and_nothing_else():

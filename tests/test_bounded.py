@@ -158,15 +158,14 @@ def test_stay_blocks_a_goal():
     assert costs[STAY, "horizon"] == costs[STAY, "bounded"] >= costs["leave", "horizon"]
 
 
-def test_over_the_memory_budget_a_repair_answers(monkeypatch):
+def test_over_the_memory_budget_a_repair_answers():
     """When no exact program fits the budget, the answer is a repair of the current plan that
     moves the asking agent: a valid plan, its outcome proven by it, its optimality not."""
-    from mmapf_ql.engine import bounded
     instance = load_instance(example("m1.toml"))
     plan = Session(instance).current_plan()
     question = next(q for q in query_instances(plan) if q.type == "QP4")
-    monkeypatch.setattr(bounded, "MAX_TRIPLES", 230)  # the exact programs need 248 and more
-    engine = Session(instance, plan, SessionOptions(keep=False, strategy="bounded"))
+    # 2.5 MB hold 227 triples; the exact programs need 248 and more
+    engine = Session(instance, plan, SessionOptions(keep=False, strategy="bounded", memory_limit=2.5))
     answer = engine.explain(question)
     assert answer.outcome == "alternative" and not answer.optimal
     assert check_plan(instance, answer.alternative.plan) == []

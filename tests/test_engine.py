@@ -310,13 +310,24 @@ def test_cli_explain_json_chain():
     assert set(first["stats"]) == {"calls", "models", "seconds"}
 
 
-def test_cli_run_goes_on_after_bad_lines(tmp_path):
+def test_cli_run_parses_the_whole_script_before_it_solves(tmp_path):
     script = tmp_path / "s.mmq"
-    script.write_text(f'load "{example("scenario1.toml")}"\nwhy does agent wait at 8\n'
-                      'why does agent 9 visit 3\nwhy does agent 1 visit 6\n')
+    script.write_text(f'load "{example("scenario1.toml")}"\nwhy does agent 1 visit 6\n'
+                      'why does agent wait at 8\nwhy does agent 1 vist 3\n')
+    done = run_cli("run", str(script))
+    assert done.returncode == 2 and done.stdout == ""  # nothing solved
+    assert "s.mmq:3:16: expected an agent id" in done.stderr and "s.mmq:4" in done.stderr
+    done = run_cli("explain", str(example("scenario1.toml")), "-q", "why does agent 1 visit 6",
+                   "-q", "why does agent wait at 8")
+    assert done.returncode == 2 and done.stdout == "" and "--query 2:1:16" in done.stderr
+
+
+def test_cli_run_goes_on_after_lines_that_fail(tmp_path):
+    script = tmp_path / "s.mmq"
+    script.write_text(f'load "{example("scenario1.toml")}"\nwhy does agent 9 visit 3\nwhy does agent 1 visit 6\n')
     done = run_cli("run", str(script))
     assert done.returncode == 1
-    assert "s.mmq:2:16: expected an agent id" in done.stderr and "s.mmq:3" in done.stderr
+    assert "s.mmq:2" in done.stderr
     assert "? why does agent 1 visit 6" in done.stdout and "Traceback" not in done.stderr
 
 

@@ -219,3 +219,58 @@ async def test_hover_embeds_the_answers_picture_for_clients_that_ask(picture_cli
     path = unquote(urlparse(image).path)
     marks = [e for e in ET.parse(path).iter() if e.get("class") == "violation"]
     assert [(m.get("data-location"), m.get("data-time")) for m in marks][:2] == [("7", "1"), ("6", "2")]
+
+
+# ---- reliability: errors are answers, cancels are local ------------------------------------
+
+def _hover(client: LanguageClient, uri: str, line: int, msg_id: str | None = None):
+    params = types.HoverParams(text_document=types.TextDocumentIdentifier(uri=uri),
+                               position=types.Position(line=line, character=3))
+    if msg_id is None:
+        return client.text_document_hover_async(params)
+    return client.protocol.send_request_async(types.TEXT_DOCUMENT_HOVER, params, msg_id=msg_id)
+
+
+@pytest.mark.asyncio
+async def test_a_hover_on_an_unopened_document_is_an_error_not_a_read(client: LanguageClient):
+    with pytest.raises(Exception, match="not open"):
+        await _hover(client, "file:///dev/zero", 0)
+    uri = open_doc(client, SCENARIO)
+    assert "agent 2" in (await _hover(client, uri, 3)).contents.value  # and the server goes on
+
+
+@pytest.mark.asyncio
+async def test_closing_one_document_does_not_cancel_another_documents_hover(client: LanguageClient):
+    """Both load the same instance and share its groundings; only doc1's solves are doc1's."""
+    uri1 = open_doc(client, LONG_SCRIPT, "long1.mmq")
+    uri2 = open_doc(client, f'load "{LONG_SOLVE}"\nset time-limit 4\nwhy does agent 1 visit 2\n', "long2.mmq")
+    hover = asyncio.ensure_future(_hover(client, uri2, 2))
+    await asyncio.sleep(1.0)
+    client.text_document_did_close(types.DidCloseTextDocumentParams(
+        text_document=types.TextDocumentIdentifier(uri=uri1)))
+    answer = await hover  # not RequestCancelled (-32800)
+    assert answer is not None and "agent 1" in answer.contents.value
+
+
+@pytest.mark.asyncio
+async def test_a_cancel_during_grounding_is_answered_at_once(client: LanguageClient, tmp_path):
+    """Grounding cannot be interrupted; the request is answered anyway, and another document's
+    hover does not wait for the abandoned grounding."""
+    m3 = (EXAMPLES / "m3.toml").read_text()
+    wide = tmp_path / "m3-400.toml"
+    wide.write_text(m3.replace("horizon = ", "horizon = 400 #", 1))
+    uri = open_doc(client, f'load "{wide}"\nset strategy horizon\nwhy does agent 1 visit 2\n', "wide.mmq")
+    task = asyncio.ensure_future(_hover(client, uri, 2, msg_id="grounding-hover"))
+    await asyncio.sleep(0.5)
+    loop = asyncio.get_running_loop()
+    cancelled_at = loop.time()
+    client.protocol.notify(types.CANCEL_REQUEST, types.CancelParams(id="grounding-hover"))
+    with pytest.raises(Exception, match="cancel"):
+        await task
+    answered = loop.time() - cancelled_at
+    other = open_doc(client, SCENARIO)
+    started = loop.time()
+    assert await _hover(client, other, 3) is not None
+    other_took = loop.time() - started
+    assert answered < 1.5, f"the cancel took {answered:.2f} s"  # the grounding alone takes seconds
+    assert other_took < 10

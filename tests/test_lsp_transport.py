@@ -86,3 +86,75 @@ def test_unknown_method_and_exit(server):
     assert got[0]["error"]["code"] == -32601
     assert server.wait(timeout=10) == 0
     assert b"Traceback" not in server.stderr.read()
+
+
+SCHEMA_BREAKERS = [
+    {"jsonrpc": "2.0", "id": 10, "method": "textDocument/hover", "params": {}},
+    {"jsonrpc": "2.0", "id": 11, "method": "textDocument/hover",
+     "params": {"textDocument": {"uri": "file:///x.mmq"}, "position": {"line": -1, "character": 0}}},
+    {"jsonrpc": "2.0", "id": 12, "method": "textDocument/hover",
+     "params": {"textDocument": {"uri": "file:///x.mmq"}, "position": {"line": 0, "character": 2 ** 31}}},
+    {"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {}},
+    {"jsonrpc": "2.0", "method": "textDocument/didChange",
+     "params": {"textDocument": {"uri": "file:///x.mmq", "version": 2},
+                "contentChanges": [{"range": {"start": {"line": -3, "character": 0},
+                                              "end": {"line": 0, "character": 0}}, "text": "x"}]}},
+    {"jsonrpc": "2.0", "id": 13, "method": "initialize", "params": {}},
+    {"jsonrpc": "2.0", "id": 14, "method": 7, "params": {}},
+    {"jsonrpc": "2.0", "id": 15},
+    {"jsonrpc": "2.0", "id": 16, "params": {}},
+    [1, 2, 3],
+    "text",
+    {"id": 17, "method": "shutdown"},
+]
+
+
+def test_messages_that_break_the_schema_are_answered_and_the_server_goes_on(server):
+    """Each one used to kill the server (pygls raised out of its JSON hook)."""
+    for message in SCHEMA_BREAKERS:
+        server.stdin.write(frame(message))
+    server.stdin.write(frame({"jsonrpc": "2.0", "id": 99, "method": "shutdown"}))
+    server.stdin.flush()
+    got = responses_until(server, 99)
+    errors = {m["id"]: m["error"] for m in got if "error" in m}
+    for msg_id in (10, 11, 12, 13):
+        assert errors[msg_id]["code"] == -32602, errors
+    assert errors[14]["code"] == -32600
+    assert got[-1] == {"jsonrpc": "2.0", "id": 99, "result": None}
+    assert all("traceback" not in json.dumps(e).lower() for e in errors.values())
+
+
+# ---- TCP: a token, or nothing --------------------------------------------------------------
+
+@pytest.fixture
+def tcp_server(tmp_path):
+    import os
+    import re
+    env = {**os.environ, "MMAPF_QL_TOKEN": "s3cret-token"}
+    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "serve", "--tcp", "127.0.0.1:0"], env=env,
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    line = proc.stderr.readline().decode()
+    port = int(re.search(r"127\.0\.0\.1:(\d+)", line).group(1))
+    yield port
+    proc.kill()
+    proc.wait()
+
+
+def _initialize(token=None) -> dict:
+    options = {"token": token} if token is not None else None
+    return {"jsonrpc": "2.0", "id": 1, "method": "initialize",
+            "params": {"processId": None, "rootUri": None, "capabilities": {}, "initializationOptions": options}}
+
+
+def test_tcp_clients_must_send_the_token(tcp_server):
+    import socket
+    for message in (_initialize(), _initialize("wrong"), {"jsonrpc": "2.0", "id": 1, "method": "shutdown"}):
+        with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:
+            conn.sendall(frame(message))
+            stream = conn.makefile("rb")
+            reply = read_frame(stream)
+            assert reply["error"]["code"] == -32001 and "token" in reply["error"]["message"]
+            assert stream.read() == b""  # and the server hung up
+    with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:
+        conn.sendall(frame(_initialize("s3cret-token")))
+        assert read_frame(conn.makefile("rb"))["result"]["serverInfo"]["name"] == "mmapf-ql"

@@ -35,11 +35,14 @@ def test_connect_prints_what_in_process_run_prints(daemon, script):
 
 def test_errors_go_to_stderr_with_line_and_column(daemon, tmp_path):
     script = tmp_path / "bad.mmq"
-    script.write_text(f'load "{example("scenario1.toml")}"\nwhy does agent wait at 8\nwhy does agent 1 visit 6\n')
+    script.write_text(f'load "{example("scenario1.toml")}"\nwhy does agent 9 wait at 8\nwhy does agent 1 visit 6\n')
     done = run_cli("run", "--connect", str(daemon), str(script))
     assert done.returncode == 1
-    assert f"{script}:2:16: expected an agent id" in done.stderr
+    assert f"{script}:2:" in done.stderr and "agent 9" in done.stderr
     assert "? why does agent 1 visit 6" in done.stdout
+    script.write_text(f'load "{example("scenario1.toml")}"\nwhy does agent wait at 8\nwhy does agent 1 visit 6\n')
+    done = run_cli("run", "--connect", str(daemon), str(script))
+    assert done.returncode == 2 and f"{script}:2:16: expected an agent id" in done.stderr
 
 
 def test_socket_is_owner_only(daemon):

@@ -32,7 +32,7 @@ from dataclasses import dataclass, replace
 
 from mmapf_ql.model import Instance, Name, Plan
 from mmapf_ql.model import Agent
-from mmapf_ql.program import CONSTRAINTS, MAX_TRIPLES, OWN, Bounds, ProgramKey, grounding_size, window_size, windows
+from mmapf_ql.program import CONSTRAINTS, OWN, Bounds, ProgramKey, grounding_size, triples_within, window_size, windows
 from mmapf_ql.query.types import QUERY_TYPES
 from mmapf_ql.solver import QueryPart, SolveResult
 from mmapf_ql.windows import NONE, UNREACHABLE, Restriction, geometry
@@ -129,13 +129,13 @@ class BoundedSearch:
              decide: bool = False, instance: Instance | None = None) -> SolveResult:
         instance = instance or self.instance
         size = grounding_size(instance, key)
-        if size > MAX_TRIPLES:
+        if size > triples_within(self.session.options.memory_limit):
             raise TooLarge()
         log.debug("program: relaxed %s, %d triples, bounds %s", sorted(key.relaxed), size, key.bounds)
         program = self.session.pool.get(instance, key, self.session.options.threads)
         left = None if deadline is None else max(0.01, deadline - time.perf_counter())
         return program.solve(parts, fixed=key.fixed, ties=ties, time_limit=left, progress=self.session.progress,
-                             near=near, decide=decide, prove=True)
+                             near=near, decide=decide, prove=True, owner=self.session)
 
     def tours(self, parts) -> dict[Name, int]:
         """Per agent, its shortest tour that keeps its own constraints and the query parts."""

@@ -55,7 +55,7 @@ def narrate(answer: Answer, query: Query, options) -> str:
             return "The instance has a solution; here is " + (
                 "an optimal plan." if answer.optimal else f"a plan (not proven optimal: the search stopped at {stopped}).")
         case "no-solution":
-            return _no_solution(answer)
+            return _no_solution(answer, stopped)
     return f"No answer: the search stopped at {stopped} before it found a plan or proved there is none."
 
 
@@ -73,7 +73,10 @@ def _necessary(answer: Answer, query: Query, subject: str, stopped: str) -> str:
     sentences = []
     if current:
         cf = current[0]
-        if cf.plan is None:
+        if cf.plan is None and not cf.proven:
+            sentences.append(f"Whether the current plan can do without it is not known: the search stopped at "
+                             f"{stopped} before it found a revision or proved there is none.")
+        elif cf.plan is None:
             sentences.append(f"{subject} in the current plan: without it, the current plan cannot be carried "
                              f"out even when {relaxed} may be violated.")
         elif cf.violations:
@@ -98,13 +101,16 @@ def _necessary(answer: Answer, query: Query, subject: str, stopped: str) -> str:
     return " ".join(sentences)
 
 
-def _no_solution(answer: Answer) -> str:
+def _no_solution(answer: Answer, stopped: str) -> str:
     hard = [c for c in answer.counterfactuals if c.program == "obstacles-hard"]
     only = [c for c in answer.counterfactuals if c.program == "obstacles-only"]
     parts = []
     reasons = [c for c in hard if c.plan is not None]
     if reasons:
         parts.append("There is no solution because " + ", or because ".join(_consequences(c) for c in reasons))
+    elif any(not c.proven for c in hard):
+        parts.append("There is no solution; no reason was found before the search stopped at "
+                     f"{stopped} (collisions, missed waypoints and goals or an empty battery may still explain it)")
     else:
         parts.append("There is no solution, and not even allowing collisions, missed waypoints and goals "
                      "or an empty battery gives one")
@@ -118,6 +124,8 @@ def _no_solution(answer: Answer) -> str:
                 removals.append(phrase)
     if removals:
         parts.append(f"removing {' (or '.join(removals)}{')' * (len(removals) - 1)} would allow one")
+    elif any(not c.proven for c in only):
+        parts.append(f"whether removing obstacles would help is not known (the search stopped at {stopped})")
     elif only:
         parts.append("removing obstacles would not help")
     return "; ".join(parts) + "."

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field, replace
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.model import GOAL_RULES
-from mmapf_ql.program import CONSTRAINTS, DEFAULT_PRIORITY, ProgramKey
+from mmapf_ql.program import CONSTRAINTS, DEFAULT_MEMORY_MB, DEFAULT_PRIORITY, OBJECTIVES, RAM_MB, ProgramKey
 from mmapf_ql.query.ast import STRATEGIES, SetOption
 
 
@@ -20,31 +20,60 @@ class SessionOptions:
     threads: int = 1  # more makes clingo a parallel portfolio: faster on hard programs, not deterministic
     keep: bool = True  # an alternative's constraint is kept and it becomes the current plan
     strategy: str = "auto"  # auto | horizon | bounded: which programs answer (engine/bounded.py)
+    memory_limit: float | None = DEFAULT_MEMORY_MB  # megabytes one program may take (estimated before grounding)
+
+    def __post_init__(self) -> None:
+        """Every way in (``set``, the CLI, a daemon's ``open``, a snapshot) is checked here, so
+        that nothing out of range reaches clingo's 32-bit integers or its thread limit."""
+        if self.objective not in OBJECTIVES:
+            raise InputError(f"the objective is {' or '.join(OBJECTIVES)}, not {self.objective!r}")
+        limit = self.time_limit
+        if limit is not None and (not _number(limit) or not 0 < limit <= MAX_TIME_LIMIT):
+            raise InputError(f"a time limit is a number of seconds up to {MAX_TIME_LIMIT:g}, not {limit!r}")
+        if not _integer(self.ties, 1, MAX_TIES):
+            raise InputError(f"ties is a whole number from 1 to {MAX_TIES}, not {self.ties!r}")
+        if not _integer(self.threads, 1, MAX_THREADS):
+            raise InputError(f"threads is a whole number from 1 to {MAX_THREADS}, not {self.threads!r}")
+        if not isinstance(self.keep, bool):
+            raise InputError(f"keep is true or false, not {self.keep!r}")
+        if self.memory_limit is None:  # not given: the default
+            object.__setattr__(self, "memory_limit", DEFAULT_MEMORY_MB)
+        if not _number(self.memory_limit) or not 1 <= self.memory_limit <= RAM_MB:
+            raise InputError(f"the memory limit is a number of megabytes from 1 to {RAM_MB:,} (this machine's), "
+                             f"not {self.memory_limit!r}")
+        if self.strategy not in STRATEGIES:
+            raise InputError(f"the strategy is {', '.join(STRATEGIES)}, not {self.strategy!r}")
+        if not isinstance(self.weights, tuple) or sorted(c for c, _, _ in self.weights) != sorted(CONSTRAINTS):
+            raise InputError("the weights must name each constraint once")
+        for c, w, p in self.weights:
+            if not _integer(w, 1, MAX_WEIGHT):
+                raise InputError(f"a weight is a whole number from 1 to {MAX_WEIGHT}, not {w!r} ({c})")
+            if not _integer(p, 3, MAX_WEIGHT):
+                raise InputError(f"a priority is a whole number from 3 (above the objective's) to "
+                                 f"{MAX_WEIGHT}, not {p!r} ({c})")
 
     def apply(self, setting: SetOption) -> SessionOptions:
         value = setting.value
         match setting.option:
             case "time-limit":
-                return replace(self, time_limit=float(value) or None)
+                return replace(self, time_limit=_number(value) and float(value) or None)
             case "objective":
                 return replace(self, objective=str(value))
             case "ties":
-                return replace(self, ties=max(1, int(value)))
+                return replace(self, ties=int(value))
             case "threads":
-                return replace(self, threads=max(1, int(value)))
+                return replace(self, threads=int(value))
             case "keep":
                 return replace(self, keep=value == "on")
             case "strategy":
                 return replace(self, strategy=str(value))
+            case "memory-limit":
+                return replace(self, memory_limit=value)
             case "at-goal":  # a rule of the instance, not an option: Session.set_option applies it
                 if value not in GOAL_RULES:
                     raise InputError(f"set at-goal takes {' or '.join(GOAL_RULES)}, not {value!r}")
                 return self
             case "weight" | "priority":
-                if setting.option == "priority" and int(value) <= 2:
-                    raise InputError("relaxed constraints need a priority above the objective's (3 or more)")
-                if setting.option == "weight" and int(value) < 1:
-                    raise InputError("a weight must be at least 1")
                 return replace(self, weights=tuple(
                     (c, int(value) if setting.option == "weight" and c == setting.target else w,
                      int(value) if setting.option == "priority" and c == setting.target else p)
@@ -67,19 +96,32 @@ class SessionOptions:
     def to_json(self) -> dict:
         return {"objective": self.objective, "time_limit": self.time_limit, "ties": self.ties,
                 "threads": self.threads, "keep": self.keep, "strategy": self.strategy,
+                "memory_limit": self.memory_limit,
                 "weights": [list(entry) for entry in self.weights]}
 
     @classmethod
     def from_json(cls, data: dict) -> SessionOptions:
-        weights = tuple((str(c), int(w), int(p)) for c, w, p in data["weights"])
-        if {c for c, _, _ in weights} != set(CONSTRAINTS):
-            raise ValueError("the weights do not name the constraints")
-        objective = str(data["objective"])
-        if objective not in ("soc", "makespan"):
-            raise ValueError(f"unknown objective {objective!r}")
-        limit = data.get("time_limit")
-        strategy = str(data.get("strategy", "auto"))
-        if strategy not in STRATEGIES:
-            raise ValueError(f"unknown strategy {strategy!r}")
-        return cls(objective, float(limit) if limit else None, weights, int(data["ties"]),
-                   int(data["threads"]), bool(data["keep"]), strategy)
+        """Options as ``to_json`` wrote them (a snapshot, a daemon's ``open``): validated, not coerced."""
+        if not isinstance(data, dict) or set(data) - set(cls.__dataclass_fields__):
+            raise InputError(f"options are a map of {', '.join(cls.__dataclass_fields__)}")
+        fields = dict(data)
+        if "weights" in fields:
+            weights = fields["weights"]
+            if not isinstance(weights, (list, tuple)) or not all(
+                    isinstance(e, (list, tuple)) and len(e) == 3 and isinstance(e[0], str) for e in weights):
+                raise InputError("the weights are a list of [constraint, weight, priority]")
+            fields["weights"] = tuple(tuple(e) for e in weights)
+        return cls(**fields)
+
+
+MAX_TIES, MAX_THREADS, MAX_WEIGHT = 1000, 64, 1_000_000
+MAX_TIME_LIMIT = 1e7
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and value == value \
+        and abs(value) != float("inf")
+
+
+def _integer(value, low: int, high: int) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and low <= value <= high

@@ -106,6 +106,9 @@ class ScriptRunner:
                     out.text += f"\nthe current plan broke it; the new current plan:\n{plan_table(replaced)}"
                 elif session.current_status == "unsatisfiable":
                     out.text += "\nno plan keeps it: there is no current plan now ('undo' takes it back)"
+                elif session.current_plan() is None:
+                    out.text += ("\nno plan keeping it was found before the search stopped: there is no "
+                                 "current plan now ('undo' takes it back, 'set time-limit' allows more time)")
             case Accept():
                 plan = self._need_session().accept()
                 out.text = f"accepted; the current plan is now:\n{plan_table(plan)}"

@@ -15,6 +15,7 @@ from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.bounded import BoundedSearch, choose
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Instance, Plan
+from mmapf_ql.program import TRIPLE_BYTES, grounding_size, triples_within
 from mmapf_ql.query.ast import Query, SetOption
 from mmapf_ql.solver import GroundedProgram, ProgramPool, Progress, QueryPart, SolveResult
 from mmapf_ql.wording import describe_violation
@@ -69,13 +70,30 @@ class Session:
 
     def use_plan(self, plan: Plan) -> None:
         """Take a given plan as the current one; it must be a valid plan of the instance."""
-        broken = check_plan(self.instance, plan)
-        if broken:
-            listed = "; ".join(describe_violation(v) for v in broken[:5])
-            raise InputError(f"the plan is not valid for this instance: {listed}")
+        self._valid(plan, "the plan")
         self.given_plan = plan
         self.steps.clear()
         self._set_current(plan)
+
+    def restore(self, given: Plan | None, steps: list[tuple[Query, Plan | None]], current: Plan | None) -> None:
+        """The state a snapshot saved, trusted no more than user input: every plan must be a valid
+        plan of the instance and every kept question must be about it."""
+        from mmapf_ql.query.semantic import check_query
+        if given is not None:
+            self.use_plan(given)
+        for query, previous in steps:
+            check_query(query, self.instance)
+            self._valid(previous, "a kept step's plan")
+            self.steps.append(Step(query, previous))
+        self._valid(current, "the current plan")
+        self._set_current(current)
+
+    def _valid(self, plan: Plan | None, which: str, instance: Instance | None = None) -> None:
+        instance = instance or self.instance
+        if plan is not None and (broken := check_plan(instance, plan)):
+            listed = "; ".join(describe_violation(v) for v in broken[:5])
+            rule = f" under at-goal {instance.at_goal}" if instance is not self.instance else " for this instance"
+            raise InputError(f"{which} is not valid{rule}: {listed}")
 
     def _set_current(self, plan: Plan | None) -> None:
         self._current, self._current_known = plan, True
@@ -119,9 +137,7 @@ class Session:
         instance = self.instance.with_at_goal(rule)
         if self.given_plan is not None:
             for which, plan in (("given", self.given_plan), ("current", self._current)):
-                if plan is not None and (broken := check_plan(instance, plan)):
-                    listed = "; ".join(describe_violation(v) for v in broken[:5])
-                    raise InputError(f"the {which} plan is not valid under at-goal {rule}: {listed}")
+                self._valid(plan, f"the {which} plan", instance)
         self.instance = instance
         self._cache = self.pool.memo(instance, "answers")
         self._optimum = self.pool.memo(instance, "optima")
@@ -140,12 +156,20 @@ class Session:
         otherwise the plan stays."""
         current = self.current_plan()
         active = [*self.kept_parts(), part(query)]
-        broken = current is not None and not self.solve(frozenset(), active, fixed=current).found
-        replacement = self.solve(frozenset(), active).plan if broken else None
+        check = self.solve(frozenset(), active, fixed=current) if current is not None else None
+        if check is not None and not check.found and check.status != "unsatisfiable":
+            raise InputError("could not check the current plan against the assumption before the search "
+                             f"stopped ({check.status}); nothing was assumed")
+        broken = check is not None and not check.found
+        result = self.solve(frozenset(), active) if broken else None
         self.steps.append(Step(query, current))
-        if broken or current is None:
-            self._set_current(replacement)
-        return replacement
+        if result is not None:
+            self._set_current(result.plan)
+            if result.plan is None:  # none exists, or none was found in time: not the same thing
+                self.current_status = result.status
+        elif current is None:
+            self._set_current(None)
+        return result.plan if result is not None else None
 
     def accept(self) -> Plan:
         if self.last_alternative is None:
@@ -179,7 +203,15 @@ class Session:
 
     # ---- solving -------------------------------------------------------------------------
     def program(self, relaxed: frozenset[str]) -> GroundedProgram:
-        return self.pool.get(self.instance, self.options.key(relaxed), self.options.threads)
+        """The horizon program, if it fits the memory limit: a clear refusal beats an OOM kill."""
+        key = self.options.key(relaxed)
+        size = grounding_size(self.instance, key)
+        if size > triples_within(self.options.memory_limit):
+            need = size * TRIPLE_BYTES / 1e6
+            raise InputError(f"this program would take about {need:,.0f} MB to ground, over the memory limit of "
+                             f"{self.options.memory_limit:,g} MB: raise it (--memory-limit, set memory-limit), "
+                             "shorten the horizon, or let the bounded programs answer (set strategy auto)")
+        return self.pool.get(self.instance, key, self.options.threads)
 
     def solve(self, relaxed: frozenset[str], active: list[QueryPart], fixed: Plan | None = None,
               ties: int = 1, near: Plan | None = None) -> SolveResult:
@@ -190,7 +222,7 @@ class Session:
         else:
             result = self.program(relaxed).solve(active, fixed=fixed, ties=ties,
                                                  time_limit=self.options.time_limit, progress=self.progress,
-                                                 near=near)
+                                                 near=near, owner=self)
         if self._cancelled or result.status == "interrupted":
             raise Cancelled()
         return result
@@ -217,7 +249,7 @@ class Session:
         """Stop the running solve and the rest of the current operation (from another thread)."""
         self._cancelled = True
         for program in self.pool.programs(self.instance):
-            program.interrupt()
+            program.interrupt(self)
 
     def resume(self) -> None:
         """Clear an interruption before the next operation."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 import msgpack
 
 from mmapf_ql.engine.options import SessionOptions
-from mmapf_ql.engine.session import Session, Step
+from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats.asp_facts import parse_facts, write_facts
 from mmapf_ql.formats.plans import plan_from_json, plan_to_json
@@ -53,19 +53,29 @@ def loads(data: bytes, file: str = "<snapshot>") -> Session:
         raise InputError(f"snapshot version {state.get('version')!r} is not supported (this is {VERSION})",
                          file=file)
     try:
-        instance = parse_facts(state["instance"], file, str(state["name"]))
-        options = SessionOptions.from_json(state["options"])
-        session = Session(instance, options=options)
-        if state["given_plan"] is not None:
-            session.use_plan(plan_from_json(state["given_plan"], file))
-        for sentence, previous in state["steps"]:
-            session.steps.append(Step(parse_query(sentence), plan_from_json(previous, file)
-                                      if previous is not None else None))
-        current = state["current_plan"]
-        session._set_current(plan_from_json(current, file) if current is not None else None)
+        _expect(state, {"instance": str, "name": str, "options": dict, "given_plan": (dict, type(None)),
+                        "current_plan": (dict, type(None)), "steps": list})
+        instance = parse_facts(state["instance"], file, state["name"])
+        session = Session(instance, options=SessionOptions.from_json(state["options"]))
+        steps = []
+        for step in state["steps"]:
+            if not (isinstance(step, list) and len(step) == 2 and isinstance(step[0], str)):
+                raise InputError("a kept step is [sentence, plan]")
+            steps.append((parse_query(step[0]), _read_plan(step[1], file)))
+        session.restore(_read_plan(state["given_plan"], file), steps, _read_plan(state["current_plan"], file))
     except InputError as exc:
         exc.file = file
         raise
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InputError(f"the snapshot is damaged: {exc!r}", file=file) from None
     return session
+
+
+def _expect(state: dict, fields: dict) -> None:
+    for name, kind in fields.items():
+        if name not in state:
+            raise InputError(f"the snapshot is damaged: it has no {name!r}")
+        if not isinstance(state[name], kind):
+            raise InputError(f"the snapshot is damaged: {name!r} has the wrong type")
+
+
+def _read_plan(data, file: str):
+    return plan_from_json(data, file) if data is not None else None

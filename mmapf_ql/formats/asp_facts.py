@@ -12,12 +12,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mmapf_ql.errors import InputError, caret
+from mmapf_ql.files import read_text
+from mmapf_ql.limits import MAX_INT, MAX_VERTICES
 from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, Agent, Edge, Grid, Instance, Name, parse_name
 
 VOCABULARY = {"vertex": 1, "edge": 2, "mode": 3, "obstacle": 1, "charging": 1, "agent": 1,
               "init": 2, "goal": 2, "waypoint": 2, "init_battery": 2, "at_goal": 1}
 CONSTANTS = ("t", "b")
-_GRID_NOTE = re.compile(r"%\s*mmapf-ql:\s*grid\s+(\d+)\s+(\d+)")
+_GRID_NOTE = re.compile(r"%\s*mmapf-ql:\s*grid\s+(\d{1,7})\s+(\d{1,7})\b")
 
 _TOKEN = re.compile(r"""
     (?P<space>\s+) | (?P<block>%\*.*?\*%) | (?P<comment>%[^\n]*)
@@ -26,6 +28,9 @@ _TOKEN = re.compile(r"""
   | (?P<punct>[(),.=])
   | (?P<other>:-|:~|[A-Z_][A-Za-z0-9_']*|\S)
 """, re.VERBOSE | re.DOTALL)
+
+MAX_RANGE = MAX_VERTICES
+"""The longest range a..b expanded (vertex(1..1000000000) would not fit in memory)."""
 
 
 @dataclass(frozen=True)
@@ -89,7 +94,7 @@ class FactReader:
                 self.take("punct", "=")
                 value = self.take("number", what="a number")
                 self.take("punct", ".", what="'.' after the constant")
-                yield "#const", name.text, [int(value.text)], name
+                yield "#const", name.text, [self.number(value)], name
                 continue
             pred = self.take("ident", what="a fact such as vertex(1).")
             args: list[list[Name]] = []
@@ -110,17 +115,30 @@ class FactReader:
             if self.vocabulary.get(pred.text) != len(args):
                 known = ", ".join(f"{p}/{n}" for p, n in self.vocabulary.items())
                 raise self.fail(pred, f"unknown predicate {pred.text}/{len(args)} (the vocabulary is {known})")
+            count = 1
+            for choices in args:
+                count *= len(choices)
+            if count > MAX_RANGE:
+                raise self.fail(pred, f"{pred.text}(...) stands for {count:,} facts (at most {MAX_RANGE:,})")
             for combo in _product(args):
                 yield "fact", pred.text, combo, pred
+
+    def number(self, tok) -> int:
+        """A number clingo can hold (32 bits)."""
+        if len(tok.text) > 10 or int(tok.text) > MAX_INT:
+            raise self.fail(tok, f"{tok.text[:12]}{'...' if len(tok.text) > 12 else ''} is larger than {MAX_INT:,}")
+        return int(tok.text)
 
     def term(self) -> list[Name]:
         tok = self.peek()
         if tok is not None and tok.kind == "number":
             self.i += 1
-            low = int(tok.text)
+            low = self.number(tok)
             if (nxt := self.peek()) is not None and nxt.kind == "range":
                 self.i += 1
-                high = int(self.take("number", what="the end of the range").text)
+                high = self.number(self.take("number", what="the end of the range"))
+                if high - low >= MAX_RANGE:
+                    raise self.fail(tok, f"the range {low}..{high} is too long (at most {MAX_RANGE:,} values)")
                 return list(range(low, high + 1))
             return [low]
         if tok is not None and tok.kind == "ident":
@@ -136,7 +154,7 @@ class FactReader:
 
 
 def load_facts(path: Path) -> Instance:
-    text = path.read_text(encoding="utf-8")
+    text = read_text(path, "instance file")
     return parse_facts(text, str(path), path.stem)
 
 
@@ -185,6 +203,9 @@ def parse_facts(text: str, file: str = "<facts>", name: str = "") -> Instance:
             if a in pairs[p] and pairs[p][a] != v:
                 raise bad(p, (a, v), f"agent {a} has two {p} facts")
             pairs[p][a] = v
+    for a, v in facts["init_battery"]:
+        if not isinstance(v, int):
+            raise bad("init_battery", (a, v), f"init_battery({a},{v}): the battery is a number")
     waypoints: dict[Name, list] = {}
     for a, v in facts["waypoint"]:
         waypoints.setdefault(a, []).append(v)

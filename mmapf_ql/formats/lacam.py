@@ -16,8 +16,8 @@ from mmapf_ql.errors import InputError, caret
 from mmapf_ql.model import INTRANSIT, AgentPlan, Grid, Instance, Name, Plan
 
 _KEY = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)=(.*)\Z")
-_STEP = re.compile(r"(\d+):")
-_CELL = re.compile(r"\s*(\(\s*(-?\d+)\s*,\s*(-?\d+)\s*\))\s*")
+_STEP = re.compile(r"(\d{1,9}):")  # numbers beyond any map or horizon do not match
+_CELL = re.compile(r"\s*(\(\s*(-?\d{1,9})\s*,\s*(-?\d{1,9})\s*\))\s*")
 SOLUTION = "solution="
 
 
@@ -107,7 +107,7 @@ class _Reader:
                          line=max(len(self.lines), 1))
 
     def count(self, number: int, column: int, value: str) -> None:
-        if not value.strip().isdigit():
+        if not (value.strip().isascii() and value.strip().isdigit() and len(value.strip()) <= 9):
             raise self.fail(number, column, f"agents= takes a number, not {value!r}")
         if int(value) != len(self.agents):
             raise self.fail(number, column, f"the plan is for {int(value)} agents, the instance has "

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mmapf_ql.errors import InputError
+from mmapf_ql.files import read_text
+from mmapf_ql.limits import MAX_HORIZON
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.formats.validate import validate
 from mmapf_ql.model import STAY, Agent, Grid, Instance
@@ -43,9 +45,7 @@ def load_movingai(path: Path, scen: str | Path | None = None, agents: int = 2,
 
 
 def _read_map(path: Path) -> _Map:
-    if not path.is_file():
-        raise InputError(f"map file not found: {path}", file=str(path))
-    lines = path.read_text(encoding="utf-8").splitlines()
+    lines = read_text(path, "map file").splitlines()
     header: dict[str, str] = {}
     i = 0
     while i < len(lines) and lines[i].strip().lower() != "map":
@@ -91,13 +91,16 @@ def _read_scenario(path: Path, grid: Grid, agents: int, battery: int) -> tuple[t
         raise InputError(f"the number of agents (--agents) must be at least 1, not {agents}", file=str(path))
     chosen: list[Agent] = []
     longest = 0
-    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+    for number, line in enumerate(read_text(path, "scenario file").splitlines(), 1):
         if not line.strip() or line.lower().startswith("version"):
             continue
         fields = line.split("\t")
         try:
             sx, sy, gx, gy = (int(f) for f in fields[4:8])
-            longest = max(longest, int(float(fields[8])) if len(fields) > 8 else 0)
+            length = float(fields[8]) if len(fields) > 8 else 0.0
+            if not 0 <= length <= MAX_HORIZON:  # also nan and inf
+                raise ValueError(length)
+            longest = max(longest, int(length))
         except (ValueError, IndexError):
             raise InputError(f"a scenario line has 9 tab-separated fields: {_FIELDS}",
                              file=str(path), line=number) from None

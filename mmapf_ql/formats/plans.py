@@ -12,6 +12,8 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from mmapf_ql.errors import InputError
+from mmapf_ql.files import read_text, write_atomic
+from mmapf_ql.limits import MAX_HORIZON, MAX_INT
 from mmapf_ql.formats.asp_facts import FactReader
 from mmapf_ql.formats.lacam import looks_like_lacam, plan_from_lacam
 from mmapf_ql.model import INTRANSIT, AgentPlan, Instance, Name, Plan, Position, parse_name
@@ -20,7 +22,7 @@ PLAN_VOCABULARY = {"plan": 3, "charge": 2, "planLength": 2}
 
 
 def _position(value: Any, where: str) -> Position:
-    if isinstance(value, int) and not isinstance(value, bool):
+    if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= MAX_INT:
         return value
     if isinstance(value, str):
         if value == INTRANSIT:
@@ -30,6 +32,10 @@ def _position(value: Any, where: str) -> Position:
         except ValueError:
             pass
     raise InputError(f"{where}: {value!r} is not a vertex or \"intransit\"")
+
+
+def _time(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= MAX_HORIZON
 
 
 # ---- JSON ----------------------------------------------------------------------------------
@@ -44,6 +50,8 @@ def plan_from_json(data: Any, file: str = "<json>") -> Plan:
         raise InputError('a JSON plan is an object {"plan": {"1": [11, 7, ...]}, "charges": {"1": []}}',
                          file=file)
     charges = data.get("charges") or {}
+    if not isinstance(charges, dict):
+        raise InputError('"charges" is an object of lists of times, {"1": [9]}', file=file)
     agents = []
     for key, path in data["plan"].items():
         try:
@@ -53,8 +61,8 @@ def plan_from_json(data: Any, file: str = "<json>") -> Plan:
         if not isinstance(path, list) or not path:
             raise InputError(f"agent {key}: the path must be a non-empty list of positions", file=file)
         times = charges.get(str(key), [])
-        if not isinstance(times, list) or not all(isinstance(t, int) for t in times):
-            raise InputError(f"agent {key}: charges must be a list of times", file=file)
+        if not isinstance(times, list) or not all(_time(t) for t in times):
+            raise InputError(f"agent {key}: charges must be a list of times (0 to {MAX_HORIZON:,})", file=file)
         try:
             positions = tuple(_position(v, f"agent {key}, time {t}") for t, v in enumerate(path))
         except InputError as exc:
@@ -82,10 +90,14 @@ def plan_from_facts(text: str, file: str = "<facts>") -> Plan:
     for _, pred, args, tok in reader.statements():
         if pred == "plan":
             agent, time, where = args
-            if not isinstance(time, int) or time < 0:
-                raise reader.fail(tok, "the time in plan(A,T,X) must be a number ≥ 0")
-            steps.setdefault(agent, {})[time] = where
+            if not _time(time):
+                raise reader.fail(tok, f"the time in plan(A,T,X) must be a number from 0 to {MAX_HORIZON:,}")
+            if time in steps.setdefault(agent, {}) and steps[agent][time] != where:
+                raise reader.fail(tok, f"agent {agent} is at two places at time {time}")
+            steps[agent][time] = where
         elif pred == "charge":
+            if not _time(args[1]):
+                raise reader.fail(tok, f"the time in charge(A,T) must be a number from 0 to {MAX_HORIZON:,}")
             charges.setdefault(args[0], []).append(args[1])
     agents = []
     for agent, by_time in steps.items():
@@ -117,16 +129,26 @@ def plan_table(plan: Plan, marked: Iterable[tuple[Name, int]] = ()) -> str:
 
 
 def plan_from_table(text: str, file: str = "<table>") -> Plan:
-    lines = [line.split() for line in text.splitlines() if line.strip() and not line.startswith("#")]
-    if not lines or lines[0][0].lower() != "time":
-        raise InputError("a plan table starts with a header line 'Time A1 A2 ...'", file=file, line=1)
-    agents = [parse_name(h[1:] if h[:1] in "AaRr" and h[1:] else h) for h in lines[0][1:]]
+    rows = [(number, line.split()) for number, line in enumerate(text.splitlines(), 1)
+            if line.strip() and not line.startswith("#")]
+    if not rows or rows[0][1][0].lower() != "time":
+        raise InputError("a plan table starts with a header line 'Time A1 A2 ...'", file=file,
+                         line=rows[0][0] if rows else 1)
+    first, header = rows[0]
+    try:
+        agents = [parse_name(h[1:] if h[:1] in "AaRr" and h[1:] else h) for h in header[1:]]
+    except ValueError as exc:
+        raise InputError(f"the header names agents A1 A2 ...: {exc}", file=file, line=first) from None
+    if len(set(agents)) != len(agents):
+        raise InputError("the header names an agent twice", file=file, line=first)
     paths: dict[Name, list[Position]] = {a: [] for a in agents}
     charges: dict[Name, list[int]] = {a: [] for a in agents}
-    for number, cells in enumerate(lines[1:], 2):
+    for time, (number, cells) in enumerate(rows[1:]):
         if len(cells) != len(agents) + 1:
             raise InputError(f"expected {len(agents) + 1} columns", file=file, line=number)
-        time = int(cells[0])
+        if cells[0] != str(time):
+            raise InputError(f"the time column counts 0, 1, 2, ...: expected {time}, not {cells[0]!r}",
+                             file=file, line=number)
         for agent, cell in zip(agents, cells[1:]):
             cell = cell.rstrip("*")
             if cell == "-":
@@ -134,7 +156,10 @@ def plan_from_table(text: str, file: str = "<table>") -> Plan:
             if cell.endswith("+"):
                 charges[agent].append(time)
                 cell = cell[:-1]
-            paths[agent].append(_position(int(cell) if cell.isdigit() else cell, f"line {number}"))
+            try:
+                paths[agent].append(_position(cell, f"line {number}"))
+            except InputError as exc:
+                raise InputError(exc.message, file=file, line=number) from None
     return Plan(tuple(AgentPlan(a, tuple(paths[a]), tuple(charges[a])) for a in agents))
 
 
@@ -142,9 +167,7 @@ def load_plan(path: str | Path, instance: Instance | None = None) -> Plan:
     """A plan file in any of the formats: LaCAM's by its content (it needs the grid ``instance``
     it was planned for), the others by extension (.json, .lp, anything else a table)."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"plan file not found: {path}", file=str(path))
-    text = _read_text(path)
+    text = read_text(path, "plan file")
     if looks_like_lacam(text):
         return plan_from_lacam(text, instance, str(path))
     if path.suffix == ".json":
@@ -152,20 +175,12 @@ def load_plan(path: str | Path, instance: Instance | None = None) -> Plan:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise InputError(f"invalid JSON: {exc.msg}", str(path), exc.lineno, exc.colno) from None
+        except (RecursionError, ValueError) as exc:  # nested too deeply; a number of 5,000 digits
+            raise InputError(f"invalid JSON: {str(exc).split(';')[0]}", str(path)) from None
         return plan_from_json(data, str(path))
     if path.suffix == ".lp":
         return plan_from_facts(text, str(path))
     return plan_from_table(text, str(path))
-
-
-def _read_text(path: Path) -> str:
-    data = path.read_bytes()
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line_start = data.rfind(b"\n", 0, exc.start) + 1
-        raise InputError(f"not UTF-8 text: byte 0x{data[exc.start]:02x} cannot be read", str(path),
-                         data.count(b"\n", 0, exc.start) + 1, exc.start - line_start + 1) from None
 
 
 def write_plan(plan: Plan, path: Path) -> None:
@@ -175,4 +190,4 @@ def write_plan(plan: Plan, path: Path) -> None:
         text = plan_to_facts(plan)
     else:
         text = plan_table(plan) + "\n"
-    path.write_text(text, encoding="utf-8")
+    write_atomic(path, text)

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from mmapf_ql.errors import InputError
+from mmapf_ql.files import read_text
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.formats.validate import validate
 from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, STAY, Agent, Edge, Instance, Name, parse_name
@@ -17,11 +18,13 @@ _MODES = {"normal": NORMAL, "n": NORMAL, "slow": SLOW, "s": SLOW}
 
 
 def load_toml(path: Path) -> Instance:
-    text = path.read_text(encoding="utf-8")
+    text = read_text(path, "instance file")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"invalid TOML: {exc}", file=str(path)) from None
+    except (RecursionError, ValueError) as exc:  # nested too deeply; a number of 5,000 digits
+        raise InputError(f"invalid TOML: {str(exc).split(';')[0]}", file=str(path)) from None
     try:
         if "movingai" in data:
             return _benchmark(data, path)

@@ -12,7 +12,7 @@ from lsprotocol import types
 
 from mmapf_ql.engine.applies import does_not_apply
 from mmapf_ql.errors import InputError
-from mmapf_ql.lsp.documents import Document
+from mmapf_ql.lsp.documents import MAX_DOCUMENT_CHARS, Document
 from mmapf_ql.query import Assume, Load, Query
 from mmapf_ql.query.semantic import problems
 
@@ -34,6 +34,9 @@ def _diagnostic(rng, message, severity=types.DiagnosticSeverity.Error) -> types.
 def static_diagnostics(doc: Document) -> list[types.Diagnostic]:
     """Everything that needs no solving: syntax, files, names."""
     out = []
+    if doc.too_large:
+        return [_diagnostic(line_range(1), f"the script is {len(doc.text) >> 20} MB; the server reads scripts "
+                            f"of up to {MAX_DOCUMENT_CHARS >> 20} MB (split it, or run it with mmapf-ql run)")]
     instance = None
     for entry in doc.lines:
         if entry.error is not None:
@@ -48,7 +51,7 @@ def static_diagnostics(doc: Document) -> list[types.Diagnostic]:
                 instance = doc.instance_of(doc.base / st.path)
             except InputError as exc:
                 instance = None
-                out.append(_diagnostic(line_range(entry.line, span.column, span.end_column), str(exc)))
+                out.append(_diagnostic(line_range(entry.line, span.column, span.end_column), exc.brief()))
             continue
         query = st if isinstance(st, Query) else st.query if isinstance(st, Assume) else None
         if query is not None:

@@ -23,6 +23,11 @@ from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.solver import ProgramPool, Progress
 
 
+MAX_DOCUMENT_CHARS = 1 << 20
+"""Scripts are questions, one per line: a megabyte is tens of thousands of them. A larger
+document gets one diagnostic and no features, instead of a server busy parsing it."""
+
+
 @dataclass
 class Step:
     entry: ScriptLine
@@ -41,8 +46,22 @@ class Document:
         self.update(text)
 
     def update(self, text: str) -> None:
+        """Keep the text; it is parsed when a feature first needs it, so that a burst of edits
+        costs one parse, not one per keystroke."""
         self.text = text
-        self.lines = parse_script(text, str(self.path) if self.path else self.uri)
+        self._lines: list[ScriptLine] | None = None
+
+    @property
+    def too_large(self) -> bool:
+        return len(self.text) > MAX_DOCUMENT_CHARS
+
+    @property
+    def lines(self) -> list[ScriptLine]:
+        lines = self._lines
+        if lines is None:
+            lines = [] if self.too_large else parse_script(self.text, str(self.path) if self.path else self.uri)
+            self._lines = lines
+        return lines
 
     # ---- sessions ------------------------------------------------------------------------
     def instance_of(self, path: Path) -> Instance:

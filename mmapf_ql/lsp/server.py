@@ -19,7 +19,9 @@ from typing import Any, Callable
 from urllib.parse import unquote, urlparse
 
 from lsprotocol import types
+from pygls.exceptions import JsonRpcInvalidParams
 from pygls.lsp.server import LanguageServer
+from pygls.protocol import LanguageServerProtocol
 
 from mmapf_ql import __version__
 from mmapf_ql.engine.session import Cancelled
@@ -30,7 +32,7 @@ log = logging.getLogger("mmapf_ql.lsp")
 
 LANGUAGE_ID = "mmapf-ql"
 EXPLAIN_COMMAND = "mmapf-ql.explain"
-SOLVER_THREADS = 1  # CPU-bound solves; the second core stays with the event loop and the reader
+SOLVER_THREADS = 4  # one document at a time each; a grounding abandoned by a cancel keeps its thread a while
 
 
 def uri_to_path(uri: str) -> Path | None:
@@ -38,9 +40,21 @@ def uri_to_path(uri: str) -> Path | None:
     return Path(unquote(parsed.path)) if parsed.scheme == "file" else None
 
 
+class MmqProtocol(LanguageServerProtocol):
+    """pygls answers a failed handler with its traceback in the error's data: the client gets the
+    message, the traceback goes to the log (pygls has already logged it)."""
+
+    def _send_response(self, msg_id, result=None, error=None):
+        if error is not None and error.data is not None:
+            message = error.message.partition(": ")[2] if error.code == -32603 else error.message
+            error = types.ResponseError(code=error.code, message=message or error.message)
+        super()._send_response(msg_id, result, error)
+
+
 class MmqServer(LanguageServer):
     def __init__(self):
-        super().__init__("mmapf-ql", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Full)
+        super().__init__("mmapf-ql", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Full,
+                         protocol_cls=MmqProtocol)
         self.pool = ProgramPool()
         self.documents: dict[str, Document] = {}
         self.solver = ThreadPoolExecutor(max_workers=SOLVER_THREADS, thread_name_prefix="solver")
@@ -51,7 +65,10 @@ class MmqServer(LanguageServer):
     def document(self, uri: str) -> Document:
         doc = self.documents.get(uri)
         if doc is None:
-            text = self.workspace.get_text_document(uri).source
+            opened = self.workspace.text_documents.get(unquote(uri))
+            if opened is None:  # pygls would read it from disk: /dev/zero, a secret, a 5 GB log
+                raise JsonRpcInvalidParams(f"the document is not open: {uri}")
+            text = opened.source
             doc = self.documents[uri] = Document(uri, uri_to_path(uri), text, self.pool)
         return doc
 

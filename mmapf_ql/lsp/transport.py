@@ -9,6 +9,7 @@ reads on a thread of its own, so a server busy solving still reads $/cancelReque
 from __future__ import annotations
 
 import asyncio
+import hmac
 import json
 import logging
 import os
@@ -140,11 +141,42 @@ class _StreamWriter:
         self.stream.close()
 
 
-def _send_error(protocol, refused: Refused) -> None:
-    """A JSON-RPC error with "id": null (pygls would drop the null id)."""
-    body = json.dumps({"jsonrpc": "2.0", "id": None,
+def _send_error(protocol, refused: Refused, msg_id=None) -> None:
+    """A JSON-RPC error, also with "id": null (pygls would drop the null id)."""
+    body = json.dumps({"jsonrpc": "2.0", "id": msg_id,
                        "error": {"code": refused.code, "message": refused.message}}).encode()
     protocol.writer.write(b"Content-Length: %d\r\n\r\n" % len(body) + body)
+
+
+def _request_id(data) -> int | str | None:
+    """The id to answer a message with: a request's, or None for a notification or junk."""
+    if isinstance(data, dict) and "method" in data and isinstance(data.get("id"), (int, str)) \
+            and not isinstance(data.get("id"), bool):
+        return data["id"]
+    return None
+
+
+def _structure(protocol, body: bytes):
+    """The message pygls's handlers take, or the Refused (and the id to answer) when it is not one.
+    Structuring happens here and not in ``json.loads``'s hook, so that a schema error in the
+    params is an answer to that request and not an exception out of the loop."""
+    try:
+        data = json.loads(body)
+    except (ValueError, RecursionError) as exc:
+        return Refused(-32700, f"parse error: {exc}"), None
+    msg_id = _request_id(data)
+    if not isinstance(data, dict) or data.get("jsonrpc") != "2.0":
+        return Refused(-32600, "invalid request: not a JSON-RPC 2.0 object"), msg_id
+    if "method" in data and not isinstance(data["method"], str):
+        return Refused(-32600, "invalid request: the method is not a string"), msg_id
+    if "method" not in data and "id" not in data:
+        return Refused(-32600, "invalid request: no method"), None
+    try:
+        return protocol.structure_message(data), msg_id
+    except Exception as exc:  # cattrs' validation errors, pygls's JsonRpcInvalidParams
+        method = data.get("method", "a response")
+        log.warning("invalid params for %s: %s", method, exc)
+        return Refused(-32602, f"invalid params for {method}"), msg_id
 
 
 async def _pump(server, frames: FrameReader) -> None:
@@ -169,17 +201,17 @@ async def _pump(server, frames: FrameReader) -> None:
             log.warning("refused a message: %s", item.message)
             _send_error(protocol, item)
             continue
-        try:
-            message = json.loads(item, object_hook=protocol.structure_message)
-        except ValueError as exc:
-            log.warning("malformed JSON from the client: %s", exc)
-            _send_error(protocol, Refused(-32700, f"parse error: {exc}"))
+        message, msg_id = _structure(protocol, item)
+        if isinstance(message, Refused):
+            log.warning("refused a message: %s", message.message)
+            if msg_id is not None or message.code != -32602:  # a notification gets no answer
+                _send_error(protocol, message, msg_id)
             continue
         try:
             protocol.handle_message(message)
         except Exception:  # a message pygls cannot take must not end the server
             log.exception("could not handle a message")
-            _send_error(protocol, Refused(-32600, "invalid request"))
+            _send_error(protocol, Refused(-32600, "invalid request"), msg_id)
 
 
 def serve_stdio(server, stdin: BinaryIO, stdout: BinaryIO, max_bytes: int = MAX_MESSAGE_BYTES) -> None:
@@ -193,17 +225,65 @@ def serve_stdio(server, stdin: BinaryIO, stdout: BinaryIO, max_bytes: int = MAX_
     server.close()
 
 
-def serve_tcp(server, host: str, port: int, max_bytes: int = MAX_MESSAGE_BYTES) -> None:
-    """One client at a time on a loopback address."""
+AUTH_SECONDS = 10.0
+"""How long a TCP client has to authenticate before it is disconnected (one client at a time:
+an idle connection must not lock the editor out)."""
+
+
+def _authenticated(frames: FrameReader, conn: socket.socket, token: str) -> bool:
+    """The first message must be ``initialize`` with ``initializationOptions.token``. It is put
+    back for the server to read; anything else is refused with an error and the connection closed."""
+    conn.settimeout(AUTH_SECONDS)
+    try:
+        body = frames.next()
+    except OSError:
+        return False
+    finally:
+        conn.settimeout(None)
+    if not isinstance(body, bytes):
+        return False
+    try:
+        message = json.loads(body)
+        given = message["params"]["initializationOptions"]["token"] if message.get("method") == "initialize" else None
+    except (ValueError, RecursionError, KeyError, TypeError, AttributeError):
+        given = None
+    msg_id = _request_id(message) if isinstance(given, str) or given is None else None
+    if not isinstance(given, str) or not hmac.compare_digest(given.encode(), token.encode()):
+        body = json.dumps({"jsonrpc": "2.0", "id": msg_id if isinstance(msg_id, (int, str)) else None,
+                           "error": {"code": -32001, "message": "authentication required: send the server's "
+                                     "token as initializationOptions.token in initialize"}}).encode()
+        try:
+            conn.sendall(b"Content-Length: %d\r\n\r\n" % len(body) + body)
+        except OSError:
+            pass
+        return False
+    frames.pending = b"Content-Length: %d\r\n\r\n" % len(body) + body + frames.pending
+    return True
+
+
+def serve_tcp(server, host: str, port: int, token: str, max_bytes: int = MAX_MESSAGE_BYTES, ready=None) -> None:
+    """One client at a time on a loopback address, each authenticated by ``token``."""
     if host not in ("127.0.0.1", "localhost", "::1"):
         raise ValueError(f"the server listens on loopback only, not on {host}")
+    if not 0 <= port < 65536:
+        raise ValueError(f"a TCP port is a number from 1 to 65535 (0: any free one), not {port}")
     with socket.create_server((host, port)) as listener:
-        log.info("listening on %s:%s", host, port)
+        log.info("listening on %s:%s", host, listener.getsockname()[1])
+        if ready:
+            ready(listener.getsockname()[1])
         while True:
             conn, peer = listener.accept()
             log.info("client %s connected", peer)
-            server.protocol.set_writer(_SocketWriter(conn))
             try:
-                asyncio.run(_pump(server, FrameReader(conn.makefile("rb"), max_bytes)))
+                frames = FrameReader(conn.makefile("rb"), max_bytes)
+                if not _authenticated(frames, conn, token):
+                    log.warning("client %s did not authenticate: disconnected", peer)
+                    continue
+                server.protocol.set_writer(_SocketWriter(conn))
+                asyncio.run(_pump(server, frames))
             finally:
+                try:  # the reader's file object keeps the socket open past close()
+                    conn.shutdown(socket.SHUT_RDWR)
+                except OSError:
+                    pass
                 conn.close()

@@ -13,6 +13,8 @@ from __future__ import annotations
 import asyncio
 import logging
 import os
+import select
+import signal
 import socket
 import stat
 from concurrent.futures import ThreadPoolExecutor
@@ -29,7 +31,7 @@ from mmapf_ql.query.parser import parse_line
 from mmapf_ql.solver import ProgramPool
 
 log = logging.getLogger("mmapf_ql.daemon")
-_OPTION_NAMES = {"objective", "time_limit", "ties", "threads", "keep"}
+MAX_SOCKET_PATH = 107  # sun_path holds 108 bytes with the final NUL
 
 
 class Client:
@@ -52,10 +54,8 @@ class Client:
         if not isinstance(params, dict):
             raise InputError("params must be a map")
         if method == "open":
-            options = params.get("options") or {}
-            if not isinstance(options, dict) or set(options) - _OPTION_NAMES:
-                raise InputError(f"options are a map of {', '.join(sorted(_OPTION_NAMES))}")
-            self.runner = ScriptRunner(Path(str(params.get("base", "."))), options=SessionOptions(**options),
+            options = SessionOptions.from_json(params.get("options") or {})
+            self.runner = ScriptRunner(Path(str(params.get("base", "."))), options=options,
                                        file=str(params.get("file", "<daemon>")), open_session=self.open_session)
             return {"ok": True}
         if method == "line":
@@ -66,7 +66,7 @@ class Client:
                 return {"skip": True}
             output = self.runner.run_line(entry)
             if output.error is not None:
-                return {"error": str(output.error)}
+                return {"error": _said(output.error, self.runner.file)}
             result = {"json": output.to_json(), "text": output.render()}
             if params.get("svg") and output.answer is not None:
                 result["svg"] = answer_svg(self.runner.session.instance, output.answer).svg
@@ -79,11 +79,13 @@ class Client:
 
 
 class Daemon:
-    def __init__(self, workers: int = 2):
+    def __init__(self, workers: int = 4):
         self.pool = ProgramPool()
         self.executor = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="daemon-solver")
 
     async def handle(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        """Frames are read ahead while a call runs, so a client that hangs up is noticed at once
+        and its solve stopped; a client that only half-closes still gets its answers."""
         loop = asyncio.get_running_loop()
 
         def send(data: bytes) -> None:  # callable from solver threads
@@ -91,31 +93,79 @@ class Daemon:
 
         client = Client(self, send)
         decoder = rpc.unpacker()
+        inbox: asyncio.Queue = asyncio.Queue()
+        gone = asyncio.Event()
+
+        async def read() -> None:
+            try:
+                while data := await reader.read(1 << 16):
+                    for message in rpc.frames(decoder, data):
+                        inbox.put_nowait(message)
+            except rpc.FrameError as exc:
+                inbox.put_nowait(exc)
+            except (ConnectionError, asyncio.IncompleteReadError):
+                pass
+            if _hung_up(writer):
+                gone.set()
+                client.close()  # interrupts this client's solves, and no one else's
+            inbox.put_nowait(None)
+
+        reading = asyncio.ensure_future(read())
         try:
-            while data := await reader.read(1 << 16):
-                for message in rpc.frames(decoder, data):
-                    msgid, method, params = rpc.check_request(message)
-                    try:
-                        result = await loop.run_in_executor(self.executor, client.call, method, params)
-                        writer.write(rpc.response(msgid, None, result))
-                    except InputError as exc:
-                        writer.write(rpc.response(msgid, {"message": str(exc)}, None))
-                    except Exception as exc:  # a failing call answers with an error; the daemon goes on
-                        log.exception("call %s failed", method)
-                        writer.write(rpc.response(msgid, {"message": f"internal error: {exc}"}, None))
+            while (message := await inbox.get()) is not None and not gone.is_set():
+                if isinstance(message, rpc.FrameError):
+                    raise message
+                msgid, method, params = rpc.check_request(message)
+                reply = await self._answer(client, method, params)
+                if not gone.is_set():
+                    writer.write(rpc.response(msgid, *reply))
                     await writer.drain()
         except rpc.FrameError as exc:
             log.warning("closing a connection: %s", exc)
             writer.write(rpc.notification("error", {"message": str(exc)}))
-        except (ConnectionError, asyncio.IncompleteReadError):
+        except ConnectionError:
             pass
         finally:
+            reading.cancel()
             client.close()
             try:
                 await writer.drain()
                 writer.close()
             except (ConnectionError, RuntimeError):
                 pass
+
+    async def _answer(self, client: Client, method: str, params) -> tuple[dict | None, dict | None]:
+        """(error, result): a failing call answers with an error; the daemon goes on."""
+        try:
+            if method == "open":  # cheap, and never queued behind other clients' solves
+                return None, client.call(method, params)
+            return None, await asyncio.get_running_loop().run_in_executor(self.executor, client.call, method, params)
+        except InputError as exc:
+            return {"message": _said(exc, client.runner.file if client.runner else None)}, None
+        except Exception as exc:
+            log.exception("call %s failed", method)
+            return {"message": f"internal error: {exc.__class__.__name__}: {exc}"}, None
+
+    def close(self) -> None:
+        self.executor.shutdown(wait=False, cancel_futures=True)
+
+
+def _said(error: InputError, script: str | None) -> str:
+    """An error as the client sees it: lines of files other than its script are not quoted."""
+    return str(error) if error.file == script else error.brief()
+
+
+def _hung_up(writer: asyncio.StreamWriter) -> bool:
+    """Whether the peer closed its end for good (POLLHUP), not just its writing half."""
+    sock = writer.get_extra_info("socket")
+    if sock is None:
+        return True
+    try:
+        poller = select.poll()
+        poller.register(sock.fileno(), select.POLLHUP)
+        return any(events & (select.POLLHUP | select.POLLERR) for _, events in poller.poll(0))
+    except (OSError, ValueError):
+        return True
 
 
 def _claim(path: Path) -> None:
@@ -136,6 +186,12 @@ def _claim(path: Path) -> None:
 
 
 async def serve(path: Path, ready=None) -> None:
+    """Serve until SIGTERM or SIGINT; then remove the socket, if it is still the one made here."""
+    if len(os.fsencode(path)) > MAX_SOCKET_PATH:
+        raise InputError(f"the socket path is {len(os.fsencode(path))} bytes; Unix sockets take at most "
+                         f"{MAX_SOCKET_PATH} (use a shorter folder, such as $XDG_RUNTIME_DIR)", file=str(path))
+    if not path.parent.is_dir():
+        raise InputError(f"the folder {path.parent} does not exist", file=str(path))
     _claim(path)
     daemon = Daemon()
     old = os.umask(0o177)  # the socket is created owner-only
@@ -143,9 +199,25 @@ async def serve(path: Path, ready=None) -> None:
         server = await asyncio.start_unix_server(daemon.handle, path=str(path), limit=rpc.MAX_FRAME_BYTES)
     finally:
         os.umask(old)
+    made = path.stat().st_ino
     os.chmod(path, 0o600)
+    stop = asyncio.Event()
+    loop = asyncio.get_running_loop()
+    for signum in (signal.SIGTERM, signal.SIGINT):
+        try:
+            loop.add_signal_handler(signum, stop.set)
+        except (RuntimeError, ValueError):  # not the main thread (tests serve from one)
+            pass
     log.info("listening on %s", path)
     if ready:
         ready()
-    async with server:
-        await server.serve_forever()
+    try:
+        async with server:
+            await stop.wait()
+    finally:
+        daemon.close()
+        try:
+            if path.stat().st_ino == made:  # a daemon started after us may own the path now
+                path.unlink()
+        except OSError:
+            pass

@@ -118,5 +118,6 @@ OPTIONS = {  # option → (needs a constraint name, value kind, description)
     "keep": (False, ("on", "off"), "keep an alternative's constraint and make it the current plan"),
     "at-goal": (False, GOAL_RULES, "after its plan an agent leaves the floor or stays on its goal"),
     "strategy": (False, STRATEGIES, "which programs answer: chosen by size, the horizon program, or bounded ones"),
+    "memory-limit": (False, "number", "megabytes one program may take; a larger one is refused before grounding"),
 }
 CONSTRAINT_NAMES = tuple(CONSTRAINTS)

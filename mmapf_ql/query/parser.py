@@ -14,6 +14,7 @@ from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken, VisitError
 
 from mmapf_ql.errors import InputError, caret
+from mmapf_ql.limits import MAX_INT
 from mmapf_ql.model import Name
 from mmapf_ql.query.ast import (CONSTRAINT_NAMES, OPTIONS, Accept, Assume, Load, Query, Reset,
                                 SetOption, Show, Span, Statement, Undo, UsePlan)
@@ -32,8 +33,16 @@ def line_parser() -> Lark:
 
 # ---- tree → AST ----------------------------------------------------------------------------
 
+def _int(tok: Token) -> int:
+    """A number as clingo holds it (32 bits), or an error at the token."""
+    if len(tok) > 10 or int(tok) > MAX_INT:
+        raise _BadToken(f"{str(tok)[:12]}{'...' if len(tok) > 12 else ''} is too large: numbers go up to "
+                        f"{MAX_INT:,}", tok)
+    return int(tok)
+
+
 def _name(tok: Token) -> Name:
-    return int(tok) if tok.type == "INT" else str(tok)
+    return _int(tok) if tok.type == "INT" else str(tok)
 
 
 def _span(meta, line: int) -> Span:
@@ -56,10 +65,10 @@ class _ToAst(Transformer):
         return [("place", children[-1][0][1])]
 
     def at_time(self, children):
-        return [("time", int(children[-1]))]
+        return [("time", _int(children[-1]))]
 
     def count(self, children):
-        return [("count", int(children[0]))]
+        return [("count", _int(children[0]))]
 
     def length_bound(self, children):
         return children[-1]
@@ -84,7 +93,7 @@ class _ToAst(Transformer):
                     else:
                         fields[key] = value
             elif isinstance(child, Token) and child.type == "INT" and type_id == "QC2":
-                fields["time"] = int(child)
+                fields["time"] = _int(child)
         if names:  # visit/move place names: x then y
             fields["place"] = names[0]
             if len(names) > 1:
@@ -139,7 +148,7 @@ def _string(tok: Token) -> str:
     return re.sub(r"\\(.)", r"\1", tok[1:-1])
 
 
-class _BadSetting(Exception):
+class _BadToken(Exception):
     def __init__(self, message: str, tok: Token):
         super().__init__(message)
         self.message, self.tok = message, tok
@@ -148,28 +157,30 @@ class _BadSetting(Exception):
 def _set_option(option_tok: Token, values: list[Token], span: Span) -> SetOption:
     option = str(option_tok).lower()
     if option not in OPTIONS:
-        raise _BadSetting(f"unknown option {option!r} (options: {', '.join(OPTIONS)})", option_tok)
+        raise _BadToken(f"unknown option {option!r} (options: {', '.join(OPTIONS)})", option_tok)
     needs_target, kind, _ = OPTIONS[option]
     target = None
     if needs_target:
         if not values or str(values[0]) not in CONSTRAINT_NAMES:
-            raise _BadSetting(f"set {option} needs a constraint: {', '.join(CONSTRAINT_NAMES)}",
+            raise _BadToken(f"set {option} needs a constraint: {', '.join(CONSTRAINT_NAMES)}",
                               values[0] if values else option_tok)
         target, values = str(values[0]), values[1:]
     if len(values) != 1:
-        raise _BadSetting(f"set {option} takes one value", values[1] if len(values) > 1 else option_tok)
+        raise _BadToken(f"set {option} takes one value", values[1] if len(values) > 1 else option_tok)
     raw = values[0]
     if kind == "number":
         if raw.type not in ("INT", "DECIMAL"):
-            raise _BadSetting(f"set {option} takes a number of seconds", raw)
+            raise _BadToken(f"set {option} takes a number of seconds", raw)
+        if len(raw) > 12:
+            raise _BadToken(f"set {option}: {str(raw)[:12]}... is too large", raw)
         value: str | int | float = float(raw)
     elif kind == "int":
         if raw.type != "INT":
-            raise _BadSetting(f"set {option} takes a whole number", raw)
-        value = int(raw)
+            raise _BadToken(f"set {option} takes a whole number", raw)
+        value = _int(raw)
     else:
         if str(raw).lower() not in kind:
-            raise _BadSetting(f"set {option} takes one of: {', '.join(kind)}", raw)
+            raise _BadToken(f"set {option} takes one of: {', '.join(kind)}", raw)
         value = str(raw).lower()
     return SetOption(option, value, target, span=span)
 
@@ -234,7 +245,7 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
     if isinstance(exc, UnexpectedToken):
         try:
             label = exc.match_examples(line_parser().parse, _SLIPS, use_accepts=True)
-        except LarkError:
+        except (LarkError, TypeError):  # lark's matcher trips over some states; the label is a nicety
             label = None
     if isinstance(exc, UnexpectedToken):
         expected = expected_words(exc.expected)
@@ -281,7 +292,7 @@ def parse_statement(text: str, line: int = 1, file: str | None = None) -> Statem
         return _ToAst(line).transform(tree)
     except VisitError as exc:
         bad = exc.orig_exc
-        if isinstance(bad, _BadSetting):
+        if isinstance(bad, _BadToken):
             col = bad.tok.column or 1
             raise QuerySyntaxError(bad.message, file, line, col, caret(text, col, len(bad.tok))) from None
         raise

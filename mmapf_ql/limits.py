@@ -1,0 +1,18 @@
+"""The ranges every number from outside must fit before it reaches clingo or a grounding."""
+
+from __future__ import annotations
+
+from mmapf_ql.errors import InputError
+
+MAX_INT = 2**31 - 1
+"""clingo's numbers are 32-bit: a larger one would wrap around silently."""
+MAX_HORIZON = 100_000
+MAX_VERTICES = 4_000_000
+"""Far beyond any Moving AI map (the largest are 1,024 × 1,024 cells); the bound keeps a typo
+from grounding for hours."""
+
+
+def in_range(value: int, what: str, low: int = 0, high: int = MAX_INT, file: str | None = None) -> int:
+    if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
+        raise InputError(f"{what} must be a whole number from {low} to {high:,}, not {value!r}", file=file)
+    return value

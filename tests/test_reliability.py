@@ -1,0 +1,247 @@
+"""One test per defect an outside probe found (issue 14): the server never dies, never blocks,
+never loses state, never leaks a file. The generated-input side of the same property is
+tests/test_fuzz.py; schema-breaking LSP messages are in tests/test_lsp_transport.py."""
+
+from __future__ import annotations
+
+import io
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from contextlib import redirect_stderr, redirect_stdout
+from pathlib import Path
+
+import msgpack
+import pytest
+
+from conftest import LONG_SOLVE, example, run_cli
+from mmapf_ql import cli
+from mmapf_ql.engine import Session, SessionOptions, snapshot
+from mmapf_ql.errors import InputError
+from mmapf_ql.files import write_atomic
+from mmapf_ql.formats import load_instance
+from mmapf_ql.formats.plans import load_plan
+from mmapf_ql.pipe.client import DaemonClient
+from mmapf_ql.query import parse_query
+from mmapf_ql.solver import ProgramPool
+
+
+def main(*argv: str) -> tuple[int, str]:
+    """The command line in-process: its exit code and stderr (a traceback would escape)."""
+    err = io.StringIO()
+    with redirect_stderr(err), redirect_stdout(io.StringIO()):
+        try:
+            code = cli.main(list(argv))
+        except SystemExit as exc:
+            code = exc.code
+    return code, err.getvalue()
+
+
+# ---- state that survives -------------------------------------------------------------------
+
+def test_a_write_that_fails_leaves_the_previous_file(tmp_path, monkeypatch):
+    target = tmp_path / "state.msgpack"
+    target.write_bytes(b"the previous good snapshot")
+
+    def full_disk(fd):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(os, "fsync", full_disk)
+    with pytest.raises(InputError, match="No space left"):
+        write_atomic(target, b"x" * 100_000)
+    assert target.read_bytes() == b"the previous good snapshot"
+    assert [p.name for p in tmp_path.iterdir()] == ["state.msgpack"]  # no temporary left behind
+
+    def killed(fd):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(os, "fsync", killed)
+    with pytest.raises(KeyboardInterrupt):
+        write_atomic(target, b"y" * 100_000)
+    assert target.read_bytes() == b"the previous good snapshot"
+
+
+def test_run_save_killed_mid_write_keeps_the_previous_snapshot(tmp_path):
+    """SIGKILL while --save writes: the snapshot is the old one or the new one, never empty."""
+    state = tmp_path / "state.msgpack"
+    script = f'load "{example("scenario1.toml")}"\nplan "{example("scenario1-plan1.json")}"\n'
+    assert run_cli("run", "-", "--save", str(state), stdin=script).returncode == 0
+    good = state.read_bytes()
+    for delay in (0.3, 0.6, 0.9):
+        proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "run", "-", "--save", str(state)],
+                                stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        proc.stdin.write(script.encode())
+        proc.stdin.close()
+        time.sleep(delay)
+        proc.kill()
+        proc.wait()
+        assert state.read_bytes() == good
+        assert snapshot.loads(state.read_bytes()).given_plan is not None
+
+
+def _session_state() -> dict:
+    session = Session(load_instance(example("scenario1.toml")), load_plan(example("scenario1-plan1.json")))
+    return msgpack.unpackb(snapshot.dumps(session))
+
+
+@pytest.mark.parametrize("edit", [
+    lambda s: s["current_plan"]["plan"].__setitem__("1", [11, 999, 1000]),  # a jump off the floor
+    lambda s: s["steps"].append(["why does agent 99 wait at 8", None]),     # a kept step for agent 99
+    lambda s: s["options"].__setitem__("weights", [[c, -5, p] for c, _, p in s["options"]["weights"]]),
+    lambda s: s["options"].__setitem__("weights", [[c, w, 0] for c, w, _ in s["options"]["weights"]]),
+    lambda s: s["options"].__setitem__("time_limit", -1),
+    lambda s: s["options"].__setitem__("ties", 10 ** 18),
+    lambda s: s["options"].__setitem__("threads", 10_000),
+    lambda s: s.__setitem__("instance", 5),
+])
+def test_an_edited_snapshot_is_refused(edit):
+    state = _session_state()
+    edit(state)
+    with pytest.raises(InputError):
+        snapshot.loads(msgpack.packb(state))
+
+
+# ---- sockets -------------------------------------------------------------------------------
+
+def _start_daemon(path: Path) -> subprocess.Popen:
+    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)],
+                            stderr=subprocess.PIPE)
+    assert b"listening" in proc.stderr.readline()
+    return proc
+
+
+def test_a_second_daemon_leaves_the_live_socket_alone_and_sigterm_removes_it(tmp_path):
+    path = tmp_path / "d.sock"
+    first = _start_daemon(path)
+    second = run_cli("daemon", "--socket", str(path))
+    assert second.returncode == 2 and "already listening" in second.stderr
+    client = DaemonClient(path)  # the live daemon is still reachable
+    assert client.call("open", {"base": str(tmp_path)}) == {"ok": True}
+    client.close()
+    first.send_signal(signal.SIGTERM)
+    assert first.wait(timeout=10) == 0
+    assert not path.exists()
+
+
+def test_daemon_options_are_validated(daemon):
+    client = DaemonClient(daemon)
+    for options in ({"objective": "../../etc/passwd"}, {"ties": "abc"}, {"keep": "no"}, {"threads": -3},
+                    {"memory_limit": 0}, {"nonsense": 1}):
+        with pytest.raises(InputError) as caught:
+            client.call("open", {"base": ".", "options": options})
+        assert "Traceback" not in str(caught.value) and "site-packages" not in str(caught.value)
+    assert client.call("open", {"base": ".", "options": {"ties": 2}}) == {"ok": True}
+
+
+def test_the_daemon_does_not_quote_files_the_client_did_not_open(daemon, tmp_path):
+    secret = tmp_path / "secret.lp"
+    secret.write_text("password(hunter2) and more\n")
+    client = DaemonClient(daemon)
+    client.call("open", {"base": str(tmp_path), "file": "s.mmq"})
+    result = client.call("line", {"line": 1, "text": f'load "{secret}"'})
+    assert "secret.lp:1" in result["error"] and "hunter2" not in result["error"]
+
+
+def test_a_client_that_hangs_up_stops_its_solve_and_no_one_elses(daemon):
+    """A leaves in the middle of a minute-long solve; B's answer still comes, and soon."""
+    a = DaemonClient(daemon)
+    a.call("open", {"base": str(LONG_SOLVE.parent)})
+    a.call("line", {"line": 1, "text": f'load "{LONG_SOLVE.name}"'})
+    a.sock.sendall(msgpack.packb([0, 99, "line", {"line": 2, "text": "show plan"}]))  # starts the long solve
+    time.sleep(1.0)
+    a.sock.close()
+    b = DaemonClient(daemon)
+    b.call("open", {"base": str(example("m1.toml").parent)})
+    started = time.monotonic()
+    assert "loaded" in b.call("line", {"line": 1, "text": 'load "scenario1.toml"'})["text"]
+    answer = b.call("line", {"line": 2, "text": "why does agent 2 wait at 8"})
+    assert answer["json"]["outcome"] in ("alternative", "necessary")
+    assert time.monotonic() - started < 30  # not behind the departed client's minute-long solve
+
+
+# ---- cancellation is local -----------------------------------------------------------------
+
+def test_one_sessions_interrupt_does_not_stop_another_sessions_solve():
+    pool = ProgramPool()
+    instance = load_instance(LONG_SOLVE)
+    a = Session(instance, options=SessionOptions(time_limit=3, strategy="horizon"), pool=pool)
+    b = Session(instance, options=SessionOptions(time_limit=3, strategy="horizon"), pool=pool)
+    a.current_plan()  # grounds the shared program
+    results = {}
+    runner = threading.Thread(target=lambda: results.setdefault("b", b.solve(frozenset(), [])))
+    runner.start()
+    time.sleep(0.5)
+    a.interrupt()  # A's cancel: B's solve goes on to its own time limit
+    runner.join()
+    assert results["b"].status in ("feasible", "optimal")
+
+
+def test_grounding_does_not_hold_the_pool_lock():
+    """Interrupts and lookups take the pool's lock; a grounding in progress must not hold it."""
+    pool = ProgramPool()
+    instance = load_instance(example("m3.toml")).with_horizon(200)
+    session = Session(instance, options=SessionOptions(strategy="horizon"), pool=pool)
+    grounding = threading.Thread(target=lambda: session.program(frozenset()))
+    grounding.start()
+    time.sleep(0.3)
+    started = time.monotonic()
+    session.interrupt()
+    waited = time.monotonic() - started
+    still_grounding = grounding.is_alive()
+    grounding.join()
+    assert waited < 0.5 or not still_grounding
+
+
+# ---- numbers and sizes ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("text, message", [
+    ('vertex(1..1000000000).', "too long"),
+    ('vertex(4294967298).', "larger than"),
+    ('vertex(intransit).', "reserved"),
+    ('#const t=2147483647.', "horizon"),
+    ('init_battery(1,"x").', "the battery is a number"),
+])
+def test_facts_out_of_range_are_refused(tmp_path, text, message):
+    base = ("#const t=4. #const b=10. vertex(1..3). edge(1,2). edge(2,3). agent(1). init(1,1). goal(1,3).\n")
+    path = tmp_path / "i.lp"
+    path.write_text(base + text + "\n")
+    with pytest.raises(InputError, match=message):
+        load_instance(path)
+
+
+@pytest.mark.parametrize("argv", [
+    ["solve", str(example("m1.toml")), "--threads", "65"],
+    ["solve", str(example("m1.toml")), "--horizon", "-5"],
+    ["solve", str(example("m1.toml")), "--horizon", str(2 ** 32 + 1)],
+    ["solve", str(example("m1.toml")), "--memory-limit", "0"],
+    ["solve", str(example("m1.toml")), "-o", "/nonexistent-folder/plan.json"],
+    ["explain", str(example("m1.toml")), "-q", "why does agent 1 wait at 4 for 4294967297 steps"],
+    ["explain", str(example("m1.toml")), "-q", "set weight collision 4294967297"],
+    ["explain", str(example("m1.toml")), "-q", "why does agent 1 visit " + "9" * 5000],
+    ["run", "-", "--save", "/nonexistent-folder/state.msgpack"],
+    ["daemon", "--socket", "/tmp/" + "x" * 120],
+])
+def test_bad_numbers_and_paths_exit_2_with_a_message(argv, monkeypatch):
+    monkeypatch.setattr(sys, "stdin", io.StringIO(""))
+    code, err = main(*argv)
+    assert code == 2 and err.startswith("mmapf-ql: ") and "Traceback" not in err
+
+
+def test_a_timed_out_unknown_is_not_a_no(tmp_path):
+    """With a time limit too short for anything, no answer claims that no plan exists."""
+    done = run_cli("run", str(example("scenarios.mmq")), "--time-limit", "0.000001", "--json")
+    assert "no plan exists" not in done.stdout and "cannot be carried out" not in done.stdout
+
+
+def test_a_memory_limit_refuses_before_grounding():
+    session = Session(load_instance(example("m3.toml")).with_horizon(400),
+                      options=SessionOptions(strategy="horizon", memory_limit=50))
+    with pytest.raises(InputError, match="memory limit of 50 MB"):
+        session.current_plan()
+
+
+def test_serve_on_a_port_that_does_not_exist():
+    done = run_cli("serve", "--tcp", "127.0.0.1:99999")
+    assert done.returncode == 2 and "65535" in done.stderr and "Traceback" not in done.stderr
