@@ -73,14 +73,14 @@ def quantile(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
 
 
-def run(family: str, seeds: int, sample: int, levers: list[str], limit: float | None, verbose: bool) -> bool:
+def run(family: str, seeds: range, sample: int, levers: list[str], limit: float | None, verbose: bool) -> bool:
     spec = FAMILIES[family]
     times: dict[str, list[float]] = defaultdict(list)
     by_type: dict[tuple[str, str], list[float]] = defaultdict(list)
     unproven: dict[str, int] = defaultdict(int)
     differ: dict[str, int] = defaultdict(int)
     made = solvable = 0
-    for seed in range(seeds):
+    for seed in seeds:
         try:
             instance = generate(spec, seed)
         except ValueError:
@@ -113,7 +113,7 @@ def run(family: str, seeds: int, sample: int, levers: list[str], limit: float | 
                           f"{'' if answer.optimal else '(not proven) '}{print_query(q)}", flush=True)
             if lever == "closeness":
                 solver.CLOSENESS_CONFLICTS = saved
-    print(f"== family {family}: {made} instances from seeds 0-{seeds - 1}, {solvable} with a plan; "
+    print(f"== family {family}: {made} instances from seeds {seeds.start}-{seeds.stop - 1}, {solvable} with a plan; "
           f"{sample} questions per type; time limit {limit or 'none'} s per program")
     print(f"{'lever':13} {'#q':>5} {'median s':>9} {'p90 s':>8} {'max s':>8} {'unproven':>9} {'differ':>7}  what")
     for bucket in [*levers, *(f"{lever} QU" for lever in levers)]:
@@ -133,13 +133,15 @@ def run(family: str, seeds: int, sample: int, levers: list[str], limit: float | 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--family", choices=sorted(FAMILIES), default="m2")
-    parser.add_argument("--seeds", type=int, default=10, help="seeds 0..N-1")
+    parser.add_argument("--seeds", type=int, default=10, help="seeds FIRST..FIRST+N-1")
+    parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--sample", type=int, default=2, help="questions per type")
     parser.add_argument("--levers", nargs="*", default=["auto", "horizon", "bounded"], choices=sorted(LEVERS))
     parser.add_argument("--time-limit", type=float, default=60.0, help="seconds per program (0: none)")
     parser.add_argument("--verbose", "-v", action="store_true", help="one line per question")
     args = parser.parse_args(argv)
-    ok = run(args.family, args.seeds, args.sample, args.levers, args.time_limit or None, args.verbose)
+    ok = run(args.family, range(args.first_seed, args.first_seed + args.seeds), args.sample, args.levers,
+               args.time_limit or None, args.verbose)
     return 0 if ok else 1
 
 

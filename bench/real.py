@@ -29,6 +29,7 @@ REAL = ROOT / "bench" / "real"
 HORIZONS = {"random-32-32-10": 60, "warehouse-10-20-10-2-1": 180}
 TYPES = ("QW2", "QP1", "QP2", "QP3", "QP4", "QP5", "QC1", "QC2", "QC4")
 MEMORY_CAP = 6 << 30  # bytes of address space per case: a runaway grounding fails, not the machine
+EXACT_CAP = 16 << 30  # the unbounded reference needs more (random-32-32-10 N10: about 12 GB under stay)
 EXACT_CASES = {("random-32-32-10", 10), ("warehouse-10-20-10-2-1", 5)}  # the unbounded program fits
 
 
@@ -52,7 +53,9 @@ def run_case(name: str, n: int, rule: str, sample: int, seed: int, limit: float 
     instance = load_movingai(REAL / f"{name}.map", scen=REAL / f"{name}-random-1.scen", agents=n,
                              horizon=HORIZONS[name], at_goal=rule)
     plan = load_plan(REAL / "plans" / f"lacam-{name}-random-1-N{n}.txt", instance)
-    options = SessionOptions(keep=False, time_limit=limit, strategy=strategy)
+    # the unbounded reference may take what its process is allowed (it is refused otherwise)
+    memory = (EXACT_CAP >> 20) * 0.9 if strategy == "horizon" else None
+    options = SessionOptions(keep=False, time_limit=limit, strategy=strategy, memory_limit=memory)
     session = Session(instance, options=options)
     started = time.perf_counter()
     optimum = session.solve(frozenset(), [])
@@ -82,8 +85,10 @@ def run_case(name: str, n: int, rule: str, sample: int, seed: int, limit: float 
 
 def in_child(args: list[str], timeout: float) -> dict | None:
     """A case in a child process under the memory cap; None when it failed (its reason on stderr)."""
+    limit = EXACT_CAP if args[-1] == "horizon" else MEMORY_CAP
+
     def cap():
-        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_CAP, MEMORY_CAP))
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     try:
         done = subprocess.run([sys.executable, __file__, "--case", *args], capture_output=True, text=True,
                               timeout=timeout, preexec_fn=cap)

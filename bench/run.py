@@ -181,7 +181,7 @@ def main() -> int:
         ok &= bench_explain(name, 2 if args.quick else args.sample, args.seed, not args.no_baseline, args.threads)
     if args.family:
         import family
-        ok &= family.run(args.family, args.seeds, args.sample or 2, ["auto", "horizon", "bounded"], 60.0, False)
+        ok &= family.run(args.family, range(args.seeds), args.sample or 2, ["auto", "horizon", "bounded"], 60.0, False)
     if not args.no_scaling:
         from scaling import run as run_scaling
         run_scaling(ROOT / "bench" / "results", args.quick)

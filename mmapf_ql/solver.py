@@ -136,21 +136,22 @@ class GroundedProgram:
     def solve(self, active: Iterable[QueryPart] = (), fixed: Plan | None = None, ties: int = 1,
               time_limit: float | None = None, progress: Progress | None = None,
               near: Plan | None = None, decide: bool = False, prove: bool = False,
-              owner: object = None) -> SolveResult:
+              owner: object = None, conflicts: int | None = None) -> SolveResult:
         """Solve with the given query parts on. ``fixed`` pins a plan (assumptions); ``ties`` > 1
         also collects that many equally good answers with different violations (optN, projected
         on the violate_* atoms); ``near`` is the plan an answer should stay close to; ``decide``
         stops at the first plan (status feasible): is there one at all? ``prove``: search for the
         proof even under a time limit (the caller has its own anytime answer). ``owner``: who may
-        interrupt this solve (the session that asked; programs are shared)."""
+        interrupt this solve (the session that asked; programs are shared). ``conflicts`` caps the
+        search (a count, so the same call stops at the same point on any machine)."""
         with self._solving:
             self._prove, self._owner = prove, owner
             try:
-                return self._solve(set(active), fixed, ties, time_limit, progress, near, decide)
+                return self._solve(set(active), fixed, ties, time_limit, progress, near, decide, conflicts)
             finally:
                 self._owner = None
 
-    def _solve(self, active, fixed, ties, time_limit, progress, near, decide=False) -> SolveResult:
+    def _solve(self, active, fixed, ties, time_limit, progress, near, decide=False, conflicts=None) -> SolveResult:
         self.ensure(active)
         for part in active ^ self._active:  # query externals: only the changes are assigned
             self.ctl.assign_external(part.external, part in active)
@@ -167,7 +168,7 @@ class GroundedProgram:
             result = result if result.optimal else None
         if result is None:
             self._near(None)
-            result = self._search(assumptions, ties, time_limit, progress, decide)
+            result = self._search(assumptions, ties, time_limit, progress, decide, conflicts=conflicts)
             if near is not None and result.optimal:
                 result = self._closest(assumptions, result, near, progress)
         return replace(result, seconds=time.perf_counter() - started)

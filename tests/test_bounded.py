@@ -172,3 +172,24 @@ def test_over_the_memory_budget_a_repair_answers():
     assert "memory budget" in answer.explanation and "not proven" in answer.explanation
     moved = {p.agent for p in answer.alternative.plan if p.path != plan.of(p.agent).path}
     assert moved <= {question.agent}
+
+
+def test_a_relaxed_program_that_does_not_prove_in_its_effort_goes_to_the_bounded_search(monkeypatch):
+    """Small floors answer with the horizon program; a relaxed program that does not prove its
+    optimum within RELAXED_CONFLICTS is answered by the bounded search, with the same answer."""
+    from mmapf_ql.engine import session as session_module
+    instance = load_instance(example("m1.toml"))
+    plan = Session(instance).current_plan()
+    necessary = [q for q in query_instances(plan) if q.type in ("QP1", "QP2")][:4]
+    reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
+    expected = [reference.explain(q) for q in necessary]
+    assert any(a.outcome == "necessary" for a in expected)
+    monkeypatch.setattr(session_module, "RELAXED_CONFLICTS", 1)  # no relaxed program proves in one conflict
+    engine = Session(instance, plan, SessionOptions(keep=False))
+    assert engine.strategy == "horizon"
+    for q, want in zip(necessary, expected):
+        got = engine.explain(q)
+        assert (got.outcome, got.optimal, [c.violations for c in got.counterfactuals][:1]) == \
+            (want.outcome, want.optimal, [c.violations for c in want.counterfactuals][:1]), q
+    bounded = [p for p in engine.pool.programs(instance) if p.key.bounds is not None and p.key.relaxed]
+    assert bounded, "the bounded search answered the relaxed programs"

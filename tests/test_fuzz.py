@@ -257,6 +257,7 @@ def _answer(proc, wanted, timeout: float = 60.0) -> dict:
     try:
         while True:
             message = read_frame(proc.stdout)
+            assert "traceback" not in json.dumps(message.get("error", {})).lower()  # errors carry messages
             if message.get("id") == wanted and "method" not in message:
                 return message
     finally:

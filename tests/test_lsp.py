@@ -274,3 +274,21 @@ async def test_a_cancel_during_grounding_is_answered_at_once(client: LanguageCli
     other_took = loop.time() - started
     assert answered < 1.5, f"the cancel took {answered:.2f} s"  # the grounding alone takes seconds
     assert other_took < 10
+
+
+@pytest.mark.asyncio
+async def test_a_huge_document_gets_one_diagnostic_and_a_burst_of_edits_one_parse(client: LanguageClient):
+    huge = open_doc(client, "why does agent 1 visit 2\n" * 250_000, "huge.mmq")  # 6 MB
+    await client.wait_for_notification(types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
+    found = client.diagnostics[huge]
+    assert len(found) == 1 and "MB" in found[0].message
+    completion = await client.text_document_completion_async(types.CompletionParams(
+        text_document=types.TextDocumentIdentifier(uri=huge), position=types.Position(line=0, character=0)))
+    assert completion is None or isinstance(completion, (list, types.CompletionList))  # answered, not an error
+    uri = open_doc(client, SCENARIO, "edits.mmq")
+    for version in range(2, 2002):
+        client.text_document_did_change(types.DidChangeTextDocumentParams(
+            text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
+            content_changes=[types.TextDocumentContentChangeWholeDocument(text=SCENARIO + "#" * (version % 7))]))
+    hover = await _hover(client, uri, 3)
+    assert hover is not None and "agent 2" in hover.contents.value

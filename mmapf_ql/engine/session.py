@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from mmapf_ql.errors import InputError
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine.answer import Answer
-from mmapf_ql.engine.bounded import BoundedSearch, choose
+from mmapf_ql.engine.bounded import RELAXED_CONFLICTS, BoundedSearch, choose
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.program import TRIPLE_BYTES, grounding_size, triples_within
@@ -217,12 +217,19 @@ class Session:
               ties: int = 1, near: Plan | None = None) -> SolveResult:
         if self._cancelled:
             raise Cancelled()
-        if self.options.strategy == "bounded" or (self.options.strategy == "auto" and self.strategy == "bounded"):
+        strategy = self.options.strategy if self.options.strategy != "auto" else self.strategy
+        if strategy == "bounded":
             result = self._solve_bounded(relaxed, active, fixed, ties, near)
         else:
+            # auto, small floor, relaxed program: the horizon program gets a fixed effort; the few it
+            # cannot prove within it go to the bounded search, which proves them in seconds
+            capped = self.options.strategy == "auto" and relaxed and fixed is None
             result = self.program(relaxed).solve(active, fixed=fixed, ties=ties,
                                                  time_limit=self.options.time_limit, progress=self.progress,
-                                                 near=near, owner=self)
+                                                 near=near, owner=self,
+                                                 conflicts=RELAXED_CONFLICTS if capped else None)
+            if capped and not result.proven and not self._cancelled and result.status != "interrupted":
+                result = self._solve_bounded(relaxed, active, fixed, ties, near)
         if self._cancelled or result.status == "interrupted":
             raise Cancelled()
         return result
