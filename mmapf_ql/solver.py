@@ -91,6 +91,7 @@ class _Best:
     cost: list = field(default_factory=list)
     models: int = 0
     optimal: list = field(default_factory=list)  # proven-optimal models' symbols (optN)
+    floored: bool = False  # a model reached the known lower bound: optimal without a proof search
 
 
 class GroundedProgram:
@@ -136,22 +137,26 @@ class GroundedProgram:
     def solve(self, active: Iterable[QueryPart] = (), fixed: Plan | None = None, ties: int = 1,
               time_limit: float | None = None, progress: Progress | None = None,
               near: Plan | None = None, decide: bool = False, prove: bool = False,
-              owner: object = None, conflicts: int | None = None) -> SolveResult:
+              owner: object = None, conflicts: int | None = None,
+              floor: Sequence[int] | None = None) -> SolveResult:
         """Solve with the given query parts on. ``fixed`` pins a plan (assumptions); ``ties`` > 1
         also collects that many equally good answers with different violations (optN, projected
         on the violate_* atoms); ``near`` is the plan an answer should stay close to; ``decide``
         stops at the first plan (status feasible): is there one at all? ``prove``: search for the
         proof even under a time limit (the caller has its own anytime answer). ``owner``: who may
         interrupt this solve (the session that asked; programs are shared). ``conflicts`` caps the
-        search (a count, so the same call stops at the same point on any machine)."""
+        search (a count, so the same call stops at the same point on any machine). ``floor``: a
+        proven lower bound on the cost vector (a program with more constraints costs at least
+        what the one without them does); a plan that reaches it is optimal at once."""
         with self._solving:
             self._prove, self._owner = prove, owner
             try:
-                return self._solve(set(active), fixed, ties, time_limit, progress, near, decide, conflicts)
+                return self._solve(set(active), fixed, ties, time_limit, progress, near, decide, conflicts, floor)
             finally:
                 self._owner = None
 
-    def _solve(self, active, fixed, ties, time_limit, progress, near, decide=False, conflicts=None) -> SolveResult:
+    def _solve(self, active, fixed, ties, time_limit, progress, near, decide=False, conflicts=None,
+               floor=None) -> SolveResult:
         self.ensure(active)
         for part in active ^ self._active:  # query externals: only the changes are assigned
             self.ctl.assign_external(part.external, part in active)
@@ -168,7 +173,8 @@ class GroundedProgram:
             result = result if result.optimal else None
         if result is None:
             self._near(None)
-            result = self._search(assumptions, ties, time_limit, progress, decide, conflicts=conflicts)
+            result = self._search(assumptions, ties, time_limit, progress, decide, conflicts=conflicts,
+                                  floor=floor if ties == 1 and not decide else None)
             if near is not None and result.optimal:
                 result = self._closest(assumptions, result, near, progress)
         return replace(result, seconds=time.perf_counter() - started)
@@ -195,7 +201,8 @@ class GroundedProgram:
         self._was = visited
 
     def _search(self, assumptions: list[int], ties: int, time_limit: float | None, progress: Progress | None,
-                decide: bool, opt_mode: str | None = None, conflicts: int | None = None) -> SolveResult:
+                decide: bool, opt_mode: str | None = None, conflicts: int | None = None,
+                floor: Sequence[int] | None = None) -> SolveResult:
         """One clingo search: the optimum (``ties`` of them with different violations), the first
         model (``decide``), or the best model within ``opt_mode``'s bound and ``conflicts``."""
         started = time.perf_counter()
@@ -220,6 +227,9 @@ class GroundedProgram:
                     best.symbols, best.cost = best.optimal[0], list(model.cost)
                 return len(best.optimal) < ties
             best.symbols, best.cost = model.symbols(shown=True), list(model.cost)
+            if floor is not None and best.cost <= list(floor):
+                best.floored = True
+                return False
             if progress:
                 progress(best.models, best.cost, time.perf_counter() - started)
             return True
@@ -249,6 +259,8 @@ class GroundedProgram:
         status = "feasible" if decide or not finished or (result.interrupted and not stopped_early) else "optimal"
         if conflicts and not result.exhausted:
             status = "feasible"
+        if best.floored:
+            status = "optimal"
         plan, violations = self._decode(best.symbols)
         others = tuple(self._decode(symbols) for symbols in best.optimal[1:])
         return SolveResult(status, plan, violations, tuple(best.cost), best.models, seconds, others)

@@ -176,7 +176,7 @@ def test_over_the_memory_budget_a_repair_answers():
 
 def test_a_relaxed_program_that_does_not_prove_in_its_effort_goes_to_the_bounded_search(monkeypatch):
     """Small floors answer with the horizon program; a relaxed program that does not prove its
-    optimum within RELAXED_CONFLICTS is answered by the bounded search, with the same answer."""
+    optimum within HORIZON_CONFLICTS is answered by the bounded search, with the same answer."""
     from mmapf_ql.engine import session as session_module
     instance = load_instance(example("m1.toml"))
     plan = Session(instance).current_plan()
@@ -184,7 +184,7 @@ def test_a_relaxed_program_that_does_not_prove_in_its_effort_goes_to_the_bounded
     reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
     expected = [reference.explain(q) for q in necessary]
     assert any(a.outcome == "necessary" for a in expected)
-    monkeypatch.setattr(session_module, "RELAXED_CONFLICTS", 1)  # no relaxed program proves in one conflict
+    monkeypatch.setattr(session_module, "HORIZON_CONFLICTS", 1)  # no relaxed program proves in one conflict
     engine = Session(instance, plan, SessionOptions(keep=False))
     assert engine.strategy == "horizon"
     for q, want in zip(necessary, expected):
@@ -193,3 +193,23 @@ def test_a_relaxed_program_that_does_not_prove_in_its_effort_goes_to_the_bounded
             (want.outcome, want.optimal, [c.violations for c in want.counterfactuals][:1]), q
     bounded = [p for p in engine.pool.programs(instance) if p.key.bounds is not None and p.key.relaxed]
     assert bounded, "the bounded search answered the relaxed programs"
+
+
+def test_a_known_optimum_bounds_the_questions_about_it():
+    """Π_h has Π's plans and fewer, so it costs at least Π's optimum: once that is known, the
+    first Π_h plan that reaches it is optimal without a proof search. Same answers as without."""
+    from mmapf_ql.program import ProgramKey
+    from mmapf_ql.solver import GroundedProgram
+    instance = load_instance(example("m1.toml"))
+    program = GroundedProgram(instance, ProgramKey())
+    optimum = program.solve()
+    assert program.solve(floor=optimum.cost).optimal
+    anything = program.solve(floor=[10 ** 6] * len(optimum.cost))  # a floor is trusted: the first plan stops it
+    assert anything.models == 1 and anything.optimal
+    engine = Session(instance, options=SessionOptions(keep=False))  # its current plan is Π's optimum: known
+    plan = engine.current_plan()
+    reference = Session(instance, plan, SessionOptions(keep=False))  # a given plan: no floor
+    for q in [q for q in query_instances(plan) if q.type in ("QW1", "QP3", "QP5", "QC2")][:8]:
+        got, want = engine.explain(q), reference.explain(q)
+        assert (got.outcome, got.optimal, got.alternative and got.alternative.cost) == \
+            (want.outcome, want.optimal, want.alternative and want.alternative.cost), q

@@ -41,7 +41,7 @@ log = logging.getLogger("mmapf_ql.bounded")
 
 HORIZON_TRIPLES = 40_000
 """Horizon programs up to this many (agent, time, vertex) triples are solved as they are, warm."""
-RELAXED_CONFLICTS = 20_000
+HORIZON_CONFLICTS = 20_000
 """The effort a small floor's relaxed horizon program gets before the bounded search takes over.
 On M1-M3 every relaxed program proves within it (nothing changes there); on generated M2-sized
 floors the ones that do not took 60 s and more, and the bounded search proves them in 1-6 s."""

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from mmapf_ql.errors import InputError
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine.answer import Answer
-from mmapf_ql.engine.bounded import RELAXED_CONFLICTS, BoundedSearch, choose
+from mmapf_ql.engine.bounded import HORIZON_CONFLICTS, BoundedSearch, choose
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.program import TRIPLE_BYTES, grounding_size, triples_within
@@ -103,10 +103,7 @@ class Session:
         """The plan queries are about: the given plan, else the optimum of Π (computed once per
         kept constraints and options)."""
         if not self._current_known:
-            key = (self.kept, self.options)
-            if key not in self._optimum:
-                self._optimum[key] = self.solve(frozenset(), self.kept_parts())
-            result = self._optimum[key]
+            result = self._base()
             self._set_current(result.plan)
             self.current_status = result.status
         return self._current
@@ -221,18 +218,35 @@ class Session:
         if strategy == "bounded":
             result = self._solve_bounded(relaxed, active, fixed, ties, near)
         else:
-            # auto, small floor, relaxed program: the horizon program gets a fixed effort; the few it
-            # cannot prove within it go to the bounded search, which proves them in seconds
-            capped = self.options.strategy == "auto" and relaxed and fixed is None
-            result = self.program(relaxed).solve(active, fixed=fixed, ties=ties,
-                                                 time_limit=self.options.time_limit, progress=self.progress,
-                                                 near=near, owner=self,
-                                                 conflicts=RELAXED_CONFLICTS if capped else None)
+            # auto, small floor: a relaxed program gets a fixed effort in the horizon program; one that
+            # does not prove within it goes to the bounded search, which proves it in seconds
+            capped = self.options.strategy == "auto" and bool(relaxed) and fixed is None
+            # a hard Π_h costs at least Π's optimum: once that is known, a plan reaching it is optimal
+            floor = self._floor() if not relaxed and fixed is None and active != self.kept_parts() else None
+            result = self._horizon(relaxed, active, fixed, ties, near, HORIZON_CONFLICTS if capped else None, floor)
             if capped and not result.proven and not self._cancelled and result.status != "interrupted":
                 result = self._solve_bounded(relaxed, active, fixed, ties, near)
         if self._cancelled or result.status == "interrupted":
             raise Cancelled()
         return result
+
+    def _horizon(self, relaxed, active, fixed, ties, near, conflicts=None, floor=None) -> SolveResult:
+        return self.program(relaxed).solve(active, fixed=fixed, ties=ties, time_limit=self.options.time_limit,
+                                           progress=self.progress, near=near, owner=self, conflicts=conflicts,
+                                           floor=floor)
+
+    def _base(self) -> SolveResult:
+        """Π's optimum, solved once per kept constraints and options (and shared through the pool)."""
+        key = (self.kept, self.options)
+        if key not in self._optimum:
+            self._optimum[key] = self.solve(frozenset(), self.kept_parts())
+        return self._optimum[key]
+
+    def _floor(self) -> tuple[int, ...] | None:
+        """Π's proven optimal cost vector, where it is known already (no solve for it): a lower
+        bound for every Π_h."""
+        base = self._optimum.get((self.kept, self.options))
+        return base.cost if base is not None and base.optimal else None
 
     def _solve_bounded(self, relaxed, active, fixed, ties, near) -> SolveResult:
         """A question's Π_h costs at least what Π costs: that optimum (once per session) is
@@ -240,10 +254,7 @@ class Session:
         floor, exact = 0, True
         kept = self.kept_parts()
         if not relaxed and fixed is None and active != kept:
-            key = (self.kept, self.options)
-            if key not in self._optimum:
-                self._optimum[key] = self.solve(frozenset(), kept)
-            base = self._optimum[key]
+            base = self._base()
             if base.status == "unsatisfiable":
                 return SolveResult("unsatisfiable")
             floor = base.bound or 0
