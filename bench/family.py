@@ -38,6 +38,7 @@ LEVERS = {
     "bounded": "always cost-bounded programs with their certificates",
     "closeness": "as auto, but the closeness preference proven optimal (no effort cap)",
     "baseline": "the seed-style baseline: a fresh plain program per call",
+    "known": "as auto, in a session that has solved Π itself (as a script without a plan line does)",
 }
 
 
@@ -46,6 +47,12 @@ def session(lever: str, instance, plan, limit: float | None) -> Session:
                              strategy=lever if lever in ("horizon", "bounded") else "auto")
     if lever == "baseline":
         return BaselineSession(instance, plan, options)
+    if lever == "known":  # Π's optimum known to the session: it bounds every question (untimed, as Π is)
+        engine = Session(instance, options=options)
+        engine.current_plan()
+        if plan is not None:
+            engine.use_plan(plan)
+        return engine
     return Session(instance, plan, options)
 
 
