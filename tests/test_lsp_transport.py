@@ -158,3 +158,14 @@ def test_tcp_clients_must_send_the_token(tcp_server):
     with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:
         conn.sendall(frame(_initialize("s3cret-token")))
         assert read_frame(conn.makefile("rb"))["result"]["serverInfo"]["name"] == "mmapf-ql"
+
+
+def test_tcp_refuses_a_first_message_that_is_not_json(tcp_server):
+    import socket
+    for junk in (frame(b"{not json"), frame(b"[1, 2]"), frame(b'{"method": 5}')):
+        with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:
+            conn.sendall(junk)
+            assert read_frame(conn.makefile("rb"))["error"]["code"] == -32001
+    with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:  # and it serves on
+        conn.sendall(frame(_initialize("s3cret-token")))
+        assert read_frame(conn.makefile("rb"))["result"]["serverInfo"]["name"] == "mmapf-ql"

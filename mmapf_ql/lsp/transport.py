@@ -141,11 +141,18 @@ class _StreamWriter:
         self.stream.close()
 
 
-def _send_error(protocol, refused: Refused, msg_id=None) -> None:
+def _frame(body: bytes) -> bytes:
+    return b"Content-Length: %d\r\n\r\n" % len(body) + body
+
+
+def _error_frame(refused: Refused, msg_id=None) -> bytes:
     """A JSON-RPC error, also with "id": null (pygls would drop the null id)."""
-    body = json.dumps({"jsonrpc": "2.0", "id": msg_id,
-                       "error": {"code": refused.code, "message": refused.message}}).encode()
-    protocol.writer.write(b"Content-Length: %d\r\n\r\n" % len(body) + body)
+    return _frame(json.dumps({"jsonrpc": "2.0", "id": msg_id,
+                              "error": {"code": refused.code, "message": refused.message}}).encode())
+
+
+def _send_error(protocol, refused: Refused, msg_id=None) -> None:
+    protocol.writer.write(_error_frame(refused, msg_id))
 
 
 def _request_id(data) -> int | str | None:
@@ -244,20 +251,21 @@ def _authenticated(frames: FrameReader, conn: socket.socket, token: str) -> bool
         return False
     try:
         message = json.loads(body)
-        given = message["params"]["initializationOptions"]["token"] if message.get("method") == "initialize" else None
-    except (ValueError, RecursionError, KeyError, TypeError, AttributeError):
+    except (ValueError, RecursionError):
+        message = None
+    try:
+        given = message["params"]["initializationOptions"]["token"] if message["method"] == "initialize" else None
+    except (KeyError, TypeError):
         given = None
-    msg_id = _request_id(message) if isinstance(given, str) or given is None else None
     if not isinstance(given, str) or not hmac.compare_digest(given.encode(), token.encode()):
-        body = json.dumps({"jsonrpc": "2.0", "id": msg_id if isinstance(msg_id, (int, str)) else None,
-                           "error": {"code": -32001, "message": "authentication required: send the server's "
-                                     "token as initializationOptions.token in initialize"}}).encode()
+        refused = Refused(-32001, "authentication required: send the server's token as "
+                                  "initializationOptions.token in initialize")
         try:
-            conn.sendall(b"Content-Length: %d\r\n\r\n" % len(body) + body)
+            conn.sendall(_error_frame(refused, _request_id(message)))
         except OSError:
             pass
         return False
-    frames.pending = b"Content-Length: %d\r\n\r\n" % len(body) + body + frames.pending
+    frames.pending = _frame(body) + frames.pending
     return True
 
 
