@@ -384,14 +384,18 @@ def cmd_serve(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _memory_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--memory-limit", type=float, metavar="MB", help="megabytes one program may take "
+                   "(default: 1650, at most half the machine's); larger programs are refused before grounding")
+
+
 def _engine_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="one answer record (JSON) per line")
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
     p.add_argument("--time-limit", type=float, help="seconds per solver call (anytime search)")
     p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
     p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
-    p.add_argument("--memory-limit", type=float, metavar="MB", help="megabytes one program may take "
-                   "(default: 1650, at most half the machine's); larger programs are refused before grounding")
+    _memory_arg(p)
     p.add_argument("--no-keep", action="store_true",
                    help="do not keep an alternative's constraint nor make it the current plan")
     p.add_argument("--svg", metavar="DIR", help="also draw each answer as DIR/<line>-<type>.svg")
@@ -406,8 +410,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
     p.add_argument("--time-limit", type=float, help="seconds; report the best plan found so far")
     p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
-    p.add_argument("--memory-limit", type=float, metavar="MB", help="megabytes one program may take "
-                   "(default: 1650, at most half the machine's); larger programs are refused before grounding")
+    _memory_arg(p)
     p.add_argument("--json", action="store_true")
     p.add_argument("--output", "-o", help="write the plan to FILE (.json, .lp or .txt table)")
     p.set_defaults(run=cmd_solve)

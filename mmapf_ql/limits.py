@@ -12,7 +12,20 @@ MAX_VERTICES = 4_000_000
 from grounding for hours."""
 
 
+def is_whole(value, low: int = 0, high: int = MAX_INT) -> bool:
+    """An int (not a bool) from ``low`` to ``high``."""
+    return isinstance(value, int) and not isinstance(value, bool) and low <= value <= high
+
+
+def too_large(digits: str) -> str | None:
+    """Why a number written as ``digits`` does not fit clingo, or None (and no 5,000-digit int()
+    is ever attempted)."""
+    if len(digits) > 10 or int(digits) > MAX_INT:
+        return f"{digits[:12]}{'...' if len(digits) > 12 else ''} is larger than {MAX_INT:,}, clingo's largest number"
+    return None
+
+
 def in_range(value: int, what: str, low: int = 0, high: int = MAX_INT, file: str | None = None) -> int:
-    if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
+    if not is_whole(value, low, high):
         raise InputError(f"{what} must be a whole number from {low} to {high:,}, not {value!r}", file=file)
     return value

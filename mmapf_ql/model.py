@@ -11,7 +11,7 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Iterable, Iterator
 
-from mmapf_ql.limits import MAX_HORIZON, MAX_INT, in_range
+from mmapf_ql.limits import MAX_HORIZON, in_range, too_large
 
 Name = int | str
 """A vertex or an agent id: a number or an ASP constant."""
@@ -35,8 +35,8 @@ def parse_name(text: str) -> Name:
     """A vertex or agent id as written by a person: digits are a number, else an ASP constant."""
     text = text.strip()
     if text.isascii() and text.isdigit():
-        if len(text) > 10 or int(text) > MAX_INT:
-            raise ValueError(f"{text[:12]}{'...' if len(text) > 12 else ''} is larger than {MAX_INT:,}")
+        if problem := too_large(text):
+            raise ValueError(problem)
         return int(text)
     if is_constant(text):
         return text

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from mmapf_ql.errors import InputError
+from mmapf_ql.limits import is_whole
 from mmapf_ql.model import GOAL_RULES
 from mmapf_ql.program import CONSTRAINTS, DEFAULT_MEMORY_MB, DEFAULT_PRIORITY, OBJECTIVES, RAM_MB, ProgramKey
 from mmapf_ql.query.ast import STRATEGIES, SetOption
@@ -30,9 +31,9 @@ class SessionOptions:
         limit = self.time_limit
         if limit is not None and (not _number(limit) or not 0 < limit <= MAX_TIME_LIMIT):
             raise InputError(f"a time limit is a number of seconds up to {MAX_TIME_LIMIT:g}, not {limit!r}")
-        if not _integer(self.ties, 1, MAX_TIES):
+        if not is_whole(self.ties, 1, MAX_TIES):
             raise InputError(f"ties is a whole number from 1 to {MAX_TIES}, not {self.ties!r}")
-        if not _integer(self.threads, 1, MAX_THREADS):
+        if not is_whole(self.threads, 1, MAX_THREADS):
             raise InputError(f"threads is a whole number from 1 to {MAX_THREADS}, not {self.threads!r}")
         if not isinstance(self.keep, bool):
             raise InputError(f"keep is true or false, not {self.keep!r}")
@@ -46,9 +47,9 @@ class SessionOptions:
         if not isinstance(self.weights, tuple) or sorted(c for c, _, _ in self.weights) != sorted(CONSTRAINTS):
             raise InputError("the weights must name each constraint once")
         for c, w, p in self.weights:
-            if not _integer(w, 1, MAX_WEIGHT):
+            if not is_whole(w, 1, MAX_WEIGHT):
                 raise InputError(f"a weight is a whole number from 1 to {MAX_WEIGHT}, not {w!r} ({c})")
-            if not _integer(p, 3, MAX_WEIGHT):
+            if not is_whole(p, 3, MAX_WEIGHT):
                 raise InputError(f"a priority is a whole number from 3 (above the objective's) to "
                                  f"{MAX_WEIGHT}, not {p!r} ({c})")
 
@@ -121,7 +122,3 @@ MAX_TIME_LIMIT = 1e7
 def _number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and value == value \
         and abs(value) != float("inf")
-
-
-def _integer(value, low: int, high: int) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool) and low <= value <= high

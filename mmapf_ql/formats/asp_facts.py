@@ -13,7 +13,7 @@ from pathlib import Path
 
 from mmapf_ql.errors import InputError, caret
 from mmapf_ql.files import read_text
-from mmapf_ql.limits import MAX_INT, MAX_VERTICES
+from mmapf_ql.limits import MAX_VERTICES, too_large
 from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, Agent, Edge, Grid, Instance, Name, parse_name
 
 VOCABULARY = {"vertex": 1, "edge": 2, "mode": 3, "obstacle": 1, "charging": 1, "agent": 1,
@@ -125,8 +125,8 @@ class FactReader:
 
     def number(self, tok) -> int:
         """A number clingo can hold (32 bits)."""
-        if len(tok.text) > 10 or int(tok.text) > MAX_INT:
-            raise self.fail(tok, f"{tok.text[:12]}{'...' if len(tok.text) > 12 else ''} is larger than {MAX_INT:,}")
+        if problem := too_large(tok.text):
+            raise self.fail(tok, problem)
         return int(tok.text)
 
     def term(self) -> list[Name]:

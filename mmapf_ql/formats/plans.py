@@ -13,7 +13,7 @@ from typing import Any, Iterable
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_text, write_atomic
-from mmapf_ql.limits import MAX_HORIZON, MAX_INT
+from mmapf_ql.limits import MAX_HORIZON, is_whole
 from mmapf_ql.formats.asp_facts import FactReader
 from mmapf_ql.formats.lacam import looks_like_lacam, plan_from_lacam
 from mmapf_ql.model import INTRANSIT, AgentPlan, Instance, Name, Plan, Position, parse_name
@@ -22,7 +22,7 @@ PLAN_VOCABULARY = {"plan": 3, "charge": 2, "planLength": 2}
 
 
 def _position(value: Any, where: str) -> Position:
-    if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= MAX_INT:
+    if is_whole(value):
         return value
     if isinstance(value, str):
         if value == INTRANSIT:
@@ -32,10 +32,6 @@ def _position(value: Any, where: str) -> Position:
         except ValueError:
             pass
     raise InputError(f"{where}: {value!r} is not a vertex or \"intransit\"")
-
-
-def _time(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= MAX_HORIZON
 
 
 # ---- JSON ----------------------------------------------------------------------------------
@@ -61,7 +57,7 @@ def plan_from_json(data: Any, file: str = "<json>") -> Plan:
         if not isinstance(path, list) or not path:
             raise InputError(f"agent {key}: the path must be a non-empty list of positions", file=file)
         times = charges.get(str(key), [])
-        if not isinstance(times, list) or not all(_time(t) for t in times):
+        if not isinstance(times, list) or not all(is_whole(t, 0, MAX_HORIZON) for t in times):
             raise InputError(f"agent {key}: charges must be a list of times (0 to {MAX_HORIZON:,})", file=file)
         try:
             positions = tuple(_position(v, f"agent {key}, time {t}") for t, v in enumerate(path))
@@ -90,13 +86,13 @@ def plan_from_facts(text: str, file: str = "<facts>") -> Plan:
     for _, pred, args, tok in reader.statements():
         if pred == "plan":
             agent, time, where = args
-            if not _time(time):
+            if not is_whole(time, 0, MAX_HORIZON):
                 raise reader.fail(tok, f"the time in plan(A,T,X) must be a number from 0 to {MAX_HORIZON:,}")
             if time in steps.setdefault(agent, {}) and steps[agent][time] != where:
                 raise reader.fail(tok, f"agent {agent} is at two places at time {time}")
             steps[agent][time] = where
         elif pred == "charge":
-            if not _time(args[1]):
+            if not is_whole(args[1], 0, MAX_HORIZON):
                 raise reader.fail(tok, f"the time in charge(A,T) must be a number from 0 to {MAX_HORIZON:,}")
             charges.setdefault(args[0], []).append(args[1])
     agents = []

@@ -14,7 +14,7 @@ from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken, VisitError
 
 from mmapf_ql.errors import InputError, caret
-from mmapf_ql.limits import MAX_INT
+from mmapf_ql.limits import too_large
 from mmapf_ql.model import Name
 from mmapf_ql.query.ast import (CONSTRAINT_NAMES, OPTIONS, Accept, Assume, Load, Query, Reset,
                                 SetOption, Show, Span, Statement, Undo, UsePlan)
@@ -35,9 +35,8 @@ def line_parser() -> Lark:
 
 def _int(tok: Token) -> int:
     """A number as clingo holds it (32 bits), or an error at the token."""
-    if len(tok) > 10 or int(tok) > MAX_INT:
-        raise _BadToken(f"{str(tok)[:12]}{'...' if len(tok) > 12 else ''} is too large: numbers go up to "
-                        f"{MAX_INT:,}", tok)
+    if problem := too_large(str(tok)):
+        raise _BadToken(problem, tok)
     return int(tok)
 
 
