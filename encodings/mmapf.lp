@@ -15,7 +15,14 @@
 %  Every constraint group derives its violate_* atoms only where it is relaxed (they pay at
 %  priority 7, above the objective); where it is hard, its constraint is stated directly, in
 %  a form whose size grows with the windows, not with the pairs of agents.
+%  Each input is #defined, so that clingo's warnings stay on: a misspelt predicate is reported
+%  ("atom does not occur in any rule head"), an input that is simply absent is not.
 % =====================================================================================
+
+#defined vertex/1.  #defined edge/2.   #defined mode/3.     #defined obstacle/1.  #defined charging/1.
+#defined agent/1.   #defined init/2.   #defined goal/2.     #defined waypoint/2.  #defined init_battery/2.
+#defined at_goal/1. #defined poss/3.   #defined socBound/1. #defined relax/1.     #defined strict/1.
+#defined weight/3.
 
 time(0..t).
 
@@ -160,6 +167,9 @@ violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T), not
 %  An agent that reaches its goal and stands on no obstacle stays inside its hard window and
 %  is no shorter than its hard bounds; with obstacles relaxed the soft bounds hold for all.
 % ==================================================================================
+#defined windowed/0. #defined window/3. #defined goalDistance/3. #defined tourLength/3.
+#defined ahead/5.    #defined behind/4.
+
 missesGoal(A)     :- violate_goal(A,_).
 missesWaypoint(A) :- violate_waypoint(A,_).
 hitsObstacle(A)   :- violate_obstacle(A,_,_).

@@ -3,7 +3,10 @@
 %  with the query's arguments. Each adds its hard constraint while its external
 %  query(...) atom is true, so a session switches it on and off without re-grounding.
 %  a agent, x y vertices, s time, n steps, m count, l length.
+%  Input: beyond/4 (mmapf.lp's header), #defined so that warnings stay on.
 % =====================================================================================
+
+#defined beyond/4.
 
 % ---- QW1: a never waits at x -------------------------------------------------------
 #program qw1(a,x).

@@ -11,6 +11,7 @@ from pathlib import Path
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_bytes, read_text, write_atomic
 from mmapf_ql.model import GOAL_RULES
+from mmapf_ql.vocabulary import Objective, Status
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
 
@@ -52,7 +53,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     instance = load_instance_from(args)
     result = _solve(instance, args.objective, args.time_limit, args.threads, args.memory_limit)
     if not result.found:
-        if result.status == "unknown":
+        if result.status == Status.UNKNOWN:
             print(f"no plan found within the time limit of {args.time_limit}s", file=sys.stderr)
         else:
             print(f"no plan exists for {instance.name} within the horizon {instance.horizon}; "
@@ -132,7 +133,7 @@ def _solve(instance, objective: str, time_limit: float | None, threads: int, mem
     from mmapf_ql.progress import StderrProgress
 
     progress = StderrProgress(f"solving {instance.name}")
-    options = SessionOptions(objective=objective, time_limit=time_limit or None, threads=threads,
+    options = SessionOptions(objective=Objective(objective), time_limit=time_limit or None, threads=threads,
                              memory_limit=memory_limit)
     result = Session(instance, options=options, progress=progress).solve(frozenset(), [])
     progress.done()
@@ -140,7 +141,7 @@ def _solve(instance, objective: str, time_limit: float | None, threads: int, mem
 
 
 def _optimal_plan(instance):
-    result = _solve(instance, "soc", None, 1)
+    result = _solve(instance, Objective.SOC, None, 1)
     if not result.found:
         raise InputError(f"{instance.name} has no plan within the horizon {instance.horizon}: give one with --plan")
     return result.plan
@@ -391,7 +392,7 @@ def _memory_arg(p: argparse.ArgumentParser) -> None:
 
 def _engine_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="one answer record (JSON) per line")
-    p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
+    p.add_argument("--objective", choices=[str(o) for o in Objective], default=str(Objective.SOC))
     p.add_argument("--time-limit", type=float, help="seconds per solver call (anytime search)")
     p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
     p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
@@ -407,7 +408,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("solve", help="compute an optimal plan")
     _instance_args(p)
-    p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
+    p.add_argument("--objective", choices=[str(o) for o in Objective], default=str(Objective.SOC))
     p.add_argument("--time-limit", type=float, help="seconds; report the best plan found so far")
     p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
     _memory_arg(p)

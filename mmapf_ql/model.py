@@ -12,6 +12,7 @@ from functools import cached_property
 from typing import Iterable, Iterator
 
 from mmapf_ql.limits import MAX_HORIZON, in_range, too_large
+from mmapf_ql.vocabulary import Objective
 
 Name = int | str
 """A vertex or an agent id: a number or an ASP constant."""
@@ -144,9 +145,9 @@ class Cost:
     makespan: int
     charges: int
 
-    def key(self, objective: str) -> tuple[int, int]:
+    def key(self, objective: Objective) -> tuple[int, int]:
         """The lexicographic value the objective minimises."""
-        first = self.sum_of_costs if objective == "soc" else self.makespan
+        first = self.sum_of_costs if objective == Objective.SOC else self.makespan
         return first, self.charges
 
     def to_json(self) -> dict[str, int]:

@@ -10,23 +10,13 @@ import os
 from dataclasses import dataclass
 from functools import lru_cache
 
+from mmapf_ql.constraints import CONSTRAINTS
 from mmapf_ql.model import INTRANSIT, STAY, Instance, Name, Plan
+from mmapf_ql.vocabulary import Group, Objective
 from mmapf_ql.windows import NONE, Restriction, geometry
 
-GROUPS = ("collision", "goal", "waypoint", "obstacle", "battery")
-"""The constraint groups that can be relaxed, as the encoding names them."""
-
-CONSTRAINTS = {  # violate_* suffix → (group, arity of the violate atom)
-    "collision": ("collision", 4), "swap": ("collision", 5),
-    "slow_collision1": ("collision", 5), "slow_collision2": ("collision", 5),
-    "goal": ("goal", 2), "waypoint": ("waypoint", 2),
-    "obstacle": ("obstacle", 3), "min_battery": ("battery", 3),
-}
-OWN = {"goal": "goal", "waypoint": "waypoint", "obstacle": "obstacle", "battery": "min_battery"}
-"""The groups an agent breaks on its own (encodings/mmapf.lp's own/1), and their violations;
-a collision takes two agents."""
 DEFAULT_PRIORITY = 7
-OBJECTIVES = ("soc", "makespan")
+OBJECTIVES = tuple(Objective)
 TRIPLE_BYTES = 11_000
 """clingo's memory per window triple (agent, time, vertex), grounded and solved: measured on the
 warehouse floor with 50 agents (93,000 triples, 1.0 GB)."""
@@ -66,8 +56,8 @@ class Bounds:
 class ProgramKey:
     """What a grounding depends on besides the instance: one Control per distinct key."""
 
-    relaxed: frozenset[str] = frozenset()
-    objective: str = "soc"
+    relaxed: frozenset[Group] = frozenset()
+    objective: Objective = Objective.SOC
     weights: tuple[tuple[str, int, int], ...] = ()  # (constraint, weight, priority)
     pruning: bool = True  # reachability windows on (off for the seed-style baseline)
     bounds: Bounds | None = None  # None: the horizon program, where every agent is exempt
@@ -84,7 +74,7 @@ class ProgramKey:
 
 
 def default_weights() -> tuple[tuple[str, int, int], ...]:
-    return tuple((c, 1, DEFAULT_PRIORITY) for c in CONSTRAINTS)
+    return tuple((c.name, 1, DEFAULT_PRIORITY) for c in CONSTRAINTS)
 
 
 def instance_facts(instance: Instance, within: set[Name] | None = None) -> list[str]:
@@ -110,8 +100,8 @@ def windows(instance: Instance, key: ProgramKey) -> dict[Name, list[tuple[Name, 
     """Per agent the program plans, (vertex, earliest, latest): when it may stand there (a vertex
     may appear twice, for the hard and the relaxed window). Read-only: the result is cached."""
     g = geometry(instance)
-    relaxed_crossings = None if "obstacle" in key.relaxed else 0
-    to_goal = "goal" not in key.relaxed
+    relaxed_crossings = None if Group.OBSTACLE in key.relaxed else 0
+    to_goal = Group.GOAL not in key.relaxed
     out: dict[Name, list[tuple[Name, int, int]]] = {}
     for a in key.free(instance):
         r = key.restriction(a.id)
@@ -156,7 +146,7 @@ def grounding_size(instance: Instance, key: ProgramKey) -> int:
         return len(instance.agents) * len(instance.vertices) * (instance.horizon + 1)
     spans = windows(instance, key)
     size = window_size(spans) + sum(len(p.path) for p in key.fixed or ())
-    if "goal" in key.relaxed:
+    if Group.GOAL in key.relaxed:
         loose = None if key.bounds is None else dict(key.bounds.loose)
         for agent, cells in spans.items():
             if loose is None or agent in loose:
@@ -183,7 +173,7 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
             cap = instance.horizon if key.bounds is None else key.bounds.cap(a.id)
             hard = g.window(a, cap, restriction=key.restriction(a.id))
             out += [f"window({a.id},{lo}..{hi},{v})." for v, (lo, hi) in hard.items()]
-    kinds = [("hard", 0)] + ([("soft", None)] if "obstacle" in relaxed else [])
+    kinds = [("hard", 0)] + ([("soft", None)] if Group.OBSTACLE in relaxed else [])
     for kind, crossings in kinds:
         for a in agents:
             r = key.restriction(a.id)
@@ -195,7 +185,7 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
             out.append(f"ahead({a.id},{v},{w},{there},waypoint). ahead({a.id},{v},{w},{ahead},goal). "
                        f"behind({a.id},{w},{v},{behind}).")
         for s in sorted(instance.charging, key=str):  # for "never charges at s" (queries.lp, QC1)
-            for crossings in (0, 1) if "obstacle" in relaxed else (0,):
+            for crossings in (0, 1) if Group.OBSTACLE in relaxed else (0,):
                 reach = g.battery_reach(a, instance.charging - {s}, crossings)
                 out += [f"beyond({a.id},{s},{v},{crossings})." for v in vertices if v not in reach]
     return out

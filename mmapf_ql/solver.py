@@ -17,11 +17,16 @@ from typing import Callable, Iterable, Sequence
 
 import clingo
 
+from mmapf_ql.constraints import BY_ATOM
 from mmapf_ql.model import INTRANSIT, AgentPlan, Instance, Name, Plan, Violation
 from mmapf_ql.program import POOL_TRIPLES, ProgramKey, default_weights, grounding_size, program_facts
+from mmapf_ql.query.ast import Query
 from mmapf_ql.resources import encoding
+from mmapf_ql.vocabulary import Objective, Status, Stop
 
-log = logging.getLogger("mmapf_ql.solver")
+clingo_log = logging.getLogger("mmapf_ql.clingo")
+"""clingo's own warnings (an undefined atom, an undefined operation), naming file and line: the
+encodings produce none, so any one is news."""
 
 CLOSENESS_CONFLICTS = 5_000
 """The effort the closeness preference gets once the objective is proven (under a second on a
@@ -32,7 +37,21 @@ Progress = Callable[[int, Sequence[int], float], None]
 
 
 def _clingo_log(code: clingo.MessageCode, message: str) -> None:
-    log.debug("clingo %s: %s", code.name, message.strip())
+    clingo_log.warning("%s", " ".join(message.split()))
+
+
+def new_control(threads: int = 1) -> clingo.Control:
+    """A Control with clingo's warnings on, sent to ``clingo_log``."""
+    args = ["--opt-mode=opt"]
+    if threads > 1:
+        args.append(f"--parallel-mode={threads}")
+    return clingo.Control(args, logger=_clingo_log, message_limit=100)
+
+
+def load_encodings(ctl: clingo.Control, objective: Objective) -> None:
+    """The mMAPF encodings, loaded as files so that clingo's messages name them."""
+    for name in ("mmapf.lp", f"objective_{objective}.lp", "queries.lp", "closeness.lp"):
+        ctl.load(str(encoding(name)))
 
 
 def to_symbol(name: Name) -> clingo.Symbol:
@@ -54,6 +73,10 @@ class QueryPart:
     part: str
     args: tuple[Name, ...]
 
+    @classmethod
+    def of(cls, query: Query) -> QueryPart:
+        return cls(query.kind.template, query.args)
+
     @property
     def external(self) -> clingo.Symbol:
         return clingo.Function("query", [clingo.Function(self.part), *map(to_symbol, self.args)])
@@ -61,14 +84,14 @@ class QueryPart:
 
 @dataclass
 class SolveResult:
-    status: str  # optimal | feasible (cut by the time limit) | unsatisfiable | unknown | interrupted
+    status: Status  # never GIVEN
     plan: Plan | None = None
     violations: tuple[Violation, ...] = ()
     cost: tuple[int, ...] = ()
     models: int = 0
     seconds: float = 0.0
     ties: tuple[tuple[Plan, tuple[Violation, ...]], ...] = ()  # other optimal answers, other violations
-    stopped: str = "time"  # what cut a search that is not proven: the time limit, or "memory"
+    stopped: Stop = Stop.TIME  # what cut a search that is not proven
     bound: int | None = None  # a proven lower bound on the objective's first level, where known
 
     @property
@@ -77,12 +100,11 @@ class SolveResult:
 
     @property
     def optimal(self) -> bool:
-        return self.status == "optimal"
+        return self.status == Status.OPTIMAL
 
     @property
     def proven(self) -> bool:
-        """Whether the result is the program's answer: its optimum, or that it has none."""
-        return self.status in ("optimal", "unsatisfiable")
+        return self.status.proven
 
 
 @dataclass
@@ -97,14 +119,9 @@ class _Best:
 class GroundedProgram:
     def __init__(self, instance: Instance, key: ProgramKey, threads: int = 1):
         self.instance, self.key = instance, key
-        args = ["--opt-mode=opt", "--warn=none"]
-        if threads > 1:
-            args.append(f"--parallel-mode={threads}")
-        self.ctl = clingo.Control(args, logger=_clingo_log, message_limit=100)
-        self.ctl.add("base", [], encoding("mmapf.lp").read_text())
-        self.ctl.add("base", [], encoding(f"objective_{key.objective}.lp").read_text())
-        self.ctl.add("base", [], encoding("queries.lp").read_text())
-        self.ctl.add("base", [], encoding("closeness.lp").read_text())
+        self.ctl = new_control(threads)
+        load_encodings(self.ctl, key.objective)
+        # the facts are generated from a validated Instance (program.py), never read from a file
         self.ctl.add("facts", [], program_facts(instance, key))
         self.ctl.add("base", [], f"#const t={instance.horizon}. #const b={instance.max_battery}.")
         started = time.perf_counter()
@@ -165,7 +182,7 @@ class GroundedProgram:
         started = time.perf_counter()
         self.calls += 1
         if assumptions is None:  # the fixed plan uses an atom the program cannot derive
-            return SolveResult("unsatisfiable", seconds=time.perf_counter() - started)
+            return SolveResult(Status.UNSATISFIABLE, seconds=time.perf_counter() - started)
         result = None
         if near is not None and not decide:  # small programs prove the closest plan at once
             self._near(near)
@@ -191,7 +208,7 @@ class GroundedProgram:
         self._near(None)
         if not closer.found:
             return optimum
-        return replace(closer, status="optimal", models=optimum.models + closer.models)
+        return replace(closer, status=Status.OPTIMAL, models=optimum.models + closer.models)
 
     def _near(self, near: Plan | None) -> None:
         visited = {(p.agent, x) for p in near for x in p.path if x != INTRANSIT} if near is not None else set()
@@ -251,16 +268,17 @@ class GroundedProgram:
         seconds = time.perf_counter() - started
         if best.models == 0:
             if result.unsatisfiable:
-                status = "unsatisfiable"
+                status = Status.UNSATISFIABLE
             else:
-                status = "interrupted" if finished and not conflicts else "unknown"
+                status = Status.INTERRUPTED if finished and not conflicts else Status.UNKNOWN
             return SolveResult(status, seconds=seconds)
         stopped_early = enumerate_ties and len(best.optimal) >= ties  # enough ties: stopped on purpose
-        status = "feasible" if decide or not finished or (result.interrupted and not stopped_early) else "optimal"
+        status = (Status.FEASIBLE if decide or not finished or (result.interrupted and not stopped_early)
+                  else Status.OPTIMAL)
         if conflicts and not result.exhausted:
-            status = "feasible"
+            status = Status.FEASIBLE
         if best.floored:
-            status = "optimal"
+            status = Status.OPTIMAL
         plan, violations = self._decode(best.symbols)
         others = tuple(self._decode(symbols) for symbols in best.optimal[1:])
         return SolveResult(status, plan, violations, tuple(best.cost), best.models, seconds, others)
@@ -311,8 +329,8 @@ class GroundedProgram:
                     else from_symbol(where))
             elif s.name == "charge":
                 charges.setdefault(from_symbol(args[0]), []).append(args[1].number)
-            elif s.name.startswith("violate_"):
-                violations.append(_violation(s.name[len("violate_"):], [from_symbol(a) for a in args]))
+            elif s.name in BY_ATOM:
+                violations.append(BY_ATOM[s.name].decode([from_symbol(a) for a in args]))
         agents = []
         for agent in self.instance.agent_ids:
             by_time = steps.get(agent, {})
@@ -333,16 +351,6 @@ def _wait(handle: clingo.SolveHandle, time_limit: float | None) -> bool:
             return True
         if deadline is not None and time.perf_counter() >= deadline:
             return False
-
-
-def _violation(name: str, args: list[Name]) -> Violation:
-    if name in ("collision",):
-        return Violation(name, (args[0], args[1]), args[2], args[3])
-    if name in ("swap", "slow_collision1", "slow_collision2"):
-        return Violation(name, (args[0], args[1]), args[2], args[3], args[4])
-    if name in ("goal", "waypoint"):
-        return Violation(name, (args[0],), None, args[1])
-    return Violation(name, (args[0],), args[1], args[2])  # obstacle, min_battery
 
 
 class ProgramPool:
@@ -399,7 +407,7 @@ class ProgramPool:
             return [p for (i, _, _), p in self._programs.items() if i == instance]
 
 
-def solve_instance(instance: Instance, objective: str = "soc", time_limit: float | None = None,
+def solve_instance(instance: Instance, objective: Objective = Objective.SOC, time_limit: float | None = None,
                    progress: Progress | None = None, threads: int = 1) -> SolveResult:
     """The optimal plan of an instance, with every constraint hard."""
     return GroundedProgram(instance, ProgramKey(objective=objective), threads).solve(

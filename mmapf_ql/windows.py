@@ -21,6 +21,7 @@ from functools import lru_cache
 from typing import Iterable
 
 from mmapf_ql.model import Agent, Instance, Name
+from mmapf_ql.vocabulary import Group
 
 UNREACHABLE = 1 << 30
 
@@ -227,10 +228,10 @@ def geometry(instance: Instance) -> Geometry:
     return Geometry(instance)
 
 
-def tour_lengths(instance: Instance, relaxed: frozenset[str], waypoints: bool = True) -> dict[Name, int]:
+def tour_lengths(instance: Instance, relaxed: frozenset[Group], waypoints: bool = True) -> dict[Name, int]:
     """Per agent, its shortest tour (``Geometry.tour``); obstacles passable when relaxed."""
     g = geometry(instance)
-    return {a.id: g.tour(a, None if "obstacle" in relaxed else 0, waypoints) for a in instance.agents}
+    return {a.id: g.tour(a, None if Group.OBSTACLE in relaxed else 0, waypoints) for a in instance.agents}
 
 
 def battery_reach(instance: Instance, agent: Agent, stations: frozenset[Name], crossings: int = 0) -> set[Name]:

@@ -2,41 +2,31 @@
 
 from __future__ import annotations
 
+from mmapf_ql.constraints import CONSTRAINT
 from mmapf_ql.model import Violation
 
-# constraint → (present tense, conditional) templates over agents a/b, time t, location x, y
-_PHRASES = {
-    "collision": ("agents {a} and {b} collide at {x} at step {t}",
-                  "agents {a} and {b} would collide at {x} at step {t}"),
-    "swap": ("agents {a} and {b} swap places between {x} and {y} at step {t}",
-             "agents {a} and {b} would swap places between {x} and {y} at step {t}"),
-    "slow_collision1": ("agents {a} and {b} meet on the slow edge between {x} and {y} at step {t}",
-                        "agents {a} and {b} would meet on the slow edge between {x} and {y} at step {t}"),
-    "slow_collision2": ("agents {a} and {b} meet on the slow edge between {x} and {y} at step {t}",
-                        "agents {a} and {b} would meet on the slow edge between {x} and {y} at step {t}"),
-    "goal": ("agent {a} does not reach its goal {x}", "agent {a} would not reach its goal {x}"),
-    "waypoint": ("agent {a} does not visit its waypoint {x}", "agent {a} would not visit its waypoint {x}"),
-    "obstacle": ("agent {a} runs into the obstacle at {x} at step {t}",
-                 "agent {a} would run into the obstacle at {x} at step {t}"),
-    "min_battery": ("the battery of agent {a} runs out at step {t} (at {x})",
-                    "the battery of agent {a} would run out at step {t} (at {x})"),
-    "non_edge": ("agent {a} moves from {x} to {y} at step {t}, which is not an edge of that mode",) * 2,
-    "horizon": ("agent {a}'s plan has length {t}, beyond the horizon",) * 2,
-    "start": ("agent {a} does not start at its start vertex (it is at {x} at step 0)",) * 2,
-    "unknown_vertex": ("agent {a} is at {x} at step {t}, which is not a vertex",) * 2,
-    "charge_off_station": ("agent {a} charges at step {t} away from a charging station",) * 2,
-    "missing_agent": ("agent {a} has no plan",) * 2,
-    "unknown_agent": ("the plan names agent {a}, which the instance does not have",) * 2,
+_FAULTS = {  # what only the plan checker finds (no program derives it), over agent a, time t, places x, y
+    "non_edge": "agent {a} moves from {x} to {y} at step {t}, which is not an edge of that mode",
+    "horizon": "agent {a}'s plan has length {t}, beyond the horizon",
+    "start": "agent {a} does not start at its start vertex (it is at {x} at step 0)",
+    "unknown_vertex": "agent {a} is at {x} at step {t}, which is not a vertex",
+    "charge_off_station": "agent {a} charges at step {t} away from a charging station",
+    "missing_agent": "agent {a} has no plan",
+    "unknown_agent": "the plan names agent {a}, which the instance does not have",
 }
+
+
+def _phrase(constraint: str, would: bool) -> str:
+    row = CONSTRAINT.get(constraint)
+    if row is None:
+        return _FAULTS[constraint]
+    return row.would if would else row.present
 
 
 def describe_violation(v: Violation, would: bool = False) -> str:
     a = v.agents[0] if v.agents else "?"
     b = v.agents[1] if len(v.agents) > 1 else "?"
-    return _PHRASES[v.constraint][1 if would else 0].format(a=a, b=b, t=v.time, x=v.location, y=v.to)
-
-
-_REPEATABLE = {"collision", "obstacle"}  # phrases that end "at {x} at step {t}" and can share a subject
+    return _phrase(v.constraint, would).format(a=a, b=b, t=v.time, x=v.location, y=v.to)
 
 
 def describe_violations(violations, would: bool = False) -> str:
@@ -46,7 +36,8 @@ def describe_violations(violations, would: bool = False) -> str:
     groups: dict[tuple, int] = {}
     for v in violations:
         key = (v.constraint, v.agents)
-        if v.constraint in _REPEATABLE and key in groups:
+        row = CONSTRAINT.get(v.constraint)
+        if row is not None and row.shares_subject and key in groups:
             clauses[groups[key]] += f" and at {v.location} at step {v.time}"
         else:
             groups[key] = len(clauses)

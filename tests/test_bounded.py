@@ -16,12 +16,12 @@ from conftest import ROOT, example, run_cli
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions
 from mmapf_ql.engine.bounded import choose, impossible, restrictions
-from mmapf_ql.engine.session import part
 from mmapf_ql.formats import load_instance
 from mmapf_ql.model import STAY, AgentPlan, Plan
 from mmapf_ql.program import Bounds, ProgramKey, window_size, windows
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.generate import query_instances
+from mmapf_ql.solver import QueryPart
 from mmapf_ql.windows import Restriction
 
 sys.path.insert(0, str(ROOT / "bench"))
@@ -96,7 +96,7 @@ def test_scenario1_questions(text, rule):
 
 
 def test_what_queries_rule_out():
-    parts = [part(parse_script(t)[0].statement) for t in
+    parts = [QueryPart.of(parse_script(t)[0].statement) for t in
              ("why does agent 1 visit 7", "why does agent 1 move from 11 to 7",
               "why does not agent 2 have a plan shorter than 5", "why does agent 2 visit 8 at 0")]
     found = restrictions(parts)

@@ -8,12 +8,12 @@ from __future__ import annotations
 import pytest
 
 from conftest import DATA, example
-from mmapf_ql.engine.session import part
 from mmapf_ql.formats import load_instance
-from mmapf_ql.program import GROUPS, ProgramKey
+from mmapf_ql.program import ProgramKey
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.types import ALL_RELEVANT
-from mmapf_ql.solver import GroundedProgram
+from mmapf_ql.solver import GroundedProgram, QueryPart
+from mmapf_ql.vocabulary import Group
 from mmapf_ql.windows import battery_reach
 
 # Each query is necessary on M1 (its hard program has no plan), so its relaxed program must break
@@ -37,7 +37,7 @@ def m1():
 
 
 def query_part(text: str):
-    return part(parse_script(text)[0].statement)
+    return QueryPart.of(parse_script(text)[0].statement)
 
 
 @pytest.mark.parametrize("text,relaxed", NECESSARY)
@@ -62,8 +62,8 @@ def test_hard_optimum_is_the_plain_encodings(m1, text):
 
 def test_every_group_relaxed_without_a_query(m1):
     """With nothing to break, the relaxed program's optimum is the hard one at penalty 0."""
-    fast = GroundedProgram(m1, ProgramKey(frozenset(GROUPS))).solve()
-    plain = GroundedProgram(m1, ProgramKey(frozenset(GROUPS), pruning=False)).solve()
+    fast = GroundedProgram(m1, ProgramKey(frozenset(Group))).solve()
+    plain = GroundedProgram(m1, ProgramKey(frozenset(Group), pruning=False)).solve()
     assert fast.cost == plain.cost and fast.cost[0] == 0
 
 

@@ -9,8 +9,9 @@ import pytest
 from conftest import LONG_SOLVE, example, run_cli
 from mmapf_ql.check import check_plan
 from mmapf_ql.formats import load_instance
-from mmapf_ql.program import GROUPS, ProgramKey
+from mmapf_ql.program import ProgramKey
 from mmapf_ql.solver import GroundedProgram, solve_instance
+from mmapf_ql.vocabulary import Group
 
 
 @pytest.mark.parametrize("name,soc,charges", [
@@ -34,7 +35,7 @@ def test_makespan_objective():
 def test_scenario6_has_no_plan_but_relaxed_programs_do():
     inst = load_instance(example("scenario6.toml"))
     assert solve_instance(inst).status == "unsatisfiable"
-    relaxed = GroundedProgram(inst, ProgramKey(frozenset(GROUPS) - {"obstacle"})).solve()
+    relaxed = GroundedProgram(inst, ProgramKey(frozenset(Group) - {Group.OBSTACLE})).solve()
     assert [v.to_json() for v in relaxed.violations] == [
         {"constraint": "collision", "agents": [1, 2], "time": 3, "location": 8}]
 

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from mmapf_ql.model import Cost, Plan, Violation
-
-OUTCOMES = ("alternative", "necessary", "no-solution", "solvable", "unknown")
-PROGRAMS = ("current-plan", "any-plan", "obstacles-hard", "obstacles-only")
+from mmapf_ql.model import LEAVE, Cost, Plan, Violation
+from mmapf_ql.vocabulary import Comparison, Outcome, ProgramKind, QueryId, Stop
 
 
 @dataclass
@@ -16,7 +14,7 @@ class Stats:
     models: int = 0
     seconds: float = 0.0
     optimal: bool = True  # false once a time limit (or the memory budget) cut a search
-    stopped: str = ""  # why: "time" or "memory"
+    stopped: Stop | None = None  # why
 
     def add(self, result) -> None:
         self.calls += 1
@@ -36,39 +34,39 @@ def plan_positions(plan: Plan) -> dict[str, list]:
 
 @dataclass(frozen=True)
 class Alternative:
-    comparison: str  # better | same | worse
+    comparison: Comparison
     cost: Cost
     plan: Plan
 
     def to_json(self) -> dict:
-        return {"comparison": self.comparison, "cost": self.cost.to_json(), "plan": plan_positions(self.plan),
+        return {"comparison": str(self.comparison), "cost": self.cost.to_json(), "plan": plan_positions(self.plan),
                 "charges": {str(p.agent): list(p.charges) for p in self.plan}}
 
 
 @dataclass(frozen=True)
 class Counterfactual:
-    program: str  # one of PROGRAMS
+    program: ProgramKind
     violations: tuple[Violation, ...]
     plan: Plan | None  # None: even the relaxed program has no answer set (or none was found in time)
     proven: bool = True  # False: the search stopped (time limit, memory budget) before it proved this
 
     def to_json(self) -> dict:
-        return {"program": self.program, "violations": [v.to_json() for v in self.violations],
+        return {"program": str(self.program), "violations": [v.to_json() for v in self.violations],
                 "plan": plan_positions(self.plan) if self.plan is not None else None}
 
 
 @dataclass
 class Answer:
     query: str  # the canonical sentence
-    type: str
-    outcome: str
+    type: QueryId
+    outcome: Outcome
     explanation: str = ""
     alternative: Alternative | None = None
     counterfactuals: list[Counterfactual] = field(default_factory=list)
     stats: Stats = field(default_factory=Stats)
     current: Plan | None = None  # the plan the query was asked about (for marking differences)
     solution: Plan | None = None  # QU: the plan that shows the instance is solvable
-    at_goal: str = "leave"  # the instance's goal rule: every plan and cost above is under it
+    at_goal: str = LEAVE  # the instance's goal rule: every plan and cost above is under it
 
     @property
     def optimal(self) -> bool:
@@ -76,11 +74,12 @@ class Answer:
 
     def to_json(self) -> dict:
         """SEMANTICS.md section 5's record; under the stay rule it also says so (``at_goal``), since
-        its plans and costs mean something else then."""
-        out = {"query": self.query, "type": self.type, "outcome": self.outcome,
+        its plans and costs mean something else then. The values are plain strings (SEMANTICS.md's),
+        whatever reads the record."""
+        out = {"query": self.query, "type": str(self.type), "outcome": str(self.outcome),
                "alternative": self.alternative.to_json() if self.alternative else None,
                "counterfactuals": [c.to_json() for c in self.counterfactuals],
                "explanation": self.explanation, "optimal": self.optimal, "stats": self.stats.to_json()}
-        if self.at_goal != "leave":
+        if self.at_goal != LEAVE:
             out["at_goal"] = self.at_goal
         return out

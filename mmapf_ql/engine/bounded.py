@@ -30,11 +30,12 @@ import logging
 import time
 from dataclasses import dataclass, replace
 
-from mmapf_ql.model import Instance, Name, Plan
-from mmapf_ql.model import Agent
-from mmapf_ql.program import CONSTRAINTS, OWN, Bounds, ProgramKey, grounding_size, triples_within, window_size, windows
-from mmapf_ql.query.types import QUERY_TYPES
+from mmapf_ql.constraints import GROUP, broken_by, own
+from mmapf_ql.model import Agent, Instance, Name, Plan
+from mmapf_ql.program import Bounds, ProgramKey, grounding_size, triples_within, window_size, windows
+from mmapf_ql.query.types import BY_TEMPLATE
 from mmapf_ql.solver import QueryPart, SolveResult
+from mmapf_ql.vocabulary import Group, Objective, Status, Stop, Strategy
 from mmapf_ql.windows import NONE, UNREACHABLE, Restriction, geometry
 
 log = logging.getLogger("mmapf_ql.bounded")
@@ -55,7 +56,7 @@ ALONE_TRIPLES = 60_000
 class HardProof:
     """What solving a hard program proved, for the relaxed programs of the same question."""
 
-    status: str  # the SolveResult status
+    status: Status
     must: frozenset[Name] = frozenset()  # agents that cannot keep their own constraints even alone
 
 
@@ -63,19 +64,19 @@ def restrictions(parts: list[QueryPart]) -> dict[Name, Restriction]:
     """What the query parts rule out for their agents before any solving."""
     out: dict[Name, Restriction] = {}
     for p in parts:
-        r = QUERY_TYPES[p.part.upper()].restriction(p.args)
+        r = BY_TEMPLATE[p.part].restriction(p.args)
         if r is not None:
             out[p.args[0]] = out.get(p.args[0], NONE) & r
     return out
 
 
-def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozenset[str] = frozenset()) -> bool:
+def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozenset[Group] = frozenset()) -> bool:
     """The agent cannot keep its query parts at all, even alone, as the relaxation allows: no
     tour within the horizon, or it cannot be anywhere but x at a time s it must not be at x."""
     g = geometry(instance)
-    crossings = None if "obstacle" in relaxed else 0
-    free_goal = "goal" in relaxed
-    tour = 0 if free_goal else g.tour(agent, crossings, "waypoint" not in relaxed, r)
+    crossings = None if Group.OBSTACLE in relaxed else 0
+    free_goal = Group.GOAL in relaxed
+    tour = 0 if free_goal else g.tour(agent, crossings, Group.WAYPOINT not in relaxed, r)
     if tour > instance.horizon:
         return True
     for s, x in r.absent:
@@ -89,9 +90,10 @@ def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozen
     return False
 
 
-def choose(instance: Instance) -> str:
-    """'horizon' or 'bounded', from the size of the horizon program's windows."""
-    return "horizon" if window_size(windows(instance, ProgramKey())) <= HORIZON_TRIPLES else "bounded"
+def choose(instance: Instance) -> Strategy:
+    """The horizon program or bounded ones, from the size of the horizon program's windows."""
+    small = window_size(windows(instance, ProgramKey())) <= HORIZON_TRIPLES
+    return Strategy.HORIZON if small else Strategy.BOUNDED
 
 
 class TooLarge(Exception):
@@ -112,7 +114,7 @@ class BoundedSearch:
     def proofs(self) -> dict[tuple, HardProof]:
         return self.session.pool.memo(self.instance, "proofs")
 
-    def solve(self, relaxed: frozenset[str], parts: list[QueryPart], fixed: Plan | None = None,
+    def solve(self, relaxed: frozenset[Group], parts: list[QueryPart], fixed: Plan | None = None,
               ties: int = 1, near: Plan | None = None, floor: int = 0, exact: bool = True) -> SolveResult:
         """``floor``: a proven lower bound on a hard program's objective; ``exact``: whether to try
         for the optimum at all (else only repair ``near``)."""
@@ -124,7 +126,7 @@ class BoundedSearch:
         return self.relaxed(relaxed, parts, ties, deadline)
 
     # ---- plumbing ------------------------------------------------------------------------
-    def _key(self, relaxed: frozenset[str], parts, bounds: Bounds | None = None,
+    def _key(self, relaxed: frozenset[Group], parts, bounds: Bounds | None = None,
              fixed: Plan | None = None) -> ProgramKey:
         found = sorted(restrictions(parts).items(), key=lambda kv: str(kv[0]))
         return replace(self.session.options.key(relaxed), bounds=bounds, fixed=fixed, restrictions=tuple(found))
@@ -171,15 +173,15 @@ class BoundedSearch:
         if not found:
             return result
         best = min(found, key=lambda r: r.plan.cost.key(self.session.options.objective))
-        return spent.final(replace(best, status="feasible", stopped=result.stopped))
+        return spent.final(replace(best, status=Status.FEASIBLE, stopped=result.stopped))
 
     def _stopped(self, parts, spent: _Spent, floor: int) -> SolveResult:
         """What is proven without a search: impossible query parts, or only the floor."""
         found = restrictions(parts)
         stuck = frozenset(a.id for a in self.instance.agents if impossible(self.instance, a, found.get(a.id, NONE)))
         if stuck:
-            return self._proved(parts, spent.final(SolveResult("unsatisfiable")), stuck)
-        return self._proved(parts, spent.final(SolveResult("unknown", bound=floor)), frozenset())
+            return self._proved(parts, spent.final(SolveResult(Status.UNSATISFIABLE)), stuck)
+        return self._proved(parts, spent.final(SolveResult(Status.UNKNOWN, bound=floor)), frozenset())
 
     def _exact(self, parts, deadline: float | None, near: Plan | None, floor: int, spent: _Spent) -> SolveResult:
         """Sum bounds (or a makespan bound) from the shortest tours upwards, until there is a
@@ -189,16 +191,16 @@ class BoundedSearch:
         found = restrictions(parts)
         stuck = frozenset(a.id for a in self.instance.agents if impossible(self.instance, a, found.get(a.id, NONE)))
         if stuck:  # some agent cannot keep its constraints at all
-            return self._proved(parts, spent.final(SolveResult("unsatisfiable")), stuck)
+            return self._proved(parts, spent.final(SolveResult(Status.UNSATISFIABLE)), stuck)
         total, longest = sum(lb.values()), max(lb.values())
-        makespan = self.session.options.objective == "makespan"
+        makespan = self.session.options.objective == Objective.MAKESPAN
         base = longest if makespan else total
         d = max(0, floor - base)
         known = base + d  # nothing costs less: a proven lower bound
         tries = 0
         while True:
             if _passed(deadline):
-                return spent.final(SolveResult("unknown", bound=known))
+                return spent.final(SolveResult(Status.UNKNOWN, bound=known))
             caps = {a: min(horizon, (longest if makespan else lb[a]) + d) for a in lb}
             full = all(c == horizon for c in caps.values())
             soc = None if makespan or full else total + d
@@ -206,17 +208,17 @@ class BoundedSearch:
                 result = spent.add(self._run(self._key(frozenset(), parts, Bounds(tuple(caps.items()), soc=soc)),
                                              parts, deadline, near=near))
             except TooLarge:
-                return spent.final(SolveResult("unknown", stopped="memory", bound=known))
+                return spent.final(SolveResult(Status.UNKNOWN, stopped=Stop.MEMORY, bound=known))
             if result.optimal:
                 result = replace(result, bound=result.plan.cost.key(self.session.options.objective)[0])
-            if result.status != "unsatisfiable" or full:
+            if result.status != Status.UNSATISFIABLE or full:
                 return self._proved(parts, spent.final(result), frozenset())
             known = base + d + 1
             tries += 1
             if tries == 2:  # two bounds without a plan: is it the asking agent alone?
                 alone = self._alone(parts, deadline, spent)
                 if alone:
-                    return self._proved(parts, spent.final(SolveResult("unsatisfiable")), alone)
+                    return self._proved(parts, spent.final(SolveResult(Status.UNSATISFIABLE)), alone)
             d = _widen(d)
 
     def _repair(self, parts, plan: Plan, deadline: float | None, spent: _Spent) -> SolveResult | None:
@@ -255,7 +257,7 @@ class BoundedSearch:
                 return None
             if result.found:
                 return result
-            if result.status != "unsatisfiable" or all(c == horizon for c in caps.values()):
+            if result.status != Status.UNSATISFIABLE or all(c == horizon for c in caps.values()):
                 return None
             slack += max(2, slack // 2)
         return None
@@ -277,7 +279,7 @@ class BoundedSearch:
                 result = spent.add(self._run(self._key(frozenset(), own), own, deadline, decide=True, instance=solo))
             except TooLarge:
                 continue
-            if result.status == "unsatisfiable":
+            if result.status == Status.UNSATISFIABLE:
                 out.add(agent)
         return frozenset(out)
 
@@ -286,10 +288,9 @@ class BoundedSearch:
         return result
 
     # ---- relaxed programs ------------------------------------------------------------------
-    def relaxed(self, relaxed: frozenset[str], parts, ties: int, deadline: float | None) -> SolveResult:
+    def relaxed(self, relaxed: frozenset[Group], parts, ties: int, deadline: float | None) -> SolveResult:
         table = {c: (w, p) for c, w, p in self.session.options.weights}
-        broken = [c for c, (group, _) in CONSTRAINTS.items() if group in relaxed]
-        if len({table[c][1] for c in broken}) > 1:  # penalties on several levels: no single budget
+        if len({table[c.name][1] for c in broken_by(relaxed)}) > 1:  # penalties on several levels: no single budget
             return self._run(self._key(relaxed, parts), parts, deadline, ties)
         proof = self.proofs.get(self._proof_key(parts))
         if proof is None:
@@ -299,7 +300,7 @@ class BoundedSearch:
         found = restrictions(parts)
         if budget.lower is None or any(impossible(self.instance, a, found.get(a.id, NONE), relaxed)
                                        for a in self.instance.agents):
-            return SolveResult("unsatisfiable")  # relaxing these constraints does not help
+            return SolveResult(Status.UNSATISFIABLE)  # relaxing these constraints does not help
         spent = _Spent()
         d = 0
         bounds = budget.first()
@@ -308,10 +309,10 @@ class BoundedSearch:
                 key = self._key(relaxed, parts, None if budget.full(bounds) else bounds)
                 result = spent.add(self._run(key, parts, deadline, ties))
             except TooLarge:
-                return spent.final(replace(spent.best or SolveResult("unknown"), stopped="memory"))
+                return spent.final(replace(spent.best or SolveResult(Status.UNKNOWN), stopped=Stop.MEMORY))
             if key.bounds is None:  # the horizon program: its answer is final
                 return spent.final(result)
-            if result.status == "unsatisfiable" or (result.optimal and budget.penalty(result) > budget.lower):
+            if result.status == Status.UNSATISFIABLE or (result.optimal and budget.penalty(result) > budget.lower):
                 spent.keep(result, budget)  # not yet as few violations as there can be
                 d = _widen(d)
                 bounds = budget.widened(bounds, d)
@@ -328,7 +329,7 @@ class _Budget:
     """One relaxed program's bounds, and what a penalty lets agents save by breaking their own
     constraints (a goal given up, a waypoint skipped, a short cut across obstacle cells)."""
 
-    def __init__(self, search: BoundedSearch, relaxed: frozenset[str], parts, proof: HardProof,
+    def __init__(self, search: BoundedSearch, relaxed: frozenset[Group], parts, proof: HardProof,
                  table: dict[str, tuple[int, int]]):
         self.instance, self.relaxed, self.must = search.instance, relaxed, proof.must
         self.objective = search.session.options.objective
@@ -336,12 +337,12 @@ class _Budget:
         self.g = geometry(self.instance)
         self.found = restrictions(parts)
         self.lb = search.tours(parts)
-        self.own_min = min((table[OWN[g]][0] for g in OWN if g in relaxed), default=None)
-        broken = [table[c][0] for c, (group, _) in CONSTRAINTS.items() if group in relaxed]
+        self.own_min = min((table[c.name][0] for c in own(relaxed)), default=None)
+        broken = [table[c.name][0] for c in broken_by(relaxed)]
         if self.must and self.own_min is None:
             self.lower = None
         else:
-            self.lower = max(min(broken) if proof.status == "unsatisfiable" else 0,
+            self.lower = max(min(broken) if proof.status == Status.UNSATISFIABLE else 0,
                              (self.own_min or 0) * len(self.must))
         self.crossings = self._crossings(self.lower or 0)
 
@@ -350,13 +351,15 @@ class _Budget:
 
     def _crossings(self, penalty: int) -> int:
         """How many obstacle cells a plan with this penalty can stand on."""
-        return penalty // self.table["obstacle"][0] if "obstacle" in self.relaxed else 0
+        if Group.OBSTACLE not in self.relaxed:
+            return 0
+        return penalty // min(self.table[c.name][0] for c in GROUP[Group.OBSTACLE].constraints)
 
     def floor(self, agent: Name, crossings: int) -> int:
         """The shortest plan an agent can have while it breaks its own relaxed constraints."""
-        if "goal" in self.relaxed:
+        if Group.GOAL in self.relaxed:
             return 0
-        return self.g.tour(self.instance.agent(agent), crossings, "waypoint" not in self.relaxed,
+        return self.g.tour(self.instance.agent(agent), crossings, Group.WAYPOINT not in self.relaxed,
                            self.found.get(agent, NONE))
 
     def _capped(self, caps: dict[Name, int]) -> tuple[tuple[Name, int], ...]:
@@ -388,7 +391,7 @@ class _Budget:
         cost = result.plan.cost
         need = {}
         for a in self.lb:
-            if self.objective == "makespan":
+            if self.objective == Objective.MAKESPAN:
                 need[a] = cost.makespan
             else:
                 others = sorted((saving[b] for b in self.lb if b != a), reverse=True)[:extra]
@@ -437,7 +440,7 @@ class _Spent:
             return
         key = (budget.penalty(result), result.plan.cost.key(budget.objective))
         if self._best_key is None or key < self._best_key:
-            self.best, self._best_key = replace(result, status="feasible"), key
+            self.best, self._best_key = replace(result, status=Status.FEASIBLE), key
 
     def final(self, result: SolveResult) -> SolveResult:
         return replace(result, models=self.models, seconds=self.seconds)

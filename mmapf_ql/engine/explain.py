@@ -8,76 +8,91 @@ explained by Π_w1 (obstacles hard) and Π_w2 (only obstacles relaxed).
 
 from __future__ import annotations
 
+from typing import Protocol
+
+from mmapf_ql.constraints import CONSTRAINT, CONSTRAINTS
 from mmapf_ql.engine.answer import Alternative, Answer, Counterfactual, Stats
 from mmapf_ql.engine.narrate import narrate
+from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.engine.revise import revise
-from mmapf_ql.engine.session import part
-from mmapf_ql.model import Cost, Plan, Violation
+from mmapf_ql.model import Cost, Instance, Plan, Violation
 from mmapf_ql.query.ast import Query
 from mmapf_ql.query.printer import print_query
 from mmapf_ql.query.semantic import check_query
 from mmapf_ql.query.types import ALL_RELEVANT
-
-# Which kinds of violation tell an engineer most, when several sets are equally minimal.
-_INFORMATIVE = ["collision", "swap", "slow_collision1", "slow_collision2", "min_battery", "obstacle",
-                "waypoint", "goal"]
+from mmapf_ql.solver import QueryPart, SolveResult
+from mmapf_ql.vocabulary import Comparison, Family, Group, Objective, Outcome, ProgramKind, QueryId, Status
 
 
-def compare(new: Cost, old: Cost, objective: str) -> str:
+class Asked(Protocol):
+    """What the algorithm needs of the state it is asked in (engine/session.py's Session)."""
+
+    instance: Instance
+    options: SessionOptions
+
+    def require_plan(self) -> Plan: ...
+
+    def kept_parts(self) -> list[QueryPart]: ...
+
+    def solve(self, relaxed: frozenset[Group], active: list[QueryPart], fixed: Plan | None = None,
+              ties: int = 1, near: Plan | None = None) -> SolveResult: ...
+
+
+def compare(new: Cost, old: Cost, objective: Objective) -> Comparison:
     a, b = new.key(objective), old.key(objective)
-    return "better" if a < b else "worse" if a > b else "same"
+    return Comparison.BETTER if a < b else Comparison.WORSE if a > b else Comparison.SAME
 
 
-def explain(session, query: Query) -> tuple[Answer, Plan | None]:
+def explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
     check_query(query, session.instance)
-    answer = Answer(print_query(query), query.type, "unknown", at_goal=session.instance.at_goal)
+    answer = Answer(print_query(query), query.type, Outcome.UNKNOWN, at_goal=session.instance.at_goal)
     stats = answer.stats
-    if query.type == "QU":
+    if query.type == QueryId.QU:
         _explain_unsat(session, answer, stats)
         answer.explanation = narrate(answer, query, session.options)
         return answer, None
     current = session.require_plan()
     answer.current = current
-    active = [*session.kept_parts(), part(query)]
+    active = [*session.kept_parts(), QueryPart.of(query)]
     hard = session.solve(frozenset(), active, near=current)
     stats.add(hard)
     alternative = None
-    if hard.found:
-        answer.outcome = "alternative"
+    if hard.plan is not None:
+        answer.outcome = Outcome.ALTERNATIVE
         answer.alternative = Alternative(compare(hard.plan.cost, current.cost, session.options.objective),
                                          hard.plan.cost, hard.plan)
         alternative = hard.plan
-    elif hard.status == "unsatisfiable":
-        answer.outcome = "necessary"
+    elif hard.status == Status.UNSATISFIABLE:
+        answer.outcome = Outcome.NECESSARY
         relevant = query.kind.relevant
-        if query.kind.family in ("wait", "charge"):
+        if query.kind.family in (Family.WAIT, Family.CHARGE):
             revised = revise(current, query)
             if revised is not None:
                 fixed = session.solve(relevant, active, fixed=revised)
                 stats.add(fixed)
-                answer.counterfactuals.append(Counterfactual("current-plan", fixed.violations, fixed.plan,
+                answer.counterfactuals.append(Counterfactual(ProgramKind.CURRENT_PLAN, fixed.violations, fixed.plan,
                                                              fixed.proven))
-        answer.counterfactuals += _minimal_sets(session, relevant, active, "any-plan", stats, query)
+        answer.counterfactuals += _minimal_sets(session, relevant, active, ProgramKind.ANY_PLAN, stats, query)
     answer.explanation = narrate(answer, query, session.options)
     return answer, alternative
 
 
-def _explain_unsat(session, answer: Answer, stats: Stats) -> None:
+def _explain_unsat(session: Asked, answer: Answer, stats: Stats) -> None:
     active = session.kept_parts()
     hard = session.solve(frozenset(), active)
     stats.add(hard)
     if hard.found:
-        answer.outcome, answer.solution = "solvable", hard.plan
-    elif hard.status == "unsatisfiable":
-        answer.outcome = "no-solution"
-        answer.counterfactuals += _minimal_sets(session, ALL_RELEVANT - {"obstacle"}, active,
-                                                "obstacles-hard", stats, None)
-        answer.counterfactuals += _minimal_sets(session, frozenset({"obstacle"}), active,
-                                                "obstacles-only", stats, None)
+        answer.outcome, answer.solution = Outcome.SOLVABLE, hard.plan
+    elif hard.status == Status.UNSATISFIABLE:
+        answer.outcome = Outcome.NO_SOLUTION
+        answer.counterfactuals += _minimal_sets(session, ALL_RELEVANT - {Group.OBSTACLE}, active,
+                                                ProgramKind.OBSTACLES_HARD, stats, None)
+        answer.counterfactuals += _minimal_sets(session, frozenset({Group.OBSTACLE}), active,
+                                                ProgramKind.OBSTACLES_ONLY, stats, None)
 
 
-def _minimal_sets(session, relaxed: frozenset[str], active, program: str, stats: Stats,
-                  query: Query | None) -> list[Counterfactual]:
+def _minimal_sets(session: Asked, relaxed: frozenset[Group], active: list[QueryPart], program: ProgramKind,
+                  stats: Stats, query: Query | None) -> list[Counterfactual]:
     """Up to ``ties`` distinct violation sets of the optimal answers (equal penalty and plan
     cost), most informative first; one solver call."""
     result = session.solve(relaxed, active, ties=session.options.ties)
@@ -91,6 +106,6 @@ def _minimal_sets(session, relaxed: frozenset[str], active, program: str, stats:
 
 def _informative(violations: tuple[Violation, ...], query: Query | None) -> tuple:
     about_agent = query is not None and any(query.agent in v.agents for v in violations)
-    kinds = min((_INFORMATIVE.index(v.constraint) for v in violations), default=len(_INFORMATIVE))
+    kinds = min((CONSTRAINT[v.constraint].rank for v in violations), default=len(CONSTRAINTS))
     first_time = min((v.time for v in violations if v.time is not None), default=1 << 30)
     return (not about_agent, kinds, len(violations), first_time)

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mmapf_ql.constraints import GROUP
 from mmapf_ql.engine.answer import Answer, Counterfactual
 from mmapf_ql.formats.plans import plan_table
 from mmapf_ql.model import Cost, Name, Plan, Violation
 from mmapf_ql.query.ast import Query
+from mmapf_ql.vocabulary import Comparison, Group, Objective, Outcome, ProgramKind, Stop
 from mmapf_ql.wording import describe_violations, join_clauses
 
-_GROUP_WORDS = {"collision": "collisions", "obstacle": "obstacles", "waypoint": "waypoints",
-                "goal": "goals", "battery": "the battery limit"}
+_QUALITY = {Comparison.SAME: "as good", Comparison.BETTER: "better", Comparison.WORSE: "worse"}
 _COST_WORDS = (("sum_of_costs", "sum of costs"), ("makespan", "makespan"), ("charges", "charges"))
 
 
@@ -19,12 +20,12 @@ def _consequences(cf: Counterfactual) -> str:
     return describe_violations(cf.violations, would=True)
 
 
-def _groups(relevant) -> str:
-    return join_clauses([_GROUP_WORDS[g] for g in sorted(relevant)])
+def _groups(relevant: frozenset[Group]) -> str:
+    return join_clauses([GROUP[g].words for g in sorted(relevant)])
 
 
-def _cost_change(new: Cost, old: Cost, objective: str) -> str:
-    order = _COST_WORDS if objective == "soc" else (_COST_WORDS[1], _COST_WORDS[2], _COST_WORDS[0])
+def _cost_change(new: Cost, old: Cost, objective: Objective) -> str:
+    order = _COST_WORDS if objective == Objective.SOC else (_COST_WORDS[1], _COST_WORDS[2], _COST_WORDS[0])
     for field, words in order:
         a, b = getattr(new, field), getattr(old, field)
         if a != b:
@@ -38,37 +39,37 @@ def narrate(answer: Answer, query: Query, options) -> str:
     agent = f"agent {query.agent}"
     stopped = _stopped(answer, options)
     match answer.outcome:
-        case "alternative":
+        case Outcome.ALTERNATIVE:
             alt = answer.alternative
-            quality = {"same": "as good", "better": "better", "worse": "worse"}[alt.comparison]
+            quality = _QUALITY[alt.comparison]
             change = _cost_change(alt.cost, answer.current.cost, options.objective)
             text = (f"Actually, {agent} does not have to {observation}. Here is an alternative plan that is "
                     f"{quality}{f' ({change})' if change else ''}.")
             if answer.optimal:
                 return text
-            if alt.comparison == "worse":
+            if alt.comparison == Comparison.WORSE:
                 return f"{text} A better one may exist: that this one is the best is not proven (the search stopped at {stopped})."
             return f"{text} So a plan at least as good exists; that none is better is not proven (the search stopped at {stopped})."
-        case "necessary":
+        case Outcome.NECESSARY:
             return _necessary(answer, query, f"{agent[0].upper()}{agent[1:]} has to {observation}", stopped)
-        case "solvable":
+        case Outcome.SOLVABLE:
             return "The instance has a solution; here is " + (
                 "an optimal plan." if answer.optimal else f"a plan (not proven optimal: the search stopped at {stopped}).")
-        case "no-solution":
+        case Outcome.NO_SOLUTION:
             return _no_solution(answer, stopped)
     return f"No answer: the search stopped at {stopped} before it found a plan or proved there is none."
 
 
 def _stopped(answer: Answer, options) -> str:
-    if answer.stats.stopped == "memory":
+    if answer.stats.stopped == Stop.MEMORY:
         return "the memory budget (the program it needed was too large to ground)"
     limit = options.time_limit
     return f"the time limit of {limit:g} s" if limit else "an interruption"
 
 
 def _necessary(answer: Answer, query: Query, subject: str, stopped: str) -> str:
-    current = [c for c in answer.counterfactuals if c.program == "current-plan"]
-    others = [c for c in answer.counterfactuals if c.program == "any-plan"]
+    current = [c for c in answer.counterfactuals if c.program == ProgramKind.CURRENT_PLAN]
+    others = [c for c in answer.counterfactuals if c.program == ProgramKind.ANY_PLAN]
     relaxed = _groups(query.kind.relevant)
     sentences = []
     if current:
@@ -102,8 +103,8 @@ def _necessary(answer: Answer, query: Query, subject: str, stopped: str) -> str:
 
 
 def _no_solution(answer: Answer, stopped: str) -> str:
-    hard = [c for c in answer.counterfactuals if c.program == "obstacles-hard"]
-    only = [c for c in answer.counterfactuals if c.program == "obstacles-only"]
+    hard = [c for c in answer.counterfactuals if c.program == ProgramKind.OBSTACLES_HARD]
+    only = [c for c in answer.counterfactuals if c.program == ProgramKind.OBSTACLES_ONLY]
     parts = []
     reasons = [c for c in hard if c.plan is not None]
     if reasons:

@@ -7,20 +7,21 @@ from dataclasses import dataclass, field, replace
 from mmapf_ql.errors import InputError
 from mmapf_ql.limits import is_whole
 from mmapf_ql.model import GOAL_RULES
-from mmapf_ql.program import CONSTRAINTS, DEFAULT_MEMORY_MB, DEFAULT_PRIORITY, OBJECTIVES, RAM_MB, ProgramKey
-from mmapf_ql.query.ast import STRATEGIES, SetOption
+from mmapf_ql.constraints import CONSTRAINT
+from mmapf_ql.program import DEFAULT_MEMORY_MB, OBJECTIVES, RAM_MB, ProgramKey, default_weights
+from mmapf_ql.query.ast import SetOption
+from mmapf_ql.vocabulary import Group, Objective, Strategy
 
 
 @dataclass(frozen=True)
 class SessionOptions:
-    objective: str = "soc"
+    objective: Objective = Objective.SOC
     time_limit: float | None = None  # seconds per solver call; None: prove optimality
-    weights: tuple[tuple[str, int, int], ...] = field(
-        default_factory=lambda: tuple((c, 1, DEFAULT_PRIORITY) for c in CONSTRAINTS))
+    weights: tuple[tuple[str, int, int], ...] = field(default_factory=default_weights)
     ties: int = 3  # equally minimal violation sets to report
     threads: int = 1  # more makes clingo a parallel portfolio: faster on hard programs, not deterministic
     keep: bool = True  # an alternative's constraint is kept and it becomes the current plan
-    strategy: str = "auto"  # auto | horizon | bounded: which programs answer (engine/bounded.py)
+    strategy: Strategy = Strategy.AUTO
     memory_limit: float | None = DEFAULT_MEMORY_MB  # megabytes one program may take (estimated before grounding)
 
     def __post_init__(self) -> None:
@@ -28,6 +29,7 @@ class SessionOptions:
         that nothing out of range reaches clingo's 32-bit integers or its thread limit."""
         if self.objective not in OBJECTIVES:
             raise InputError(f"the objective is {' or '.join(OBJECTIVES)}, not {self.objective!r}")
+        object.__setattr__(self, "objective", Objective(self.objective))  # from JSON or the CLI: a str
         limit = self.time_limit
         if limit is not None and (not _number(limit) or not 0 < limit <= MAX_TIME_LIMIT):
             raise InputError(f"a time limit is a number of seconds up to {MAX_TIME_LIMIT:g}, not {limit!r}")
@@ -42,9 +44,10 @@ class SessionOptions:
         if not _number(self.memory_limit) or not 1 <= self.memory_limit <= RAM_MB:
             raise InputError(f"the memory limit is a number of megabytes from 1 to {RAM_MB:,} (this machine's), "
                              f"not {self.memory_limit!r}")
-        if self.strategy not in STRATEGIES:
-            raise InputError(f"the strategy is {', '.join(STRATEGIES)}, not {self.strategy!r}")
-        if not isinstance(self.weights, tuple) or sorted(c for c, _, _ in self.weights) != sorted(CONSTRAINTS):
+        if self.strategy not in tuple(Strategy):
+            raise InputError(f"the strategy is {', '.join(Strategy)}, not {self.strategy!r}")
+        object.__setattr__(self, "strategy", Strategy(self.strategy))
+        if not isinstance(self.weights, tuple) or sorted(c for c, _, _ in self.weights) != sorted(CONSTRAINT):
             raise InputError("the weights must name each constraint once")
         for c, w, p in self.weights:
             if not is_whole(w, 1, MAX_WEIGHT):
@@ -59,7 +62,7 @@ class SessionOptions:
             case "time-limit":
                 return replace(self, time_limit=_number(value) and float(value) or None)
             case "objective":
-                return replace(self, objective=str(value))
+                return replace(self, objective=Objective(str(value)))
             case "ties":
                 return replace(self, ties=int(value))
             case "threads":
@@ -67,7 +70,7 @@ class SessionOptions:
             case "keep":
                 return replace(self, keep=value == "on")
             case "strategy":
-                return replace(self, strategy=str(value))
+                return replace(self, strategy=Strategy(str(value)))
             case "memory-limit":
                 return replace(self, memory_limit=value)
             case "at-goal":  # a rule of the instance, not an option: Session.set_option applies it
@@ -81,7 +84,7 @@ class SessionOptions:
                     for c, w, p in self.weights))
         raise InputError(f"unknown option {setting.option}")
 
-    def key(self, relaxed: frozenset[str] = frozenset(), pruning: bool = True) -> ProgramKey:
+    def key(self, relaxed: frozenset[Group] = frozenset(), pruning: bool = True) -> ProgramKey:
         # weights only matter where something is relaxed; sharing the hard program's key saves a grounding
         return ProgramKey(relaxed, self.objective, self.weights if relaxed else (), pruning)
 
@@ -95,8 +98,9 @@ class SessionOptions:
         return tuple(by_priority.get(p, 0) for p in sorted({p for _, _, p in self.weights}, reverse=True))
 
     def to_json(self) -> dict:
-        return {"objective": self.objective, "time_limit": self.time_limit, "ties": self.ties,
-                "threads": self.threads, "keep": self.keep, "strategy": self.strategy,
+        """Plain data (``show state`` prints it: a StrEnum's repr would show its class)."""
+        return {"objective": str(self.objective), "time_limit": self.time_limit, "ties": self.ties,
+                "threads": self.threads, "keep": self.keep, "strategy": str(self.strategy),
                 "memory_limit": self.memory_limit,
                 "weights": [list(entry) for entry in self.weights]}
 

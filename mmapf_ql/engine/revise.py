@@ -8,19 +8,20 @@ from __future__ import annotations
 
 from mmapf_ql.model import AgentPlan, Plan
 from mmapf_ql.query.ast import Query
+from mmapf_ql.vocabulary import Family, QueryId
 
 
 def _waits_to_drop(plan: Plan, q: Query) -> list[int]:
     """Times T whose wait (T → T+1 at x) the query says the agent should not make."""
     waits = [t for t, x in plan.waits(q.agent) if x == q.place]
     match q.type:
-        case "QW1":
+        case QueryId.QW1:
             return waits
-        case "QW2":
+        case QueryId.QW2:
             return [t for t in waits if t == q.time]
-        case "QW3":  # not at x at all of s..s+n: leave x one wait earlier, dropping those in the window
+        case QueryId.QW3:  # not at x at all of s..s+n: leave x one wait earlier, dropping those in the window
             return [t for t in waits if q.time <= t < q.time + q.count]
-        case "QW4":  # fewer than n waits in s..s+n-1: drop the last ones until n-1 remain
+        case QueryId.QW4:  # fewer than n waits in s..s+n-1: drop the last ones until n-1 remain
             window = [t for t in waits if q.time <= t < q.time + q.count]
             return window[max(0, q.count - 1):]
     return []
@@ -29,13 +30,13 @@ def _waits_to_drop(plan: Plan, q: Query) -> list[int]:
 def _charges_to_drop(plan: AgentPlan, q: Query) -> list[int]:
     times = list(plan.charges)
     match q.type:
-        case "QC1":
+        case QueryId.QC1:
             return [t for t in times if plan.path[t] == q.place]
-        case "QC2":
+        case QueryId.QC2:
             return [t for t in times if t == q.time]
-        case "QC3":
+        case QueryId.QC3:
             return [t for t in times if t == q.time and plan.path[t] == q.place]
-        case "QC4":  # fewer than m charges: drop the earliest until m-1 remain
+        case QueryId.QC4:  # fewer than m charges: drop the earliest until m-1 remain
             return times[:max(0, len(times) - q.count + 1)]
     return []
 
@@ -43,7 +44,7 @@ def _charges_to_drop(plan: AgentPlan, q: Query) -> list[int]:
 def revise(plan: Plan, q: Query) -> Plan | None:
     """The revised plan, or None when the current plan has nothing to drop for this query."""
     own = plan.of(q.agent)
-    if q.kind.family == "wait":
+    if q.kind.family == Family.WAIT:
         drop = set(_waits_to_drop(plan, q))
         if not drop:
             return None
@@ -51,7 +52,7 @@ def revise(plan: Plan, q: Query) -> Plan | None:
         new_index = {old: new for new, old in enumerate(kept)}
         charges = tuple(new_index[t] for t in own.charges if t in new_index and new_index[t] < len(kept) - 1)
         return plan.replace(AgentPlan(own.agent, tuple(own.path[t] for t in kept), charges))
-    if q.kind.family == "charge":
+    if q.kind.family == Family.CHARGE:
         drop = set(_charges_to_drop(own, q))
         if not drop:
             return None

@@ -22,6 +22,7 @@ from mmapf_ql.query import (Accept, Assume, Load, Query, Reset, SetOption, Show,
 from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.query.semantic import check_query
 from mmapf_ql.solver import Progress
+from mmapf_ql.vocabulary import Status
 
 
 @dataclass
@@ -104,7 +105,7 @@ class ScriptRunner:
                 out.text = f"assumed: {print_query(query)}"
                 if replaced:
                     out.text += f"\nthe current plan broke it; the new current plan:\n{plan_table(replaced)}"
-                elif session.current_status == "unsatisfiable":
+                elif session.current_status == Status.UNSATISFIABLE:
                     out.text += "\nno plan keeps it: there is no current plan now ('undo' takes it back)"
                 elif session.current_plan() is None:
                     out.text += ("\nno plan keeping it was found before the search stopped: there is no "

@@ -13,11 +13,14 @@ from mmapf_ql.errors import InputError
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.bounded import HORIZON_CONFLICTS, BoundedSearch, choose
+from mmapf_ql.engine.explain import explain
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.program import TRIPLE_BYTES, grounding_size, triples_within
 from mmapf_ql.query.ast import Query, SetOption
+from mmapf_ql.query.semantic import check_query
 from mmapf_ql.solver import GroundedProgram, ProgramPool, Progress, QueryPart, SolveResult
+from mmapf_ql.vocabulary import Group, QueryId, Status, Stop, Strategy
 from mmapf_ql.wording import describe_violation
 
 
@@ -31,10 +34,6 @@ class Step:
 
     query: Query
     previous: Plan | None
-
-
-def part(query: Query) -> QueryPart:
-    return QueryPart(query.kind.template, query.args)
 
 
 class Session:
@@ -56,7 +55,7 @@ class Session:
         self.given_plan: Plan | None = None
         self._current: Plan | None = None
         self._current_known = False
-        self.current_status = "unknown"  # how the current plan was found: given, optimal, feasible, ...
+        self.current_status = Status.UNKNOWN  # how the current plan came about
         if plan is not None:
             self.use_plan(plan)
 
@@ -66,7 +65,7 @@ class Session:
         return tuple(step.query for step in self.steps)
 
     def kept_parts(self) -> list[QueryPart]:
-        return [part(q) for q in self.kept]
+        return [QueryPart.of(q) for q in self.kept]
 
     def use_plan(self, plan: Plan) -> None:
         """Take a given plan as the current one; it must be a valid plan of the instance."""
@@ -78,7 +77,6 @@ class Session:
     def restore(self, given: Plan | None, steps: list[tuple[Query, Plan | None]], current: Plan | None) -> None:
         """The state a snapshot saved, trusted no more than user input: every plan must be a valid
         plan of the instance and every kept question must be about it."""
-        from mmapf_ql.query.semantic import check_query
         if given is not None:
             self.use_plan(given)
         for query, previous in steps:
@@ -97,7 +95,7 @@ class Session:
 
     def _set_current(self, plan: Plan | None) -> None:
         self._current, self._current_known = plan, True
-        self.current_status = "given" if plan is not None else "unsatisfiable"
+        self.current_status = Status.GIVEN if plan is not None else Status.UNSATISFIABLE
 
     def current_plan(self) -> Plan | None:
         """The plan queries are about: the given plan, else the optimum of Π (computed once per
@@ -113,7 +111,7 @@ class Session:
         plan = self.current_plan()
         if plan is not None:
             return plan
-        if self.current_status == "unsatisfiable":
+        if self.current_status == Status.UNSATISFIABLE:
             raise InputError("there is no current plan: the instance has no solution within the horizon; "
                              "ask 'why does the instance have no solution'")
         raise InputError(f"no plan was found within the time limit of {self.options.time_limit:g} s; "
@@ -152,9 +150,9 @@ class Session:
         of the new Π becomes the current plan (returned), or there is none when Π has no plan;
         otherwise the plan stays."""
         current = self.current_plan()
-        active = [*self.kept_parts(), part(query)]
+        active = [*self.kept_parts(), QueryPart.of(query)]
         check = self.solve(frozenset(), active, fixed=current) if current is not None else None
-        if check is not None and not check.found and check.status != "unsatisfiable":
+        if check is not None and not check.found and check.status != Status.UNSATISFIABLE:
             raise InputError("could not check the current plan against the assumption before the search "
                              f"stopped ({check.status}); nothing was assumed")
         broken = check is not None and not check.found
@@ -199,7 +197,7 @@ class Session:
         self.reset()
 
     # ---- solving -------------------------------------------------------------------------
-    def program(self, relaxed: frozenset[str]) -> GroundedProgram:
+    def program(self, relaxed: frozenset[Group]) -> GroundedProgram:
         """The horizon program, if it fits the memory limit: a clear refusal beats an OOM kill."""
         key = self.options.key(relaxed)
         size = grounding_size(self.instance, key)
@@ -210,23 +208,23 @@ class Session:
                              "shorten the horizon, or let the bounded programs answer (set strategy auto)")
         return self.pool.get(self.instance, key, self.options.threads)
 
-    def solve(self, relaxed: frozenset[str], active: list[QueryPart], fixed: Plan | None = None,
+    def solve(self, relaxed: frozenset[Group], active: list[QueryPart], fixed: Plan | None = None,
               ties: int = 1, near: Plan | None = None) -> SolveResult:
         if self._cancelled:
             raise Cancelled()
-        strategy = self.options.strategy if self.options.strategy != "auto" else self.strategy
-        if strategy == "bounded":
+        strategy = self.options.strategy if self.options.strategy != Strategy.AUTO else self.strategy
+        if strategy == Strategy.BOUNDED:
             result = self._solve_bounded(relaxed, active, fixed, ties, near)
         else:
             # auto, small floor: a relaxed program gets a fixed effort in the horizon program; one that
             # does not prove within it goes to the bounded search, which proves it in seconds
-            capped = self.options.strategy == "auto" and bool(relaxed) and fixed is None
+            capped = self.options.strategy == Strategy.AUTO and bool(relaxed) and fixed is None
             # a hard Π_h costs at least Π's optimum: once that is known, a plan reaching it is optimal
             floor = self._floor() if not relaxed and fixed is None and active != self.kept_parts() else None
             result = self._horizon(relaxed, active, fixed, ties, near, HORIZON_CONFLICTS if capped else None, floor)
-            if capped and not result.proven and not self._cancelled and result.status != "interrupted":
+            if capped and not result.proven and not self._cancelled and result.status != Status.INTERRUPTED:
                 result = self._solve_bounded(relaxed, active, fixed, ties, near)
-        if self._cancelled or result.status == "interrupted":
+        if self._cancelled or result.status == Status.INTERRUPTED:
             raise Cancelled()
         return result
 
@@ -255,12 +253,12 @@ class Session:
         kept = self.kept_parts()
         if not relaxed and fixed is None and active != kept:
             base = self._base()
-            if base.status == "unsatisfiable":
-                return SolveResult("unsatisfiable")
+            if base.status == Status.UNSATISFIABLE:
+                return SolveResult(Status.UNSATISFIABLE)
             floor = base.bound or 0
             # Π_h has Π's plans and fewer: where Π's optimum did not come within the time limit,
             # Π_h's would not either, and the time is better spent on a repair
-            exact = base.proven or base.stopped != "time"
+            exact = base.proven or base.stopped != Stop.TIME
         return self.bounded.solve(relaxed, active, fixed, ties, near, floor, exact)
 
     def interrupt(self) -> None:
@@ -275,15 +273,14 @@ class Session:
 
     def cached(self, query: Query) -> Answer | None:
         """The answer to ``query`` in the current state if it is known, without solving."""
-        if query.type != "QU" and not self._current_known:
+        if query.type != QueryId.QU and not self._current_known:
             return None
         hit = self._cache.get((query, self.kept, self._current, self.options))
         return hit[0] if hit else None
 
     def explain(self, query: Query) -> Answer:
         """Answer a query and, for an alternative, keep its constraint if the options say so."""
-        from mmapf_ql.engine.explain import explain
-        current = self.current_plan() if query.type != "QU" else self._current
+        current = self.current_plan() if query.type != QueryId.QU else self._current
         key = (query, self.kept, current, self.options)
         if key not in self._cache:
             self._cache[key] = explain(self, query)

@@ -15,6 +15,7 @@ from mmapf_ql.errors import InputError
 from mmapf_ql.lsp.documents import MAX_DOCUMENT_CHARS, Document
 from mmapf_ql.query import Assume, Load, Query
 from mmapf_ql.query.semantic import problems
+from mmapf_ql.vocabulary import QueryId
 
 log = logging.getLogger("mmapf_ql.lsp")
 DEBOUNCE_SECONDS = 0.3
@@ -71,7 +72,7 @@ def plan_hints(doc: Document) -> list[types.Diagnostic]:
     hints = []
     for step in doc.replay(solve=False):
         st = step.entry.statement
-        if not isinstance(st, Query) or st.type == "QU" or step.session is None:
+        if not isinstance(st, Query) or st.type == QueryId.QU or step.session is None:
             continue
         try:
             plan = step.output.answer.current if step.output and step.output.answer else step.session.current_plan()

@@ -96,8 +96,8 @@ async def _run(ls, doc: Document, work, title: str | None = None):
 
 def _solve_record(session, plan) -> dict:
     record = plan_to_json(plan) if plan is not None else {"plan": None, "charges": None}
-    return {**record, "cost": plan.cost.to_json() if plan else None, "status": session.current_status,
-            "optimal": session.current_status in ("optimal", "unsatisfiable")}
+    return {**record, "cost": plan.cost.to_json() if plan else None, "status": str(session.current_status),
+            "optimal": session.current_status.proven}
 
 
 def _state_record(session, plan) -> dict:

@@ -9,6 +9,7 @@ import xml.etree.ElementTree as ET
 from collections import Counter
 from itertools import groupby
 
+from mmapf_ql.constraints import CONSTRAINT, Drawing
 from mmapf_ql.model import INTRANSIT, AgentPlan, Instance, Name, Plan, Violation
 from mmapf_ql.picture.layout import Layout, Point
 from mmapf_ql.picture.svg import add, points
@@ -19,9 +20,9 @@ TITLE = 24  # pixels above the floor for the panel's caption
 AGENT_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f")
 OBSTACLE, CHARGING, SLOW, FREE, GRID_LINE = "#222222", "#f5c800", "#e0413a", "#ffffff", "#c8c8c8"
 VIOLATION = "#c8007a"  # magenta: apart from every agent colour, the slow red and the charging yellow
-DRAWN = frozenset({"collision", "swap", "slow_collision1", "slow_collision2", "obstacle", "min_battery", "goal",
-                   "waypoint"})
-"""The violations a picture can mark: each has a place on the floor."""
+DRAWN = frozenset(CONSTRAINT)
+"""The violations a picture can mark: each constraint's has a place on the floor (the plan
+checker's other findings, such as a plan beyond the horizon, have none)."""
 
 
 def agent_colour(instance: Instance, agent: Name) -> str:
@@ -187,30 +188,31 @@ class Panel:
     def _violation(self, g: ET.Element, v: Violation) -> None:
         ring = dict(fill="none", stroke=VIOLATION, stroke_width=3.5)
         step = f"step {v.time}"
-        if v.constraint == "collision":
+        drawing = CONSTRAINT[v.constraint].drawing
+        if drawing == Drawing.CELL:
             x, y = self.centre(v.location)
             add(g, "circle", cx=x, cy=y, r=CELL * 0.5 - 1, **ring)
             label = (x, y - CELL * 0.5 - 3, step)
-        elif v.constraint in ("swap", "slow_collision1", "slow_collision2"):
+        elif drawing == Drawing.EDGE:
             (x0, y0), (x1, y1) = self.centre(v.location), self.centre(v.to)
             x, y = (x0 + x1) / 2, (y0 + y1) / 2
             add(g, "ellipse", cx=x, cy=y, rx=abs(x1 - x0) / 2 + CELL * 0.4, ry=abs(y1 - y0) / 2 + CELL * 0.4, **ring)
             label = (x, y - abs(y1 - y0) / 2 - CELL * 0.4 - 3, step)
-        elif v.constraint == "obstacle":
+        elif drawing == Drawing.REMOVE:
             x, y = self.centre(v.location)
             r = CELL * 0.42
             for sx in (-1, 1):
                 add(g, "line", x1=x - r, y1=y - sx * r, x2=x + r, y2=y + sx * r, stroke=VIOLATION, stroke_width=5,
                     stroke_linecap="round")
             label = (x, y - CELL * 0.5 - 3, f"remove (step {v.time})")
-        elif v.constraint == "min_battery":
+        elif drawing == Drawing.BATTERY:
             x, y = self.centre(v.location)
             add(g, "rect", x=x - 11, y=y + 6, width=20, height=10, rx=2, fill="#fff", stroke=VIOLATION,
                 stroke_width=2)
             add(g, "rect", x=x + 9, y=y + 9, width=3, height=4, fill=VIOLATION)
             add(g, "circle", cx=x, cy=y, r=CELL * 0.5 - 1, stroke_dasharray="6 3", **ring)
             label = (x, y - CELL * 0.5 - 3, f"battery empty, step {v.time}")
-        else:  # goal, waypoint: a place the agent should have reached
+        else:  # Drawing.MISSED: a place the agent should have reached
             x, y = self.centre(v.location)
             add(g, "circle", cx=x, cy=y, r=CELL * 0.5 - 1, stroke_dasharray="6 3", **ring)
             label = (x, y - CELL * 0.5 - 3, f"{v.constraint} missed")

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from mmapf_ql.constraints import CONSTRAINTS
 from mmapf_ql.model import GOAL_RULES, Name
-
-STRATEGIES = ("auto", "horizon", "bounded")
-from mmapf_ql.program import CONSTRAINTS
 from mmapf_ql.query.types import QUERY_TYPES, QueryType
+from mmapf_ql.vocabulary import Objective, QueryId, Strategy
 
 
 @dataclass(frozen=True)
@@ -25,9 +24,9 @@ def _span() -> Span | None:
 
 @dataclass(frozen=True)
 class Query:
-    """One question; ``type`` is QW1..QU, the other fields are those the type uses."""
+    """One question; the fields besides ``type`` are those the type uses."""
 
-    type: str
+    type: QueryId
     agent: Name | None = None
     place: Name | None = None  # x (the edge's start for QP4/QP5)
     to: Name | None = None  # y
@@ -110,14 +109,14 @@ Statement = Query | Load | UsePlan | Assume | Accept | Undo | Reset | Show | Set
 
 OPTIONS = {  # option → (needs a constraint name, value kind, description)
     "time-limit": (False, "number", "seconds per solver call (0 for none); anytime search"),
-    "objective": (False, ("soc", "makespan"), "what optimal means: sum of costs or makespan"),
+    "objective": (False, tuple(Objective), "what optimal means: sum of costs or makespan"),
     "weight": (True, "int", "weight of a relaxed constraint's weak constraint"),
     "priority": (True, "int", "priority of a relaxed constraint's weak constraint"),
     "ties": (False, "int", "how many equally minimal violation sets to report"),
     "threads": (False, "int", "clingo solver threads"),
     "keep": (False, ("on", "off"), "keep an alternative's constraint and make it the current plan"),
     "at-goal": (False, GOAL_RULES, "after its plan an agent leaves the floor or stays on its goal"),
-    "strategy": (False, STRATEGIES, "which programs answer: chosen by size, the horizon program, or bounded ones"),
+    "strategy": (False, tuple(Strategy), "which programs answer: chosen by size, the horizon program, or bounded ones"),
     "memory-limit": (False, "number", "megabytes one program may take; a larger one is refused before grounding"),
 }
-CONSTRAINT_NAMES = tuple(CONSTRAINTS)
+CONSTRAINT_NAMES = tuple(c.name for c in CONSTRAINTS)

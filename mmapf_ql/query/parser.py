@@ -1,7 +1,8 @@
 """Parse scripts line by line into the AST, with errors that say what was expected, in words.
 
 The LALR parser is built once per process. A bad line becomes a QuerySyntaxError (line,
-column, the line with a caret) and the lines after it are still parsed.
+column, the line with a caret) and the lines after it are still parsed. Each query type's grammar
+rule is named by its template (query/types.py), and its pieces give the type's fields in order.
 """
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from functools import cache
+from typing import Any
 
 from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken, VisitError
@@ -18,6 +20,7 @@ from mmapf_ql.limits import too_large
 from mmapf_ql.model import Name
 from mmapf_ql.query.ast import (CONSTRAINT_NAMES, OPTIONS, Accept, Assume, Load, Query, Reset,
                                 SetOption, Show, Span, Statement, Undo, UsePlan)
+from mmapf_ql.query.types import BY_TEMPLATE
 from mmapf_ql.resources import grammar
 
 
@@ -48,56 +51,46 @@ def _span(meta, line: int) -> Span:
     return Span(line, meta.column, line, meta.end_column)
 
 
+@dataclass(frozen=True)
+class _Value:
+    """A piece of a question that carries one of its type's fields (an agent, a place, a time, a
+    count); the pieces come in the order of ``QueryType.fields``."""
+
+    value: Name
+
+
 class _ToAst(Transformer):
     def __init__(self, line: int):
         super().__init__()
         self.line = line
 
-    # pieces: each returns (field, value) pairs
-    def agent(self, children):
-        return [("agent", _name(children[-1]))]
+    def agent(self, children) -> _Value:
+        return _Value(_name(children[-1]))
 
-    def place_name(self, children):
-        return [("_name", _name(children[-1]))]
+    def place_name(self, children) -> _Value:
+        return _Value(_name(children[-1]))
 
-    def place(self, children):
-        return [("place", children[-1][0][1])]
-
-    def at_time(self, children):
-        return [("time", _int(children[-1]))]
-
-    def count(self, children):
-        return [("count", _int(children[0]))]
-
-    def length_bound(self, children):
+    def place(self, children) -> _Value:
         return children[-1]
 
-    def negation(self, children):
-        return []
+    def at_time(self, children) -> _Value:
+        return _Value(_int(children[-1]))
 
-    def time_word(self, children):
-        return []
+    at_step = at_time
 
-    def any_time(self, children):
-        return []
+    def count(self, children) -> _Value:
+        return _Value(_int(children[0]))
 
-    def _query(self, type_id: str, children, meta) -> Query:
-        fields: dict[str, object] = {}
-        names = []
-        for child in children:
-            if isinstance(child, list):
-                for key, value in child:
-                    if key == "_name":
-                        names.append(value)
-                    else:
-                        fields[key] = value
-            elif isinstance(child, Token) and child.type == "INT" and type_id == "QC2":
-                fields["time"] = _int(child)
-        if names:  # visit/move place names: x then y
-            fields["place"] = names[0]
-            if len(names) > 1:
-                fields["to"] = names[1]
-        return Query(type_id, span=_span(meta, self.line), **fields)
+    def length_bound(self, children) -> _Value:
+        return children[-1]
+
+    def __default__(self, data, children, meta):
+        """A query type's rule (named by its template): its pieces' values are its fields."""
+        kind = BY_TEMPLATE.get(data)
+        if kind is None:  # words that carry nothing (negation, time_word, any_time)
+            return super().__default__(data, children, meta)
+        fields: dict[str, Any] = dict(zip(kind.fields, (c.value for c in children if isinstance(c, _Value))))
+        return Query(kind.id, span=_span(meta, self.line), **fields)
 
     @v_args(meta=True)
     def query(self, meta, children):
@@ -135,12 +128,6 @@ class _ToAst(Transformer):
     @v_args(meta=True)
     def set(self, meta, children):
         return _set_option(children[1], children[2:], _span(meta, self.line))
-
-
-for _type_id in ("QW1", "QW2", "QW3", "QW4", "QC1", "QC2", "QC3", "QC4", "QP1", "QP2", "QP3", "QP4", "QP5",
-                 "QU"):
-    setattr(_ToAst, _type_id.lower(),
-            v_args(meta=True)(lambda self, meta, children, _id=_type_id: self._query(_id, children, meta)))
 
 
 def _string(tok: Token) -> str:

@@ -7,6 +7,7 @@ import difflib
 from mmapf_ql.errors import InputError
 from mmapf_ql.model import Instance, Name
 from mmapf_ql.query.ast import Query
+from mmapf_ql.vocabulary import QueryId
 
 
 class QueryError(InputError):
@@ -31,11 +32,11 @@ def problems(query: Query, instance: Instance) -> list[str]:
     for place in (query.place, query.to):
         if place is not None and not instance.has_vertex(place):
             out.append(f"unknown place {place}" + _suggest(place, instance.vertices))
-    if query.type in ("QP4", "QP5") and not out and (query.place, query.to) not in instance.edge_modes:
+    if query.type in (QueryId.QP4, QueryId.QP5) and not out and (query.place, query.to) not in instance.edge_modes:
         out.append(f"there is no edge from {query.place} to {query.to}")
     if query.time is not None and query.time > instance.horizon:
         out.append(f"time {query.time} is beyond the horizon {instance.horizon}")
-    if query.type in ("QW3", "QW4") and query.count is not None and query.count < 1:
+    if query.type in (QueryId.QW3, QueryId.QW4) and query.count is not None and query.count < 1:
         out.append("the number of steps must be at least 1")
     return out
 

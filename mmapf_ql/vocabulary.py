@@ -1,0 +1,118 @@
+"""The engine's words: each value that an answer record, an encoding or an editor spells the same
+way is a member of a StrEnum here, so code compares members, never bare strings.
+
+A StrEnum member is a ``str``: JSON, msgpack and f-strings write its value, which is the string of
+SEMANTICS.md (section 5 for the record) or the ASP name of the encodings. The tables built on these
+words are ``mmapf_ql.constraints`` (the constraint groups and their violations) and
+``mmapf_ql.query.types`` (the query catalogue).
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+
+class QueryId(StrEnum):
+    """The paper's 14 query types (SEMANTICS.md section 3)."""
+
+    QW1 = "QW1"
+    QW2 = "QW2"
+    QW3 = "QW3"
+    QW4 = "QW4"
+    QC1 = "QC1"
+    QC2 = "QC2"
+    QC3 = "QC3"
+    QC4 = "QC4"
+    QP1 = "QP1"
+    QP2 = "QP2"
+    QP3 = "QP3"
+    QP4 = "QP4"
+    QP5 = "QP5"
+    QU = "QU"
+
+
+class Family(StrEnum):
+    """What a query type asks about; the family decides the relevant constraints and whether the
+    current plan is revised (Π_c: waits and charges only)."""
+
+    WAIT = "wait"
+    CHARGE = "charge"
+    PATH = "path"
+    UNSAT = "unsat"
+
+
+class Group(StrEnum):
+    """The constraint groups a program relaxes (``relax/1`` in encodings/mmapf.lp)."""
+
+    COLLISION = "collision"
+    GOAL = "goal"
+    WAYPOINT = "waypoint"
+    OBSTACLE = "obstacle"
+    BATTERY = "battery"
+
+
+class Status(StrEnum):
+    """How a search ended (``SolveResult.status``), and how the current plan came about
+    (``Session.current_status``, the LSP's ``mmapf/solve`` record)."""
+
+    OPTIMAL = "optimal"
+    FEASIBLE = "feasible"  # a plan, not proven optimal: a time limit or a conflict cap cut the search
+    UNSATISFIABLE = "unsatisfiable"
+    UNKNOWN = "unknown"  # neither a plan nor a proof that there is none
+    INTERRUPTED = "interrupted"  # cancelled from outside (LSP $/cancelRequest, Ctrl-C)
+    GIVEN = "given"  # the current plan was given, not solved
+
+    @property
+    def proven(self) -> bool:
+        """Whether this is the program's answer: its optimum, or that it has none."""
+        return self in (Status.OPTIMAL, Status.UNSATISFIABLE)
+
+
+class Stop(StrEnum):
+    """What cut a search that is not proven."""
+
+    TIME = "time"
+    MEMORY = "memory"
+
+
+class Outcome(StrEnum):
+    """An answer's outcome (SEMANTICS.md sections 4-5)."""
+
+    ALTERNATIVE = "alternative"
+    NECESSARY = "necessary"
+    NO_SOLUTION = "no-solution"
+    SOLVABLE = "solvable"
+    UNKNOWN = "unknown"
+
+
+class Comparison(StrEnum):
+    """An alternative plan's cost against the current plan's."""
+
+    BETTER = "better"
+    SAME = "same"
+    WORSE = "worse"
+
+
+class ProgramKind(StrEnum):
+    """The program a counterfactual comes from: Π_c (the current plan revised), Π_w (any plan),
+    and QU's Π_w1 (obstacles kept hard) and Π_w2 (only obstacles relaxed)."""
+
+    CURRENT_PLAN = "current-plan"
+    ANY_PLAN = "any-plan"
+    OBSTACLES_HARD = "obstacles-hard"
+    OBSTACLES_ONLY = "obstacles-only"
+
+
+class Objective(StrEnum):
+    """What optimal means (encodings/objective_<name>.lp), before the number of charges."""
+
+    SOC = "soc"  # the sum of plan lengths
+    MAKESPAN = "makespan"  # the longest plan
+
+
+class Strategy(StrEnum):
+    """Which programs answer (engine/bounded.py): chosen by the floor's size, or forced."""
+
+    AUTO = "auto"
+    HORIZON = "horizon"  # one program per relaxation, every agent wherever the horizon lets it be
+    BOUNDED = "bounded"  # cost-bounded programs, proven exact
