@@ -29,12 +29,14 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, replace
+from typing import Protocol
 
 from mmapf_ql.constraints import GROUP, broken_by, own
+from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Agent, Instance, Name, Plan
 from mmapf_ql.program import Bounds, ProgramKey, grounding_size, triples_within, window_size, windows
 from mmapf_ql.query.types import BY_TEMPLATE
-from mmapf_ql.solver import QueryPart, SolveResult
+from mmapf_ql.solver import ProgramPool, Progress, QueryPart, SolveResult
 from mmapf_ql.vocabulary import Group, Objective, Status, Stop, Strategy
 from mmapf_ql.windows import NONE, UNREACHABLE, Restriction, geometry
 
@@ -100,10 +102,19 @@ class TooLarge(Exception):
     """A program whose windows exceed the memory budget."""
 
 
+class Searched(Protocol):
+    """What the searches need of their session (engine/session.py's Session)."""
+
+    instance: Instance
+    options: SessionOptions
+    pool: ProgramPool
+    progress: Progress | None
+
+
 class BoundedSearch:
     """The searches of one session; ``Session.solve`` hands them its programs."""
 
-    def __init__(self, session):
+    def __init__(self, session: Searched):
         self.session = session
 
     @property
@@ -160,7 +171,9 @@ class BoundedSearch:
         spent = _Spent()
         limit = self.session.options.time_limit
         early = near is not None and limit is not None and exact  # with a time limit, have an answer first
-        repaired = self._repair(parts, near, _deadline(limit / 4), spent) if early else None
+        repaired = None
+        if near is not None and limit is not None and exact:
+            repaired = self._repair(parts, near, _deadline(limit / 4), spent)
         if exact or near is None:
             result = self._exact(parts, deadline, near, floor, spent)
         else:
