@@ -112,7 +112,6 @@ CONSTRAINTS: tuple[Constraint, ...] = tuple(c for g in GROUPS for c in g.constra
 """Every violation the encodings derive, in the order of the default weights (options, snapshots)."""
 CONSTRAINT: dict[str, Constraint] = {c.name: c for c in CONSTRAINTS}
 BY_ATOM: dict[str, Constraint] = {c.atom: c for c in CONSTRAINTS}
-GROUP_OF: dict[str, Group] = {c.name: g.group for g in GROUPS for c in g.constraints}
 
 
 def relevant(family: Family) -> frozenset[Group]:
@@ -125,6 +124,6 @@ def broken_by(relaxed: frozenset[Group]) -> list[Constraint]:
     return [c for g in GROUPS if g.group in relaxed for c in g.constraints]
 
 
-def own(relaxed: frozenset[Group]) -> list[Constraint]:
+def broken_alone(relaxed: frozenset[Group]) -> list[Constraint]:
     """Of those, the ones an agent commits on its own (no other agent involved)."""
     return [c for g in GROUPS if g.group in relaxed and g.own for c in g.constraints]

@@ -31,7 +31,7 @@ import time
 from dataclasses import dataclass, replace
 from typing import Protocol
 
-from mmapf_ql.constraints import GROUP, broken_by, own
+from mmapf_ql.constraints import GROUP, broken_alone, broken_by
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Agent, Instance, Name, Plan
 from mmapf_ql.program import Bounds, ProgramKey, grounding_size, triples_within, window_size, windows
@@ -350,7 +350,7 @@ class _Budget:
         self.g = geometry(self.instance)
         self.found = restrictions(parts)
         self.lb = search.tours(parts)
-        self.own_min = min((table[c.name][0] for c in own(relaxed)), default=None)
+        self.own_min = min((table[c.name][0] for c in broken_alone(relaxed)), default=None)
         broken = [table[c.name][0] for c in broken_by(relaxed)]
         if self.must and self.own_min is None:
             self.lower = None

@@ -8,7 +8,7 @@ rule is named by its template (query/types.py), and its pieces give the type's f
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from typing import Any
 
@@ -94,8 +94,7 @@ class _ToAst(Transformer):
 
     @v_args(meta=True)
     def query(self, meta, children):
-        q = children[0]
-        return Query(q.type, q.agent, q.place, q.to, q.time, q.count, span=_span(meta, self.line))
+        return replace(children[0], span=_span(meta, self.line))
 
     @v_args(meta=True)
     def load(self, meta, children):
