@@ -223,11 +223,6 @@ class GroundedProgram:
         """One clingo search: the optimum (``ties`` of them with different violations), the first
         model (``decide``), or the best model within ``opt_mode``'s bound and ``conflicts``."""
         started = time.perf_counter()
-        # Unsatisfiable-core optimisation proves optima fastest (2-3x on M2/M3); branch-and-bound
-        # finds good plans early, which is what a time-limited anytime search reports, and what a
-        # search bounded by costs already known needs.
-        anytime = time_limit and not self._prove
-        self.ctl.configuration.solver.opt_strategy = "bb,lin" if anytime or opt_mode else "usc"
         enumerate_ties = ties > 1 and not decide
         self.ctl.configuration.solve.opt_mode = (opt_mode or "ignore" if decide else
                                                  "optN" if enumerate_ties else opt_mode or "opt")
@@ -243,6 +238,8 @@ class GroundedProgram:
                 if len(best.optimal) == 1:  # the first proven optimum represents the answer
                     best.symbols, best.cost = best.optimal[0], list(model.cost)
                 return len(best.optimal) < ties
+            if best.symbols and list(model.cost) >= best.cost:  # a later phase's first plans
+                return True
             best.symbols, best.cost = model.symbols(shown=True), list(model.cost)
             if floor is not None and best.cost <= list(floor):
                 best.floored = True
@@ -251,20 +248,12 @@ class GroundedProgram:
                 progress(best.models, best.cost, time.perf_counter() - started)
             return True
 
-        with self.ctl.solve(assumptions=assumptions, on_model=on_model, async_=True) as handle:
-            with self._lock:
-                self._handle = handle
-            try:
-                finished = _wait(handle, time_limit)
-                if not finished:
-                    handle.cancel()
-                result = handle.get()
-            except KeyboardInterrupt:  # Ctrl-C: stop clingo too, then let the caller report it
-                handle.cancel()
-                raise
-            finally:
-                with self._lock:
-                    self._handle = None
+        deadline = started + time_limit if time_limit else None
+        for strategy, share in _phases(bool(opt_mode), bool(time_limit) and not self._prove):
+            limit = None if deadline is None else max(0.0, deadline - time.perf_counter()) * share
+            finished, result = self._run(strategy, assumptions, on_model, limit)
+            if finished:
+                break
         seconds = time.perf_counter() - started
         if best.models == 0:
             if result.unsatisfiable:
@@ -282,6 +271,25 @@ class GroundedProgram:
         plan, violations = self._decode(best.symbols)
         others = tuple(self._decode(symbols) for symbols in best.optimal[1:])
         return SolveResult(status, plan, violations, tuple(best.cost), best.models, seconds, others)
+
+    def _run(self, strategy: str, assumptions: list[int], on_model: Callable[[clingo.Model], bool],
+             time_limit: float | None) -> tuple[bool, clingo.SolveResult]:
+        """One clingo solve call: whether it finished within ``time_limit``, and its result."""
+        self.ctl.configuration.solver.opt_strategy = strategy
+        with self.ctl.solve(assumptions=assumptions, on_model=on_model, async_=True) as handle:
+            with self._lock:
+                self._handle = handle
+            try:
+                finished = _wait(handle, time_limit)
+                if not finished:
+                    handle.cancel()
+                return finished, handle.get()
+            except KeyboardInterrupt:  # Ctrl-C: stop clingo too, then let the caller report it
+                handle.cancel()
+                raise
+            finally:
+                with self._lock:
+                    self._handle = None
 
     def interrupt(self, owner: object = None) -> None:
         """Stop the running solve from another thread (LSP $/cancelRequest), only if ``owner``
@@ -342,9 +350,26 @@ class GroundedProgram:
         return {c: (w, p) for c, w, p in (self.key.weights or default_weights())}
 
 
+PROOF_SHARE = 0.5
+"""Under a time limit, the share of it that the proof-oriented search gets before
+branch-and-bound spends the rest on the best plan it can find (the anytime answer)."""
+
+
+def _phases(bounded: bool, anytime: bool) -> tuple[tuple[str, float], ...]:
+    """The searches of one solve, each with its share of the time left. Unsatisfiable-core
+    optimisation proves optima fastest (2-3x on M2/M3, and 5-20x on generated M2-sized floors'
+    relaxed programs); branch-and-bound finds good plans early, which is what an anytime answer
+    reports and what a search bounded by costs already known needs."""
+    if bounded:
+        return (("bb,lin", 1.0),)
+    if anytime:
+        return (("usc", PROOF_SHARE), ("bb,lin", 1.0))
+    return (("usc", 1.0),)
+
+
 def _wait(handle: clingo.SolveHandle, time_limit: float | None) -> bool:
     """Wait for the search in short slices, so Ctrl-C is noticed; False when the limit ran out."""
-    deadline = time.perf_counter() + time_limit if time_limit else None
+    deadline = time.perf_counter() + time_limit if time_limit is not None else None
     while True:
         step = 0.2 if deadline is None else max(0.0, min(0.2, deadline - time.perf_counter()))
         if handle.wait(step):

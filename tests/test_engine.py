@@ -283,6 +283,21 @@ def test_time_limit_reports_not_optimal():
         assert check_plan(session.instance, plan_from_json(record["alternative"])) == []
 
 
+def test_a_time_limit_not_reached_searches_as_no_limit_does():
+    """The proof-oriented search runs first under a time limit too: branch-and-bound, which a
+    limit used to switch to, enumerated 50-60 plans here where the cores need 2-3 (and on
+    generated floors took 5-20x longer to prove the same relaxed programs)."""
+    questions = ["why does not agent 2 have a plan shorter than 16", "why does agent 1 charge at 13"]
+    runs = []
+    for limit in (None, 600.0):
+        session = Session(load_instance(example("m2.toml")), options=SessionOptions(time_limit=limit, keep=False))
+        session.current_plan()
+        runs.append([(r["outcome"], r["optimal"], r["alternative"], r["stats"]["models"])
+                     for r in (ask(session, q) for q in questions)])
+    assert runs[0] == runs[1]
+    assert all(models <= 5 for *_, models in runs[1])
+
+
 def test_time_limit_without_any_plan_is_a_clear_error():
     session = Session(load_instance(example("m3.toml")), options=SessionOptions(time_limit=0.001, keep=False))
     out = list(ScriptRunner(example("."), session).run("why does agent 1 visit 25\n"))[0]
