@@ -186,6 +186,32 @@ def cmd_parse(args: argparse.Namespace) -> int:
     return EXIT_FAIL if failed else EXIT_OK
 
 
+def cmd_fmt(args: argparse.Namespace) -> int:
+    """Rewrite scripts in canonical form, as black and ruff do: ``--check`` only says which files
+    would change (exit 1); a file with a line that does not parse is left alone (exit 2)."""
+    from mmapf_ql.query.formatting import format_script
+
+    status = EXIT_OK
+    for path in args.scripts:
+        text, name, _ = read_script(path)
+        formatted = format_script(text, name)
+        if formatted.errors:
+            for error in formatted.errors:
+                print(f"mmapf-ql: {error}", file=sys.stderr)
+            status = EXIT_INPUT
+            continue
+        if path == "-":
+            sys.stdout.write(formatted.text)
+        elif formatted.changed(text):
+            if args.check:
+                print(f"would reformat {path}")
+                status = max(status, EXIT_FAIL)
+            else:
+                write_atomic(path, formatted.text)
+                print(f"reformatted {path}")
+    return status
+
+
 def _session_options(args: argparse.Namespace):
     from mmapf_ql.engine.options import SessionOptions
     return SessionOptions(objective=args.objective, time_limit=args.time_limit or None, ties=args.ties,
@@ -453,6 +479,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("script", help="a .mmq script, or - for standard input")
     p.add_argument("--json", action="store_true", help="one JSON object per statement")
     p.set_defaults(run=cmd_parse)
+
+    p = sub.add_parser("fmt", help="rewrite scripts in canonical form (comments and blank lines kept)")
+    p.add_argument("scripts", nargs="+", metavar="SCRIPT", help=".mmq scripts, or - (standard input to output)")
+    p.add_argument("--check", action="store_true", help="change nothing; exit 1 if a script would change")
+    p.set_defaults(run=cmd_fmt)
 
     p = sub.add_parser("render", help="draw an instance and a plan as SVG, or animate a plan as HTML")
     _instance_args(p)

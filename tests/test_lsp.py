@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import asyncio
-import sys
 
 import pytest
 import pytest_lsp
 from lsprotocol import types
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 
 from conftest import EXAMPLES, LONG_SOLVE
+from lsp_helpers import SERVER, diagnostics_for, open_doc, plain, request
 
 SCENARIO = f'''# the paper's Scenarios 1 and 2
 load "{EXAMPLES / "scenario1.toml"}"
@@ -22,7 +22,7 @@ why does agent wait at 8
 '''
 
 
-@pytest_lsp.fixture(config=ClientServerConfig(server_command=[sys.executable, "-m", "mmapf_ql", "serve"]))
+@pytest_lsp.fixture(config=SERVER)
 async def client(lsp_client: LanguageClient):
     await lsp_client.initialize_session(types.InitializeParams(capabilities=types.ClientCapabilities(
         window=types.WindowClientCapabilities(work_done_progress=True))))
@@ -30,41 +30,13 @@ async def client(lsp_client: LanguageClient):
     await lsp_client.shutdown_session()
 
 
-@pytest_lsp.fixture(config=ClientServerConfig(server_command=[sys.executable, "-m", "mmapf_ql", "serve"]))
+@pytest_lsp.fixture(config=SERVER)
 async def picture_client(lsp_client: LanguageClient):
     """A client that renders Markdown images from file: URIs, as VS Code does, and says so."""
     await lsp_client.initialize_session(types.InitializeParams(capabilities=types.ClientCapabilities(),
                                                                initialization_options={"pictures": True}))
     yield
     await lsp_client.shutdown_session()
-
-
-def plain(value):
-    """The client hands custom results back as namedtuples; compare them as JSON values."""
-    if hasattr(value, "_asdict"):
-        return {k: plain(v) for k, v in value._asdict().items()}
-    if isinstance(value, (list, tuple)):
-        return [plain(v) for v in value]
-    return value
-
-
-async def request(client: LanguageClient, method: str, params: dict):
-    return plain(await client.protocol.send_request_async(method, params))
-
-
-def open_doc(client: LanguageClient, text: str, name: str = "s.mmq") -> str:
-    uri = (EXAMPLES / name).as_uri()
-    client.text_document_did_open(types.DidOpenTextDocumentParams(
-        text_document=types.TextDocumentItem(uri=uri, language_id="mmapf-ql", version=1, text=text)))
-    return uri
-
-
-async def diagnostics_for(client: LanguageClient, uri: str, want=lambda ds: True, tries: int = 40):
-    for _ in range(tries):
-        if uri in client.diagnostics and want(client.diagnostics[uri]):
-            return client.diagnostics[uri]
-        await asyncio.sleep(0.25)
-    raise AssertionError(f"no matching diagnostics for {uri}: {client.diagnostics.get(uri)}")
 
 
 @pytest.mark.asyncio

@@ -5,21 +5,27 @@ from __future__ import annotations
 from pathlib import Path
 
 from mmapf_ql.errors import InputError
+from mmapf_ql.formats.definitions import InstanceSource
 from mmapf_ql.model import Instance
 
 
 def load_instance(path: str | Path, **movingai_options) -> Instance:
+    return read_instance(path, **movingai_options).instance
+
+
+def read_instance(path: str | Path, **movingai_options) -> InstanceSource:
+    """The instance and where its files define its agents and places (for editors)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"instance file not found: {path}", file=str(path))
     suffix = path.suffix.lower()
     if suffix == ".toml":
-        from mmapf_ql.formats.warehouse_toml import load_toml
-        return load_toml(path)
+        from mmapf_ql.formats.warehouse_toml import read_toml
+        return read_toml(path)
     if suffix == ".lp":
-        from mmapf_ql.formats.asp_facts import load_facts
-        return load_facts(path)
+        from mmapf_ql.formats.asp_facts import read_facts
+        return read_facts(path)
     if suffix == ".map":
-        from mmapf_ql.formats.movingai import load_movingai
-        return load_movingai(path, **movingai_options)
+        from mmapf_ql.formats.movingai import read_movingai
+        return read_movingai(path, **movingai_options)
     raise InputError(f"unknown instance format {suffix!r}: use .toml, .lp or .map (+ .scen)", file=str(path))

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from mmapf_ql.errors import InputError, caret
 from mmapf_ql.files import read_text
+from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location
 from mmapf_ql.limits import MAX_VERTICES, too_large
 from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, Agent, Edge, Grid, Instance, Name, parse_name
 
@@ -154,11 +155,19 @@ class FactReader:
 
 
 def load_facts(path: Path) -> Instance:
-    text = read_text(path, "instance file")
-    return parse_facts(text, str(path), path.stem)
+    return read_facts(path).instance
+
+
+def read_facts(path: Path) -> InstanceSource:
+    """The instance, and the facts that define its agents (agent/1) and places (vertex/1)."""
+    return facts_source(read_text(path, "instance file"), str(path), path.stem)
 
 
 def parse_facts(text: str, file: str = "<facts>", name: str = "") -> Instance:
+    return facts_source(text, file, name).instance
+
+
+def facts_source(text: str, file: str = "<facts>", name: str = "") -> InstanceSource:
     reader = FactReader(text, file)
     consts: dict[str, int] = {}
     facts: dict[str, list[tuple]] = {p: [] for p in VOCABULARY}
@@ -219,9 +228,15 @@ def parse_facts(text: str, file: str = "<facts>", name: str = "") -> Instance:
     note = _GRID_NOTE.search(text)
     grid = Grid(int(note.group(1)), int(note.group(2))) if note else None
     from mmapf_ql.formats.validate import validate
-    return validate(Instance(vertices, tuple(edges), frozenset(singles["obstacle"]),
-                             frozenset(singles["charging"]), tuple(agents), consts["t"], consts["b"],
-                             grid, name, _goal_rule(facts["at_goal"], bad)), file)
+    instance = validate(Instance(vertices, tuple(edges), frozenset(singles["obstacle"]),
+                                 frozenset(singles["charging"]), tuple(agents), consts["t"], consts["b"],
+                                 grid, name, _goal_rule(facts["at_goal"], bad)), file)
+
+    def at(pred: str, value: Name) -> Location:
+        tok = where[(pred, value)]
+        return Location(file, tok.line, tok.col, tok.col + len(tok.text))
+    return InstanceSource(instance, Definitions({a.id: at("agent", a.id) for a in agents},
+                                                {v: at("vertex", v) for v in vertices}, files=(file,)))
 
 
 def _goal_rule(facts: list[tuple], bad) -> str:

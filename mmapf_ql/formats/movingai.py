@@ -16,6 +16,7 @@ from pathlib import Path
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_text
 from mmapf_ql.limits import MAX_HORIZON
+from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location, MapRow
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.formats.validate import validate
 from mmapf_ql.model import STAY, Agent, Grid, Instance
@@ -28,20 +29,31 @@ TERRAIN = {".": "free", "G": "free", "@": "obstacle", "O": "obstacle", "T": "obs
 class _Map:
     grid: Grid
     cells: dict[str, set[int]]  # terrain kind (TERRAIN's values) → its cell ids
+    rows: tuple[MapRow, ...]
 
 
 def load_movingai(path: Path, scen: str | Path | None = None, agents: int = 2,
                   horizon: int | None = None, max_battery: int | None = None,
                   charging: tuple[int, ...] = (), at_goal: str = STAY) -> Instance:
+    return read_movingai(path, scen, agents, horizon, max_battery, charging, at_goal).instance
+
+
+def read_movingai(path: Path, scen: str | Path | None = None, agents: int = 2,
+                  horizon: int | None = None, max_battery: int | None = None,
+                  charging: tuple[int, ...] = (), at_goal: str = STAY) -> InstanceSource:
+    """The instance, and where its agents (scenario lines) and cells (map lines) are."""
     terrain = _read_map(path)
     grid = terrain.grid
     floor = build_floor(grid.rows, grid.cols, terrain.cells["obstacle"], set(charging),
                         terrain.cells["swamp"], terrain.cells["water"])
     battery = max_battery if max_battery is not None else 2 * (grid.rows + grid.cols)
-    chosen, longest = _read_scenario(_scenario_path(path, scen), grid, agents, battery)
-    return validate(Instance(floor.vertices, floor.edges, floor.obstacles, floor.charging, chosen,
-                             horizon if horizon is not None else 2 * longest + 2, battery, floor.grid,
-                             path.stem, at_goal), str(path))
+    scen_path = _scenario_path(path, scen)
+    chosen, longest, lines = _read_scenario(scen_path, grid, agents, battery)
+    instance = validate(Instance(floor.vertices, floor.edges, floor.obstacles, floor.charging, chosen,
+                                 horizon if horizon is not None else 2 * longest + 2, battery, floor.grid,
+                                 path.stem, at_goal), str(path))
+    agents_at = {a.id: Location(str(scen_path), line) for a, line in zip(chosen, lines)}
+    return InstanceSource(instance, Definitions(agents_at, rows=terrain.rows, files=(str(path), str(scen_path))))
 
 
 def _read_map(path: Path) -> _Map:
@@ -70,7 +82,7 @@ def _read_map(path: Path) -> _Map:
                 raise InputError(f"unknown map character {char!r} (the terrains are {''.join(TERRAIN)})",
                                  file=str(path), line=i + 1 + r, column=c)
             cells[TERRAIN[char]].add((r - 1) * width + c)
-    return _Map(Grid(height, width), cells)
+    return _Map(Grid(height, width), cells, tuple(MapRow(str(path), i + 1 + r, row) for r, row in enumerate(rows, 1)))
 
 
 def _scenario_path(path: Path, scen: str | Path | None) -> Path:
@@ -85,11 +97,14 @@ def _scenario_path(path: Path, scen: str | Path | None) -> Path:
 _FIELDS = "bucket, map, width, height, start x, start y, goal x, goal y, optimal length"
 
 
-def _read_scenario(path: Path, grid: Grid, agents: int, battery: int) -> tuple[tuple[Agent, ...], int]:
-    """The first ``agents`` agents of the scenario, numbered 1.., and the longest optimal length."""
+def _read_scenario(path: Path, grid: Grid, agents: int,
+                   battery: int) -> tuple[tuple[Agent, ...], int, tuple[int, ...]]:
+    """The first ``agents`` agents of the scenario, numbered 1.., the longest optimal length, and
+    the line of each agent."""
     if agents < 1:
         raise InputError(f"the number of agents (--agents) must be at least 1, not {agents}", file=str(path))
     chosen: list[Agent] = []
+    lines: list[int] = []
     longest = 0
     for number, line in enumerate(read_text(path, "scenario file").splitlines(), 1):
         if not line.strip() or line.lower().startswith("version"):
@@ -110,8 +125,9 @@ def _read_scenario(path: Path, grid: Grid, agents: int, battery: int) -> tuple[t
                                  f"(x in 0..{grid.cols - 1}, y in 0..{grid.rows - 1})", file=str(path),
                                  line=number, column=sum(len(f) + 1 for f in fields[:index]) + 1)
         chosen.append(Agent(len(chosen) + 1, grid.cell(sy + 1, sx + 1), grid.cell(gy + 1, gx + 1), battery))
+        lines.append(number)
         if len(chosen) == agents:
             break
     if len(chosen) < agents:
         raise InputError(f"the scenario has {len(chosen)} agents, {agents} asked for", file=str(path))
-    return tuple(chosen), longest
+    return tuple(chosen), longest, tuple(lines)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import tomllib
 from dataclasses import replace
 from pathlib import Path
@@ -9,6 +10,7 @@ from typing import Any
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_text
+from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location, MapRow
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.formats.validate import validate
 from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, STAY, Agent, Edge, Instance, Name, parse_name
@@ -18,19 +20,74 @@ _MODES = {"normal": NORMAL, "n": NORMAL, "slow": SLOW, "s": SLOW}
 
 
 def load_toml(path: Path) -> Instance:
+    return read_toml(path).instance
+
+
+_DECODE_AT = re.compile(r"\s*\(at line (\d+), column (\d+)\)$")
+
+
+def read_toml(path: Path) -> InstanceSource:
+    """The instance, and the lines that define its agents and map rows (a benchmark floor's
+    are in its map and scenario files)."""
     text = read_text(path, "instance file")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"invalid TOML: {exc}", file=str(path)) from None
+        at = _DECODE_AT.search(str(exc))  # tomllib says where only in its message (until 3.14)
+        message = str(exc)[:at.start()] if at else str(exc)
+        raise InputError(f"invalid TOML: {message}", file=str(path), line=int(at.group(1)) if at else None,
+                         column=int(at.group(2)) if at else None) from None
     except (RecursionError, ValueError) as exc:  # nested too deeply; a number of 5,000 digits
         raise InputError(f"invalid TOML: {str(exc).split(';')[0]}", file=str(path)) from None
     try:
         if "movingai" in data:
-            return _benchmark(data, path)
-        return _instance(data, path.stem)
+            source = _benchmark(data, path)
+            return replace(source, definitions=replace(source.definitions,
+                                                       files=(str(path), *source.definitions.files)))
+        instance = _instance(data, path.stem)
     except _TomlError as exc:
         raise InputError(exc.message, file=str(path), line=_line_of(text, exc.needle)) from None
+    return InstanceSource(instance, _definitions(text, str(path), instance))
+
+
+def _definitions(text: str, file: str, instance: Instance) -> Definitions:
+    """Each [[agent]] table's ``id`` line, in the order the reader took them, and the map's rows."""
+    lines = text.splitlines()
+    headers = [i for i, line in enumerate(lines) if re.match(r"\s*\[\[\s*agent\s*\]\]", line)]
+    agents: dict[Name, Location] = {}
+    if len(headers) == len(instance.agents):
+        for agent, header in zip(instance.agents, headers):
+            where = Location(file, header + 1)
+            for i in range(header + 1, len(lines)):
+                if lines[i].lstrip().startswith("["):
+                    break
+                if found := re.match(r"\s*id\s*=\s*", lines[i]):
+                    value = lines[i][found.end():].split("#")[0].rstrip()
+                    where = Location(file, i + 1, found.end() + 1, found.end() + 1 + len(value))
+                    break
+            agents[agent.id] = where
+    return Definitions(agents, rows=_map_rows(lines, file), files=(file,))
+
+
+def _map_rows(lines: list[str], file: str) -> tuple[MapRow, ...]:
+    """The file lines of the ``map`` string's rows (blank lines are not rows, as for the reader)."""
+    start = next((i for i, line in enumerate(lines) if re.match(r"\s*map\s*=", line)), None)
+    if start is None:
+        return ()
+    rows: list[MapRow] = []
+    for i in range(start, len(lines)):
+        line, begin = lines[i], 0
+        if i == start:  # map = """ opens the string; a one-line string is not placed
+            begin = line.find('"""', line.index("=") + 1) + 3
+            if begin < 3:
+                return ()
+        closes = line.find('"""', begin)
+        end = closes if closes >= 0 else len(line)
+        if line[begin:end].strip():
+            rows.append(MapRow(file, i + 1, line[:end], begin))
+        if closes >= 0:
+            break
+    return tuple(rows)
 
 
 class _TomlError(Exception):
@@ -60,12 +117,12 @@ def _require(data: dict, key: str, kind: type, where: str) -> Any:
     return value
 
 
-def _benchmark(data: dict, path: Path) -> Instance:
+def _benchmark(data: dict, path: Path) -> InstanceSource:
     """A floor that is a Moving AI map and scenario (paths relative to the TOML file), with what
     the benchmark leaves out: how many agents, the horizon, batteries, stations, the goal rule.
     So a script can ``load`` a real floor with its settings, as ``--agents`` and friends give
     them on the command line."""
-    from mmapf_ql.formats.movingai import load_movingai
+    from mmapf_ql.formats.movingai import read_movingai
 
     table = data["movingai"]
     if not isinstance(table, dict):
@@ -82,10 +139,10 @@ def _benchmark(data: dict, path: Path) -> Instance:
     if at_goal not in GOAL_RULES:
         raise _TomlError(f"at_goal must be \"leave\" or \"stay\", not {at_goal!r}", "at_goal")
     scen = table.get("scen")
-    instance = load_movingai(path.parent / _require(table, "map", str, "[movingai]"),
-                             path.parent / scen if isinstance(scen, str) else None, agents,
-                             charging=tuple(charging), at_goal=at_goal, **optional)
-    return replace(instance, name=str(data.get("name", path.stem)))
+    source = read_movingai(path.parent / _require(table, "map", str, "[movingai]"),
+                           path.parent / scen if isinstance(scen, str) else None, agents,
+                           charging=tuple(charging), at_goal=at_goal, **optional)
+    return replace(source, instance=replace(source.instance, name=str(data.get("name", path.stem))))
 
 
 def _instance(data: dict, default_name: str) -> Instance:

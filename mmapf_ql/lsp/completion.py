@@ -5,9 +5,12 @@ the cursor."""
 from __future__ import annotations
 
 import re
+from typing import Iterable
 
 from lsprotocol import types
 
+from mmapf_ql.lsp.documents import Document
+from mmapf_ql.lsp.server import MmqServer
 from mmapf_ql.query.ast import CONSTRAINT_NAMES, OPTIONS
 from mmapf_ql.query.parser import expected_after, line_parser
 
@@ -18,7 +21,7 @@ _REGEX_WORDS = {"AGENT_WORD": ["agent", "robot"], "PLACE_WORD": ["cell", "locati
 MAX_PLACES = 500
 
 
-def keywords(terminals) -> list[str]:
+def keywords(terminals: Iterable[str]) -> list[str]:
     words = []
     for name in terminals:
         if name in _REGEX_WORDS:
@@ -47,8 +50,9 @@ def settings(words: list[str]) -> list[types.CompletionItem]:
     return []
 
 
-def items_at(doc, line: int, text: str) -> list[types.CompletionItem]:
-    partial = re.search(r"[\w'-]*$", text).group()
+def items_at(doc: Document, line: int, text: str) -> list[types.CompletionItem]:
+    found = re.search(r"[\w'-]*$", text)
+    partial = found.group() if found else ""
     prefix = text[: len(text) - len(partial)]
     terminals = expected_after(prefix)
     items = [types.CompletionItem(label=w, kind=types.CompletionItemKind.Keyword) for w in keywords(terminals)]
@@ -67,9 +71,9 @@ def items_at(doc, line: int, text: str) -> list[types.CompletionItem]:
     return [item for item in items if item.label.lower().startswith(partial.lower())]
 
 
-def register(server) -> None:
+def register(server: MmqServer) -> None:
     @server.feature(types.TEXT_DOCUMENT_COMPLETION, types.CompletionOptions(trigger_characters=[" "]))
-    def completion(ls, params: types.CompletionParams):
+    def completion(ls: MmqServer, params: types.CompletionParams) -> types.CompletionList:
         doc = ls.document(params.text_document.uri)
         lines = doc.text.splitlines()
         row = params.position.line

@@ -1,19 +1,31 @@
 """textDocument/didOpen, didChange, didClose → textDocument/publishDiagnostics.
 
-Syntax errors and names the loaded instance lacks are published at once; hints that a question
-does not describe the current plan follow when the plan is known (computed off the loop).
+Syntax errors and names the loaded instance lacks are published at once, with the document's
+version and, where one is known, a quick fix in their ``data``; hints that a question does not
+describe the current plan follow when the plan is known (computed off the loop). Errors in the
+instance and plan files a script reads go to those files (instance_files).
 """
 
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass, field
+from pathlib import Path
 
 from lsprotocol import types
 
 from mmapf_ql.engine.applies import does_not_apply
 from mmapf_ql.errors import InputError
+from mmapf_ql.formats.plans import load_plan
 from mmapf_ql.lsp.documents import MAX_DOCUMENT_CHARS, Document
-from mmapf_ql.query import Assume, Load, Query
+from mmapf_ql.lsp.fixes import Fix, as_data, name_fixes, syntax_fix
+from mmapf_ql.lsp.instance_files import InstanceFiles
+from mmapf_ql.lsp.ranges import line_range, span_range
+from mmapf_ql.lsp.server import MmqServer
+from mmapf_ql.model import Instance
+from mmapf_ql.query import Assume, Load, Query, UsePlan
+from mmapf_ql.query.names import names_in
+from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.query.semantic import problems
 
 log = logging.getLogger("mmapf_ql.lsp")
@@ -21,48 +33,83 @@ DEBOUNCE_SECONDS = 0.3
 SOURCE = "mmapf-ql"
 
 
-def line_range(line: int, column: int = 1, end_column: int | None = None, text: str = "") -> types.Range:
-    """A 1-based line and columns as an LSP range (0-based); the rest of the line by default."""
-    end = end_column if end_column is not None else max(column + 1, len(text) + 1)
-    return types.Range(types.Position(line - 1, column - 1), types.Position(line - 1, end - 1))
+def _diagnostic(rng: types.Range, message: str, severity: types.DiagnosticSeverity = types.DiagnosticSeverity.Error,
+                fixes: list[Fix] | None = None) -> types.Diagnostic:
+    return types.Diagnostic(range=rng, message=message, severity=severity, source=SOURCE,
+                            data=as_data(fixes or []))
 
 
-def _diagnostic(rng, message, severity=types.DiagnosticSeverity.Error) -> types.Diagnostic:
-    return types.Diagnostic(range=rng, message=message, severity=severity, source=SOURCE)
+@dataclass
+class Checked:
+    """What a script's static check found: its own diagnostics, and for every instance or plan
+    file it reads, that file's error (None: the file is fine)."""
+
+    diagnostics: list[types.Diagnostic] = field(default_factory=list)
+    files: dict[Path, InputError | None] = field(default_factory=dict)
 
 
-def static_diagnostics(doc: Document) -> list[types.Diagnostic]:
-    """Everything that needs no solving: syntax, files, names."""
+def _syntax(entry: ScriptLine) -> types.Diagnostic:
+    err = entry.error
+    assert err is not None
+    rest = entry.text[err.column - 1:].split() if err.column else []
+    column = err.column or 1
+    rng = line_range(entry.line, column, column + max(1, len(rest[0]) if rest else 1))
+    fixes = [syntax_fix(entry.line, entry.text, err.suggestion)] if err.suggestion else []
+    return _diagnostic(rng, err.message, fixes=fixes)
+
+
+def _query_problems(entry: ScriptLine, query: Query, instance: Instance) -> list[types.Diagnostic]:
+    """A problem with a name is marked on that name, with its near names as fixes."""
+    refs = {ref.field: ref for ref in names_in(entry.text)}
     out = []
+    for problem in problems(query, instance):
+        ref = refs.get(problem.field) if problem.field else None
+        if ref is None:
+            out.append(_diagnostic(span_range(query.span, entry.line), problem.message))
+        else:
+            out.append(_diagnostic(line_range(entry.line, ref.column, ref.end_column), problem.message,
+                                   fixes=name_fixes(entry.line, ref, problem.suggestions)))
+    return out
+
+
+def static_diagnostics(doc: Document) -> Checked:
+    """Everything that needs no solving: syntax, files, names."""
+    found = Checked()
     if doc.too_large:
-        return [_diagnostic(line_range(1), f"the script is {len(doc.text) >> 20} MB; the server reads scripts "
-                            f"of up to {MAX_DOCUMENT_CHARS >> 20} MB (split it, or run it with mmapf-ql run)")]
+        found.diagnostics.append(_diagnostic(
+            line_range(1), f"the script is {len(doc.text) >> 20} MB; the server reads scripts "
+            f"of up to {MAX_DOCUMENT_CHARS >> 20} MB (split it, or run it with mmapf-ql run)"))
+        return found
     instance = None
     for entry in doc.lines:
         if entry.error is not None:
-            err = entry.error
-            width = max(1, len(entry.text[err.column - 1:].split()[0])) if entry.text[err.column - 1:].split() else 1
-            out.append(_diagnostic(line_range(entry.line, err.column, err.column + width), err.message))
+            found.diagnostics.append(_syntax(entry))
             continue
         st = entry.statement
-        span = st.span
-        if isinstance(st, Load):
+        if isinstance(st, (Load, UsePlan)):
+            path = (doc.base / st.path).resolve()
             try:
-                instance = doc.instance_of(doc.base / st.path)
+                if isinstance(st, Load):
+                    instance = None
+                    instance = doc.instance_of(path)
+                elif instance is not None:
+                    load_plan(path, instance)
+                found.files.setdefault(path, None)
             except InputError as exc:
-                instance = None
-                out.append(_diagnostic(line_range(entry.line, span.column, span.end_column), exc.brief()))
+                where = Path(exc.file).resolve() if exc.file else path
+                if where.is_file():  # a missing file has no URI to publish on: the script line says it
+                    found.files[where] = exc
+                found.diagnostics.append(_diagnostic(span_range(st.span, entry.line), exc.brief()))
             continue
         query = st if isinstance(st, Query) else st.query if isinstance(st, Assume) else None
         if query is not None:
             if instance is None:
-                out.append(_diagnostic(line_range(entry.line, span.column, span.end_column),
-                                       "no instance loaded: add a line load \"warehouse.toml\" above",
-                                       types.DiagnosticSeverity.Warning))
+                found.diagnostics.append(_diagnostic(span_range(query.span, entry.line),
+                                                     "no instance loaded: add a line load \"warehouse.toml\" above",
+                                                     types.DiagnosticSeverity.Warning))
                 continue
-            for problem in problems(query, instance):
-                out.append(_diagnostic(line_range(entry.line, span.column, span.end_column), problem))
-    return out
+            found.diagnostics += _query_problems(entry, query, instance)
+    return found
 
 
 def plan_hints(doc: Document) -> list[types.Diagnostic]:
@@ -78,47 +125,86 @@ def plan_hints(doc: Document) -> list[types.Diagnostic]:
         except InputError:
             continue
         if plan is not None and (note := does_not_apply(st, plan)):
-            hints.append(_diagnostic(line_range(step.entry.line, st.span.column, st.span.end_column), note,
-                                     types.DiagnosticSeverity.Hint))
+            hints.append(_diagnostic(span_range(st.span, step.entry.line), note, types.DiagnosticSeverity.Hint))
     return hints
 
 
-async def publish(server, uri: str) -> None:
-    doc = server.documents.get(uri)
-    if doc is None:
-        return
-    text = doc.text
-    found = static_diagnostics(doc)
-    server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=found))
-    if any(d.severity == types.DiagnosticSeverity.Error for d in found):
-        return
-    try:
-        hints = await server.in_solver(doc, lambda: plan_hints(doc))
-    except Exception:  # hints are a nicety; a failure is logged, the diagnostics stand
-        log.exception("computing plan hints failed")
-        return
-    if hints and server.documents.get(uri) is doc and doc.text == text:  # not edited meanwhile
-        server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=found + hints))
+class Diagnostics:
+    """Publishes a script's diagnostics, and hands the files it reads to the instance-file checks."""
+
+    def __init__(self, server: MmqServer, files: InstanceFiles):
+        self.server, self.files = server, files
+
+    def _send(self, doc: Document, diagnostics: list[types.Diagnostic]) -> None:
+        self.server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(
+            uri=doc.uri, diagnostics=diagnostics, version=doc.version))
+
+    async def publish(self, uri: str) -> None:
+        doc = self.server.documents.get(uri)
+        if doc is None:
+            return
+        text = doc.text
+        checked = static_diagnostics(doc)
+        found = checked.diagnostics
+        self._send(doc, found)
+        self.files.publish(uri, checked.files)
+        if any(d.severity == types.DiagnosticSeverity.Error for d in found):
+            return
+        try:
+            hints = await self.server.in_solver(doc, lambda: plan_hints(doc))
+        except Exception:  # hints are a nicety; a failure is logged, the diagnostics stand
+            log.exception("computing plan hints failed")
+            return
+        if hints and self.server.documents.get(uri) is doc and doc.text == text:  # not edited meanwhile
+            self._send(doc, found + hints)
+
+    async def publish_all(self) -> None:
+        """Every open script again: a file one of them reads has changed."""
+        for uri in list(self.server.documents):
+            if not uri.startswith("mmapf-scratch:"):
+                await self.publish(uri)
 
 
-def register(server) -> None:
+def register(server: MmqServer, files: InstanceFiles) -> None:
+    diagnostics = Diagnostics(server, files)
+
     @server.feature(types.TEXT_DOCUMENT_DID_OPEN)
-    async def did_open(ls, params: types.DidOpenTextDocumentParams):
-        ls.documents.pop(params.text_document.uri, None)
-        ls.document(params.text_document.uri)
-        await publish(ls, params.text_document.uri)
+    async def did_open(ls: MmqServer, params: types.DidOpenTextDocumentParams) -> None:
+        uri = params.text_document.uri
+        if not ls.is_script(uri):
+            return
+        ls.documents.pop(uri, None)
+        ls.document(uri)
+        await diagnostics.publish(uri)
 
     @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
-    def did_change(ls, params: types.DidChangeTextDocumentParams):
+    def did_change(ls: MmqServer, params: types.DidChangeTextDocumentParams) -> None:
         uri = params.text_document.uri
+        if not ls.is_script(uri):
+            return
         # no lock: a replay on the solver thread keeps the lines it started with
-        ls.document(uri).update(ls.workspace.get_text_document(uri).source)
-        ls.schedule(uri, DEBOUNCE_SECONDS, lambda: publish(ls, uri))
+        opened = ls.workspace.get_text_document(uri)
+        ls.document(uri).update(opened.source, opened.version)
+        ls.schedule(uri, DEBOUNCE_SECONDS, lambda: diagnostics.publish(uri))
+
+    @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
+    async def did_save(ls: MmqServer, params: types.DidSaveTextDocumentParams) -> None:
+        """A saved script is checked again; a saved instance or plan file, every script."""
+        if ls.is_script(params.text_document.uri):
+            await diagnostics.publish(params.text_document.uri)
+        else:
+            await diagnostics.publish_all()
+
+    @server.feature(types.WORKSPACE_DID_CHANGE_WATCHED_FILES)
+    async def did_change_watched_files(ls: MmqServer, params: types.DidChangeWatchedFilesParams) -> None:
+        await diagnostics.publish_all()
 
     @server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
-    def did_close(ls, params: types.DidCloseTextDocumentParams):
-        doc = ls.documents.pop(params.text_document.uri, None)
-        if doc is not None:
-            doc.interrupt()
-        ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=params.text_document.uri,
-                                                                            diagnostics=[]))
+    def did_close(ls: MmqServer, params: types.DidCloseTextDocumentParams) -> None:
+        uri = params.text_document.uri
+        doc = ls.documents.pop(uri, None)
+        if doc is None:
+            return
+        doc.interrupt()
+        ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
+        files.publish(uri, {})

@@ -12,11 +12,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
+from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.engine.script import Output, ScriptRunner
 from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
-from mmapf_ql.formats import load_instance
+from mmapf_ql.formats import read_instance
+from mmapf_ql.formats.definitions import InstanceSource
 from mmapf_ql.model import Instance
 from mmapf_ql.query import Assume, Load, Query, parse_script
 from mmapf_ql.query.parser import ScriptLine
@@ -28,6 +30,13 @@ MAX_DOCUMENT_CHARS = 1 << 20
 document gets one diagnostic and no features, instead of a server busy parsing it."""
 
 
+def _stamps(files: tuple[str, ...]) -> tuple[float, ...]:
+    try:
+        return tuple(Path(f).stat().st_mtime for f in files)
+    except OSError:
+        return ()
+
+
 @dataclass
 class Step:
     entry: ScriptLine
@@ -36,19 +45,19 @@ class Step:
 
 
 class Document:
-    def __init__(self, uri: str, path: Path | None, text: str, pool: ProgramPool):
+    def __init__(self, uri: str, path: Path | None, text: str, pool: ProgramPool, version: int | None = None):
         self.uri, self.path, self.pool = uri, path, pool
         self.base = path.parent if path else Path.cwd()
         self.lock = threading.RLock()  # one evaluation of a document at a time
-        self._instances: dict[Path, tuple[float, Instance]] = {}  # by file, with its mtime
+        self._instances: dict[Path, tuple[tuple[float, ...], InstanceSource]] = {}  # with its files' mtimes
         self._sessions: dict[Path, Session] = {}
         self.progress: Progress | None = None
-        self.update(text)
+        self.update(text, version)
 
-    def update(self, text: str) -> None:
+    def update(self, text: str, version: int | None = None) -> None:
         """Keep the text; it is parsed when a feature first needs it, so that a burst of edits
         costs one parse, not one per keystroke."""
-        self.text = text
+        self.text, self.version = text, version
         self._lines: list[ScriptLine] | None = None
 
     @property
@@ -65,15 +74,18 @@ class Document:
 
     # ---- sessions ------------------------------------------------------------------------
     def instance_of(self, path: Path) -> Instance:
-        """The instance in a file, read again only when the file changed."""
+        return self.source_of(path).instance
+
+    def source_of(self, path: Path) -> InstanceSource:
+        """The instance in a file and where it defines its names, read again only when one of its
+        files changed (a benchmark floor's TOML names a map and a scenario)."""
         path = path.resolve()
-        try:
-            stamp = path.stat().st_mtime
-        except OSError:
-            raise InputError(f"instance file not found: {path}") from None
         known = self._instances.get(path)
-        if known is None or known[0] != stamp:
-            known = self._instances[path] = (stamp, load_instance(path))
+        if known is None or known[0] != _stamps(known[1].definitions.files):
+            if not path.is_file():
+                raise InputError(f"instance file not found: {path}")
+            source = read_instance(path)
+            known = self._instances[path] = (_stamps(source.definitions.files), source)
         return known[1]
 
     def open_session(self, path: Path, options: SessionOptions) -> Session:
@@ -119,15 +131,24 @@ class Document:
             last = step
         return last if last is not None and last.entry.line == line else None
 
+    def known_answers(self) -> dict[int, Answer]:
+        """The answers already known, by line, without solving (lenses and inlay hints show them)."""
+        return {s.entry.line: s.output.answer for s in self.replay(solve=False)
+                if s.output is not None and s.output.answer is not None}
+
     def instance_at(self, line: int) -> Instance | None:
         """The instance loaded before ``line``, without solving anything."""
-        current: Instance | None = None
+        source = self.source_at(line)
+        return source.instance if source is not None else None
+
+    def source_at(self, line: int) -> InstanceSource | None:
+        current: InstanceSource | None = None
         for entry in self.lines:
             if entry.line >= line:
                 break
             if isinstance(entry.statement, Load):
                 try:
-                    current = self.instance_of(self.base / entry.statement.path)
+                    current = self.source_of(self.base / entry.statement.path)
                 except InputError:
                     current = None
         return current

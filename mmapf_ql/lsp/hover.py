@@ -5,8 +5,10 @@ from __future__ import annotations
 from lsprotocol import types
 
 from mmapf_ql.errors import InputError
-from mmapf_ql.lsp.diagnostics import line_range
 from mmapf_ql.lsp.markdown import answer_markdown, instance_markdown
+from mmapf_ql.lsp.pictures import Pictures
+from mmapf_ql.lsp.ranges import span_range
+from mmapf_ql.lsp.server import MmqServer
 from mmapf_ql.query import Load, Query, print_query
 
 
@@ -14,16 +16,16 @@ def _markdown(value: str, rng: types.Range) -> types.Hover:
     return types.Hover(contents=types.MarkupContent(kind=types.MarkupKind.Markdown, value=value), range=rng)
 
 
-def register(server) -> None:
+def register(server: MmqServer, pictures: Pictures) -> None:
     @server.feature(types.TEXT_DOCUMENT_HOVER)
-    async def hover(ls, params: types.HoverParams):
+    async def hover(ls: MmqServer, params: types.HoverParams) -> types.Hover | None:
         doc = ls.document(params.text_document.uri)
         line = params.position.line + 1
         entry = doc.entry_at(line)
-        if entry is None or entry.error is not None:
+        if entry is None or entry.statement is None:
             return None
         st = entry.statement
-        rng = line_range(line, st.span.column, st.span.end_column)
+        rng = span_range(st.span, line)
         if isinstance(st, Load):
             try:
                 return _markdown(instance_markdown(doc.instance_of(doc.base / st.path)), rng)
@@ -37,7 +39,11 @@ def register(server) -> None:
             return None
         if step.output.error is not None:
             return _markdown(f"**error**: {step.output.error.message}", rng)
-        text = answer_markdown(step.output.answer)
-        if ls.pictures is not None:
-            text += "\n\n" + ls.pictures.markdown(step.session.instance, step.output.answer)
+        answer = step.output.answer
+        if answer is None or step.session is None:
+            return None
+        ls.answered()
+        text = answer_markdown(answer)
+        if pictures.in_hovers:
+            text += "\n\n" + pictures.markdown(step.session.instance, answer)
         return _markdown(text, rng)

@@ -1,6 +1,7 @@
-"""Pictures in hovers. A client that renders Markdown images from ``file:`` URIs (VS Code does)
-opts in with ``initializationOptions: {"pictures": true}``; each answer's SVG is then written
-once, named by its content, to a folder of this server's, and shown under the explanation."""
+"""The server's pictures: a folder of its own (made on first use, removed when the server
+exits) where each picture is written once, named by its content. They are shown in hovers to a
+client that renders Markdown images from ``file:`` URIs (VS Code does) and opts in with
+``initializationOptions: {"pictures": true}``, and returned by the mmapf-ql.showPlan command."""
 
 from __future__ import annotations
 
@@ -12,23 +13,31 @@ from pathlib import Path
 from lsprotocol import types
 
 from mmapf_ql.engine.answer import Answer
+from mmapf_ql.lsp.server import MmqServer
 from mmapf_ql.model import Instance
 from mmapf_ql.picture import answer_svg
 
 
-class PictureStore:
+class Pictures:
     def __init__(self) -> None:
-        self.folder = Path(tempfile.mkdtemp(prefix="mmapf-ql-pictures-"))
+        self.in_hovers = False
+        self._folder: Path | None = None
+
+    def write(self, content: str, suffix: str) -> Path:
+        if self._folder is None:
+            self._folder = Path(tempfile.mkdtemp(prefix="mmapf-ql-pictures-"))
+        path = self._folder / f"{hashlib.sha256(content.encode()).hexdigest()[:20]}{suffix}"
+        if not path.exists():
+            path.write_text(content, encoding="utf-8")
+        return path
 
     def markdown(self, instance: Instance, answer: Answer) -> str:
-        svg = answer_svg(instance, answer).svg
-        path = self.folder / f"{hashlib.sha256(svg.encode()).hexdigest()[:20]}.svg"
-        if not path.exists():
-            path.write_text(svg, encoding="utf-8")
+        path = self.write(answer_svg(instance, answer).svg, ".svg")
         return f"![the plans of this answer]({path.as_uri()})\n\n[open the picture]({path.as_uri()})"
 
     def close(self) -> None:
-        shutil.rmtree(self.folder, ignore_errors=True)
+        if self._folder is not None:
+            shutil.rmtree(self._folder, ignore_errors=True)
 
 
 def wants_pictures(params: types.InitializeParams) -> bool:
@@ -36,8 +45,12 @@ def wants_pictures(params: types.InitializeParams) -> bool:
     return isinstance(options, dict) and options.get("pictures") is True
 
 
-def register(server) -> None:
+def register(server: MmqServer) -> Pictures:
+    pictures = Pictures()
+    server.on_close.append(pictures.close)
+
     @server.feature(types.INITIALIZE)
-    def initialize(ls, params: types.InitializeParams) -> None:
-        if wants_pictures(params) and ls.pictures is None:
-            ls.pictures = PictureStore()
+    def initialize(ls: MmqServer, params: types.InitializeParams) -> None:
+        pictures.in_hovers = wants_pictures(params)
+
+    return pictures

@@ -2,55 +2,44 @@
 
 Each works on an open document (``uri``) or on an instance file (``instance``, optionally
 ``plan``), which gets a scratch document of its own, so both take the same path through the
-solver thread, progress and cancellation.
+solver thread, progress and cancellation. Their params are typed (lsp/params.py).
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 from pygls.exceptions import JsonRpcInvalidParams
 
 from mmapf_ql.engine.script import ScriptRunner
+from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats.plans import plan_to_json
 from mmapf_ql.lsp.documents import Document
+from mmapf_ql.lsp.params import EXPLAIN, SOLVE, STATE, ExplainParams, SessionParams, Target
+from mmapf_ql.lsp.server import MmqServer
+from mmapf_ql.model import Plan
 from mmapf_ql.query import Query, parse_query, print_query
 from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.query.printer import quote
 
-EXPLAIN, SOLVE, STATE = "mmapf/explain", "mmapf/solve", "mmapf/state"
+Record = dict[str, Any]
 
 
-def _param(params: Any, name: str, default=None):
-    if isinstance(params, dict):
-        return params.get(name, default)
-    return getattr(params, name, default)
-
-
-def _document(ls, params) -> Document:
-    uri = _param(params, "uri")
-    if uri is not None:
-        return ls.document(uri)
-    instance = _param(params, "instance")
-    if instance is None:
+def target_document(ls: MmqServer, params: Target) -> Document:
+    if params.uri is not None:
+        return ls.document(params.uri)
+    if params.instance is None:
         raise JsonRpcInvalidParams("give the uri of an open document, or an instance path")
-    plan = _param(params, "plan")
-    text = f"load {quote(str(instance))}\n" + (f"plan {quote(str(plan))}\n" if plan else "")
+    text = f"load {quote(params.instance)}\n" + (f"plan {quote(params.plan)}\n" if params.plan else "")
     key = f"mmapf-scratch:{text}"
     if key not in ls.documents:
         ls.documents[key] = Document(key, None, text, ls.pool)
     return ls.documents[key]
 
 
-def _line(params) -> int | None:
-    """The 1-based line a request names (``position`` or ``line``, 0-based as in LSP)."""
-    position = _param(params, "position")
-    line = _param(position, "line") if position is not None else _param(params, "line")
-    return None if line is None else int(line) + 1
-
-
-def _session_before(doc: Document, line: int | None):
+def session_before(doc: Document, line: int | None) -> Session:
+    """The session after the lines up to ``line`` (1-based; None: all), solving what they ask."""
     steps = list(doc.replay(line))
     session = steps[-1].session if steps else None
     if session is None:
@@ -58,14 +47,18 @@ def _session_before(doc: Document, line: int | None):
     return session
 
 
-async def explain_at(ls, doc: Document, line: int | None, text: str | None) -> dict:
+def question_at(doc: Document, line: int | None) -> Query:
+    entry = doc.entry_at(line) if line is not None else None
+    if entry is None or not isinstance(entry.statement, Query):
+        raise JsonRpcInvalidParams(f"line {line} of {doc.uri} holds no question")
+    return entry.statement
+
+
+async def explain_at(ls: MmqServer, doc: Document, line: int | None, text: str | None) -> Record:
     """The answer record for the question on ``line``, or for the question ``text`` asked after
     ``line`` (default: after the document's last line)."""
     if text is None:
-        entry = doc.entry_at(line) if line is not None else None
-        if entry is None or not isinstance(entry.statement, Query):
-            raise JsonRpcInvalidParams(f"line {line} of {doc.uri} holds no question")
-        title = print_query(entry.statement)
+        title = print_query(question_at(doc, line))
     else:
         try:
             query = parse_query(text)
@@ -73,57 +66,66 @@ async def explain_at(ls, doc: Document, line: int | None, text: str | None) -> d
             raise JsonRpcInvalidParams(str(exc)) from None
         title = print_query(query)
 
-    def work():
+    def work() -> Record:
         if text is None:
-            output = doc.evaluate(line).output
+            step = doc.evaluate(line) if line is not None else None
+            output = step.output if step is not None else None
         else:
             upto = line if line is not None else (doc.lines[-1].line if doc.lines else 0)
-            runner = ScriptRunner(doc.base, _session_before(doc, upto))
+            runner = ScriptRunner(doc.base, session_before(doc, upto))
             output = runner.run_line(ScriptLine(upto + 1, text, query))
+        if output is None:
+            raise InputError(f"line {line} could not be evaluated")
         if output.error is not None:
             raise output.error
+        assert output.answer is not None
         return output.answer.to_json()
 
-    return await _run(ls, doc, work, f"Explaining: {title}")
+    record = await run(ls, doc, work, f"Explaining: {title}")
+    ls.answered()
+    return record
 
 
-async def _run(ls, doc: Document, work, title: str | None = None):
+async def run(ls: MmqServer, doc: Document, work: Callable[[], Any], title: str | None = None) -> Any:
+    """``work`` on the solver thread; an InputError is the request's InvalidParams."""
     try:
         return await ls.in_solver(doc, work, title)
     except InputError as exc:
         raise JsonRpcInvalidParams(str(exc)) from None
 
 
-def _solve_record(session, plan) -> dict:
+def _solve_record(session: Session, plan: Plan | None) -> Record:
     record = plan_to_json(plan) if plan is not None else {"plan": None, "charges": None}
     return {**record, "cost": plan.cost.to_json() if plan else None, "status": session.current_status,
             "optimal": session.current_status in ("optimal", "unsatisfiable")}
 
 
-def _state_record(session, plan) -> dict:
+def _state_record(session: Session, plan: Plan | None) -> Record:
     return {"instance": session.instance.name, "plan": plan_to_json(plan) if plan is not None else None,
             "assumptions": [print_query(q) for q in session.kept], "options": session.options.to_json()}
 
 
-async def _about_session(ls, params, record, title: str | None = None) -> dict:
+async def _about_session(ls: MmqServer, params: SessionParams, record: Callable[[Session, Plan | None], Record],
+                         title: str | None = None) -> Record:
     """``record(session, current plan)`` for the session a request names, on the solver thread."""
-    doc = _document(ls, params)
+    doc = target_document(ls, params)
+    line = None if params.line is None else params.line + 1
 
-    def work():
-        session = _session_before(doc, _line(params))
+    def work() -> Record:
+        session = session_before(doc, line)
         return record(session, session.current_plan())
-    return await _run(ls, doc, work, title)
+    return await run(ls, doc, work, title)
 
 
-def register(server) -> None:
+def register(server: MmqServer) -> None:
     @server.feature(EXPLAIN)
-    async def explain(ls, params):
-        return await explain_at(ls, _document(ls, params), _line(params), _param(params, "query"))
+    async def explain(ls: MmqServer, params: ExplainParams) -> Record:
+        return await explain_at(ls, target_document(ls, params), params.at_line(), params.query)
 
     @server.feature(SOLVE)
-    async def solve(ls, params):
+    async def solve(ls: MmqServer, params: SessionParams) -> Record:
         return await _about_session(ls, params, _solve_record, "Solving")
 
     @server.feature(STATE)
-    async def state(ls, params):
+    async def state(ls: MmqServer, params: SessionParams) -> Record:
         return await _about_session(ls, params, _state_record)

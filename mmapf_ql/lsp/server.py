@@ -1,7 +1,7 @@
 """The mmapf-ql language server: documents, the solver thread, progress and cancellation.
 
-Features live in their own modules (pictures, diagnostics, hover, completion, lenses, requests) and
-register themselves here. Solving never runs on the event loop: it runs on a small executor of
+Features live in their own modules, one per LSP method or two (the list is in build_server), and
+register themselves here; a feature's state (pictures, instance-file checks) belongs to it. Solving never runs on the event loop: it runs on a small executor of
 its own, so the loop (and the reader thread) stay free to take $/cancelRequest, which stops
 clingo through Session.interrupt().
 """
@@ -15,7 +15,7 @@ import time
 import uuid
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 from urllib.parse import unquote, urlparse
 
 from lsprotocol import types
@@ -26,12 +26,14 @@ from pygls.protocol import LanguageServerProtocol
 from mmapf_ql import __version__
 from mmapf_ql.engine.session import Cancelled
 from mmapf_ql.lsp.documents import Document
-from mmapf_ql.solver import ProgramPool
+from mmapf_ql.lsp.params import CUSTOM_PARAMS, Request
+from mmapf_ql.solver import ProgramPool, Progress
 
 log = logging.getLogger("mmapf_ql.lsp")
 
 LANGUAGE_ID = "mmapf-ql"
 EXPLAIN_COMMAND = "mmapf-ql.explain"
+SHOW_PLAN_COMMAND = "mmapf-ql.showPlan"
 SOLVER_THREADS = 4  # one document at a time each; a grounding abandoned by a cancel keeps its thread a while
 
 
@@ -44,6 +46,11 @@ class MmqProtocol(LanguageServerProtocol):
     """pygls answers a failed handler with its traceback in the error's data: the client gets the
     message, the traceback goes to the log (pygls has already logged it)."""
 
+    def get_message_type(self, method: str) -> type | None:
+        """mmapf-ql's own requests have typed params (lsp/params.py) too."""
+        params = CUSTOM_PARAMS.get(method)
+        return Request[params] if params is not None else super().get_message_type(method)  # type: ignore[valid-type]
+
     def _send_response(self, msg_id, result=None, error=None):
         if error is not None and error.data is not None:
             message = error.message.partition(": ")[2] if error.code == -32603 else error.message
@@ -52,14 +59,14 @@ class MmqProtocol(LanguageServerProtocol):
 
 
 class MmqServer(LanguageServer):
-    def __init__(self):
+    def __init__(self) -> None:
         super().__init__("mmapf-ql", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Full,
                          protocol_cls=MmqProtocol)
         self.pool = ProgramPool()
         self.documents: dict[str, Document] = {}
         self.solver = ThreadPoolExecutor(max_workers=SOLVER_THREADS, thread_name_prefix="solver")
         self._debounce: dict[str, asyncio.TimerHandle] = {}
-        self.pictures = None  # a PictureStore once the client asks for pictures in hovers
+        self.on_close: list[Callable[[], None]] = []  # features' clean-ups (a picture folder)
 
     # ---- documents -------------------------------------------------------------------------
     def document(self, uri: str) -> Document:
@@ -68,16 +75,30 @@ class MmqServer(LanguageServer):
             opened = self.workspace.text_documents.get(unquote(uri))
             if opened is None:  # pygls would read it from disk: /dev/zero, a secret, a 5 GB log
                 raise JsonRpcInvalidParams(f"the document is not open: {uri}")
-            text = opened.source
-            doc = self.documents[uri] = Document(uri, uri_to_path(uri), text, self.pool)
+            doc = self.documents[uri] = Document(uri, uri_to_path(uri), opened.source, self.pool, opened.version)
         return doc
+
+    def is_script(self, uri: str) -> bool:
+        """An open document the server reads as a script (a client may also tell it about the
+        instance files it opens, to have them checked when saved)."""
+        opened = self.workspace.text_documents.get(unquote(uri))
+        return uri.endswith(".mmq") or (opened is not None and opened.language_id == LANGUAGE_ID)
+
+    def answered(self) -> None:
+        """A new answer is known: views that show answers without solving (inlay hints, code
+        lenses) are asked to refresh, where the client can."""
+        caps = self.client_capabilities.workspace
+        if caps and caps.inlay_hint and caps.inlay_hint.refresh_support:
+            self.workspace_inlay_hint_refresh(None)
+        if caps and caps.code_lens and caps.code_lens.refresh_support:
+            self.workspace_code_lens_refresh(None)
 
     def close(self) -> None:
         for doc in self.documents.values():
             doc.interrupt()
         self.solver.shutdown(wait=False, cancel_futures=True)
-        if self.pictures is not None:
-            self.pictures.close()
+        for close in self.on_close:
+            close()
 
     # ---- running solver work ---------------------------------------------------------------
     async def in_solver(self, doc: Document, work: Callable[[], Any], title: str | None = None,
@@ -87,7 +108,7 @@ class MmqServer(LanguageServer):
         loop = asyncio.get_running_loop()
         reporter = await self._progress(title, token) if title else None
 
-        def locked():
+        def locked() -> Any:
             with doc.lock:
                 doc.progress = reporter.threadsafe(loop) if reporter else None
                 try:
@@ -136,8 +157,8 @@ class _Reporter:
         self._last = 0.0
         self._lock = threading.Lock()
 
-    def threadsafe(self, loop: asyncio.AbstractEventLoop):
-        def report(models: int, cost, elapsed: float) -> None:
+    def threadsafe(self, loop: asyncio.AbstractEventLoop) -> Progress:
+        def report(models: int, cost: Sequence[int], elapsed: float) -> None:
             with self._lock:
                 now = time.monotonic()
                 if now - self._last < 0.2:
@@ -153,8 +174,14 @@ class _Reporter:
 
 
 def build_server() -> MmqServer:
-    from mmapf_ql.lsp import completion, diagnostics, hover, lenses, pictures, requests
+    from mmapf_ql.lsp import (actions, completion, diagnostics, formatting, hover, inlay, instance_files,
+                              lenses, navigation, pictures, requests, show_plan, symbols)
     server = MmqServer()
-    for feature in (pictures, diagnostics, hover, completion, lenses, requests):
+    shown = pictures.register(server)
+    checked = instance_files.register(server)
+    diagnostics.register(server, checked)
+    hover.register(server, shown)
+    show_plan.register(server, shown)
+    for feature in (completion, lenses, requests, formatting, actions, inlay, navigation, symbols):
         feature.register(server)
     return server

@@ -21,8 +21,21 @@ from mmapf_ql.query.ast import (CONSTRAINT_NAMES, OPTIONS, Accept, Assume, Load,
 from mmapf_ql.resources import grammar
 
 
+@dataclass(frozen=True)
+class Suggestion:
+    """What the parser would write instead: ``text`` in place of columns ``column`` to
+    ``end_column`` (1-based, exclusive), for an editor's quick fix."""
+
+    column: int
+    end_column: int
+    text: str
+
+
+@dataclass
 class QuerySyntaxError(InputError):
     """A line that is not a statement of the language."""
+
+    suggestion: Suggestion | None = None
 
 
 @cache
@@ -199,8 +212,14 @@ _SLIPS = {
     "trailing-word": ["why does agent 2 wait at 8 please", "why is there no solution now",
                       "why does agent 1 visit 5 at 3 now", "why does agent 1 move from 4 to 5 at 3 now",
                       "why does agent 2 wait at 8 at 3 for 2 steps now",
-                      "why does the instance have no solution now"],
+                      "why does the instance have no solution now", "why does agent a wait at b now",
+                      "why does agent a visit b now"],
 }
+
+NUMBER_WORDS = {word: n for n, word in enumerate(
+    "zero one two three four five six seven eight nine ten eleven twelve thirteen fourteen fifteen sixteen "
+    "seventeen eighteen nineteen twenty".split())}
+"""Spelled-out numbers the spelled-number slip can replace with digits."""
 
 _WORDS = {  # terminal → how the error message names it
     "INT": "a number", "CONST": "a name", "STRING": 'a quoted path ("...")', "AGENT_WORD": "'agent'",
@@ -250,17 +269,24 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
         expected = expected_words(exc.expected)
     else:  # the lexer's "allowed" set is too wide: ask the parser what fits here
         expected = expected_words(expected_after(text[:column - 1]))
+    end = column + len(word)
+    fix = None
     if label == "missing-agent" and last in ("agent", "robot"):
         message = f"expected an agent id after '{before[-1]}' (a number or a name)"
     elif label == "wait-in":
         message = f"say 'at', not '{word}': for example 'wait at 8'"
+        fix = Suggestion(column, end, "at")
     elif label == "spelled-number" and word and not word[0].isdigit():
         message = f"write numbers as digits: '{word}' should be a number such as 2"
+        if word.lower() in NUMBER_WORDS:
+            fix = Suggestion(column, end, str(NUMBER_WORDS[word.lower()]))
     elif label == "trailing-word" and word:
         message = f"unexpected '{word}' after a complete question"
+        fix = Suggestion(len(text[:column - 1].rstrip()) + 1, end, "")
     elif word[:1].isupper() and "a name" in expected:
         message = (f"names are numbers or ASP constants, which start with a lower-case letter: "
                    f"'{word}' should be '{word[0].lower() + word[1:]}'")
+        fix = Suggestion(column, end, word[0].lower() + word[1:])
     elif isinstance(exc, UnexpectedCharacters):
         message = f"unexpected character {text[column - 1]!r}" + (
             f"; expected {' or '.join(expected)}" if expected else "")
@@ -271,7 +297,7 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
         message = f"unexpected '{word}'; expected {' or '.join(expected)}"
     else:
         message = f"unexpected '{word}'"
-    return QuerySyntaxError(message, file, line, column, caret(text, column, max(1, len(word))))
+    return QuerySyntaxError(message, file, line, column, caret(text, column, max(1, len(word))), fix)
 
 
 # ---- entry points --------------------------------------------------------------------------

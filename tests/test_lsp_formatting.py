@@ -1,0 +1,76 @@
+"""The formatter behind `mmapf-ql fmt` and the language server's textDocument/formatting:
+canonical statements, comments and blank lines kept, a second pass a no-op; the command line's
+exit codes as black and ruff have them."""
+
+from __future__ import annotations
+
+import pytest
+
+from conftest import EXAMPLES, run_cli
+from mmapf_ql.query import parse_script
+from mmapf_ql.query.formatting import format_script
+
+MESSY = '''# a comment line
+
+LOAD "scenario1.toml"   # the floor
+  Why does Robot 2 wait at cell 8?
+why does agent 1 visit location 9 at time step 3 # where
+set time-limit 10.0
+assume WHY DOESN'T agent 2 charge less than 2 times
+'''
+
+
+def statements(text: str) -> list:
+    return [(entry.line, entry.statement) for entry in parse_script(text)]
+
+
+@pytest.mark.parametrize("script", sorted(EXAMPLES.glob("*.mmq")) + [None], ids=lambda p: p.name if p else "messy")
+def test_formatting_keeps_meaning_comments_and_blank_lines_and_is_idempotent(script):
+    text = script.read_text() if script else MESSY
+    once = format_script(text)
+    assert once.errors == ()
+    assert statements(once.text) == statements(text)  # the same statements on the same lines
+    lines, formatted = text.splitlines(), once.text.splitlines()
+    assert [l for l in formatted if l.lstrip().startswith("#") or not l.strip()] == \
+        [l for l in lines if l.lstrip().startswith("#") or not l.strip()]
+    assert format_script(once.text).text == once.text
+
+
+def test_the_canonical_forms_and_where_comments_go():
+    assert format_script(MESSY).text.splitlines()[2:] == [
+        'load "scenario1.toml"  # the floor',
+        "  why does agent 2 wait at 8",
+        "why does agent 1 visit 9 at 3  # where",
+        "set time-limit 10",
+        "assume why does not agent 2 charge less than 2 times",
+    ]
+
+
+def test_a_line_that_does_not_parse_is_kept_and_reported():
+    formatted = format_script("Why does agent 2 wait at 8\nwhy does agent wait at 8\n", "x.mmq")
+    assert formatted.text == "why does agent 2 wait at 8\nwhy does agent wait at 8\n"
+    (error,) = formatted.errors
+    assert (error.line, error.column) == (2, 16)
+
+
+def test_fmt_check_reports_rewrites_and_refuses_what_does_not_parse(tmp_path):
+    messy, clean, broken = tmp_path / "messy.mmq", tmp_path / "clean.mmq", tmp_path / "broken.mmq"
+    messy.write_text(MESSY)
+    clean.write_text(format_script(MESSY).text)
+    broken.write_text("why does agent 2 wait at 8\nwhy does agent wait at 8\n")
+    done = run_cli("fmt", "--check", str(messy), str(clean))
+    assert done.returncode == 1 and done.stdout == f"would reformat {messy}\n"
+    assert messy.read_text() == MESSY  # --check changes nothing
+    assert run_cli("fmt", "--check", str(clean)).returncode == 0
+    done = run_cli("fmt", str(messy))
+    assert done.returncode == 0 and done.stdout == f"reformatted {messy}\n"
+    assert messy.read_text() == clean.read_text()
+    done = run_cli("fmt", str(broken))
+    assert done.returncode == 2 and f"{broken}:2:16: expected an agent id" in done.stderr
+    assert broken.read_text() == "why does agent 2 wait at 8\nwhy does agent wait at 8\n"
+    assert "Traceback" not in done.stderr
+
+
+def test_fmt_reads_standard_input_and_writes_standard_output():
+    done = run_cli("fmt", "-", stdin="Why does Robot 2 wait at cell 8?  # q\n")
+    assert done.returncode == 0 and done.stdout == "why does agent 2 wait at 8  # q\n"
