@@ -92,5 +92,27 @@
 
 (add-hook 'mmapf-ql-mode-hook #'mmapf-ql--maybe-eglot)
 
+(declare-function eglot--current-server-or-lose "eglot")
+(declare-function eglot--path-to-uri "eglot")
+(declare-function jsonrpc-request "jsonrpc")
+
+(defun mmapf-ql-show-plan (&optional current)
+  "Draw the answer to the question on this line; with CURRENT (a prefix argument), the current plan.
+The server's mmapf-ql.showPlan command writes an SVG and an animated HTML view; the SVG is
+opened in another window (interactively).  Returns the command's result, a plist of :title,
+:svg and :html (the files' paths)."
+  (interactive "P")
+  (let* ((result (jsonrpc-request (eglot--current-server-or-lose) :workspace/executeCommand
+                                  (list :command "mmapf-ql.showPlan"
+                                        :arguments (vector (list :uri (eglot--path-to-uri (buffer-file-name))
+                                                                 :line (if current nil
+                                                                         (1- (line-number-at-pos))))))
+                                  :timeout 600))
+         (svg (plist-get result :svg)))
+    (when (called-interactively-p 'interactive)
+      (find-file-other-window svg)
+      (message "%s (animated: %s)" (plist-get result :title) (plist-get result :html)))
+    result))
+
 (provide 'mmapf-ql-mode)
 ;;; mmapf-ql-mode.el ends here

@@ -46,7 +46,7 @@ class MmqProtocol(LanguageServerProtocol):
     """pygls answers a failed handler with its traceback in the error's data: the client gets the
     message, the traceback goes to the log (pygls has already logged it)."""
 
-    def get_message_type(self, method: str) -> type | None:
+    def get_message_type(self, method: str) -> type | None:  # type: ignore[override]  # pygls caches its own
         """mmapf-ql's own requests have typed params (lsp/params.py) too."""
         params = CUSTOM_PARAMS.get(method)
         return Request[params] if params is not None else super().get_message_type(method)  # type: ignore[valid-type]

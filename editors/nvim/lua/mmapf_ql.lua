@@ -25,4 +25,24 @@ function M.attach(bufnr)
   end
 end
 
+--- Draws the answer to the question under the cursor (with `bang`: the current plan) through the
+--- server's mmapf-ql.showPlan command, keeps the paths in b:mmapf_ql_picture ({ title, svg, html })
+--- and opens the SVG with vim.ui.open where Neovim has it (0.10+); otherwise it says where it is.
+function M.show_plan(bang)
+  local bufnr = vim.api.nvim_get_current_buf()
+  local line = bang and vim.NIL or (vim.api.nvim_win_get_cursor(0)[1] - 1)
+  local params = { command = 'mmapf-ql.showPlan', arguments = { { uri = vim.uri_from_bufnr(bufnr), line = line } } }
+  vim.lsp.buf_request(bufnr, 'workspace/executeCommand', params, function(err, result)
+    if err or not result then
+      vim.notify('mmapf-ql: ' .. (err and err.message or 'no picture'), vim.log.levels.ERROR)
+      return
+    end
+    vim.b[bufnr].mmapf_ql_picture = result
+    if vim.ui.open then
+      vim.ui.open(result.svg)
+    end
+    vim.notify(result.title .. ': ' .. result.svg .. (result.html ~= vim.NIL and (' (animated: ' .. result.html .. ')') or ''))
+  end)
+end
+
 return M
