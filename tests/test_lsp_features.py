@@ -211,6 +211,9 @@ async def test_names_lead_to_their_definitions_in_toml_facts_and_benchmark_files
     cell8 = await definition(client, uri, 3, 30)  # row 2, column 4 of the map
     assert at(cell8) == ("scenario1.toml", toml.index('map = """') + 2, 3)
     assert at(await definition(client, uri, 1, 8)) == ("scenario1.toml", 0, 0)
+    spaced = open_doc(client, f'load "{EXAMPLES / "m1.toml"}"\nwhy does agent 1 charge at 14\n', "defs-m1.mmq")
+    station = await definition(client, spaced, 1, 28)  # cell 14: row 2, column 4 of a map written ". . . C"
+    assert at(station) == ("m1.toml", 11, 6) and (EXAMPLES / "m1.toml").read_text().splitlines()[11][6] == "C"
     facts = tmp_path / "named.lp"
     facts.write_text(NAMED)
     named = open_doc(client, f'load "{facts}"\nwhy does agent r1 visit hall\n', "defs-named.mmq", tmp_path)
