@@ -46,6 +46,11 @@ def test_the_canonical_forms_and_where_comments_go():
     ]
 
 
+def test_a_statement_whose_printed_form_would_read_back_otherwise_is_left_as_written():
+    text = "set time-limit 1234567\nset time-limit 0.0000001\nSET time-limit 2.50\n"
+    assert format_script(text).text == "set time-limit 1234567\nset time-limit 0.0000001\nset time-limit 2.5\n"
+
+
 def test_a_line_that_does_not_parse_is_kept_and_reported():
     formatted = format_script("Why does agent 2 wait at 8\nwhy does agent wait at 8\n", "x.mmq")
     assert formatted.text == "why does agent 2 wait at 8\nwhy does agent wait at 8\n"

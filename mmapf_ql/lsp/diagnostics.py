@@ -60,9 +60,10 @@ def _syntax(entry: ScriptLine) -> types.Diagnostic:
 
 def _query_problems(entry: ScriptLine, query: Query, instance: Instance) -> list[types.Diagnostic]:
     """A problem with a name is marked on that name, with its near names as fixes."""
-    refs = {ref.field: ref for ref in names_in(entry.text)}
+    found = problems(query, instance)
+    refs = {ref.field: ref for ref in names_in(entry.text)} if found else {}
     out = []
-    for problem in problems(query, instance):
+    for problem in found:
         ref = refs.get(problem.field) if problem.field else None
         if ref is None:
             out.append(_diagnostic(span_range(query.span, entry.line), problem.message))

@@ -20,7 +20,7 @@ from mmapf_ql.errors import InputError
 from mmapf_ql.formats import read_instance
 from mmapf_ql.formats.definitions import InstanceSource
 from mmapf_ql.model import Instance
-from mmapf_ql.query import Assume, Load, Query, parse_script
+from mmapf_ql.query import Assume, Load, Query, Show, parse_script
 from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.solver import ProgramPool, Progress
 
@@ -109,14 +109,15 @@ class Document:
     # ---- evaluation ----------------------------------------------------------------------
     def replay(self, upto: int | None = None, solve: bool = True) -> Iterator[Step]:
         """Run the statements up to line ``upto`` (1-based, inclusive). Without ``solve``, stop
-        before the first question or assumption whose answer is not known yet."""
+        before the first question or assumption whose answer is not known yet, and before a
+        ``show`` (it may need the current plan solved)."""
         runner = ScriptRunner(self.base, open_session=self.open_session,
                               file=str(self.path) if self.path else self.uri)
         for entry in self.lines:
             if upto is not None and entry.line > upto:
                 return
             st = entry.statement
-            if not solve and isinstance(st, (Query, Assume)):
+            if not solve and isinstance(st, (Query, Assume, Show)):
                 query = st if isinstance(st, Query) else None
                 if runner.session is None or query is None or runner.session.cached(query) is None:
                     yield Step(entry, None, runner.session)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mmapf_ql.query.parser import QuerySyntaxError, ScriptLine, parse_line
+from mmapf_ql.query.parser import QuerySyntaxError, ScriptLine, parse_line, parse_statement
 from mmapf_ql.query.printer import print_statement
 
 
@@ -23,13 +23,22 @@ class Formatted:
 
 
 def format_line(entry: ScriptLine) -> str:
-    """One statement line in canonical form (a line with a syntax error as it was)."""
+    """One statement line in canonical form (a line with a syntax error as it was). A printed
+    form that would not read back as the same statement is not written: formatting never
+    changes what a script means."""
     statement, span = entry.statement, entry.statement.span if entry.statement else None
     if statement is None or span is None:
         return entry.text
+    printed = print_statement(statement)
+    try:
+        same = parse_statement(printed) == statement
+    except QuerySyntaxError:
+        same = False
+    if not same:
+        return entry.text
     rest = entry.text[span.end_column - 1:].strip()
     comment = f"  {rest}" if rest else ""
-    return entry.text[:span.column - 1] + print_statement(statement) + comment
+    return entry.text[:span.column - 1] + printed + comment
 
 
 @dataclass(frozen=True)
