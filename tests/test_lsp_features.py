@@ -129,13 +129,14 @@ async def test_quick_fixes_for_slips_spelled_numbers_capitals_and_near_names(cli
             text_document=ident(uri), range=diagnostic.range,
             context=types.CodeActionContext(diagnostics=[diagnostic], only=[types.CodeActionKind.QuickFix])))
         titles[diagnostic.range.start.line] = [a.title for a in actions]
-        assert all(a.kind == types.CodeActionKind.QuickFix and [d.message for d in a.diagnostics] == [diagnostic.message]
-                   for a in actions)
+        assert all(a.kind == types.CodeActionKind.QuickFix and [d.message for d in a.diagnostics]
+                   == [diagnostic.message] for a in actions)
         fixed = apply_edits(fixed, actions[0].edit.changes[uri])
     assert titles == {1: ["Replace 'in' with 'at'"], 2: ["Replace 'two' with '2'"], 3: ["Remove 'please'"],
                       4: ["Replace 'Hall' with 'hall'"],
                       5: ["Replace 'dock_c' with 'dock_b'", "Replace 'dock_c' with 'dock_a'"]}
-    assert fixed.splitlines()[1:] == ["why does agent r1 wait at hall", "why does agent r1 wait at hall at 3 for 2 steps",
+    assert fixed.splitlines()[1:] == ["why does agent r1 wait at hall",
+                                      "why does agent r1 wait at hall at 3 for 2 steps",
                                       "why does agent r1 visit hall", "why does agent r1 visit hall",
                                       "why does agent r1 visit dock_b"]
     change_doc(client, uri, fixed, 2)
@@ -160,7 +161,8 @@ async def test_assume_this_and_accept_the_alternative_insert_their_lines(client:
     assert [a.title for a in after] == ["Assume this: keep 'not wait at 8'",
                                         "Accept the alternative: make it the current plan"]
     accepted = apply_edits(text, after[1].edit.changes[uri])
-    assert accepted.splitlines()[4:7] == ["why does robot 2 wait at cell 8?", "accept", "why does robot 1 wait at cell 11?"]
+    assert accepted.splitlines()[4:7] == ["why does robot 2 wait at cell 8?", "accept",
+                                          "why does robot 1 wait at cell 11?"]
     state = await request(client, "mmapf/state", {"uri": uri, "line": 4})
     assert state["assumptions"] == []  # keep off: nothing was kept by asking
     change_doc(client, uri, accepted, 2)
@@ -176,7 +178,8 @@ async def test_inlay_hints_show_known_outcomes_and_never_solve(client: LanguageC
     whole = types.Range(types.Position(0, 0), types.Position(10, 0))
 
     async def hints() -> list[tuple[int, str]]:
-        found = await client.text_document_inlay_hint_async(types.InlayHintParams(text_document=ident(uri), range=whole))
+        found = await client.text_document_inlay_hint_async(types.InlayHintParams(text_document=ident(uri),
+                                                                                  range=whole))
         return [(h.position.line, h.label) for h in found]
 
     assert await hints() == []  # nothing answered, nothing solved
@@ -187,7 +190,8 @@ async def test_inlay_hints_show_known_outcomes_and_never_solve(client: LanguageC
     assert await hints() == [(3, "→ alternative, same")]
     await hover(client, uri, 4)
     assert await hints() == [(3, "→ alternative, same"), (4, "→ necessary: collision at 7 at step 1")]
-    hint = (await client.text_document_inlay_hint_async(types.InlayHintParams(text_document=ident(uri), range=whole)))[0]
+    (hint, _) = await client.text_document_inlay_hint_async(types.InlayHintParams(text_document=ident(uri),
+                                                                                 range=whole))
     assert hint.position.character == len("why does robot 2 wait at cell 8?")
 
 
@@ -224,9 +228,10 @@ async def test_names_lead_to_their_definitions_in_toml_facts_and_benchmark_files
     assert at(scen) == ("random-32-32-10-random-1.scen", 3, 0)  # its third agent, after the version line
     cell = await definition(client, real, 1, 24)  # cell 40: row 2, column 8 of the 32-wide map
     assert at(cell)[0] == "random-32-32-10.map" and cell.range.start.character == 7
-    assert (EXAMPLES.parent / "bench/real/random-32-32-10.map").read_text().splitlines()[cell.range.start.line - 2] == "map"
+    map_lines = (EXAMPLES.parent / "bench/real/random-32-32-10.map").read_text().splitlines()
+    assert map_lines[cell.range.start.line - 2] == "map"
     links = await client.text_document_document_link_async(types.DocumentLinkParams(text_document=ident(uri)))
-    assert [(l.range.start.line, Path(l.target.removeprefix("file://")).name) for l in links] == [
+    assert [(link.range.start.line, Path(link.target.removeprefix("file://")).name) for link in links] == [
         (1, "scenario1.toml"), (2, "scenario1-plan1.json")]
     assert links[0].range.start.character == len("load ")
 
@@ -235,7 +240,8 @@ async def test_names_lead_to_their_definitions_in_toml_facts_and_benchmark_files
 
 @pytest.mark.asyncio
 async def test_the_outline_lists_each_load_with_its_questions(client: LanguageClient):
-    text = SCENARIO + f'assume why does agent 1 visit 6\nload "{EXAMPLES / "m1.toml"}"\nwhy does agent 1 charge at time 3\n'
+    text = SCENARIO + (f'assume why does agent 1 visit 6\nload "{EXAMPLES / "m1.toml"}"\n'
+                       "why does agent 1 charge at time 3\n")
     uri = open_doc(client, text, "outline.mmq")
     symbols = await client.text_document_document_symbol_async(types.DocumentSymbolParams(text_document=ident(uri)))
     outline = [(s.name.rsplit("/", 1)[-1], [c.name for c in s.children]) for s in symbols]

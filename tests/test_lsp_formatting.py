@@ -31,8 +31,9 @@ def test_formatting_keeps_meaning_comments_and_blank_lines_and_is_idempotent(scr
     assert once.errors == ()
     assert statements(once.text) == statements(text)  # the same statements on the same lines
     lines, formatted = text.splitlines(), once.text.splitlines()
-    assert [l for l in formatted if l.lstrip().startswith("#") or not l.strip()] == \
-        [l for l in lines if l.lstrip().startswith("#") or not l.strip()]
+    def kept(text_lines: list[str]) -> list[str]:
+        return [line for line in text_lines if line.lstrip().startswith("#") or not line.strip()]
+    assert kept(formatted) == kept(lines)
     assert format_script(once.text).text == once.text
 
 

@@ -52,7 +52,7 @@ def read_movingai(path: Path, scen: str | Path | None = None, agents: int = 2,
     instance = validate(Instance(floor.vertices, floor.edges, floor.obstacles, floor.charging, chosen,
                                  horizon if horizon is not None else 2 * longest + 2, battery, floor.grid,
                                  path.stem, at_goal), str(path))
-    agents_at = {a.id: Location(str(scen_path), line) for a, line in zip(chosen, lines)}
+    agents_at = {a.id: Location(str(scen_path), line) for a, line in zip(chosen, lines, strict=True)}
     return InstanceSource(instance, Definitions(agents_at, rows=terrain.rows, files=(str(path), str(scen_path))))
 
 

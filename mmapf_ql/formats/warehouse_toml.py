@@ -56,7 +56,7 @@ def _definitions(text: str, file: str, instance: Instance) -> Definitions:
     headers = [i for i, line in enumerate(lines) if re.match(r"\s*\[\[\s*agent\s*\]\]", line)]
     agents: dict[Name, Location] = {}
     if len(headers) == len(instance.agents):
-        for agent, header in zip(instance.agents, headers):
+        for agent, header in zip(instance.agents, headers, strict=True):
             where = Location(file, header + 1)
             for i in range(header + 1, len(lines)):
                 if lines[i].lstrip().startswith("["):

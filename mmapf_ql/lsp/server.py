@@ -1,9 +1,10 @@
 """The mmapf-ql language server: documents, the solver thread, progress and cancellation.
 
 Features live in their own modules, one per LSP method or two (the list is in build_server), and
-register themselves here; a feature's state (pictures, instance-file checks) belongs to it. Solving never runs on the event loop: it runs on a small executor of
-its own, so the loop (and the reader thread) stay free to take $/cancelRequest, which stops
-clingo through Session.interrupt().
+register themselves here; a feature's state (pictures, instance-file checks) belongs to it.
+Solving never runs on the event loop: it runs on a small executor of its own, so the loop (and
+the reader thread) stay free to take $/cancelRequest, which stops clingo through
+Session.interrupt().
 """
 
 from __future__ import annotations

@@ -48,7 +48,8 @@ class LineChange:
     new: str
 
 
-def line_changes(text: str, file: str | None = None, lines: range | None = None) -> tuple[list[LineChange], list[QuerySyntaxError]]:
+def line_changes(text: str, file: str | None = None,
+                 lines: range | None = None) -> tuple[list[LineChange], list[QuerySyntaxError]]:
     """The lines that formatting changes (within ``lines``, 1-based, if given) and the syntax
     errors found there."""
     changes, errors = [], []

@@ -56,4 +56,5 @@ def check_query(query: Query, instance: Instance, file: str | None = None) -> No
     found = problems(query, instance)
     if found:
         span = query.span
-        raise QueryError("; ".join(p.message for p in found), file, span.line if span else None, span.column if span else None)
+        raise QueryError("; ".join(p.message for p in found), file, span.line if span else None,
+                         span.column if span else None)
