@@ -328,5 +328,7 @@ async def test_custom_request_params_are_typed(client: LanguageClient):
     uri = open_doc(client, SCENARIO, "typed.mmq")
     with pytest.raises(Exception, match="invalid params for mmapf/explain"):
         await request(client, "mmapf/explain", {"uri": uri, "line": "three"})
+    with pytest.raises(Exception, match="give the uri of an open document"):
+        await request(client, "mmapf/state", [uri, 3])  # params by position name nothing
     record = await request(client, "mmapf/explain", {"uri": uri, "position": {"line": 3, "character": 0}})
     assert record["outcome"] == "alternative"
