@@ -14,7 +14,7 @@ import pytest_lsp
 from lsprotocol import types
 from pytest_lsp import LanguageClient
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, LONG_SOLVE
 from lsp_helpers import SERVER, apply_edits, change_doc, diagnostics_for, open_doc, plain, request
 
 SCENARIO = f'''# the paper's Scenario 1
@@ -193,6 +193,24 @@ async def test_inlay_hints_show_known_outcomes_and_never_solve(client: LanguageC
     (hint, _) = await client.text_document_inlay_hint_async(types.InlayHintParams(text_document=ident(uri),
                                                                                  range=whole))
     assert hint.position.character == len("why does robot 2 wait at cell 8?")
+
+
+@pytest.mark.asyncio
+async def test_hints_and_lenses_do_not_wait_for_a_running_solve(client: LanguageClient):
+    uri = open_doc(client, f'load "{LONG_SOLVE}"\nwhy does agent 1 visit 2\n', "busy.mmq")
+    solving = asyncio.ensure_future(client.protocol.send_request_async(types.TEXT_DOCUMENT_HOVER, types.HoverParams(
+        text_document=ident(uri), position=types.Position(line=1, character=3)), msg_id="busy-hover"))
+    await asyncio.sleep(2.0)
+    loop = asyncio.get_running_loop()
+    started = loop.time()
+    hints = await client.text_document_inlay_hint_async(types.InlayHintParams(
+        text_document=ident(uri), range=types.Range(types.Position(0, 0), types.Position(5, 0))))
+    lenses = await client.text_document_code_lens_async(types.CodeLensParams(text_document=ident(uri)))
+    assert loop.time() - started < 2 and not solving.done()  # the proof takes a minute
+    assert list(hints) == [] and [lens.command.title for lens in lenses] == ["Explain"]
+    client.protocol.notify(types.CANCEL_REQUEST, types.CancelParams(id="busy-hover"))
+    with pytest.raises(Exception, match="cancel"):
+        await solving
 
 
 # ---- go to definition and document links -----------------------------------------------------

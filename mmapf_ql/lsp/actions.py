@@ -73,5 +73,5 @@ def register(server: MmqServer) -> None:
         actions = quick_fixes(doc.uri, list(params.context.diagnostics)) if _wanted("quickfix", only) else []
         if _wanted(REFACTOR.value, only):
             first, last = params.range.start.line + 1, params.range.end.line + 1
-            actions += await ls.in_solver(doc, lambda: refactorings(doc, first, last))
+            actions += await ls.if_idle(doc, lambda: refactorings(doc, first, last), [])
         return actions

@@ -16,7 +16,7 @@ import time
 import uuid
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Sequence, TypeVar
 from urllib.parse import unquote, urlparse
 
 from lsprotocol import types
@@ -35,6 +35,7 @@ log = logging.getLogger("mmapf_ql.lsp")
 LANGUAGE_ID = "mmapf-ql"
 EXPLAIN_COMMAND = "mmapf-ql.explain"
 SHOW_PLAN_COMMAND = "mmapf-ql.showPlan"
+T = TypeVar("T")
 SOLVER_THREADS = 4  # one document at a time each; a grounding abandoned by a cancel keeps its thread a while
 
 
@@ -102,6 +103,20 @@ class MmqServer(LanguageServer):
             close()
 
     # ---- running solver work ---------------------------------------------------------------
+    async def if_idle(self, doc: Document, work: Callable[[], T], busy: T) -> T:
+        """``work`` on a solver thread, or ``busy`` at once while the document is solving. For
+        views of what is already known (lenses, inlay hints, refactorings): they neither queue
+        behind a solve nor hold a solver thread waiting for one, and the answer that solve
+        brings refreshes them (answered)."""
+        def unless_locked() -> T:
+            if not doc.lock.acquire(blocking=False):
+                return busy
+            try:
+                return work()
+            finally:
+                doc.lock.release()
+        return await asyncio.get_running_loop().run_in_executor(self.solver, unless_locked)
+
     async def in_solver(self, doc: Document, work: Callable[[], Any], title: str | None = None,
                         token: types.ProgressToken | None = None) -> Any:
         """Run ``work`` under the document's lock on the solver thread, reporting progress.
