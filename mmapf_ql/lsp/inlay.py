@@ -30,7 +30,7 @@ def register(server: MmqServer) -> None:
     async def inlay_hints(ls: MmqServer, params: types.InlayHintParams) -> list[types.InlayHint]:
         doc = ls.document(params.text_document.uri)
         first, last = params.range.start.line + 1, params.range.end.line + 1
-        known = await ls.if_idle(doc, doc.known_answers, {})
+        known: dict[int, Answer] = await ls.if_idle(doc, doc.known_answers, {})
         hints = []
         for entry in doc.lines:
             answer = known.get(entry.line)

@@ -25,7 +25,7 @@ def register(server: MmqServer) -> None:
     async def code_lens(ls: MmqServer, params: types.CodeLensParams) -> list[types.CodeLens]:
         uri = params.text_document.uri
         doc = ls.document(uri)
-        known = await ls.if_idle(doc, doc.known_answers, {})
+        known: dict[int, Answer] = await ls.if_idle(doc, doc.known_answers, {})
         return [types.CodeLens(range=span_range(entry.statement.span, entry.line),
                                command=types.Command(title=lens_title(known.get(entry.line)), command=EXPLAIN_COMMAND,
                                                      arguments=[uri, entry.line - 1]))
