@@ -20,7 +20,3 @@ def span_range(span: Span | None, line: int) -> types.Range:
         return line_range(line)
     return line_range(line, span.column, span.end_column)
 
-
-def whole_lines(first: int, last: int) -> types.Range:
-    """Lines ``first`` to ``last`` (1-based, inclusive) with their line breaks."""
-    return types.Range(types.Position(first - 1, 0), types.Position(last, 0))
