@@ -39,9 +39,10 @@ system-deps:
 	  echo "system-deps: install these with your package manager: $(SYSTEM_PACKAGES)"; \
 	fi
 
-# The VS Code extension as editors/vscode/mmapf-ql.vsix (`code --install-extension` takes it).
+# The VS Code extension as editors/vscode/mmapf-ql.vsix (`code --install-extension` takes it): the
+# plain vsce command, whose vscode:prepublish step type-checks and builds the minified bundle.
 vsix: $(NODE_MODULES)
-	cd editors/vscode && npm run build && npm run package -- --out mmapf-ql.vsix
+	cd editors/vscode && npx vsce package --out mmapf-ql.vsix
 
 bench: $(VENV)/.test
 	$(PY) bench/run.py

@@ -1,11 +1,13 @@
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
+from browser import Chromium
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -46,3 +48,14 @@ def daemon(tmp_path):
     yield path
     proc.terminate()
     proc.wait(timeout=10)
+
+
+@pytest.fixture
+def chromium():
+    """Headless Chromium on a pipe (tests/browser.py), for the pictures and the VS Code webview."""
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    if path is None:
+        pytest.skip("Chromium is not installed (Debian: chromium; `make system-deps` installs it)")
+    browser = Chromium(path)
+    yield browser
+    browser.close()

@@ -1,6 +1,6 @@
-"""The editor integrations in editors/, each driven by the real editor or toolchain against the
-real server: the VS Code extension's build, grammar tests and package; headless Neovim; Emacs
-in batch mode with eglot. Each skips, saying why, only where its editor is not installed."""
+"""The editor integrations in editors/, each driven by the real editor against the real server:
+headless Neovim; Emacs in batch mode with eglot (the VS Code extension is tests/test_vscode.py's).
+Each skips, saying why, only where its editor is not installed."""
 
 from __future__ import annotations
 
@@ -9,14 +9,12 @@ import os
 import shutil
 import subprocess
 import sys
-import zipfile
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 EDITORS = ROOT / "editors"
-VSCODE = EDITORS / "vscode"
 SCRIPT = ROOT / "tests" / "editors" / "scenario1.mmq"
 SERVER = [sys.executable, "-m", "mmapf_ql", "serve"]
 
@@ -46,33 +44,6 @@ def assert_scenario1(seen: dict) -> None:
     assert "unknown agent 9 (agents: 1, 2)" in seen["diagnostics"][0]["message"]
     assert seen["hover"].startswith("**alternative (same)**")
     assert "Actually, agent 2 does not have to wait at 8." in seen["hover"]
-
-
-# ---- VS Code ------------------------------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def npm() -> str:
-    path = need("npm", "Node.js")
-    if not (VSCODE / "node_modules").is_dir():
-        pytest.skip("editors/vscode has no node_modules: `make test` runs `npm ci` there first")
-    return path
-
-
-def test_vscode_extension_builds_and_passes_grammar_and_manifest_tests(npm):
-    done = subprocess.run([npm, "test"], cwd=VSCODE, capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stdout + done.stderr
-    assert "questions.mmq run successfuly" in done.stdout and "# fail 0" in done.stdout
-
-
-def test_vscode_extension_packages_as_vsix(npm, tmp_path):
-    vsix = tmp_path / "mmapf-ql.vsix"
-    done = subprocess.run([npm, "run", "package", "--", "--out", str(vsix)], cwd=VSCODE,
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stdout + done.stderr
-    names = set(zipfile.ZipFile(vsix).namelist())
-    assert {"extension/package.json", "extension/out/extension.js", "extension/syntaxes/mmq.tmLanguage.json",
-            "extension/language-configuration.json"} <= names
-    assert not any(name.startswith("extension/node_modules/") for name in names)  # bundled
 
 
 # ---- Neovim -------------------------------------------------------------------------------

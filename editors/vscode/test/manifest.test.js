@@ -1,5 +1,6 @@
 // The extension's package.json, its TypeScript source, its TextMate grammar and the server's
-// Lark grammar must agree: a command or setting named in one place only is a bug.
+// Lark grammar must agree: a command or setting named in one place only is a bug. The vsix that
+// `vsce package` makes from them is tests/test_vscode.py's part.
 const test = require("node:test");
 const assert = require("node:assert");
 const fs = require("node:fs");
@@ -10,7 +11,7 @@ const oniguruma = require("vscode-oniguruma");
 const root = path.join(__dirname, "..");
 const read = (rel) => fs.readFileSync(path.join(root, rel), "utf8");
 const manifest = JSON.parse(read("package.json"));
-const source = read("src/extension.ts");
+const source = fs.readdirSync(path.join(root, "src")).map((name) => read(path.join("src", name))).join("\n");
 const contributes = manifest.contributes;
 const LANGUAGE = "mmapf-ql";
 
@@ -31,13 +32,36 @@ test("the grammar file exists, names the contributed scope and language", () => 
   assert.strictEqual(file.scopeName, grammar.scopeName);
 });
 
-test("every contributed command is registered by the extension, and only those", () => {
+const constant = (name) => source.match(new RegExp(`const ${name} = "([^"]+)"`))[1];
+
+test("every contributed command is registered by the extension or taken from the server, and only those", () => {
   const contributed = contributes.commands.map((c) => c.command).sort();
-  const registered = [...source.matchAll(/registerCommand\("([^"]+)"/g)].map((m) => m[1]).sort();
-  assert.deepStrictEqual(registered, contributed);
-  for (const item of contributes.menus.commandPalette) {
-    assert.ok(contributed.includes(item.command), item.command);
+  const registered = [...source.matchAll(/registerCommand\("([^"]+)"/g)].map((m) => m[1]);
+  // the language client registers the commands the server declares; the middleware adapts them
+  const fromServer = [...source.matchAll(/command === (\w+) \?/g)].map((m) => constant(m[1]));
+  assert.deepStrictEqual(fromServer, ["mmapf-ql.showPlan"]);
+  assert.deepStrictEqual([...registered, ...fromServer].sort(), contributed);
+});
+
+test("the menus offer the commands only in mmapf-ql editors, Show plan also in the context menu", () => {
+  const contributed = contributes.commands.map((c) => c.command);
+  for (const [menu, items] of Object.entries(contributes.menus)) {
+    for (const item of items) {
+      assert.ok(contributed.includes(item.command), `${menu}: ${item.command}`);
+      assert.strictEqual(item.when, `editorLangId == ${LANGUAGE}`, `${menu}: ${item.command}`);
+    }
   }
+  const inMenu = (menu) => contributes.menus[menu].map((item) => item.command);
+  assert.ok(inMenu("commandPalette").includes("mmapf-ql.showPlan"));
+  assert.deepStrictEqual(inMenu("editor/context"), ["mmapf-ql.showPlan"]);
+  assert.strictEqual(contributes.commands.find((c) => c.command === "mmapf-ql.showPlan").title, "Show plan");
+});
+
+test("the extension activates with the language, which every menu entry needs", () => {
+  // since VS Code 1.74 contributed commands activate an extension without onCommand events
+  assert.deepStrictEqual(manifest.activationEvents, [`onLanguage:${LANGUAGE}`]);
+  const [, major, minor] = manifest.engines.vscode.match(/^\^(\d+)\.(\d+)\./).map(Number);
+  assert.ok(major > 1 || minor >= 74, manifest.engines.vscode);
 });
 
 test("every setting the extension reads is contributed, and every contributed one is read", () => {
@@ -46,11 +70,19 @@ test("every setting the extension reads is contributed, and every contributed on
   assert.deepStrictEqual([...new Set(read)].sort(), contributed.sort());
 });
 
-test("the main entry point is what tsc builds", () => {
-  const tsconfig = JSON.parse(read("tsconfig.json"));
-  const main = path.normalize(manifest.main);
-  assert.strictEqual(main, path.join(tsconfig.compilerOptions.outDir, "extension.js"));
-  assert.ok(fs.existsSync(path.join(root, main)), "run `npm run build` first");
+test("the main entry point is the bundle, which vsce's prepublish step builds minified", () => {
+  const outfile = (script) => path.normalize(script.match(/--outfile=(\S+)/)[1]);
+  assert.strictEqual(outfile(manifest.scripts.bundle), path.normalize(manifest.main));
+  assert.match(manifest.scripts["vscode:prepublish"], /npm run bundle -- --minify/);
+  assert.ok(fs.existsSync(path.join(root, manifest.main)), "run `npm run build` first");
+});
+
+test("the manifest names the repository and the project's licence, whose text ships", () => {
+  const pyproject = fs.readFileSync(path.join(root, "..", "..", "pyproject.toml"), "utf8");
+  const [, licence] = pyproject.match(/^license = \{ text = "([^"]+)" \}$/m);
+  assert.strictEqual(manifest.license, licence);
+  assert.match(read("LICENSE"), new RegExp(`^${licence} License`));
+  assert.match(manifest.repository.url, /^https:\/\/github\.com\/[^/]+\/[^/]+\.git$/);
 });
 
 async function loadGrammar() {
