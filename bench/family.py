@@ -31,6 +31,9 @@ from mmapf_ql.engine import Session, SessionOptions  # noqa: E402
 from mmapf_ql.query import parse_script, print_query  # noqa: E402
 from mmapf_ql.query.generate import query_instances  # noqa: E402
 
+REFERENCE = 10
+"""How much longer than a question the reference plan (the plan asked about) may take to solve."""
+
 TYPES = ["QW1", "QW2", "QW3", "QW4", "QC1", "QC2", "QC3", "QC4", "QP1", "QP2", "QP3", "QP4", "QP5", "QU"]
 LEVERS = {
     "auto": "the engine as it ships: horizon or bounded programs by size",
@@ -93,7 +96,8 @@ def run(family: str, seeds: range, sample: int, levers: list[str], limit: float 
         except ValueError:
             continue
         made += 1
-        optimum = Session(instance, options=SessionOptions(time_limit=limit)).current_plan()
+        # the plan asked about must not depend on the lever measured: ten times the questions' limit
+        optimum = Session(instance, options=SessionOptions(time_limit=limit and REFERENCE * limit)).current_plan()
         solvable += optimum is not None
         asked = questions(instance, optimum, sample, seed)
         reference: dict[int, tuple] = {}
