@@ -11,6 +11,9 @@
 5. real floors (``--instances real``, bench/real.py): Moving AI maps and LaCAM's plans, every map
    and N, both goal rules; ``--quick`` runs one case.
 6. a family of generated instances (``--family m2``, bench/family.py): every lever over seeds.
+
+``--workers N`` / ``--ray ADDRESS`` answer the questions of 3 and 5 on the report's workers
+instead (bench/fleet.py: N processes, or Ray actors; the baseline, sequential, is left out).
 """
 
 from __future__ import annotations
@@ -164,6 +167,8 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--threads", type=int, default=1, help="clingo threads, for both engines")
     parser.add_argument("--no-scaling", action="store_true")
+    parser.add_argument("--workers", type=int, help="answer on N worker processes (bench/fleet.py)")
+    parser.add_argument("--ray", metavar="ADDRESS", help="answer on Ray actors: local, auto or HOST:PORT")
     parser.add_argument("--family", help="also measure the levers over a family of generated instances (m2, ...)")
     parser.add_argument("--seeds", type=int, default=10, help="with --family: seeds 0..N-1")
     args = parser.parse_args()
@@ -173,6 +178,12 @@ def main() -> int:
     names = args.instances or default
     ok = True
     for name in names:
+        if args.workers or args.ray:
+            import fleet
+            jobs = fleet.real_jobs(None) if name == "real" else [(name, fleet.paper_job(name, args.sample, args.seed))]
+            counts = [] if args.ray and not args.workers else [args.workers]
+            ok &= all(fleet.measure(label, job, counts, args.ray, args.workers) for label, job in jobs)
+            continue
         if name == "real":
             import real
             quick = ["--maps", "random-32-32-10", "--agents", "10", "--rules", "stay", "--sample", "1"]

@@ -332,6 +332,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK if ok else EXIT_FAIL
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from mmapf_ql.report.command import run
+    return run(args, load_instance_from(args))
+
+
 def _tcp_token(path: str | None) -> tuple[str, str]:
     """The TCP server's token and where a client finds it: $MMAPF_QL_TOKEN, else the file
     (made owner-only, with a new token, when it does not exist yet)."""
@@ -435,6 +440,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--connect", metavar="SOCKET", help="run through a daemon (mmapf-ql daemon) at SOCKET")
     _engine_args(p)
     p.set_defaults(run=cmd_run)
+
+    from mmapf_ql.report.events import EVENTS
+    p = sub.add_parser("report", help="explain every wait, charge and detour of a plan: JSON lines and an HTML page")
+    _instance_args(p)
+    p.add_argument("--plan", required=True, help="the plan to report on (.json, .lp, a table or a LaCAM result)")
+    p.add_argument("--output", "-o", help="the HTML page (default: <instance>-report.html)")
+    p.add_argument("--json", metavar="FILE", help="the answer records, one a line (default: the page's name, .jsonl)")
+    p.add_argument("--resume", metavar="FILE", help="continue a stopped report from its JSON lines")
+    p.add_argument("--agent", action="append", default=[], help="only this agent's events; repeat for more")
+    p.add_argument("--type", action="append", default=[], choices=tuple(EVENTS),
+                   help="only events asked as this query type; repeat for more")
+    p.add_argument("--workers", type=int, help="worker processes, or Ray actors (default: the cores, the cluster's CPUs)")
+    p.add_argument("--ray", metavar="ADDRESS", help="answer on a Ray cluster: auto, HOST:PORT, or local (a private one)")
+    p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
+    p.add_argument("--time-limit", type=float, help="seconds per solver call (anytime search)")
+    p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
+    _memory_arg(p)
+    p.add_argument("--no-pictures", action="store_true", help="leave the answers' pictures out of the page")
+    p.set_defaults(run=cmd_report)
 
     p = sub.add_parser("daemon", help="serve scripts over msgpack-RPC on a Unix socket, with warm groundings")
     p.add_argument("--socket", required=True, help="the socket file to create (owner-only)")

@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import time
@@ -46,3 +47,15 @@ def daemon(tmp_path):
     yield path
     proc.terminate()
     proc.wait(timeout=10)
+
+
+@pytest.fixture
+def chromium():
+    """Headless Chromium (tests/browser.py), or a skip that says how to install it."""
+    from browser import Chromium
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    if path is None:
+        pytest.skip("Chromium is not installed (Debian: chromium; `make system-deps` installs it)")
+    browser = Chromium(path)
+    yield browser
+    browser.close()

@@ -15,7 +15,6 @@ import pytest
 
 from PIL import Image
 
-from browser import Chromium
 from conftest import example, run_cli
 from mmapf_ql.engine import Session
 from mmapf_ql.formats import load_instance
@@ -223,16 +222,6 @@ def test_run_and_explain_write_a_picture_per_answer(tmp_path, daemon):
 
 
 # ---- the animated view in a real browser ---------------------------------------------------
-
-@pytest.fixture
-def chromium():
-    path = shutil.which("chromium") or shutil.which("chromium-browser")
-    if path is None:
-        pytest.skip("Chromium is not installed (Debian: chromium; `make system-deps` installs it)")
-    browser = Chromium(path)
-    yield browser
-    browser.close()
-
 
 def test_animation_moves_the_agents_when_the_slider_moves(tmp_path, chromium):
     instance, plan = load_instance(example("m1.toml")), load_plan(example("m1-plan.json"))

@@ -1,0 +1,76 @@
+"""``mmapf-ql report``: the plan's events as questions, answered on workers, written as JSON
+lines (resumable) and as one HTML page."""
+
+from __future__ import annotations
+
+import json
+import sys
+from argparse import Namespace
+from pathlib import Path
+
+from mmapf_ql.engine import Session, SessionOptions
+from mmapf_ql.errors import InputError
+from mmapf_ql.files import write_atomic
+from mmapf_ql.formats.plans import load_plan
+from mmapf_ql.model import Instance, parse_name
+from mmapf_ql.report.events import questions
+from mmapf_ql.report.page import Row, report_html
+from mmapf_ql.report.runner import run_job
+from mmapf_ql.report.store import AnswerFile
+from mmapf_ql.report.worker import Job
+
+
+def _paths(args: Namespace) -> tuple[Path, Path]:
+    page = Path(args.output) if args.output else Path(f"{Path(args.instance).stem}-report.html")
+    if args.resume and args.json and Path(args.resume) != Path(args.json):
+        raise InputError("--resume FILE writes to FILE: give --json the same file, or leave it out")
+    return page, Path(args.resume or args.json or page.with_suffix(".jsonl"))
+
+
+def run(args: Namespace, instance: Instance) -> int:
+    from tqdm import tqdm
+
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers takes a number of processes from 1, not {args.workers}")
+    try:
+        agents = {parse_name(a) for a in args.agent}
+    except ValueError as exc:
+        raise InputError(f"--agent: {exc}") from None
+    if unknown := agents - set(instance.agent_ids):
+        raise InputError(f"--agent: no agent {', '.join(map(str, sorted(unknown, key=str)))} in {instance.name}")
+    plan = load_plan(args.plan, instance)
+    options = SessionOptions(objective=args.objective, time_limit=args.time_limit or None, ties=args.ties,
+                             keep=False, memory_limit=args.memory_limit)
+    Session(instance, plan, options)  # a plan that breaks the rules is refused here, with what it breaks
+    asked = questions(instance, plan, agents, set(args.type))
+    page, answers = _paths(args)
+    store = AnswerFile(answers, asked, resume=bool(args.resume))
+    todo = store.missing()
+    job = Job(instance, plan, options, tuple(q.query for q in asked), pictures=not args.no_pictures)
+    print(f"mmapf-ql: {len(asked)} questions about {instance.name}'s plan"
+          + (f", {store.resumed} answered in {answers} already" if args.resume else "")
+          + f"; {len(todo)} to ask", file=sys.stderr, flush=True)
+    progress = tqdm(total=len(asked), initial=store.resumed, desc="answering", unit="question", file=sys.stderr,
+                    disable=None)
+
+    def deliver(result) -> None:
+        store.add(result)
+        progress.update(1)
+
+    try:
+        run_job(job, todo, args.workers, args.ray, deliver)
+    except KeyboardInterrupt:
+        progress.close()
+        store.finish()
+        print(f"mmapf-ql: stopped; {len(store.lines)} of {len(asked)} answers kept in {answers} "
+              f"(--resume {answers} continues)", file=sys.stderr)
+        raise
+    finally:
+        progress.close()
+    store.finish()
+    rows = [Row(q, json.loads(store.lines[q.index]), store.pictures.get(q.index)) for q in asked]
+    write_atomic(page, report_html(instance, plan, rows))
+    errors = sum("error" in row.record for row in rows)
+    print(f"mmapf-ql: wrote {page} and {answers}" + (f"; {errors} questions failed" if errors else ""),
+          file=sys.stderr)
+    return 1 if errors else 0

@@ -1,0 +1,61 @@
+"""A plan's events as questions: the waits, charges and detours an operator asks about.
+
+Every wait is a QW2, a run of two or more waits at one place also a QW3 for the whole run; every
+charge a QC3, an agent that charges more than once also a QC4 at its number of charges; an agent
+whose plan is longer than its shortest tour (``windows.tour_lengths``) a QP1 at its length.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Collection
+
+from mmapf_ql.model import Instance, Name, Plan
+from mmapf_ql.query.ast import Query
+from mmapf_ql.query.printer import print_query
+from mmapf_ql.windows import tour_lengths
+
+EVENTS = {"QW2": "wait", "QW3": "waits in a row", "QC3": "charge", "QC4": "charges", "QP1": "detour"}
+"""The query type each event is asked as, and the event's name in the report."""
+
+
+@dataclass(frozen=True)
+class Question:
+    index: int  # its place in the report: the output's order
+    query: Query
+
+    @property
+    def event(self) -> str:
+        return EVENTS[self.query.type]
+
+    @property
+    def text(self) -> str:
+        """The canonical sentence: the answer record's ``query``, which names the question in
+        the JSON lines (no two questions of a report share it)."""
+        return print_query(self.query)
+
+
+def questions(instance: Instance, plan: Plan, agents: Collection[Name] = (),
+              types: Collection[str] = ()) -> tuple[Question, ...]:
+    """The plan's events as questions, agent by agent in the instance's order, each agent's in
+    time order; ``agents`` and ``types`` (query type ids) keep only those, when given."""
+    tours = tour_lengths(instance, frozenset())
+    found: list[Query] = []
+    for p in plan:
+        if agents and p.agent not in agents:
+            continue
+        waits = list(plan.waits(p.agent))
+        for t, x in waits:
+            found.append(Query("QW2", p.agent, x, time=t))
+            run = 1
+            while (t + run, x) in waits:
+                run += 1
+            if run > 1 and (t - 1, x) not in waits:
+                found.append(Query("QW3", p.agent, x, time=t, count=run))
+        found += [Query("QC3", p.agent, p.path[t], time=t) for t in p.charges]
+        if len(p.charges) > 1:
+            found.append(Query("QC4", p.agent, count=len(p.charges)))
+        if p.length > tours[p.agent]:
+            found.append(Query("QP1", p.agent, count=p.length))
+    kept = [q for q in found if not types or q.type in types]
+    return tuple(Question(i, q) for i, q in enumerate(kept))

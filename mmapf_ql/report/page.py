@@ -1,0 +1,244 @@
+"""The report as one self-contained HTML page (inline SVG, a small script, no network): a
+summary per event kind and reason, a heat map of where robots wait and why, the solve times, and
+a sortable, filterable table of every answer with its picture.
+
+Pictures are gzipped into the page (base64) and unpacked by the browser's DecompressionStream
+into images: a real floor's picture is 640 kB of SVG and about 50 kB gzipped, and as images they
+are laid out once, not as thousands of elements each."""
+
+from __future__ import annotations
+
+import base64
+import gzip
+import html
+import json
+from collections import Counter, defaultdict
+from dataclasses import dataclass
+
+from mmapf_ql.model import Instance, Plan
+from mmapf_ql.picture.layout import layout_of
+from mmapf_ql.program import CONSTRAINTS
+from mmapf_ql.report.events import EVENTS, Question
+
+REASON_COLOURS = {"collision": "#d62728", "battery": "#ff7f0e", "waypoint": "#9467bd", "obstacle": "#444444",
+                  "goal": "#8c564b", "not needed": "#1f77b4", "unexplained": "#bbbbbb", "error": "#e377c2"}
+EVENT_COLOURS = dict(zip(EVENTS.values(), ("#1f77b4", "#17becf", "#ff7f0e", "#d62728", "#2ca02c")))
+NO_STATE = ("Each question is asked of the same plan, with no state carried from one to the next: "
+            "an alternative found for one question is not kept for the others (a script chains its "
+            "answers; a report does not).")
+
+
+@dataclass(frozen=True)
+class Row:
+    question: Question
+    record: dict
+    svg: str | None
+
+    @property
+    def outcome(self) -> str:
+        if "error" in self.record:
+            return "error"
+        alternative = self.record.get("alternative")
+        return self.record["outcome"] + (f" ({alternative['comparison']})" if alternative else "")
+
+    @property
+    def reason(self) -> str:
+        """Why the event is needed: the constraint groups its counterfactuals break; "not
+        needed" where an alternative exists."""
+        if "error" in self.record:
+            return "error"
+        if self.record.get("alternative") is not None:
+            return "not needed"
+        groups = sorted({CONSTRAINTS[v["constraint"]][0] for c in self.record["counterfactuals"]
+                         for v in c["violations"]})
+        return ", ".join(groups) if groups else "unexplained"
+
+    @property
+    def seconds(self) -> float:
+        return float(self.record.get("stats", {}).get("seconds", 0.0))
+
+
+def _summary(rows: list[Row]) -> str:
+    outcomes = sorted({r.outcome for r in rows})
+    reasons = sorted({r.reason for r in rows} - {"not needed"})
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in ["event", "questions", *outcomes, *reasons])
+    body = []
+    for event in [e for e in EVENTS.values() if any(r.question.event == e for r in rows)]:
+        mine = [r for r in rows if r.question.event == event]
+        by_outcome, by_reason = Counter(r.outcome for r in mine), Counter(r.reason for r in mine)
+        cells = [len(mine), *(by_outcome[o] for o in outcomes), *(by_reason[w] for w in reasons)]
+        body.append(f"<tr><td>{html.escape(event)}</td>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    return (f'<table id="summary"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table>'
+            f'<p class="note">Reasons: the constraints a plan without the event would break '
+            f'(counterfactuals); "not needed": an alternative plan does without it.</p>')
+
+
+def _colour(reason: str) -> str:
+    return REASON_COLOURS.get(reason.split(", ")[0], REASON_COLOURS["unexplained"])
+
+
+def _heat_map(instance: Instance, rows: list[Row]) -> str:
+    """The floor, each cell where a robot waits marked by how many waits and why."""
+    layout = layout_of(instance)
+    cell = max(6.0, min(24.0, 640 / max(layout.width, layout.height, 1)))
+    waits: dict = defaultdict(list)
+    for r in rows:
+        if r.question.query.type == "QW2":
+            waits[r.question.query.place].append(r)
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" id="heatmap" width="{layout.width * cell:.0f}" '
+             f'height="{layout.height * cell:.0f}">']
+    for v, (x, y) in layout.points.items():
+        fill = "#333" if v in instance.obstacles else "#fff3b0" if v in instance.charging else "#eeeeee"
+        parts.append(f'<rect x="{x * cell:.1f}" y="{y * cell:.1f}" width="{cell - 1:.1f}" height="{cell - 1:.1f}" '
+                     f'fill="{fill}"/>')
+    most = max((len(w) for w in waits.values()), default=1)
+    for v, here in waits.items():
+        x, y = layout.points[v]
+        why = Counter(r.reason for r in here).most_common(1)[0][0]
+        radius = cell * (0.25 + 0.3 * len(here) / most)
+        title = f"{v}: " + "; ".join(f"{r.question.text} ({r.reason})" for r in here)
+        parts.append(f'<circle class="wait" data-place="{html.escape(str(v))}" cx="{(x + 0.5) * cell - 0.5:.1f}" '
+                     f'cy="{(y + 0.5) * cell - 0.5:.1f}" r="{radius:.1f}" fill="{_colour(why)}" fill-opacity="0.85">'
+                     f'<title>{html.escape(title)}</title></circle>')
+    parts.append("</svg>")
+    seen = sorted({r.reason for here in waits.values() for r in here})
+    legend = " ".join(f'<span class="key" style="background:{_colour(w)}"></span>{html.escape(w)}' for w in seen)
+    return "".join(parts) + f'<p class="note">{len(waits)} cells with waits; the larger the disc, the more ' \
+                            f'waits there. {legend}</p>'
+
+
+def _times(rows: list[Row]) -> str:
+    """One bar per question, in the report's order, as tall as its solve time."""
+    width, height, pad = 720, 180, 30
+    longest = max((r.seconds for r in rows), default=0.0) or 1.0
+    bar = (width - pad) / max(len(rows), 1)
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" id="times" width="{width}" height="{height + 20}">',
+             f'<text x="0" y="12" font-size="11">{longest:.2f} s</text>',
+             f'<line x1="{pad}" y1="{height}" x2="{width}" y2="{height}" stroke="#888"/>']
+    for i, r in enumerate(rows):
+        h = max(1.0, (height - 20) * r.seconds / longest)
+        parts.append(f'<rect x="{pad + i * bar:.1f}" y="{height - h:.1f}" width="{max(bar - 1, 1):.1f}" '
+                     f'height="{h:.1f}" fill="{EVENT_COLOURS[r.question.event]}">'
+                     f'<title>{html.escape(r.question.text)}: {r.seconds:.3f} s</title></rect>')
+    parts.append(f'<text x="{pad}" y="{height + 14}" font-size="11">questions in report order</text></svg>')
+    legend = " ".join(f'<span class="key" style="background:{c}"></span>{html.escape(e)}'
+                      for e, c in EVENT_COLOURS.items() if any(r.question.event == e for r in rows))
+    total = sum(r.seconds for r in rows)
+    return "".join(parts) + f'<p class="note">{total:.1f} s of solving in all. {legend}</p>'
+
+
+def _table(rows: list[Row]) -> str:
+    heads = [("#", "number"), ("agent", "text"), ("event", "text"), ("time", "number"), ("question", "text"),
+             ("outcome", "text"), ("reason", "text"), ("seconds", "number"), ("explanation", "text"),
+             ("picture", "")]
+    head = "".join(f'<th data-kind="{kind}">{name}</th>' for name, kind in heads)
+    body = []
+    for r in rows:
+        q = r.question.query
+        text = r.record.get("explanation") or r.record.get("error", "")
+        packed = base64.b64encode(gzip.compress(r.svg.encode(), mtime=0)).decode() if r.svg else ""
+        picture = f'<img alt="{html.escape(r.question.text)}" data-svgz="{packed}">' if r.svg else ""
+        cells = [r.question.index + 1, q.agent, r.question.event, "" if q.time is None else q.time, r.question.text,
+                 r.outcome, r.reason, f"{r.seconds:.3f}"]
+        body.append(f'<tr data-event="{html.escape(r.question.event)}" data-outcome="{html.escape(r.outcome)}">'
+                    + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells)
+                    + f'<td class="text">{html.escape(text)}</td><td>{picture}</td></tr>')
+    return f'<table id="answers"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table>'
+
+
+def _select(name: str, values) -> str:
+    options = "".join(f'<option value="{html.escape(v)}">{html.escape(v)}</option>' for v in values)
+    return f'<select id="{name}"><option value="">every {name}</option>{options}</select>'
+
+
+def report_html(instance: Instance, plan: Plan, rows: list[Row], missing: int = 0) -> str:
+    cost = plan.cost
+    title = f"Report: {instance.name or 'instance'}"
+    unanswered = f" {missing} questions are not answered yet (--resume continues)." if missing else ""
+    return _PAGE.format(
+        title=html.escape(title),
+        heading=html.escape(f"{title}: {len(instance.agents)} agents, sum of costs {cost.sum_of_costs}, "
+                            f"makespan {cost.makespan}, {cost.charges} charges; {len(rows)} events"),
+        note=html.escape(NO_STATE + unanswered), summary=_summary(rows), heatmap=_heat_map(instance, rows),
+        times=_times(rows), table=_table(rows),
+        events=_select("event", dict.fromkeys(r.question.event for r in rows)),
+        outcomes=_select("outcome", sorted({r.outcome for r in rows})), rows=json.dumps(len(rows)))
+
+
+_PAGE = """<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>
+  body {{ font-family: DejaVu Sans, Helvetica, Arial, sans-serif; margin: 16px; background: #fafafa; color: #222; }}
+  table {{ border-collapse: collapse; margin: 8px 0; }}
+  th, td {{ border: 1px solid #ccc; padding: 3px 6px; vertical-align: top; font-size: 13px; }}
+  #answers th {{ cursor: pointer; background: #eee; position: sticky; top: 0; }}
+  #answers td.text {{ max-width: 420px; }}
+  #answers img {{ width: 260px; cursor: zoom-in; }}
+  #answers img.big {{ width: auto; max-width: 95vw; cursor: zoom-out; }}
+  .note {{ color: #555; font-size: 13px; }}
+  .key {{ display: inline-block; width: 10px; height: 10px; margin: 0 3px 0 10px; }}
+  #filters {{ display: flex; gap: 10px; align-items: center; margin-top: 12px; }}
+</style>
+</head>
+<body>
+<h1>{heading}</h1>
+<p class="note" id="nostate">{note}</p>
+<h2>Summary</h2>
+{summary}
+<h2>Where robots wait, and why</h2>
+{heatmap}
+<h2>Solve times</h2>
+{times}
+<h2>Every answer</h2>
+<div id="filters">
+  <input id="filter" type="search" placeholder="filter: any text of a row" size="40">
+  {events} {outcomes} <span id="shown">{rows} of {rows} rows</span>
+</div>
+{table}
+<script>
+"use strict";
+const table = document.getElementById("answers");
+const rows = Array.from(table.tBodies[0].rows);
+const inputs = ["filter", "event", "outcome"].map(id => document.getElementById(id));
+function filter() {{
+  const [text, event, outcome] = inputs.map(e => e.value.toLowerCase());
+  let shown = 0;
+  for (const row of rows) {{
+    const keep = row.textContent.toLowerCase().includes(text)
+      && (!event || row.dataset.event.toLowerCase() === event)
+      && (!outcome || row.dataset.outcome.toLowerCase() === outcome);
+    row.style.display = keep ? "" : "none";
+    shown += keep;
+  }}
+  document.getElementById("shown").textContent = shown + " of " + rows.length + " rows";
+}}
+for (const input of inputs) input.addEventListener("input", filter);
+table.tHead.addEventListener("click", e => {{
+  const th = e.target.closest("th");
+  if (!th || !th.dataset.kind) return;
+  const column = th.cellIndex, number = th.dataset.kind === "number";
+  const up = th.dataset.order !== "up";
+  for (const other of table.tHead.rows[0].cells) delete other.dataset.order;
+  th.dataset.order = up ? "up" : "down";
+  const value = r => number ? parseFloat(r.cells[column].textContent) || 0 : r.cells[column].textContent;
+  const sorted = rows.slice().sort((a, b) => {{
+    const x = value(a), y = value(b);
+    return (x < y ? -1 : x > y ? 1 : 0) * (up ? 1 : -1);
+  }});
+  for (const row of sorted) table.tBodies[0].appendChild(row);
+}});
+table.addEventListener("click", e => {{ if (e.target.tagName === "IMG") e.target.classList.toggle("big"); }});
+async function unpack(img) {{
+  const bytes = Uint8Array.from(atob(img.dataset.svgz), c => c.charCodeAt(0));
+  const svg = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("gzip"));
+  img.src = URL.createObjectURL(new Blob([await new Response(svg).arrayBuffer()], {{type: "image/svg+xml"}}));
+  await img.decode();
+}}
+window.pictures = Promise.all(Array.from(document.querySelectorAll("img[data-svgz]"), unpack));
+</script>
+</body>
+</html>
+"""
