@@ -9,7 +9,9 @@ as bench/run.py asks them); for ``real`` they are the report's (every event of L
 map and agent count in bench/real/, Moving AI's goal rule). Each worker count answers the same
 questions; the answers must be byte-identical without ``stats.seconds`` (the harness exits 1
 otherwise). It prints the wall time of each run, the speedup over the first, and, with ``--ray``,
-Ray's overhead per question against local workers of the same count.
+Ray's overhead per question against local workers of the same count. Each worker holds its own
+groundings: on the real floors run it under a memory cap (``ulimit -v``), as bench/real.py does
+per case.
 """
 
 from __future__ import annotations

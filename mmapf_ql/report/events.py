@@ -15,8 +15,10 @@ from mmapf_ql.query.ast import Query
 from mmapf_ql.query.printer import print_query
 from mmapf_ql.windows import tour_lengths
 
-EVENTS = {"QW2": "wait", "QW3": "waits in a row", "QC3": "charge", "QC4": "charges", "QP1": "detour"}
-"""The query type each event is asked as, and the event's name in the report."""
+WAIT, WAITS, CHARGE, CHARGES, DETOUR = "QW2", "QW3", "QC3", "QC4", "QP1"
+"""The query type each event is asked as (the catalogue's ids: query/types.py)."""
+EVENTS = {WAIT: "wait", WAITS: "waits in a row", CHARGE: "charge", CHARGES: "charges", DETOUR: "detour"}
+"""Each event's name in the report."""
 
 
 @dataclass(frozen=True)
@@ -46,16 +48,16 @@ def questions(instance: Instance, plan: Plan, agents: Collection[Name] = (),
             continue
         waits = list(plan.waits(p.agent))
         for t, x in waits:
-            found.append(Query("QW2", p.agent, x, time=t))
+            found.append(Query(WAIT, p.agent, x, time=t))
             run = 1
             while (t + run, x) in waits:
                 run += 1
             if run > 1 and (t - 1, x) not in waits:
-                found.append(Query("QW3", p.agent, x, time=t, count=run))
-        found += [Query("QC3", p.agent, p.path[t], time=t) for t in p.charges]
+                found.append(Query(WAITS, p.agent, x, time=t, count=run))
+        found += [Query(CHARGE, p.agent, p.path[t], time=t) for t in p.charges]
         if len(p.charges) > 1:
-            found.append(Query("QC4", p.agent, count=len(p.charges)))
+            found.append(Query(CHARGES, p.agent, count=len(p.charges)))
         if p.length > tours[p.agent]:
-            found.append(Query("QP1", p.agent, count=p.length))
+            found.append(Query(DETOUR, p.agent, count=p.length))
     kept = [q for q in found if not types or q.type in types]
     return tuple(Question(i, q) for i, q in enumerate(kept))

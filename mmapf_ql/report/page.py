@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.picture.layout import layout_of
 from mmapf_ql.program import CONSTRAINTS
-from mmapf_ql.report.events import EVENTS, Question
+from mmapf_ql.report.events import EVENTS, WAIT, Question
 
 REASON_COLOURS = {"collision": "#d62728", "battery": "#ff7f0e", "waypoint": "#9467bd", "obstacle": "#444444",
                   "goal": "#8c564b", "not needed": "#1f77b4", "unexplained": "#bbbbbb", "error": "#e377c2"}
@@ -83,7 +83,7 @@ def _heat_map(instance: Instance, rows: list[Row]) -> str:
     cell = max(6.0, min(24.0, 640 / max(layout.width, layout.height, 1)))
     waits: dict = defaultdict(list)
     for r in rows:
-        if r.question.query.type == "QW2":
+        if r.question.query.type == WAIT:
             waits[r.question.query.place].append(r)
     parts = [f'<svg xmlns="http://www.w3.org/2000/svg" id="heatmap" width="{layout.width * cell:.0f}" '
              f'height="{layout.height * cell:.0f}">']

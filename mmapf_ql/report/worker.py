@@ -21,6 +21,7 @@ import os
 import pickle
 import signal
 import sys
+import traceback
 from dataclasses import dataclass
 from typing import BinaryIO
 
@@ -74,13 +75,17 @@ class Answerer:
         read, write = os.pipe()
         pid = os.fork()
         if pid == 0:  # the child: answer, write, leave without running the parent's cleanup
+            code = 0
             try:
                 die_with_parent()
                 os.close(read)
                 with os.fdopen(write, "wb") as out:
                     out.write(pickle.dumps(self._answer(index)))
+            except BaseException:  # a bug: its traceback on stderr, an error record for the question
+                traceback.print_exc()
+                code = 1
             finally:
-                os._exit(0)
+                os._exit(code)
         os.close(write)
         with os.fdopen(read, "rb") as stream:
             data = stream.read()
