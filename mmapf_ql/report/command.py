@@ -17,7 +17,7 @@ from mmapf_ql.report.events import questions
 from mmapf_ql.report.page import Row, report_html
 from mmapf_ql.report.runner import run_job
 from mmapf_ql.report.store import AnswerFile
-from mmapf_ql.report.worker import Job
+from mmapf_ql.report.worker import Job, Result
 
 
 def _paths(args: Namespace) -> tuple[Path, Path]:
@@ -53,7 +53,7 @@ def run(args: Namespace, instance: Instance) -> int:
     progress = tqdm(total=len(asked), initial=store.resumed, desc="answering", unit="question", file=sys.stderr,
                     disable=None)
 
-    def deliver(result) -> None:
+    def deliver(result: Result) -> None:
         store.add(result)
         progress.update(1)
 

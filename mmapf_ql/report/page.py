@@ -151,15 +151,14 @@ def _select(name: str, values) -> str:
     return f'<select id="{name}"><option value="">every {name}</option>{options}</select>'
 
 
-def report_html(instance: Instance, plan: Plan, rows: list[Row], missing: int = 0) -> str:
+def report_html(instance: Instance, plan: Plan, rows: list[Row]) -> str:
     cost = plan.cost
     title = f"Report: {instance.name or 'instance'}"
-    unanswered = f" {missing} questions are not answered yet (--resume continues)." if missing else ""
     return _PAGE.format(
         title=html.escape(title),
         heading=html.escape(f"{title}: {len(instance.agents)} agents, sum of costs {cost.sum_of_costs}, "
                             f"makespan {cost.makespan}, {cost.charges} charges; {len(rows)} events"),
-        note=html.escape(NO_STATE + unanswered), summary=_summary(rows), heatmap=_heat_map(instance, rows),
+        note=html.escape(NO_STATE), summary=_summary(rows), heatmap=_heat_map(instance, rows),
         times=_times(rows), table=_table(rows),
         events=_select("event", dict.fromkeys(r.question.event for r in rows)),
         outcomes=_select("outcome", sorted({r.outcome for r in rows})), rows=json.dumps(len(rows)))
