@@ -112,6 +112,8 @@ CONSTRAINTS: tuple[Constraint, ...] = tuple(c for g in GROUPS for c in g.constra
 """Every violation the encodings derive, in the order of the default weights (options, snapshots)."""
 CONSTRAINT: dict[str, Constraint] = {c.name: c for c in CONSTRAINTS}
 BY_ATOM: dict[str, Constraint] = {c.atom: c for c in CONSTRAINTS}
+GROUP_OF: dict[str, Group] = {c.name: g.group for g in GROUPS for c in g.constraints}
+"""A violation's name in the record -> the group it breaks."""
 
 
 def relevant(family: Family) -> frozenset[Group]:

@@ -52,7 +52,7 @@ def daemon(tmp_path):
 
 @pytest.fixture
 def chromium():
-    """Headless Chromium on a pipe (tests/browser.py), for the pictures and the VS Code webview."""
+    """Headless Chromium on a pipe (tests/browser.py), for the pictures, the report page and the VS Code webview."""
     path = shutil.which("chromium") or shutil.which("chromium-browser")
     if path is None:
         pytest.skip("Chromium is not installed (Debian: chromium; `make system-deps` installs it)")
