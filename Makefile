@@ -8,7 +8,7 @@ SYSTEM_PACKAGES := neovim emacs-nox elpa-eglot librsvg2-bin chromium
 # `npm ci` leaves this file behind; it is newer than the lock file once the install is complete.
 NODE_MODULES := editors/vscode/node_modules/.package-lock.json
 
-.PHONY: demo test bench bench-quick soak system-deps vsix clean
+.PHONY: demo lint test bench bench-quick soak system-deps vsix clean
 
 $(VENV)/.base: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -28,7 +28,13 @@ demo: $(VENV)/.base
 $(NODE_MODULES): editors/vscode/package-lock.json
 	cd editors/vscode && npm ci --no-audit --no-fund --loglevel=error
 
-test: $(VENV)/.test $(NODE_MODULES)
+# The static checks (configured in pyproject.toml): ruff's lint and format check, then mypy.
+lint: $(VENV)/.test
+	$(PY) -m ruff check mmapf_ql tests bench
+	$(PY) -m ruff format --check mmapf_ql tests bench
+	$(PY) -m mypy
+
+test: lint $(NODE_MODULES)
 	$(PY) -m pytest
 
 # Debian packages for the editor and picture tests (CI calls this; elsewhere it says what to install).

@@ -23,13 +23,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from baseline import BaselineSession  # noqa: E402
-from generate import FAMILIES, generate  # noqa: E402
-
-from mmapf_ql import solver  # noqa: E402
-from mmapf_ql.engine import Session, SessionOptions  # noqa: E402
-from mmapf_ql.query import parse_script, print_query  # noqa: E402
-from mmapf_ql.query.generate import query_instances  # noqa: E402
+from baseline import BaselineSession
+from generate import FAMILIES, generate
+from mmapf_ql import solver
+from mmapf_ql.engine import Session, SessionOptions
+from mmapf_ql.query import parse_script, print_query
+from mmapf_ql.query.generate import query_instances
 
 TYPES = ["QW1", "QW2", "QW3", "QW4", "QC1", "QC2", "QC3", "QC4", "QP1", "QP2", "QP3", "QP4", "QP5", "QU"]
 LEVERS = {
@@ -127,7 +126,7 @@ def run(family: str, seeds: range, sample: int, levers: list[str], limit: float 
         if bucket not in times:
             continue
         t = times[bucket]
-        what = LEVERS[bucket] if bucket in LEVERS else "QU on the instances without a plan"
+        what = LEVERS.get(bucket, "QU on the instances without a plan")
         print(f"{bucket:13} {len(t):>5} {statistics.median(t):>9.3f} {quantile(t, 0.9):>8.3f} "
               f"{max(t):>8.3f} {unproven[bucket]:>9} {differ[bucket]:>7}  {what}")
     first = levers[0]

@@ -124,7 +124,7 @@ def agree(bounded: dict, unbounded: dict) -> list[str]:
     """The questions on which the two programs differ in outcome, comparison, optimal cost or the
     number of violations (only where both proved their answer)."""
     out = []
-    for a, b in zip(bounded["answers"], unbounded["answers"]):
+    for a, b in zip(bounded["answers"], unbounded["answers"], strict=False):
         if a["optimal"] and b["optimal"] and a["key"] != b["key"]:
             out.append(f"{a['query']}: bounded {a['key']} vs unbounded {b['key']}")
     return out
@@ -163,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"   unbounded program for {name} N{n} {rule}: did not finish", flush=True)
                     continue
                 differ = agree(record, reference)
-                compared = sum(a["optimal"] and b["optimal"] for a, b in zip(record["answers"], reference["answers"]))
+                compared = sum(a["optimal"] and b["optimal"] for a, b in zip(record["answers"], reference["answers"], strict=False))
                 print(f"   exactness {name} N{n} {rule}: {compared} questions proven by both, "
                       f"{len(differ)} differ; unbounded median "
                       f"{statistics.median(a['seconds'] for a in reference['answers']):.2f} s, "

@@ -27,7 +27,6 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))
 
 from baseline import BaselineSession  # noqa: E402
-
 from mmapf_ql.engine import Session, SessionOptions  # noqa: E402
 from mmapf_ql.formats import load_instance  # noqa: E402
 from mmapf_ql.query import parse_script, print_query  # noqa: E402

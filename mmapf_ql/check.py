@@ -5,7 +5,7 @@ It does not use clingo, so it doubles as an oracle for the solver in the tests.
 
 from __future__ import annotations
 
-from mmapf_ql.model import INTRANSIT, NORMAL, SLOW, Instance, Plan, Violation
+from mmapf_ql.model import INTRANSIT, NORMAL, SLOW, AgentPlan, Instance, Name, Plan, Violation
 
 
 def check_plan(instance: Instance, plan: Plan) -> list[Violation]:
@@ -94,9 +94,10 @@ def _check_collisions(plan: Plan, instance: Instance) -> list[Violation]:
     return out
 
 
-def _traversals(plan: Plan, p) -> tuple[set, set]:
+def _traversals(plan: Plan, p: AgentPlan) -> tuple[set[tuple[int, Name, Name]], set[tuple[int, Name, Name]]]:
     """The agent's normal moves and slow-edge starts, as (T, x, y)."""
-    normal, slow = set(), set()
+    normal: set[tuple[int, Name, Name]] = set()
+    slow: set[tuple[int, Name, Name]] = set()
     for t, x, y in plan.moves(p.agent):
         (slow if p.path[t + 1] == INTRANSIT else normal).add((t, x, y))
     return normal, slow

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_bytes, read_text, write_atomic
-from mmapf_ql.model import GOAL_RULES
+from mmapf_ql.model import GOAL_RULES, Plan, Violation
 from mmapf_ql.vocabulary import Objective, Status
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
@@ -107,7 +107,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     from mmapf_ql.wording import describe_violation
 
     instance = load_instance_from(args)
-    plan, broken = None, ()
+    plan: Plan | None = None
+    broken: tuple[Violation, ...] = ()
     if args.plan:
         plan = load_plan(args.plan, instance)
         found = check_plan(instance, plan)
@@ -121,7 +122,11 @@ def cmd_render(args: argparse.Namespace) -> int:
         plan = _optimal_plan(instance)
     suffix = ".html" if args.animate else ".svg"
     out = Path(args.output) if args.output else Path(Path(args.instance).stem + suffix)
-    text = animation_html(instance, plan) if args.animate else plan_svg(instance, plan, violations=broken).svg
+    if args.animate:
+        assert plan is not None  # --animate without --plan solved for one
+        text = animation_html(instance, plan)
+    else:
+        text = plan_svg(instance, plan, violations=broken).svg
     write_atomic(out, text)
     print(f"wrote {out}", file=sys.stderr)
     return EXIT_OK
@@ -176,10 +181,11 @@ def cmd_parse(args: argparse.Namespace) -> int:
             print(f"mmapf-ql: {entry.error}", file=sys.stderr)
             continue
         st = entry.statement
+        assert st is not None and st.span is not None  # a line that parsed: its statement, with its span
         if args.json:
             record = {"line": entry.line, "text": print_statement(st)}
             if isinstance(st, Query):
-                record.update(type=st.type, args=dict(zip(st.kind.fields, st.args)))
+                record.update(type=st.type, args=dict(zip(st.kind.fields, st.args, strict=True)))
             record["span"] = {"line": st.span.line, "column": st.span.column, "end_column": st.span.end_column}
             print(json.dumps(record))
         else:
@@ -514,5 +520,5 @@ def main(argv: list[str] | None = None) -> int:
         print("\nmmapf-ql: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # the reader went away (`| head`): not an error worth a traceback
-        sys.stdout = open(os.devnull, "w")
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 (stdout for the rest of the process: never closed)
         return EXIT_OK

@@ -9,9 +9,10 @@ tests/test_constraints.py checks that the rows and the encodings agree.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import Literal, Sequence
+from typing import Literal
 
 from mmapf_ql.model import Name, Violation
 from mmapf_ql.vocabulary import Family, Group
@@ -53,8 +54,8 @@ class Constraint:
 
     def decode(self, values: Sequence[Name]) -> Violation:
         """The violation an answer set's ``violate_<name>(values)`` atom stands for."""
-        named = dict(zip(self.arguments, values))
-        agents = tuple(v for arg, v in zip(self.arguments, values) if arg == "agent")
+        named = dict(zip(self.arguments, values, strict=False))
+        agents = tuple(v for arg, v in zip(self.arguments, values, strict=False) if arg == "agent")
         time = int(named["time"]) if "time" in named else None
         return Violation(self.name, agents, time, named.get("location"), named.get("to"))
 

@@ -7,9 +7,9 @@ Vertices and agent ids are ints (grid cells, numbered row-major from 1) or ASP c
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import Iterable, Iterator
 
 from mmapf_ql.limits import MAX_HORIZON, in_range, too_large
 from mmapf_ql.vocabulary import Objective

@@ -193,7 +193,7 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
 
 def program_facts(instance: Instance, key: ProgramKey) -> str:
     if not key.pruning:
-        out = instance_facts(instance) + [f"poss(A,0..{instance.horizon},X) :- agent(A), vertex(X)."]
+        out = [*instance_facts(instance), f"poss(A,0..{instance.horizon},X) :- agent(A), vertex(X)."]
     else:
         spans = windows(instance, key)
         cells = {v for agent in spans.values() for v, _, _ in agent} | {x for p in key.fixed or () for x in p.path}

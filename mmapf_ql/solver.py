@@ -11,9 +11,9 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import Future
 from dataclasses import dataclass, field, replace
-from typing import Callable, Iterable, Sequence
 
 import clingo
 
@@ -38,6 +38,15 @@ Progress = Callable[[int, Sequence[int], float], None]
 
 def _clingo_log(code: clingo.MessageCode, message: str) -> None:
     clingo_log.warning("%s", " ".join(message.split()))
+
+
+def _section(config: clingo.Configuration, name: str) -> clingo.Configuration:
+    """A section of clingo's configuration (``solve``, ``solver``): clingo types an attribute as
+    a value or a section, so the section is narrowed here."""
+    section = getattr(config, name)
+    if not isinstance(section, clingo.Configuration):
+        raise TypeError(f"clingo's configuration has no section {name!r}")
+    return section
 
 
 def new_control(threads: int = 1) -> clingo.Control:
@@ -99,6 +108,13 @@ class SolveResult:
         return self.plan is not None
 
     @property
+    def found_plan(self) -> Plan:
+        """The plan of a result that ``found`` one (an optimal one has)."""
+        if self.plan is None:
+            raise ValueError(f"a {self.status} result has no plan")
+        return self.plan
+
+    @property
     def optimal(self) -> bool:
         return self.status == Status.OPTIMAL
 
@@ -109,10 +125,10 @@ class SolveResult:
 
 @dataclass
 class _Best:
-    symbols: list = field(default_factory=list)
-    cost: list = field(default_factory=list)
+    symbols: Sequence[clingo.Symbol] = ()
+    cost: list[int] = field(default_factory=list)
     models: int = 0
-    optimal: list = field(default_factory=list)  # proven-optimal models' symbols (optN)
+    optimal: list[Sequence[clingo.Symbol]] = field(default_factory=list)  # proven-optimal models' symbols (optN)
     floored: bool = False  # a model reached the known lower bound: optimal without a proof search
 
 
@@ -224,11 +240,12 @@ class GroundedProgram:
         model (``decide``), or the best model within ``opt_mode``'s bound and ``conflicts``."""
         started = time.perf_counter()
         enumerate_ties = ties > 1 and not decide
-        self.ctl.configuration.solve.opt_mode = (opt_mode or "ignore" if decide else
-                                                 "optN" if enumerate_ties else opt_mode or "opt")
-        self.ctl.configuration.solve.project = "project" if enumerate_ties else "no"
-        self.ctl.configuration.solve.models = 1 if decide else 0  # 0: on to the optimum (with optN, past it)
-        self.ctl.configuration.solve.solve_limit = str(conflicts) if conflicts else "umax"
+        solve = _section(self.ctl.configuration, "solve")
+        solve.opt_mode = (opt_mode or "ignore" if decide else
+                          "optN" if enumerate_ties else opt_mode or "opt")
+        solve.project = "project" if enumerate_ties else "no"
+        solve.models = 1 if decide else 0  # 0: on to the optimum (with optN, past it)
+        solve.solve_limit = str(conflicts) if conflicts else "umax"
         best = _Best()
 
         def on_model(model: clingo.Model) -> bool:
@@ -275,7 +292,7 @@ class GroundedProgram:
     def _run(self, strategy: str, assumptions: list[int], on_model: Callable[[clingo.Model], bool],
              time_limit: float | None) -> tuple[bool, clingo.SolveResult]:
         """One clingo solve call: whether it finished within ``time_limit``, and its result."""
-        self.ctl.configuration.solver.opt_strategy = strategy
+        _section(self.ctl.configuration, "solver").opt_strategy = strategy
         with self.ctl.solve(assumptions=assumptions, on_model=on_model, async_=True) as handle:
             with self._lock:
                 self._handle = handle

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import bisect
 import itertools
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Iterable
 
 from mmapf_ql.model import Agent, Instance, Name
 from mmapf_ql.vocabulary import Group
@@ -120,7 +120,7 @@ class Geometry:
         dist = {p: self.distances(p, crossings=crossings, restriction=restriction) for p in [agent.start, *stops]}
         far = lambda a, b: dist[a].get(b, UNREACHABLE)  # noqa: E731
         if len(stops) <= 6:
-            best = min((sum(far(a, b) for a, b in zip((agent.start, *order), (*order, agent.goal)))
+            best = min((sum(far(a, b) for a, b in zip((agent.start, *order), (*order, agent.goal), strict=True))
                         for order in itertools.permutations(stops)), default=far(agent.start, agent.goal))
         else:  # too many orders to try: the farthest single detour is still a bound
             best = max([far(agent.start, agent.goal)] + [far(agent.start, w) + far(w, agent.goal) for w in stops])
@@ -175,7 +175,7 @@ class Geometry:
                 ahead = there + to_goal.get(w, UNREACHABLE)
                 behind = from_start.get(w, UNREACHABLE) + from_w.get(v, UNREACHABLE)
                 if min(there, behind) < never:
-                    out.append((v, w, *(min(d, never) for d in (there, ahead, behind))))
+                    out.append((v, w, min(there, never), min(ahead, never), min(behind, never)))
         return out
 
     def battery_reach(self, agent: Agent, stations: frozenset[Name], crossings: int = 0) -> set[Name]:

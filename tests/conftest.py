@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 import pytest
+
 from browser import Chromium
 
 ROOT = Path(__file__).resolve().parent.parent

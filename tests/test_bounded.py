@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from conftest import ROOT, example, run_cli
+from conftest import ROOT, example
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions
 from mmapf_ql.engine.bounded import choose, impossible, restrictions
@@ -25,7 +25,7 @@ from mmapf_ql.solver import QueryPart
 from mmapf_ql.windows import Restriction
 
 sys.path.insert(0, str(ROOT / "bench"))
-from generate import FamilySpec, generate  # noqa: E402
+from generate import FamilySpec, generate
 
 REAL = ROOT / "bench" / "real"
 
@@ -187,7 +187,7 @@ def test_a_relaxed_program_that_does_not_prove_in_its_effort_goes_to_the_bounded
     monkeypatch.setattr(session_module, "HORIZON_CONFLICTS", 1)  # no relaxed program proves in one conflict
     engine = Session(instance, plan, SessionOptions(keep=False))
     assert engine.strategy == "horizon"
-    for q, want in zip(necessary, expected):
+    for q, want in zip(necessary, expected, strict=True):
         got = engine.explain(q)
         assert (got.outcome, got.optimal, [c.violations for c in got.counterfactuals][:1]) == \
             (want.outcome, want.optimal, [c.violations for c in want.counterfactuals][:1]), q

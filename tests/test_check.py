@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 from conftest import example, run_cli
 from mmapf_ql.check import check_plan
 from mmapf_ql.formats import load_instance

@@ -52,7 +52,7 @@ def assert_features(seen: dict) -> None:
     assert seen["definition"] == {"file": "scenario1.toml", "line": 21, "text": "id = 2"}
     assert seen["actions"] == ["Replace 'in' with 'at'"]
     script = SCRIPT.read_text().splitlines()
-    assert seen["formatted"] == script[:3] + ["why does agent 2 wait at 8", "why does agent 9 wait at 8",
+    assert seen["formatted"] == [*script[:3], "why does agent 2 wait at 8", "why does agent 9 wait at 8",
                                               "why does agent 1 wait at 11"]
     assert seen["symbols"] == ['load "../../examples/scenario1.toml"', "QW1 why does agent 2 wait at 8",
                                "QW1 why does agent 9 wait at 8", "QW1 why does agent 1 wait at 11"]

@@ -9,8 +9,7 @@ import pytest
 
 from conftest import LONG_SOLVE, example, run_cli
 from mmapf_ql.check import check_plan
-from mmapf_ql.engine import Session, SessionOptions
-from mmapf_ql.engine import snapshot
+from mmapf_ql.engine import Session, SessionOptions, snapshot
 from mmapf_ql.engine.script import ScriptRunner
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats import load_instance
@@ -300,7 +299,7 @@ def test_a_time_limit_not_reached_searches_as_no_limit_does():
 
 def test_time_limit_without_any_plan_is_a_clear_error():
     session = Session(load_instance(example("m3.toml")), options=SessionOptions(time_limit=0.001, keep=False))
-    out = list(ScriptRunner(example("."), session).run("why does agent 1 visit 25\n"))[0]
+    out = next(iter(ScriptRunner(example("."), session).run("why does agent 1 visit 25\n")))
     assert out.answer is None and "within the time limit of 0.001 s" in out.error.message
 
 

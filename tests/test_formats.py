@@ -10,8 +10,15 @@ from conftest import EXAMPLES, example
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats import load_instance
 from mmapf_ql.formats.asp_facts import parse_facts, write_facts
-from mmapf_ql.formats.plans import (load_plan, plan_from_facts, plan_from_json, plan_from_table,
-                                    plan_table, plan_to_facts, plan_to_json)
+from mmapf_ql.formats.plans import (
+    load_plan,
+    plan_from_facts,
+    plan_from_json,
+    plan_from_table,
+    plan_table,
+    plan_to_facts,
+    plan_to_json,
+)
 from mmapf_ql.model import INTRANSIT, SLOW, AgentPlan, Plan
 
 

@@ -14,8 +14,7 @@ import json
 import re
 import subprocess
 import sys
-import time
-from contextlib import redirect_stderr, redirect_stdout
+from contextlib import redirect_stderr, redirect_stdout, suppress
 from pathlib import Path
 
 import msgpack
@@ -68,10 +67,8 @@ def mutated(draw, text: str) -> bytes:
 
 
 def _only_input_errors(call) -> None:
-    try:
+    with suppress(InputError):
         call()
-    except InputError:
-        pass
 
 
 def _write(tmp_path: Path, name: str, data: bytes) -> Path:
@@ -251,6 +248,7 @@ def _answer(proc, wanted, timeout: float = 60.0) -> dict:
     """The response to request ``wanted``, skipping notifications and other responses; a server
     that stops answering is killed after ``timeout`` (and the read fails)."""
     import threading
+
     from test_lsp_transport import read_frame
     watchdog = threading.Timer(timeout, proc.kill)
     watchdog.start()
@@ -300,6 +298,7 @@ def daemon_socket(tmp_path_factory):
     st.builds(lambda t, n: msgpack.packb([0, 9, "line", {"line": n, "text": t}]), st.text(max_size=60), JSON)))
 def test_daemon_frames_never_end_the_daemon(daemon_socket, frame_bytes):
     import socket
+
     from mmapf_ql.pipe.client import DaemonClient
     with socket.socket(socket.AF_UNIX) as junk:
         junk.connect(str(daemon_socket))

@@ -115,7 +115,7 @@ async def test_code_lens_and_explain_command(client: LanguageClient):
     uri = open_doc(client, SCENARIO)
     lenses = await client.text_document_code_lens_async(types.CodeLensParams(
         text_document=types.TextDocumentIdentifier(uri=uri)))
-    assert [l.range.start.line for l in lenses] == [3, 4, 5]
+    assert [lens.range.start.line for lens in lenses] == [3, 4, 5]
     assert lenses[0].command.command == "mmapf-ql.explain"
     record = plain(await client.workspace_execute_command_async(types.ExecuteCommandParams(
         command="mmapf-ql.explain", arguments=[uri, 3])))

@@ -24,7 +24,7 @@ def statements(text: str) -> list:
     return [(entry.line, entry.statement) for entry in parse_script(text)]
 
 
-@pytest.mark.parametrize("script", sorted(EXAMPLES.glob("*.mmq")) + [None], ids=lambda p: p.name if p else "messy")
+@pytest.mark.parametrize("script", [*sorted(EXAMPLES.glob("*.mmq")), None], ids=lambda p: p.name if p else "messy")
 def test_formatting_keeps_meaning_comments_and_blank_lines_and_is_idempotent(script):
     text = script.read_text() if script else MESSY
     once = format_script(text)

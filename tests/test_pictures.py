@@ -12,7 +12,6 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
-
 from PIL import Image
 
 from conftest import example, run_cli
@@ -26,7 +25,6 @@ from mmapf_ql.picture.animate import frames
 from mmapf_ql.picture.draw import VIOLATION
 from mmapf_ql.picture.layout import layout_of
 from mmapf_ql.query import parse_query
-
 
 SVG = "{http://www.w3.org/2000/svg}"
 
@@ -58,7 +56,7 @@ def hex_rgb(colour: str) -> tuple[int, int, int]:
 
 
 def near(pixel, colour: str, tolerance: int = 40) -> bool:
-    return all(abs(a - b) <= tolerance for a, b in zip(pixel, hex_rgb(colour)))
+    return all(abs(a - b) <= tolerance for a, b in zip(pixel, hex_rgb(colour), strict=False))
 
 
 # ---- what the SVG carries -----------------------------------------------------------------

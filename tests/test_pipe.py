@@ -3,6 +3,7 @@ bad frames refused while the other clients go on."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import socket
 import stat
@@ -99,10 +100,8 @@ def test_bad_frames_close_only_that_connection(daemon, payload):
     good.call("open", {"base": str(EXAMPLES), "file": "g.mmq", "options": {}})
     good.call("line", {"line": 1, "text": 'load "scenario1.toml"'})
     bad = _raw(daemon)
-    try:
+    with contextlib.suppress(BrokenPipeError):  # the daemon stopped reading an oversized frame and hung up
         bad.sendall(payload)
-    except BrokenPipeError:  # the daemon stopped reading an oversized frame and hung up
-        pass
     messages = _read_all(bad)  # the daemon answers with an error notification, then closes
     assert messages and messages[-1][0] == 2 and messages[-1][1] == "error"
     bad.close()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import re
 
@@ -13,8 +14,21 @@ from hypothesis.extra.lark import from_lark
 from conftest import example, run_cli
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats import load_instance
-from mmapf_ql.query import (Accept, Assume, Load, Query, SetOption, Show, Undo, UsePlan, parse_query,
-                            parse_script, parse_statement, print_query, print_statement)
+from mmapf_ql.query import (
+    Accept,
+    Assume,
+    Load,
+    Query,
+    SetOption,
+    Show,
+    Undo,
+    UsePlan,
+    parse_query,
+    parse_script,
+    parse_statement,
+    print_query,
+    print_statement,
+)
 from mmapf_ql.query.parser import QuerySyntaxError, line_parser
 from mmapf_ql.query.semantic import QueryError, check_query
 
@@ -191,10 +205,8 @@ def test_generated_statements_round_trip(sentence):
 @given(st.text(max_size=60))
 def test_junk_raises_only_our_syntax_error(text):
     line = text.splitlines()[0] if text.splitlines() else text
-    try:
+    with contextlib.suppress(QuerySyntaxError):
         parse_statement(line)
-    except QuerySyntaxError:
-        pass
 
 
 @settings(max_examples=200, deadline=None)

@@ -7,7 +7,6 @@ from __future__ import annotations
 import io
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -26,7 +25,6 @@ from mmapf_ql.files import write_atomic
 from mmapf_ql.formats import load_instance
 from mmapf_ql.formats.plans import load_plan
 from mmapf_ql.pipe.client import DaemonClient
-from mmapf_ql.query import parse_query
 from mmapf_ql.solver import ProgramPool
 
 

@@ -16,10 +16,10 @@ from pathlib import Path
 
 import pytest
 import pytest_lsp
-from conftest import EXAMPLES, ROOT
 from lsprotocol import types
 from pytest_lsp import ClientServerConfig, LanguageClient
 
+from conftest import EXAMPLES, ROOT
 from mmapf_ql.formats import load_instance
 from mmapf_ql.formats.plans import load_plan
 from mmapf_ql.picture.animate import animation_html

@@ -4,4 +4,4 @@ from mmapf_ql.engine.answer import Answer, Counterfactual, Stats
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.engine.session import Session
 
-__all__ = ["Answer", "Counterfactual", "Stats", "SessionOptions", "Session"]
+__all__ = ["Answer", "Counterfactual", "Session", "SessionOptions", "Stats"]

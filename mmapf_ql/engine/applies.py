@@ -4,7 +4,7 @@ which agent 2 never waits at 8 is answered trivially; editors show it as a hint.
 from __future__ import annotations
 
 from mmapf_ql.model import Plan
-from mmapf_ql.query.ast import Query
+from mmapf_ql.query.ast import Query, given
 from mmapf_ql.vocabulary import QueryId
 
 
@@ -21,7 +21,7 @@ def does_not_apply(query: Query, plan: Plan) -> str | None:
             return f"agent {a} never waits at {x} in the current plan"
         case QueryId.QW2 | QueryId.QW3 | QueryId.QW4 if (s, x) not in waits:
             return f"agent {a} does not wait at {x} at step {s} in the current plan"
-        case QueryId.QW3 if any((t, x) not in waits for t in range(s, s + query.count)):
+        case QueryId.QW3 if any((t, x) not in waits for t in range(given(s), given(s) + given(query.count))):
             return f"agent {a} does not wait at {x} for {query.count} steps from step {s} in the current plan"
         case QueryId.QC1 if not any(own.path[t] == x for t in own.charges):
             return f"agent {a} never charges at {x} in the current plan"
@@ -29,13 +29,13 @@ def does_not_apply(query: Query, plan: Plan) -> str | None:
             return f"agent {a} does not charge at step {s} in the current plan"
         case QueryId.QC3 if s not in own.charges or own.at(s) != x:
             return f"agent {a} does not charge at {x} at step {s} in the current plan"
-        case QueryId.QC4 if len(own.charges) < query.count:
+        case QueryId.QC4 if len(own.charges) < given(query.count):
             return f"agent {a} charges only {len(own.charges)} times in the current plan"
-        case QueryId.QP1 if own.length < query.count:
+        case QueryId.QP1 if own.length < given(query.count):
             return f"agent {a}'s plan is already shorter than {query.count} (length {own.length})"
         case QueryId.QP2 if x not in own.path:
             return f"agent {a} never visits {x} in the current plan"
-        case QueryId.QP3 if own.at(s) != x:
+        case QueryId.QP3 if own.at(given(s)) != x:
             return f"agent {a} is not at {x} at step {s} in the current plan"
         case QueryId.QP4 if not any((u, v) == (x, query.to) for _, u, v in moves):
             return f"agent {a} never moves from {x} to {query.to} in the current plan"

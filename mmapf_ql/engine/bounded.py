@@ -146,7 +146,7 @@ class BoundedSearch:
              decide: bool = False, instance: Instance | None = None) -> SolveResult:
         instance = instance or self.instance
         size = grounding_size(instance, key)
-        if size > triples_within(self.session.options.memory_limit):
+        if size > triples_within(self.session.options.memory_mb):
             raise TooLarge()
         log.debug("program: relaxed %s, %d triples, bounds %s", sorted(key.relaxed), size, key.bounds)
         program = self.session.pool.get(instance, key, self.session.options.threads)
@@ -185,7 +185,7 @@ class BoundedSearch:
         found = [r for r in (result, repaired) if r is not None and r.found]
         if not found:
             return result
-        best = min(found, key=lambda r: r.plan.cost.key(self.session.options.objective))
+        best = min(found, key=lambda r: r.found_plan.cost.key(self.session.options.objective))
         return spent.final(replace(best, status=Status.FEASIBLE, stopped=result.stopped))
 
     def _stopped(self, parts, spent: _Spent, floor: int) -> SolveResult:
@@ -223,7 +223,7 @@ class BoundedSearch:
             except TooLarge:
                 return spent.final(SolveResult(Status.UNKNOWN, stopped=Stop.MEMORY, bound=known))
             if result.optimal:
-                result = replace(result, bound=result.plan.cost.key(self.session.options.objective)[0])
+                result = replace(result, bound=result.found_plan.cost.key(self.session.options.objective)[0])
             if result.status != Status.UNSATISFIABLE or full:
                 return self._proved(parts, spent.final(result), frozenset())
             known = base + d + 1
@@ -401,7 +401,7 @@ class _Budget:
         extra = (penalty - self.own_min * len(self.must)) // self.own_min if self.own_min else 0
         floor = {a: self.floor(a, crossings) if a in self.must else self.lb[a] for a in self.lb}
         saving = {a: 0 if a in self.must else self.lb[a] - self.floor(a, crossings) for a in self.lb}
-        cost = result.plan.cost
+        cost = result.found_plan.cost
         need = {}
         for a in self.lb:
             if self.objective == Objective.MAKESPAN:
@@ -449,7 +449,7 @@ class _Spent:
 
     def keep(self, result: SolveResult, budget: _Budget) -> None:
         """A plan found on the way, not proven best: the answer if nothing better comes."""
-        if not result.found:
+        if result.plan is None:
             return
         key = (budget.penalty(result), result.plan.cost.key(budget.objective))
         if self._best_key is None or key < self._best_key:

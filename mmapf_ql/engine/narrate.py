@@ -40,9 +40,10 @@ def narrate(answer: Answer, query: Query, options) -> str:
     stopped = _stopped(answer, options)
     match answer.outcome:
         case Outcome.ALTERNATIVE:
-            alt = answer.alternative
+            alt, current = answer.alternative, answer.current
+            assert alt is not None and current is not None  # explain() sets both with the outcome
             quality = _QUALITY[alt.comparison]
-            change = _cost_change(alt.cost, answer.current.cost, options.objective)
+            change = _cost_change(alt.cost, current.cost, options.objective)
             text = (f"Actually, {agent} does not have to {observation}. Here is an alternative plan that is "
                     f"{quality}{f' ({change})' if change else ''}.")
             if answer.optimal:

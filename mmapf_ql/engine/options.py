@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import TypeGuard
 
+from mmapf_ql.constraints import CONSTRAINT
 from mmapf_ql.errors import InputError
 from mmapf_ql.limits import is_whole
 from mmapf_ql.model import GOAL_RULES
-from mmapf_ql.constraints import CONSTRAINT
 from mmapf_ql.program import DEFAULT_MEMORY_MB, OBJECTIVES, RAM_MB, ProgramKey, default_weights
 from mmapf_ql.query.ast import SetOption
 from mmapf_ql.vocabulary import Group, Objective, Strategy
@@ -60,7 +61,7 @@ class SessionOptions:
         value = setting.value
         match setting.option:
             case "time-limit":
-                return replace(self, time_limit=_number(value) and float(value) or None)
+                return replace(self, time_limit=(_number(value) and float(value)) or None)
             case "objective":
                 return replace(self, objective=Objective(str(value)))
             case "ties":
@@ -71,8 +72,8 @@ class SessionOptions:
                 return replace(self, keep=value == "on")
             case "strategy":
                 return replace(self, strategy=Strategy(str(value)))
-            case "memory-limit":
-                return replace(self, memory_limit=value)
+            case "memory-limit":  # a number from the parser; __post_init__ checks its range
+                return replace(self, memory_limit=float(value))
             case "at-goal":  # a rule of the instance, not an option: Session.set_option applies it
                 if value not in GOAL_RULES:
                     raise InputError(f"set at-goal takes {' or '.join(GOAL_RULES)}, not {value!r}")
@@ -83,6 +84,13 @@ class SessionOptions:
                      int(value) if setting.option == "priority" and c == setting.target else p)
                     for c, w, p in self.weights))
         raise InputError(f"unknown option {setting.option}")
+
+    @property
+    def memory_mb(self) -> float:
+        """The memory limit in force: ``memory_limit``, which __post_init__ sets when it is not given."""
+        if self.memory_limit is None:
+            raise ValueError("SessionOptions.__post_init__ sets the memory limit")
+        return self.memory_limit
 
     def key(self, relaxed: frozenset[Group] = frozenset(), pruning: bool = True) -> ProgramKey:
         # weights only matter where something is relaxed; sharing the hard program's key saves a grounding
@@ -123,6 +131,6 @@ MAX_TIES, MAX_THREADS, MAX_WEIGHT = 1000, 64, 1_000_000
 MAX_TIME_LIMIT = 1e7
 
 
-def _number(value) -> bool:
+def _number(value: object) -> TypeGuard[float]:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and value == value \
         and abs(value) != float("inf")

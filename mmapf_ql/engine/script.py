@@ -6,9 +6,9 @@ wherever it runs.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator
 
 from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.narrate import render_answer
@@ -17,8 +17,20 @@ from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats import load_instance
 from mmapf_ql.formats.plans import load_plan, plan_table
-from mmapf_ql.query import (Accept, Assume, Load, Query, Reset, SetOption, Show, Undo, UsePlan,
-                            parse_script, print_query, print_statement)
+from mmapf_ql.query import (
+    Accept,
+    Assume,
+    Load,
+    Query,
+    Reset,
+    SetOption,
+    Show,
+    Undo,
+    UsePlan,
+    parse_script,
+    print_query,
+    print_statement,
+)
 from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.query.semantic import check_query
 from mmapf_ql.solver import Progress
@@ -67,6 +79,7 @@ class ScriptRunner:
         if entry.error is not None:
             return Output(entry.line, entry.text, error=entry.error)
         statement = entry.statement
+        assert statement is not None  # a line without an error has its statement
         if self.session is not None:
             self.session.resume()
         try:
@@ -95,7 +108,7 @@ class ScriptRunner:
             case UsePlan(path=path):
                 session = self._need_session()
                 session.use_plan(load_plan(self.base / path, session.instance))
-                out.text = f"current plan from {path}:\n{plan_table(session.current_plan())}"
+                out.text = f"current plan from {path}:\n{plan_table(session.require_plan())}"
             case Query():
                 out.answer = self._need_session().explain(st)
             case Assume(query=query):
@@ -122,8 +135,9 @@ class ScriptRunner:
                 out.text = self._show(what)
             case SetOption():
                 if self.session is not None or st.option == "at-goal":  # at-goal changes the loaded instance
-                    self._need_session().set_option(st)
-                    self.options = self.session.options
+                    session = self._need_session()
+                    session.set_option(st)
+                    self.options = session.options
                 else:
                     self.options = self.options.apply(st)
                 out.text = f"{print_statement(st)}: ok"

@@ -9,12 +9,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mmapf_ql.errors import InputError
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.bounded import HORIZON_CONFLICTS, BoundedSearch, choose
 from mmapf_ql.engine.explain import explain
 from mmapf_ql.engine.options import SessionOptions
+from mmapf_ql.errors import InputError
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.program import TRIPLE_BYTES, grounding_size, triples_within
 from mmapf_ql.query.ast import Query, SetOption
@@ -201,7 +201,7 @@ class Session:
         """The horizon program, if it fits the memory limit: a clear refusal beats an OOM kill."""
         key = self.options.key(relaxed)
         size = grounding_size(self.instance, key)
-        if size > triples_within(self.options.memory_limit):
+        if size > triples_within(self.options.memory_mb):
             need = size * TRIPLE_BYTES / 1e6
             raise InputError(f"this program would take about {need:,.0f} MB to ground, over the memory limit of "
                              f"{self.options.memory_limit:,g} MB: raise it (--memory-limit, set memory-limit), "

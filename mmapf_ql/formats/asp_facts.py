@@ -206,15 +206,17 @@ def facts_source(text: str, file: str = "<facts>", name: str = "") -> InstanceSo
         for v in vs:
             if v not in vset:
                 raise bad(p, (v,), f"{p}({v}): {v} is not a vertex")
-    pairs = {p: dict() for p in ("init", "goal", "init_battery")}
+    pairs: dict[str, dict[Name, Name]] = {p: dict() for p in ("init", "goal", "init_battery")}
     for p in pairs:
         for a, v in facts[p]:
             if a in pairs[p] and pairs[p][a] != v:
                 raise bad(p, (a, v), f"agent {a} has two {p} facts")
             pairs[p][a] = v
+    batteries: dict[Name, int] = {}
     for a, v in facts["init_battery"]:
         if not isinstance(v, int):
             raise bad("init_battery", (a, v), f"init_battery({a},{v}): the battery is a number")
+        batteries[a] = v
     waypoints: dict[Name, list] = {}
     for a, v in facts["waypoint"]:
         waypoints.setdefault(a, []).append(v)
@@ -224,7 +226,7 @@ def facts_source(text: str, file: str = "<facts>", name: str = "") -> InstanceSo
             if a not in pairs[p]:
                 raise bad("agent", (a,), f"agent {a} has no {p}/2 fact")
         agents.append(Agent(a, pairs["init"][a], pairs["goal"][a],
-                            pairs["init_battery"].get(a, consts["b"]), tuple(waypoints.get(a, ()))))
+                            batteries.get(a, consts["b"]), tuple(waypoints.get(a, ()))))
     note = _GRID_NOTE.search(text)
     grid = Grid(int(note.group(1)), int(note.group(2))) if note else None
     from mmapf_ql.formats.validate import validate
@@ -253,7 +255,7 @@ def _goal_rule(facts: list[tuple], bad) -> str:
 def _product(args: list[list]) -> list[tuple]:
     combos: list[tuple] = [()]
     for choices in args:
-        combos = [c + (v,) for c in combos for v in choices]
+        combos = [(*c, v) for c in combos for v in choices]
     return combos
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass
 
 from mmapf_ql.model import NORMAL, SLOW, Edge, Grid
@@ -21,7 +22,7 @@ class Floor:
 
 
 def build_floor(rows: int, cols: int, obstacles: set[int], charging: set[int],
-                slow_cells: set[int], water: set[int] = frozenset()) -> Floor:
+                slow_cells: set[int], water: AbstractSet[int] = frozenset()) -> Floor:
     """An edge that touches a slow-zone cell is slow; water cells are joined only to water cells
     (Moving AI's water is "traversable, but not passable from terrain")."""
     grid = Grid(rows, cols)

@@ -35,7 +35,9 @@ def _grid(instance: Instance | None, file: str) -> Grid:
     return instance.grid
 
 
-def _xy(grid: Grid, cell: int) -> str:
+def _xy(grid: Grid, cell: Name) -> str:
+    if not isinstance(cell, int):  # a named vertex (an ASP instance's) has no (x, y)
+        return str(cell)
     row, col = grid.coords(cell)
     return f"({col - 1},{row - 1})"
 
@@ -44,8 +46,9 @@ class _Reader:
     """One file's lines, read against the instance; every refusal names its line and column."""
 
     def __init__(self, text: str, file: str, instance: Instance | None):
-        self.lines, self.file, self.instance = text.splitlines(), file, instance
         self.grid = _grid(instance, file)
+        assert instance is not None  # _grid refuses a missing instance
+        self.lines, self.file, self.instance = text.splitlines(), file, instance
         self.agents = instance.agents
 
     def fail(self, number: int, column: int, message: str, width: int = 1) -> InputError:
@@ -80,7 +83,7 @@ class _Reader:
 
     def expect(self, number: int, cells: list[tuple[int, int]], wanted: list[Name], what: str) -> None:
         """Each agent's cell is its scenario start (or goal)."""
-        for agent, (cell, column), want in zip(self.agents, cells, wanted):
+        for agent, (cell, column), want in zip(self.agents, cells, wanted, strict=True):
             if cell != want:
                 raise self.fail(number, column, f"agent {agent.id} {what} {_xy(self.grid, cell)}, "
                                                 f"but the instance says {_xy(self.grid, want)}")
@@ -138,7 +141,7 @@ class _Reader:
         return steps
 
     def moves(self, number: int, before: tuple[int, ...], cells: list[tuple[int, int]]) -> None:
-        for agent, x, (y, column) in zip(self.agents, before, cells):
+        for agent, x, (y, column) in zip(self.agents, before, cells, strict=True):
             if x != y and (x, y) not in self.instance.edge_modes:
                 raise self.fail(number, column, f"agent {agent.id} jumps from {_xy(self.grid, x)} to "
                                                 f"{_xy(self.grid, y)}: a step waits or moves to a neighbour "

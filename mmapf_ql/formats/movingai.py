@@ -15,10 +15,10 @@ from pathlib import Path
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_text
-from mmapf_ql.limits import MAX_HORIZON
 from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location, MapRow
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.formats.validate import validate
+from mmapf_ql.limits import MAX_HORIZON
 from mmapf_ql.model import STAY, Agent, Grid, Instance
 
 TERRAIN = {".": "free", "G": "free", "@": "obstacle", "O": "obstacle", "T": "obstacle", "S": "swamp",

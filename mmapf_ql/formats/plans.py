@@ -8,14 +8,15 @@ so every format carries the same information and round-trips.
 from __future__ import annotations
 
 import json
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_text, write_atomic
-from mmapf_ql.limits import MAX_HORIZON, is_whole
 from mmapf_ql.formats.asp_facts import FactReader
 from mmapf_ql.formats.lacam import looks_like_lacam, plan_from_lacam
+from mmapf_ql.limits import MAX_HORIZON, is_whole
 from mmapf_ql.model import INTRANSIT, AgentPlan, Instance, Name, Plan, Position, parse_name
 
 PLAN_VOCABULARY = {"plan": 3, "charge": 2, "planLength": 2}
@@ -121,7 +122,7 @@ def plan_table(plan: Plan, marked: Iterable[tuple[Name, int]] = ()) -> str:
             row.append(cell + ("*" if (p.agent, t) in marks else ""))
         rows.append(row)
     widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
-    return "\n".join("  ".join(c.rjust(w) for c, w in zip(r, widths)).rstrip() for r in rows)
+    return "\n".join("  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows)
 
 
 def plan_from_table(text: str, file: str = "<table>") -> Plan:
@@ -145,7 +146,7 @@ def plan_from_table(text: str, file: str = "<table>") -> Plan:
         if cells[0] != str(time):
             raise InputError(f"the time column counts 0, 1, 2, ...: expected {time}, not {cells[0]!r}",
                              file=file, line=number)
-        for agent, cell in zip(agents, cells[1:]):
+        for agent, cell in zip(agents, cells[1:], strict=True):
             cell = cell.rstrip("*")
             if cell == "-":
                 continue

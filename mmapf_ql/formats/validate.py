@@ -7,6 +7,7 @@ from mmapf_ql.errors import InputError
 from mmapf_ql.limits import MAX_HORIZON, MAX_VERTICES, in_range
 from mmapf_ql.model import INTRANSIT, Instance
 
+
 def _name(name, what: str, file: str | None) -> None:
     if isinstance(name, int):
         in_range(name, what, file=file)

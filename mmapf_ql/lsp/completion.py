@@ -5,7 +5,7 @@ the cursor."""
 from __future__ import annotations
 
 import re
-from typing import Iterable
+from collections.abc import Iterable
 
 from lsprotocol import types
 

@@ -8,9 +8,9 @@ replaying the lines before a hovered question costs no new solving.
 from __future__ import annotations
 
 import threading
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
 
 from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.options import SessionOptions
@@ -23,7 +23,6 @@ from mmapf_ql.model import Instance
 from mmapf_ql.query import Assume, Load, Query, Show, parse_script
 from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.solver import ProgramPool, Progress
-
 
 MAX_DOCUMENT_CHARS = 1 << 20
 """Scripts are questions, one per line: a megabyte is tens of thousands of them. A larger

@@ -7,7 +7,8 @@ solver thread, progress and cancellation. Their params are typed (lsp/params.py)
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from pygls.exceptions import JsonRpcInvalidParams
 

@@ -14,9 +14,10 @@ import logging
 import threading
 import time
 import uuid
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Callable, Sequence, TypeVar
+from typing import Any, TypeVar
 from urllib.parse import unquote, urlparse
 
 from lsprotocol import types
@@ -143,7 +144,7 @@ class MmqServer(LanguageServer):
             if reporter:
                 reporter.end()
 
-    async def _progress(self, title: str, token: types.ProgressToken | None) -> "_Reporter | None":
+    async def _progress(self, title: str, token: types.ProgressToken | None) -> _Reporter | None:
         caps = self.client_capabilities.window
         if token is None and not (caps and caps.work_done_progress):
             return None
@@ -190,8 +191,21 @@ class _Reporter:
 
 
 def build_server() -> MmqServer:
-    from mmapf_ql.lsp import (actions, completion, diagnostics, formatting, hover, inlay, instance_files,
-                              lenses, navigation, pictures, requests, show_plan, symbols)
+    from mmapf_ql.lsp import (
+        actions,
+        completion,
+        diagnostics,
+        formatting,
+        hover,
+        inlay,
+        instance_files,
+        lenses,
+        navigation,
+        pictures,
+        requests,
+        show_plan,
+        symbols,
+    )
     server = MmqServer()
     shown = pictures.register(server)
     checked = instance_files.register(server)

@@ -9,6 +9,7 @@ reads on a thread of its own, so a server busy solving still reads $/cancelReque
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import hmac
 import json
 import logging
@@ -260,10 +261,8 @@ def _authenticated(frames: FrameReader, conn: socket.socket, token: str) -> bool
     if not isinstance(given, str) or not hmac.compare_digest(given.encode(), token.encode()):
         refused = Refused(-32001, "authentication required: send the server's token as "
                                   "initializationOptions.token in initialize")
-        try:
+        with contextlib.suppress(OSError):
             conn.sendall(_error_frame(refused, _request_id(message)))
-        except OSError:
-            pass
         return False
     frames.pending = _frame(body) + frames.pending
     return True
@@ -290,8 +289,6 @@ def serve_tcp(server, host: str, port: int, token: str, max_bytes: int = MAX_MES
                 server.protocol.set_writer(_SocketWriter(conn))
                 asyncio.run(_pump(server, frames))
             finally:
-                try:  # the reader's file object keeps the socket open past close()
+                with contextlib.suppress(OSError):  # the reader's file object keeps the socket open past close()
                     conn.shutdown(socket.SHUT_RDWR)
-                except OSError:
-                    pass
                 conn.close()

@@ -32,8 +32,8 @@ def agent_colour(instance: Instance, agent: Name) -> str:
 def _runs(times: list[int]) -> str:
     """[0, 1, 2, 5] -> '0-2,5'."""
     parts = []
-    for _, run in groupby(enumerate(times), key=lambda it: it[1] - it[0]):
-        run = [t for _, t in run]
+    for _, indexed in groupby(enumerate(times), key=lambda it: it[1] - it[0]):
+        run = [t for _, t in indexed]
         parts.append(str(run[0]) if len(run) == 1 else f"{run[0]}-{run[-1]}")
     return ",".join(parts)
 
@@ -86,6 +86,7 @@ class Panel:
             for pair in sorted(pairs, key=lambda p: sorted(map(str, p))):
                 (x0, y0), (x1, y1) = (self.centre(v) for v in sorted(pair, key=str))
                 add(g, "line", x1=x0, y1=y0, x2=x1, y2=y1, stroke=GRID_LINE, stroke_width=2)
+        label: dict[str, object]  # where the vertex's number goes
         for v in inst.vertices:
             kind, fill = (("obstacle", OBSTACLE) if v in inst.obstacles else
                           ("charging", CHARGING) if v in inst.charging else ("free", FREE))
@@ -186,7 +187,9 @@ class Panel:
             self._violation(g, v)
 
     def _violation(self, g: ET.Element, v: Violation) -> None:
-        ring = dict(fill="none", stroke=VIOLATION, stroke_width=3.5)
+        # every drawn constraint (DRAWN) has a place among its arguments, and an edge's has its far end
+        assert v.location is not None
+        ring: dict[str, object] = dict(fill="none", stroke=VIOLATION, stroke_width=3.5)
         step = f"step {v.time}"
         drawing = CONSTRAINT[v.constraint].drawing
         if drawing == Drawing.CELL:
@@ -194,6 +197,7 @@ class Panel:
             add(g, "circle", cx=x, cy=y, r=CELL * 0.5 - 1, **ring)
             label = (x, y - CELL * 0.5 - 3, step)
         elif drawing == Drawing.EDGE:
+            assert v.to is not None
             (x0, y0), (x1, y1) = self.centre(v.location), self.centre(v.to)
             x, y = (x0 + x1) / 2, (y0 + y1) / 2
             add(g, "ellipse", cx=x, cy=y, rx=abs(x1 - x0) / 2 + CELL * 0.4, ry=abs(y1 - y0) / 2 + CELL * 0.4, **ring)

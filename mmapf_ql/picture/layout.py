@@ -4,8 +4,8 @@ layers by distance from a peripheral vertex, ordered to keep edges short (no dep
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 from mmapf_ql.model import Instance, Name
 
@@ -23,10 +23,11 @@ class Layout:
 
 
 def layout_of(instance: Instance) -> Layout:
-    if instance.grid is not None and all(isinstance(v, int) for v in instance.vertices):
+    cells = [v for v in instance.vertices if isinstance(v, int)]
+    if instance.grid is not None and len(cells) == len(instance.vertices):
         grid = instance.grid
-        points = {}
-        for v in instance.vertices:
+        points: dict[Name, Point] = {}
+        for v in cells:
             row, col = grid.coords(v)
             points[v] = (float(col - 1), float(row - 1))
         return Layout(points, grid.cols, grid.rows, True)

@@ -7,14 +7,15 @@ import xml.etree.ElementTree as ET
 NS = "http://www.w3.org/2000/svg"
 
 
-def _value(value) -> str:
+def _value(value: object) -> str:
     if isinstance(value, float):
         return f"{value:.1f}".rstrip("0").rstrip(".")
     return str(value)
 
 
-def add(parent: ET.Element, tag: str, text: str | None = None, **attrs) -> ET.Element:
-    """A child element; ``class_`` and ``font_size`` style names become ``class``, ``font-size``."""
+def add(parent: ET.Element, tag: str, text: str | None = None, /, **attrs: object) -> ET.Element:
+    """A child element; ``class_`` and ``font_size`` style names become ``class``, ``font-size``
+    (the text is positional: an attribute can never fill it)."""
     element = ET.SubElement(parent, tag, {k.rstrip("_").replace("_", "-"): _value(v)
                                           for k, v in attrs.items() if v is not None})
     if text is not None:

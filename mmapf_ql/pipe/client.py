@@ -4,8 +4,8 @@ answers as they arrive, exactly as ``mmapf-ql run`` prints them in-process."""
 from __future__ import annotations
 
 import socket
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Callable, Iterator
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.pipe import rpc

@@ -11,6 +11,7 @@ connection after a ``[2, "error", {message}]``; the daemon and its other clients
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import logging
 import os
 import select
@@ -25,8 +26,8 @@ from mmapf_ql.engine.script import ScriptRunner
 from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats import load_instance
-from mmapf_ql.pipe import rpc
 from mmapf_ql.picture import answer_svg
+from mmapf_ql.pipe import rpc
 from mmapf_ql.query.parser import parse_line
 from mmapf_ql.solver import ProgramPool
 
@@ -37,7 +38,7 @@ MAX_SOCKET_PATH = 107  # sun_path holds 108 bytes with the final NUL
 class Client:
     """One connection: its script runner and the sessions it opened."""
 
-    def __init__(self, daemon: "Daemon", send):
+    def __init__(self, daemon: Daemon, send):
         self.daemon, self.send = daemon, send
         self.runner: ScriptRunner | None = None
         self.sessions: list[Session] = []
@@ -69,6 +70,7 @@ class Client:
                 return {"error": _said(output.error, self.runner.file)}
             result = {"json": output.to_json(), "text": output.render()}
             if params.get("svg") and output.answer is not None:
+                assert self.runner.session is not None  # an answer comes from the loaded session
                 result["svg"] = answer_svg(self.runner.session.instance, output.answer).svg
             return result
         raise InputError(f"unknown method {method!r} (open, line)")
@@ -204,10 +206,8 @@ async def serve(path: Path, ready=None) -> None:
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
     for signum in (signal.SIGTERM, signal.SIGINT):
-        try:
+        with contextlib.suppress(RuntimeError, ValueError):  # not the main thread (tests serve from one)
             loop.add_signal_handler(signum, stop.set)
-        except (RuntimeError, ValueError):  # not the main thread (tests serve from one)
-            pass
     log.info("listening on %s", path)
     if ready:
         ready()

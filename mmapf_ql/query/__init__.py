@@ -1,11 +1,28 @@
 """The query language: grammar → typed AST → canonical text (parse, print, check)."""
 
-from mmapf_ql.query.ast import (Accept, Assume, Load, Query, Reset, SetOption, Show, Span, Statement,
-                                Undo, UsePlan)
+from mmapf_ql.query.ast import Accept, Assume, Load, Query, Reset, SetOption, Show, Span, Statement, Undo, UsePlan
 from mmapf_ql.query.parser import ScriptLine, parse_query, parse_script, parse_statement
 from mmapf_ql.query.printer import print_query, print_statement
 from mmapf_ql.query.types import QUERY_TYPES, QueryType
 
-__all__ = ["Accept", "Assume", "Load", "Query", "Reset", "SetOption", "Show", "Span", "Statement", "Undo",
-           "UsePlan", "ScriptLine", "parse_query", "parse_script", "parse_statement", "print_query",
-           "print_statement", "QUERY_TYPES", "QueryType"]
+__all__ = [
+                                "QUERY_TYPES",
+                                "Accept",
+                                "Assume",
+                                "Load",
+                                "Query",
+                                "QueryType",
+                                "Reset",
+                                "ScriptLine",
+                                "SetOption",
+                                "Show",
+                                "Span",
+                                "Statement",
+                                "Undo",
+                                "UsePlan",
+                                "parse_query",
+                                "parse_script",
+                                "parse_statement",
+                                "print_query",
+                                "print_statement",
+]

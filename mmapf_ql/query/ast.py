@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import overload
 
 from mmapf_ql.constraints import CONSTRAINTS
 from mmapf_ql.model import GOAL_RULES, Name
@@ -20,6 +21,18 @@ class Span:
 
 def _span() -> Span | None:
     return field(default=None, compare=False, hash=False, repr=False)
+
+
+@overload
+def given(value: int | None) -> int: ...
+@overload
+def given(value: Name | None) -> Name: ...
+def given(value: Name | None) -> Name:
+    """A field that the query's type uses (its ``fields``): the parser always sets it, so it is
+    not None; ``given(q.time)`` says so where the type is known (``case QueryId.QW3``)."""
+    if value is None:
+        raise ValueError("a field that the query's type uses is not set")
+    return value
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@ every wait, charge, visited place and move of its plan, and the QP1/QC4 bounds f
 
 from __future__ import annotations
 
-from typing import Iterator
+from collections.abc import Iterator
 
 from mmapf_ql.model import INTRANSIT, Plan
 from mmapf_ql.query.ast import Query

@@ -18,8 +18,21 @@ from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, Un
 from mmapf_ql.errors import InputError, caret
 from mmapf_ql.limits import too_large
 from mmapf_ql.model import Name
-from mmapf_ql.query.ast import (CONSTRAINT_NAMES, OPTIONS, Accept, Assume, Load, Query, Reset,
-                                SetOption, Show, Span, Statement, Undo, UsePlan)
+from mmapf_ql.query.ast import (
+    CONSTRAINT_NAMES,
+    OPTIONS,
+    Accept,
+    Assume,
+    Load,
+    Query,
+    Reset,
+    SetOption,
+    Show,
+    Span,
+    Statement,
+    Undo,
+    UsePlan,
+)
 from mmapf_ql.query.types import BY_TEMPLATE
 from mmapf_ql.resources import grammar
 
@@ -102,7 +115,7 @@ class _ToAst(Transformer):
         kind = BY_TEMPLATE.get(data)
         if kind is None:  # words that carry nothing (negation, time_word, any_time)
             return super().__default__(data, children, meta)
-        fields: dict[str, Any] = dict(zip(kind.fields, (c.value for c in children if isinstance(c, _Value))))
+        fields: dict[str, Any] = dict(zip(kind.fields, (c.value for c in children if isinstance(c, _Value)), strict=False))
         return Query(kind.id, span=_span(meta, self.line), **fields)
 
     @v_args(meta=True)
@@ -203,8 +216,7 @@ _SLIPS = {
 }
 
 NUMBER_WORDS = {word: n for n, word in enumerate(
-    "zero one two three four five six seven eight nine ten eleven twelve thirteen fourteen fifteen sixteen "
-    "seventeen eighteen nineteen twenty".split())}
+    ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen", "twenty"])}
 """Spelled-out numbers the spelled-number slip can replace with digits."""
 
 _WORDS = {  # terminal → how the error message names it

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from mmapf_ql.query.ast import (Accept, Assume, Load, Query, Reset, SetOption, Show, Statement, Undo,
-                                UsePlan)
+from mmapf_ql.query.ast import Accept, Assume, Load, Query, Reset, SetOption, Show, Statement, Undo, UsePlan
 
 
 def quote(path: str) -> str:

@@ -39,7 +39,7 @@ class QueryType:
     def restriction(self, args: tuple) -> Restriction | None:
         """The constraint as a restriction of its agent's graph (None for the others), so windows
         and plan-length bounds leave out what no plan of the program can use."""
-        named = dict(zip(self.fields, args))
+        named = dict(zip(self.fields, args, strict=False))
         match self.rules_out:
             case "vertex":
                 return Restriction(vertices=frozenset({named["place"]}))
