@@ -45,8 +45,9 @@ LEVERS = {
 
 
 def session(lever: str, instance, plan, limit: float | None) -> Session:
-    options = SessionOptions(keep=False, time_limit=limit,
-                             strategy=lever if lever in ("horizon", "bounded") else "auto")
+    options = SessionOptions(
+        keep=False, time_limit=limit, strategy=lever if lever in ("horizon", "bounded") else "auto"
+    )
     if lever == "baseline":
         return BaselineSession(instance, plan, options)
     if lever == "known":  # Π's optimum known to the session: it bounds every question (untimed, as Π is)
@@ -63,8 +64,12 @@ def key(answer, objective: str = "soc") -> tuple:
     fewest = {}
     for cf in answer.counterfactuals:
         fewest[cf.program] = min(fewest.get(cf.program, 1 << 30), len(cf.violations))
-    return (answer.outcome, alt.comparison if alt else None, alt.cost.key(objective) if alt else None,
-            tuple(sorted(fewest.items())))
+    return (
+        answer.outcome,
+        alt.comparison if alt else None,
+        alt.cost.key(objective) if alt else None,
+        tuple(sorted(fewest.items())),
+    )
 
 
 def questions(instance, plan, sample: int, seed: int) -> list:
@@ -115,28 +120,43 @@ def run(family: str, seeds: range, sample: int, levers: list[str], limit: float 
                 if answer.optimal:
                     if i in reference and reference[i] != key(answer):
                         differ[bucket] += 1
-                        print(f"!! {lever} disagrees on seed {seed}, {print_query(q)}: {key(answer)} "
-                              f"vs {reference[i]}", file=sys.stderr)
+                        print(
+                            f"!! {lever} disagrees on seed {seed}, {print_query(q)}: {key(answer)} vs {reference[i]}",
+                            file=sys.stderr,
+                        )
                     reference.setdefault(i, key(answer))
                 if verbose:
-                    print(f"   seed {seed:3} {lever:9} {q.type} {seconds:7.2f} s {answer.outcome:11} "
-                          f"{'' if answer.optimal else '(not proven) '}{print_query(q)}", flush=True)
+                    print(
+                        f"   seed {seed:3} {lever:9} {q.type} {seconds:7.2f} s {answer.outcome:11} "
+                        f"{'' if answer.optimal else '(not proven) '}{print_query(q)}",
+                        flush=True,
+                    )
             if lever == "closeness":
                 solver.CLOSENESS_CONFLICTS = saved
-    print(f"== family {family}: {made} instances from seeds {seeds.start}-{seeds.stop - 1}, {solvable} with a plan; "
-          f"{sample} questions per type; time limit {limit or 'none'} s per program")
+    print(
+        f"== family {family}: {made} instances from seeds {seeds.start}-{seeds.stop - 1}, {solvable} with a plan; "
+        f"{sample} questions per type; time limit {limit or 'none'} s per program"
+    )
     print(f"{'lever':13} {'#q':>5} {'median s':>9} {'p90 s':>8} {'max s':>8} {'unproven':>9} {'differ':>7}  what")
     for bucket in [*levers, *(f"{lever} QU" for lever in levers)]:
         if bucket not in times:
             continue
         t = times[bucket]
         what = LEVERS.get(bucket, "QU on the instances without a plan")
-        print(f"{bucket:13} {len(t):>5} {statistics.median(t):>9.3f} {quantile(t, 0.9):>8.3f} "
-              f"{max(t):>8.3f} {unproven[bucket]:>9} {differ[bucket]:>7}  {what}")
+        print(
+            f"{bucket:13} {len(t):>5} {statistics.median(t):>9.3f} {quantile(t, 0.9):>8.3f} "
+            f"{max(t):>8.3f} {unproven[bucket]:>9} {differ[bucket]:>7}  {what}"
+        )
     first = levers[0]
-    print(f"\nper type ({first}): " + ", ".join(
-        f"{t} {statistics.median(by_type[first, t]):.2f}/{max(by_type[first, t]):.2f}"
-        for t in TYPES if by_type[first, t]) + "  (median/max s)\n")
+    print(
+        f"\nper type ({first}): "
+        + ", ".join(
+            f"{t} {statistics.median(by_type[first, t]):.2f}/{max(by_type[first, t]):.2f}"
+            for t in TYPES
+            if by_type[first, t]
+        )
+        + "  (median/max s)\n"
+    )
     return not any(differ.values())
 
 
@@ -150,8 +170,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--time-limit", type=float, default=60.0, help="seconds per program (0: none)")
     parser.add_argument("--verbose", "-v", action="store_true", help="one line per question")
     args = parser.parse_args(argv)
-    ok = run(args.family, range(args.first_seed, args.first_seed + args.seeds), args.sample, args.levers,
-               args.time_limit or None, args.verbose)
+    ok = run(
+        args.family,
+        range(args.first_seed, args.first_seed + args.seeds),
+        args.sample,
+        args.levers,
+        args.time_limit or None,
+        args.verbose,
+    )
     return 0 if ok else 1
 
 

@@ -79,10 +79,16 @@ def paper_job(name: str, sample: int | None, seed: int) -> Job:
 
 def real_jobs(agents: list[int] | None) -> list[tuple[str, Job]]:
     import real
+
     out = []
     for name, n in real.cases(None, agents):
-        instance = load_movingai(real.REAL / f"{name}.map", scen=real.REAL / f"{name}-random-1.scen", agents=n,
-                                 horizon=real.HORIZONS[name], at_goal="stay")
+        instance = load_movingai(
+            real.REAL / f"{name}.map",
+            scen=real.REAL / f"{name}-random-1.scen",
+            agents=n,
+            horizon=real.HORIZONS[name],
+            at_goal="stay",
+        )
         plan = load_plan(real.REAL / "plans" / f"lacam-{name}-random-1-N{n}.txt", instance)
         asked = tuple(q.query for q in questions(instance, plan))
         if asked:
@@ -109,12 +115,16 @@ def measure(label: str, job: Job, counts: list[int], ray: str | None, actors: in
         agrees = mine == reference
         same &= agrees
         solving = sum(json.loads(line).get("stats", {}).get("seconds", 0.0) for line in lines)
-        print(f"{where:>12} {workers:>2} workers: {wall:8.2f} s wall, {steady * 1000:7.1f} ms per answer once warm, "
-              f"{solving:8.2f} s solving, {runs[0][3] / wall:5.2f}x, answers {digest}{'' if agrees else '  !! DIFFERENT'}")
+        print(
+            f"{where:>12} {workers:>2} workers: {wall:8.2f} s wall, {steady * 1000:7.1f} ms per answer once warm, "
+            f"{solving:8.2f} s solving, {runs[0][3] / wall:5.2f}x, answers {digest}{'' if agrees else '  !! DIFFERENT'}"
+        )
     local = next((run for run in runs if run[0] == "local" and run[1] == actors), None)
     if ray and local is not None:
-        print(f"  Ray's overhead against {actors} local workers: {(runs[-1][4] - local[4]) * 1000:+.1f} ms per "
-              f"answer once warm; {runs[-1][3] - local[3]:+.2f} s in all (starting the cluster included)")
+        print(
+            f"  Ray's overhead against {actors} local workers: {(runs[-1][4] - local[4]) * 1000:+.1f} ms per "
+            f"answer once warm; {runs[-1][3] - local[3]:+.2f} s in all (starting the cluster included)"
+        )
     print()
     return same
 

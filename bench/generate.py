@@ -44,8 +44,9 @@ class FamilySpec:
 FAMILIES = {
     "m2": FamilySpec(),
     "m1": FamilySpec(agents=2),
-    "open8": FamilySpec(rows=8, cols=8, agents=6, obstacles=6, stations=0, slow_edges=0, waypoints=0,
-                        battery=100, slack=6),
+    "open8": FamilySpec(
+        rows=8, cols=8, agents=6, obstacles=6, stations=0, slow_edges=0, waypoints=0, battery=100, slack=6
+    ),
 }
 
 
@@ -76,13 +77,22 @@ def generate(spec: FamilySpec, seed: int) -> Instance:
     free = [c for c in cells if c not in obstacles]
     stations = set(rng.sample(free, spec.stations))
     floor = build_floor(spec.rows, spec.cols, obstacles, stations, set())
-    pairs = sorted({tuple(sorted((e.src, e.dst))) for e in floor.edges
-                    if e.src not in obstacles and e.dst not in obstacles})
+    pairs = sorted(
+        {tuple(sorted((e.src, e.dst))) for e in floor.edges if e.src not in obstacles and e.dst not in obstacles}
+    )
     slow = set(rng.sample(pairs, min(spec.slow_edges, len(pairs))))
-    edges = tuple(Edge(e.src, e.dst, SLOW if tuple(sorted((e.src, e.dst))) in slow else e.mode)
-                  for e in floor.edges)
-    base = Instance(floor.vertices, edges, floor.obstacles, floor.charging, (), 0, spec.battery, floor.grid,
-                    f"{spec.rows}x{spec.cols}-a{spec.agents}-s{seed}")
+    edges = tuple(Edge(e.src, e.dst, SLOW if tuple(sorted((e.src, e.dst))) in slow else e.mode) for e in floor.edges)
+    base = Instance(
+        floor.vertices,
+        edges,
+        floor.obstacles,
+        floor.charging,
+        (),
+        0,
+        spec.battery,
+        floor.grid,
+        f"{spec.rows}x{spec.cols}-a{spec.agents}-s{seed}",
+    )
     agents: list[Agent] = []
     for number in range(1, spec.agents + 1):
         agents.append(_agent(base, spec, number, agents, rng))
@@ -97,8 +107,13 @@ def _agent(base: Instance, spec: FamilySpec, number: int, others: list[Agent], r
     free = [v for v in base.vertices if v not in base.obstacles]
     for _ in range(200):
         start, goal = rng.sample([v for v in free if all(v not in (o.start, o.goal) for o in others)], 2)
-        agent = Agent(number, start, goal, rng.randint(max(1, spec.battery - 2), spec.battery),
-                      tuple(rng.sample([c for c in free if c not in (start, goal)], spec.waypoints)))
+        agent = Agent(
+            number,
+            start,
+            goal,
+            rng.randint(max(1, spec.battery - 2), spec.battery),
+            tuple(rng.sample([c for c in free if c not in (start, goal)], spec.waypoints)),
+        )
         alone = replace(base, agents=(agent,))
         tour = tour_lengths(alone, frozenset())[number]
         if tour < UNREACHABLE and solve_instance(alone.with_horizon(tour + spec.slack), time_limit=10).optimal:
@@ -116,14 +131,28 @@ def to_toml(instance: Instance) -> str:
             v = grid.cell(r, c)
             row.append("#" if v in instance.obstacles else "C" if v in instance.charging else ".")
         rows.append(" ".join(row))
-    out = [f'name = "{instance.name}"', f"horizon = {instance.horizon}", f"max_battery = {instance.max_battery}",
-           'map = """', *rows, '"""', ""]
+    out = [
+        f'name = "{instance.name}"',
+        f"horizon = {instance.horizon}",
+        f"max_battery = {instance.max_battery}",
+        'map = """',
+        *rows,
+        '"""',
+        "",
+    ]
     for e in sorted(instance.edges):
         if e.slow and e.src < e.dst:
             out += ["[[edge]]", f"from = {e.src}", f"to = {e.dst}", 'mode = "slow"', ""]
     for a in instance.agents:
-        out += ["[[agent]]", f"id = {a.id}", f"start = {a.start}", f"goal = {a.goal}", f"battery = {a.battery}",
-                f"waypoints = [{', '.join(map(str, a.waypoints))}]", ""]
+        out += [
+            "[[agent]]",
+            f"id = {a.id}",
+            f"start = {a.start}",
+            f"goal = {a.goal}",
+            f"battery = {a.battery}",
+            f"waypoints = [{', '.join(map(str, a.waypoints))}]",
+            "",
+        ]
     return "\n".join(out)
 
 

@@ -36,7 +36,7 @@ EXACT_CASES = {("random-32-32-10", 10), ("warehouse-10-20-10-2-1", 5)}  # the un
 def cases(maps: list[str] | None, agents: list[int] | None) -> list[tuple[str, int]]:
     out = []
     for path in sorted(REAL.glob("plans/lacam-*-random-1-N*.txt")):
-        name, n = path.stem[len("lacam-"):].rsplit("-random-1-N", 1)
+        name, n = path.stem[len("lacam-") :].rsplit("-random-1-N", 1)
         if (not maps or name in maps) and (not agents or int(n) in agents):
             out.append((name, int(n)))
     return sorted(out, key=lambda c: (c[0], c[1]))
@@ -50,8 +50,9 @@ def run_case(name: str, n: int, rule: str, sample: int, seed: int, limit: float 
     from mmapf_ql.query import print_query
     from mmapf_ql.query.generate import query_instances
 
-    instance = load_movingai(REAL / f"{name}.map", scen=REAL / f"{name}-random-1.scen", agents=n,
-                             horizon=HORIZONS[name], at_goal=rule)
+    instance = load_movingai(
+        REAL / f"{name}.map", scen=REAL / f"{name}-random-1.scen", agents=n, horizon=HORIZONS[name], at_goal=rule
+    )
     plan = load_plan(REAL / "plans" / f"lacam-{name}-random-1-N{n}.txt", instance)
     # the unbounded reference may take what its process is allowed (it is refused otherwise)
     memory = (EXACT_CAP >> 20) * 0.9 if strategy == "horizon" else None
@@ -59,8 +60,11 @@ def run_case(name: str, n: int, rule: str, sample: int, seed: int, limit: float 
     session = Session(instance, options=options)
     started = time.perf_counter()
     optimum = session.solve(frozenset(), [])
-    solve = {"seconds": time.perf_counter() - started, "status": optimum.status,
-             "cost": optimum.plan.cost.sum_of_costs if optimum.found else None}
+    solve = {
+        "seconds": time.perf_counter() - started,
+        "status": optimum.status,
+        "cost": optimum.plan.cost.sum_of_costs if optimum.found else None,
+    }
     session.use_plan(plan)
     by_type = defaultdict(list)
     for q in query_instances(plan):
@@ -72,15 +76,33 @@ def run_case(name: str, n: int, rule: str, sample: int, seed: int, limit: float 
         started = time.perf_counter()
         answer = session.explain(q)
         alt = answer.alternative
-        answers.append({"query": print_query(q), "type": q.type, "seconds": time.perf_counter() - started,
-                        "outcome": answer.outcome, "optimal": answer.optimal,
-                        "key": [answer.outcome, alt.comparison if alt else None,
-                                alt.cost.sum_of_costs if alt else None,
-                                min((len(c.violations) for c in answer.counterfactuals if c.plan), default=None)]})
+        answers.append(
+            {
+                "query": print_query(q),
+                "type": q.type,
+                "seconds": time.perf_counter() - started,
+                "outcome": answer.outcome,
+                "optimal": answer.optimal,
+                "key": [
+                    answer.outcome,
+                    alt.comparison if alt else None,
+                    alt.cost.sum_of_costs if alt else None,
+                    min((len(c.violations) for c in answer.counterfactuals if c.plan), default=None),
+                ],
+            }
+        )
     largest = max((p.triples for p in session.pool.programs(instance)), default=0)
-    return {"map": name, "agents": n, "rule": rule, "strategy": strategy, "lacam_cost": plan.cost.sum_of_costs,
-            "solve": solve, "answers": answers, "largest_triples": largest,
-            "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024}
+    return {
+        "map": name,
+        "agents": n,
+        "rule": rule,
+        "strategy": strategy,
+        "lacam_cost": plan.cost.sum_of_costs,
+        "solve": solve,
+        "answers": answers,
+        "largest_triples": largest,
+        "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024,
+    }
 
 
 def in_child(args: list[str], timeout: float) -> dict | None:
@@ -89,9 +111,11 @@ def in_child(args: list[str], timeout: float) -> dict | None:
 
     def cap():
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
     try:
-        done = subprocess.run([sys.executable, __file__, "--case", *args], capture_output=True, text=True,
-                              timeout=timeout, preexec_fn=cap)
+        done = subprocess.run(
+            [sys.executable, __file__, "--case", *args], capture_output=True, text=True, timeout=timeout, preexec_fn=cap
+        )
     except subprocess.TimeoutExpired:
         print(f"   case {args[:3]} ran out of its {timeout:.0f} s", file=sys.stderr)
         return None
@@ -107,16 +131,20 @@ def _quantile(values: list[float], q: float) -> float:
 
 
 def table(records: list[dict]) -> str:
-    lines = [f"{'map':24} {'N':>3} {'rule':5} {'solve s':>8} {'cost':>6} {'LaCAM':>6} {'#q':>4} {'median s':>9} "
-             f"{'p90 s':>7} {'max s':>7} {'unproven':>8} {'peak MB':>8} {'triples':>8}"]
+    lines = [
+        f"{'map':24} {'N':>3} {'rule':5} {'solve s':>8} {'cost':>6} {'LaCAM':>6} {'#q':>4} {'median s':>9} "
+        f"{'p90 s':>7} {'max s':>7} {'unproven':>8} {'peak MB':>8} {'triples':>8}"
+    ]
     for r in records:
         times = [a["seconds"] for a in r["answers"]] or [0.0]
         unproven = sum(not a["optimal"] for a in r["answers"])
         solve = r["solve"]
-        lines.append(f"{r['map']:24} {r['agents']:>3} {r['rule']:5} {solve['seconds']:>8.2f} "
-                     f"{solve['cost'] if solve['status'] == 'optimal' else '-':>6} {r['lacam_cost']:>6} "
-                     f"{len(r['answers']):>4} {statistics.median(times):>9.2f} {_quantile(times, 0.9):>7.2f} "
-                     f"{max(times):>7.2f} {unproven:>8} {r['rss_mb']:>8} {r['largest_triples']:>8}")
+        lines.append(
+            f"{r['map']:24} {r['agents']:>3} {r['rule']:5} {solve['seconds']:>8.2f} "
+            f"{solve['cost'] if solve['status'] == 'optimal' else '-':>6} {r['lacam_cost']:>6} "
+            f"{len(r['answers']):>4} {statistics.median(times):>9.2f} {_quantile(times, 0.9):>7.2f} "
+            f"{max(times):>7.2f} {unproven:>8} {r['rss_mb']:>8} {r['largest_triples']:>8}"
+        )
     return "\n".join(lines)
 
 
@@ -149,25 +177,33 @@ def main(argv: list[str] | None = None) -> int:
     records, ok = [], True
     for name, n in cases(args.maps, args.agents):
         for rule in args.rules:
-            record = in_child([name, str(n), rule, str(args.sample), str(args.seed), str(args.time_limit), "auto"],
-                              args.case_timeout)
+            record = in_child(
+                [name, str(n), rule, str(args.sample), str(args.seed), str(args.time_limit), "auto"], args.case_timeout
+            )
             if record is None:
                 ok = False
                 continue
             records.append(record)
             print(table([record]).splitlines()[-1], flush=True)
             if args.exact and (name, n) in EXACT_CASES:
-                reference = in_child([name, str(n), rule, str(args.sample), str(args.seed), str(args.time_limit),
-                                      "horizon"], args.case_timeout)
+                reference = in_child(
+                    [name, str(n), rule, str(args.sample), str(args.seed), str(args.time_limit), "horizon"],
+                    args.case_timeout,
+                )
                 if reference is None:
                     print(f"   unbounded program for {name} N{n} {rule}: did not finish", flush=True)
                     continue
                 differ = agree(record, reference)
-                compared = sum(a["optimal"] and b["optimal"] for a, b in zip(record["answers"], reference["answers"], strict=False))
-                print(f"   exactness {name} N{n} {rule}: {compared} questions proven by both, "
-                      f"{len(differ)} differ; unbounded median "
-                      f"{statistics.median(a['seconds'] for a in reference['answers']):.2f} s, "
-                      f"peak {reference['rss_mb']} MB", flush=True)
+                compared = sum(
+                    a["optimal"] and b["optimal"] for a, b in zip(record["answers"], reference["answers"], strict=False)
+                )
+                print(
+                    f"   exactness {name} N{n} {rule}: {compared} questions proven by both, "
+                    f"{len(differ)} differ; unbounded median "
+                    f"{statistics.median(a['seconds'] for a in reference['answers']):.2f} s, "
+                    f"peak {reference['rss_mb']} MB",
+                    flush=True,
+                )
                 for line in differ:
                     print(f"!! {line}", file=sys.stderr)
                 ok &= not differ

@@ -39,9 +39,13 @@ TYPES = ["QW1", "QW2", "QW3", "QW4", "QC1", "QC2", "QC3", "QC4", "QP1", "QP2", "
 
 
 def bench_parse() -> None:
-    lines = ["why does robot 2 wait at cell 8 at time 3 for 2 steps?", "why doesn't agent 1 have a plan "
-             "whose length is less than 22", "set weight collision 2", "# a comment",
-             "why does agent 1 move from 4 to 14 at 5"]
+    lines = [
+        "why does robot 2 wait at cell 8 at time 3 for 2 steps?",
+        "why doesn't agent 1 have a plan whose length is less than 22",
+        "set weight collision 2",
+        "# a comment",
+        "why does agent 1 move from 4 to 14 at 5",
+    ]
     script = "\n".join(lines[i % len(lines)] for i in range(1000))
     parse_script("why is there no solution")  # build the parser once, as a process does
     runs = []
@@ -50,8 +54,10 @@ def bench_parse() -> None:
         parsed = parse_script(script)
         runs.append(time.perf_counter() - started)
     assert all(entry.error is None for entry in parsed)
-    print(f"parse: 1,000-line script, median {statistics.median(runs) * 1000:.0f} ms over 5 runs "
-          f"({len(parsed)} statements)\n")
+    print(
+        f"parse: 1,000-line script, median {statistics.median(runs) * 1000:.0f} ms over 5 runs "
+        f"({len(parsed)} statements)\n"
+    )
 
 
 def bench_pipe(script: Path) -> None:
@@ -66,8 +72,9 @@ def bench_pipe(script: Path) -> None:
 
     with tempfile.TemporaryDirectory() as tmp:
         sock = Path(tmp) / "bench.sock"
-        daemon = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(sock)],
-                                  stderr=subprocess.DEVNULL)
+        daemon = subprocess.Popen(
+            [sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(sock)], stderr=subprocess.DEVNULL
+        )
         try:
             while not sock.exists():
                 time.sleep(0.05)
@@ -77,8 +84,10 @@ def bench_pipe(script: Path) -> None:
         finally:
             daemon.terminate()
             daemon.wait()
-    print(f"pipe: {script.name} in-process {local:.2f} s; through the daemon: first run {first:.2f} s, "
-          f"second run {second:.2f} s (warm, {first / second:.0f}x faster)\n")
+    print(
+        f"pipe: {script.name} in-process {local:.2f} s; through the daemon: first run {first:.2f} s, "
+        f"second run {second:.2f} s (warm, {first / second:.0f}x faster)\n"
+    )
 
 
 def outcome_key(answer, objective: str = "soc") -> tuple:
@@ -89,8 +98,12 @@ def outcome_key(answer, objective: str = "soc") -> tuple:
     broken: dict[str, int] = {}
     for cf in answer.counterfactuals:
         broken[cf.program] = min(broken.get(cf.program, 1 << 30), len(cf.violations))
-    return (answer.outcome, alt.comparison if alt else None, alt.cost.key(objective) if alt else None,
-            tuple(sorted(broken.items())))
+    return (
+        answer.outcome,
+        alt.comparison if alt else None,
+        alt.cost.key(objective) if alt else None,
+        tuple(sorted(broken.items())),
+    )
 
 
 def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool, threads: int = 1) -> bool:
@@ -99,8 +112,10 @@ def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool,
     fast = Session(instance, options=options)
     started = time.perf_counter()
     plan = fast.current_plan()
-    print(f"== {name}: {len(instance.agents)} agents, {len(instance.vertices)} vertices, horizon "
-          f"{instance.horizon}; optimal plan {plan.cost.to_json()} in {time.perf_counter() - started:.2f} s")
+    print(
+        f"== {name}: {len(instance.agents)} agents, {len(instance.vertices)} vertices, horizon "
+        f"{instance.horizon}; optimal plan {plan.cost.to_json()} in {time.perf_counter() - started:.2f} s"
+    )
     queries = list(query_instances(plan))
     if sample is not None:
         by_type = defaultdict(list)
@@ -125,8 +140,11 @@ def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool,
             row["b"].append(time.perf_counter() - started)
             if outcome_key(reference) != outcome_key(answer):
                 agree = False
-                print(f"!! DISAGREEMENT on {print_query(q)}: mmapf-ql {outcome_key(answer)} "
-                      f"vs baseline {outcome_key(reference)}", file=sys.stderr)
+                print(
+                    f"!! DISAGREEMENT on {print_query(q)}: mmapf-ql {outcome_key(answer)} "
+                    f"vs baseline {outcome_key(reference)}",
+                    file=sys.stderr,
+                )
     header = f"{'query':6} {'#inst':>5} {'#calls [#models]':>18} {'mean s':>8} {'median s':>9}"
     if base is not None:
         header += f" {'base mean':>10} {'ratio':>7}"
@@ -136,8 +154,10 @@ def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool,
         if t not in rows:
             continue
         row = rows[t]
-        line = (f"{t:6} {row['n']:>5} {row['calls']:>8} [{row['models']:>6}] "
-                f"{statistics.mean(row['t']):>8.3f} {statistics.median(row['t']):>9.3f}")
+        line = (
+            f"{t:6} {row['n']:>5} {row['calls']:>8} [{row['models']:>6}] "
+            f"{statistics.mean(row['t']):>8.3f} {statistics.median(row['t']):>9.3f}"
+        )
         all_t += row["t"]
         if row["b"]:
             all_b += row["b"]
@@ -149,10 +169,17 @@ def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool,
     print(summary)
     for who, session in (("mmapf-ql", fast), ("baseline", base)):
         if session is not None:
-            print(f"grounded by {who} (atoms/rules): " + ", ".join(
-                f"{k}: {v['atoms']}/{v['rules']}" for k, v in sorted(session.ground_sizes().items())))
-    print("same outcomes and optimal costs as the baseline" if base is not None and agree else
-          "" if base is None else "!! the baseline disagrees (see above)")
+            print(
+                f"grounded by {who} (atoms/rules): "
+                + ", ".join(f"{k}: {v['atoms']}/{v['rules']}" for k, v in sorted(session.ground_sizes().items()))
+            )
+    print(
+        "same outcomes and optimal costs as the baseline"
+        if base is not None and agree
+        else ""
+        if base is None
+        else "!! the baseline disagrees (see above)"
+    )
     print()
     return agree
 
@@ -179,21 +206,25 @@ def main() -> int:
     for name in names:
         if args.workers or args.ray:
             import fleet
+
             jobs = fleet.real_jobs(None) if name == "real" else [(name, fleet.paper_job(name, args.sample, args.seed))]
             counts = [] if args.ray and not args.workers else [args.workers]
             ok &= all(fleet.measure(label, job, counts, args.ray, args.workers) for label, job in jobs)
             continue
         if name == "real":
             import real
+
             quick = ["--maps", "random-32-32-10", "--agents", "10", "--rules", "stay", "--sample", "1"]
             ok &= real.main(quick if args.quick else ["--sample", str(args.sample or 3), "--exact"]) == 0
             continue
         ok &= bench_explain(name, 2 if args.quick else args.sample, args.seed, not args.no_baseline, args.threads)
     if args.family:
         import family
+
         ok &= family.run(args.family, range(args.seeds), args.sample or 2, ["auto", "horizon", "bounded"], 60.0, False)
     if not args.no_scaling:
         from scaling import run as run_scaling
+
         run_scaling(ROOT / "bench" / "results", args.quick)
     return 0 if ok else 1
 

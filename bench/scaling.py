@@ -22,8 +22,17 @@ def floor_instance(rows: int, cols: int, agents: int, seed: int) -> Instance:
     free = [v for v in floor.vertices if v not in obstacles]
     cells = rng.sample(free, 2 * agents)
     team = tuple(Agent(i + 1, cells[2 * i], cells[2 * i + 1], 100) for i in range(agents))
-    return Instance(floor.vertices, floor.edges, floor.obstacles, floor.charging, team,
-                    rows + cols + 4, 100, floor.grid, f"floor{rows}x{cols}-{agents}")
+    return Instance(
+        floor.vertices,
+        floor.edges,
+        floor.obstacles,
+        floor.charging,
+        team,
+        rows + cols + 4,
+        100,
+        floor.grid,
+        f"floor{rows}x{cols}-{agents}",
+    )
 
 
 def measure(instance: Instance, queries: int, seed: int) -> tuple[float, float, int]:
@@ -48,18 +57,19 @@ def svg_plot(series: dict[str, list[tuple[int, float]]], xlabel: str) -> str:
     x0, x1, y1 = min(xs), max(xs), max(ys) * 1.1 or 1.0
 
     def px(x, y):
-        return (pad + (x - x0) / ((x1 - x0) or 1) * (width - 2 * pad),
-                height - pad - y / y1 * (height - 2 * pad))
+        return (pad + (x - x0) / ((x1 - x0) or 1) * (width - 2 * pad), height - pad - y / y1 * (height - 2 * pad))
 
     colours = ["#1f77b4", "#d62728", "#2ca02c"]
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" font-family="sans-serif" '
-           f'font-size="11"><rect width="100%" height="100%" fill="white"/>',
-           f'<line x1="{pad}" y1="{height - pad}" x2="{width - pad}" y2="{height - pad}" stroke="black"/>',
-           f'<line x1="{pad}" y1="{pad}" x2="{pad}" y2="{height - pad}" stroke="black"/>',
-           f'<text x="{width / 2}" y="{height - 15}" text-anchor="middle">{xlabel}</text>',
-           f'<text x="12" y="{height / 2}" transform="rotate(-90 12 {height / 2})" text-anchor="middle">seconds</text>',
-           f'<text x="{pad - 5}" y="{pad}" text-anchor="end">{y1:.2f}</text>',
-           f'<text x="{pad - 5}" y="{height - pad}" text-anchor="end">0</text>']
+    out = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" font-family="sans-serif" '
+        f'font-size="11"><rect width="100%" height="100%" fill="white"/>',
+        f'<line x1="{pad}" y1="{height - pad}" x2="{width - pad}" y2="{height - pad}" stroke="black"/>',
+        f'<line x1="{pad}" y1="{pad}" x2="{pad}" y2="{height - pad}" stroke="black"/>',
+        f'<text x="{width / 2}" y="{height - 15}" text-anchor="middle">{xlabel}</text>',
+        f'<text x="12" y="{height / 2}" transform="rotate(-90 12 {height / 2})" text-anchor="middle">seconds</text>',
+        f'<text x="{pad - 5}" y="{pad}" text-anchor="end">{y1:.2f}</text>',
+        f'<text x="{pad - 5}" y="{height - pad}" text-anchor="end">0</text>',
+    ]
     for x in sorted(set(xs)):
         X, _ = px(x, 0)
         out.append(f'<text x="{X}" y="{height - pad + 15}" text-anchor="middle">{x}</text>')

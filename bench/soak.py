@@ -37,8 +37,7 @@ from mmapf_ql.query.generate import query_instances  # noqa: E402
 
 EXAMPLES = ROOT / "examples"
 FLOORS = [("m1.toml", "m1-plan.json"), ("scenario1.toml", "scenario1-plan1.json")]
-JUNK = [b"\xc1\xc1\xc1", b"\x93\x00\x01", rpc.request(1, "line", "not a map"), b"\xdd" + b"\xff" * 4,
-        os.urandom(64)]
+JUNK = [b"\xc1\xc1\xc1", b"\x93\x00\x01", rpc.request(1, "line", "not a map"), b"\xdd" + b"\xff" * 4, os.urandom(64)]
 
 
 def _record(answer: dict) -> dict:
@@ -46,10 +45,16 @@ def _record(answer: dict) -> dict:
     plans it shows may change with the order questions reach a shared grounding: clingo's
     multi-shot state steers the search. The costs and violations do not change.)"""
     alternative = answer.get("alternative") or {}
-    return {"query": answer.get("query"), "outcome": answer.get("outcome"), "optimal": answer.get("optimal"),
-            "comparison": alternative.get("comparison"), "cost": alternative.get("cost"),
-            "violations": sorted((c["program"], sorted(map(str, c["violations"])))
-                                 for c in answer.get("counterfactuals", []))}
+    return {
+        "query": answer.get("query"),
+        "outcome": answer.get("outcome"),
+        "optimal": answer.get("optimal"),
+        "comparison": alternative.get("comparison"),
+        "cost": alternative.get("cost"),
+        "violations": sorted(
+            (c["program"], sorted(map(str, c["violations"]))) for c in answer.get("counterfactuals", [])
+        ),
+    }
 
 
 def reference() -> dict[str, list[tuple[str, dict]]]:
@@ -82,8 +87,16 @@ class Tally:
                 setattr(self, name, getattr(self, name) + n)
 
 
-def client(path: Path, questions: dict, count: int, seed: int, tally: Tally, first_hundred: threading.Event,
-           at_hundred: list, pid: int) -> None:
+def client(
+    path: Path,
+    questions: dict,
+    count: int,
+    seed: int,
+    tally: Tally,
+    first_hundred: threading.Event,
+    at_hundred: list,
+    pid: int,
+) -> None:
     rng = random.Random(seed)
     sessions = {}
     for floor, plan_file in FLOORS:
@@ -99,8 +112,10 @@ def client(path: Path, questions: dict, count: int, seed: int, tally: Tally, fir
             text, _ = rng.choice(questions[floor])
             leaving = DaemonClient(path)
             leaving.call("open", {"base": str(EXAMPLES)})
-            leaving.sock.sendall(rpc.request(1, "line", {"line": 1, "text": f'load "{floor}"'}) +
-                                 rpc.request(2, "line", {"line": 2, "text": text}))
+            leaving.sock.sendall(
+                rpc.request(1, "line", {"line": 1, "text": f'load "{floor}"'})
+                + rpc.request(2, "line", {"line": 2, "text": text})
+            )
             leaving.sock.close()
             tally.add(hung_up=1)
         elif roll < 0.07:  # junk on a connection of its own
@@ -133,13 +148,18 @@ def main(argv: list[str] | None = None) -> int:
     questions = reference()
     folder = Path(tempfile.mkdtemp(prefix="mmapf-soak-"))
     path = folder / "d.sock"
-    daemon = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)],
-                              stderr=subprocess.PIPE)
+    daemon = subprocess.Popen(
+        [sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)], stderr=subprocess.PIPE
+    )
     daemon.stderr.readline()
     tally, first_hundred, at_hundred = Tally(), threading.Event(), []
     started = time.perf_counter()
-    threads = [threading.Thread(target=client, args=(path, questions, args.questions, seed, tally, first_hundred,
-                                                     at_hundred, daemon.pid)) for seed in range(args.clients)]
+    threads = [
+        threading.Thread(
+            target=client, args=(path, questions, args.questions, seed, tally, first_hundred, at_hundred, daemon.pid)
+        )
+        for seed in range(args.clients)
+    ]
     for t in threads:
         t.start()
     for t in threads:
@@ -152,10 +172,14 @@ def main(argv: list[str] | None = None) -> int:
     first = at_hundred[0] if at_hundred else end_rss
     growth = (end_rss - first) / first if first else 0.0
     expected = args.clients * args.questions
-    print(f"{'clients':>8} {'questions':>10} {'answered':>9} {'wrong':>6} {'hung up':>8} {'junk':>5} "
-          f"{'seconds':>8} {'RSS@100 MB':>11} {'RSS end MB':>11} {'growth':>7}")
-    print(f"{args.clients:>8} {expected:>10} {tally.answered:>9} {tally.wrong:>6} {tally.hung_up:>8} "
-          f"{tally.junk:>5} {seconds:>8.1f} {first / 1024:>11.0f} {end_rss / 1024:>11.0f} {growth:>7.1%}")
+    print(
+        f"{'clients':>8} {'questions':>10} {'answered':>9} {'wrong':>6} {'hung up':>8} {'junk':>5} "
+        f"{'seconds':>8} {'RSS@100 MB':>11} {'RSS end MB':>11} {'growth':>7}"
+    )
+    print(
+        f"{args.clients:>8} {expected:>10} {tally.answered:>9} {tally.wrong:>6} {tally.hung_up:>8} "
+        f"{tally.junk:>5} {seconds:>8.1f} {first / 1024:>11.0f} {end_rss / 1024:>11.0f} {growth:>7.1%}"
+    )
     for failure in tally.failures[:10]:
         print(f"!! {failure}", file=sys.stderr)
     ok = alive and tally.answered == expected and tally.wrong == 0 and growth < 0.10

@@ -78,7 +78,7 @@ def _check_collisions(plan: Plan, instance: Instance) -> list[Violation]:
     steps = {p.agent: _traversals(plan, p) for p in agents}
     floor = plan.occupancy(instance)
     for i, p in enumerate(agents):
-        for q in agents[i + 1:]:
+        for q in agents[i + 1 :]:
             pair = (p.agent, q.agent)
             here, there = floor[p.agent], floor[q.agent]
             for t in range(min(len(here), len(there))):
@@ -89,8 +89,11 @@ def _check_collisions(plan: Plan, instance: Instance) -> list[Violation]:
             out += [Violation("swap", pair, t, x, y) for t, x, y in normal_p if (t, y, x) in normal_q]
             out += [Violation("slow_collision2", pair, t, x, y) for t, x, y in slow_p if (t, y, x) in slow_q]
             for first, second, slow_first, slow_second in ((p, q, slow_p, slow_q), (q, p, slow_q, slow_p)):
-                out += [Violation("slow_collision1", (first.agent, second.agent), t, x, y)
-                        for t, x, y in slow_first if (t - 1, y, x) in slow_second]
+                out += [
+                    Violation("slow_collision1", (first.agent, second.agent), t, x, y)
+                    for t, x, y in slow_first
+                    if (t - 1, y, x) in slow_second
+                ]
     return out
 
 

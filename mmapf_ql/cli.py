@@ -23,22 +23,28 @@ def _instance_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--horizon", type=int, help="override the instance's horizon")
     p.add_argument("--max-battery", type=int, help="Moving AI: the battery capacity")
     p.add_argument("--charging", default="", help="Moving AI: charging cells, comma separated")
-    p.add_argument("--at-goal", choices=GOAL_RULES,
-                   help="after its plan an agent leaves the floor or stays on its goal until every plan "
-                        "has ended (default: the instance's rule; Moving AI: stay)")
+    p.add_argument(
+        "--at-goal",
+        choices=GOAL_RULES,
+        help="after its plan an agent leaves the floor or stays on its goal until every plan "
+        "has ended (default: the instance's rule; Moving AI: stay)",
+    )
 
 
 def load_instance_from(args: argparse.Namespace):
     from mmapf_ql.formats import load_instance
+
     options = {}
     if str(args.instance).lower().endswith(".map"):
         from mmapf_ql.model import parse_name
+
         try:
             charging = tuple(parse_name(c) for c in args.charging.split(",") if c.strip())
         except ValueError as exc:
             raise InputError(f"--charging takes vertex numbers separated by commas: {exc}") from None
-        options = dict(scen=args.scen, agents=args.agents, horizon=args.horizon,
-                       max_battery=args.max_battery, charging=charging)
+        options = dict(
+            scen=args.scen, agents=args.agents, horizon=args.horizon, max_battery=args.max_battery, charging=charging
+        )
     instance = load_instance(args.instance, **options)
     if args.horizon is not None and instance.horizon != args.horizon:
         instance = instance.with_horizon(args.horizon)
@@ -56,9 +62,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
         if result.status == Status.UNKNOWN:
             print(f"no plan found within the time limit of {args.time_limit}s", file=sys.stderr)
         else:
-            print(f"no plan exists for {instance.name} within the horizon {instance.horizon}; "
-                  "ask `why does the instance have no solution` (mmapf-ql explain) for the reason",
-                  file=sys.stderr)
+            print(
+                f"no plan exists for {instance.name} within the horizon {instance.horizon}; "
+                "ask `why does the instance have no solution` (mmapf-ql explain) for the reason",
+                file=sys.stderr,
+            )
         return EXIT_FAIL
     cost = result.plan.cost
     if args.output:
@@ -82,6 +90,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         print(json.dumps({"valid": not violations, "violations": [v.to_json() for v in violations]}))
     else:
         from mmapf_ql.wording import describe_violation
+
         for v in violations:
             print(describe_violation(v))
         if not violations:
@@ -91,6 +100,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 def cmd_convert(args: argparse.Namespace) -> int:
     from mmapf_ql.formats.asp_facts import write_facts
+
     text = write_facts(load_instance_from(args))
     if args.output:
         write_atomic(args.output, text)
@@ -138,8 +148,9 @@ def _solve(instance, objective: str, time_limit: float | None, threads: int, mem
     from mmapf_ql.progress import StderrProgress
 
     progress = StderrProgress(f"solving {instance.name}")
-    options = SessionOptions(objective=Objective(objective), time_limit=time_limit or None, threads=threads,
-                             memory_limit=memory_limit)
+    options = SessionOptions(
+        objective=Objective(objective), time_limit=time_limit or None, threads=threads, memory_limit=memory_limit
+    )
     result = Session(instance, options=options, progress=progress).solve(frozenset(), [])
     progress.done()
     return result
@@ -156,6 +167,7 @@ def _parses(*scripts: tuple[str, str]) -> bool:
     """Parse everything before the first solve: a slip on the last line should not cost a
     long solve on the first. Prints every syntax error."""
     from mmapf_ql.query.parser import parse_script
+
     errors = [entry.error for text, file in scripts for entry in parse_script(text, file) if entry.error is not None]
     for error in errors:
         print(f"mmapf-ql: {error}", file=sys.stderr)
@@ -221,8 +233,15 @@ def cmd_fmt(args: argparse.Namespace) -> int:
 
 def _session_options(args: argparse.Namespace):
     from mmapf_ql.engine.options import SessionOptions
-    return SessionOptions(objective=args.objective, time_limit=args.time_limit or None, ties=args.ties,
-                          threads=args.threads, keep=not args.no_keep, memory_limit=args.memory_limit)
+
+    return SessionOptions(
+        objective=args.objective,
+        time_limit=args.time_limit or None,
+        ties=args.ties,
+        threads=args.threads,
+        keep=not args.no_keep,
+        memory_limit=args.memory_limit,
+    )
 
 
 def _emit(record: dict | None, text: str, error: str | None, as_json: bool, progress=None) -> bool:
@@ -266,6 +285,7 @@ class _Pictures:
     def save_answer(self, stem: str, session, output) -> None:
         if self.directory is not None and output.answer is not None:
             from mmapf_ql.picture import answer_svg
+
             self.save(stem, output.answer.type, answer_svg(session.instance, output.answer).svg)
 
 
@@ -278,8 +298,14 @@ def _run_connected(args: argparse.Namespace, text: str, name: str, base: Path) -
     pictures = _Pictures(args.svg)
     progress = StderrProgress("solving")
     client = DaemonClient(args.connect, progress)
-    options = {"objective": args.objective, "time_limit": args.time_limit or None, "ties": args.ties,
-               "threads": args.threads, "keep": not args.no_keep, "memory_limit": args.memory_limit}
+    options = {
+        "objective": args.objective,
+        "time_limit": args.time_limit or None,
+        "ties": args.ties,
+        "threads": args.threads,
+        "keep": not args.no_keep,
+        "memory_limit": args.memory_limit,
+    }
     ok = True
     try:
         client.call("open", {"base": str(base), "file": name, "options": options})
@@ -300,11 +326,18 @@ def cmd_daemon(args: argparse.Namespace) -> int:
 
     from mmapf_ql.pipe.daemon import serve
 
-    logging.basicConfig(stream=sys.stderr, level=getattr(logging, args.log_level.upper()),
-                        format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    logging.basicConfig(
+        stream=sys.stderr,
+        level=getattr(logging, args.log_level.upper()),
+        format="%(asctime)s %(name)s %(levelname)s %(message)s",
+    )
     try:
-        asyncio.run(serve(Path(args.socket), ready=lambda: print(f"mmapf-ql daemon listening on {args.socket}",
-                                                                  file=sys.stderr, flush=True)))
+        asyncio.run(
+            serve(
+                Path(args.socket),
+                ready=lambda: print(f"mmapf-ql daemon listening on {args.socket}", file=sys.stderr, flush=True),
+            )
+        )
     except KeyboardInterrupt:
         pass
     except OSError as exc:
@@ -324,8 +357,7 @@ def cmd_explain(args: argparse.Namespace) -> int:
     instance = load_instance_from(args)
     pictures = _Pictures(args.svg)
     progress = StderrProgress("solving")
-    session = Session(instance, load_plan(args.plan, instance) if args.plan else None, _session_options(args),
-                      progress)
+    session = Session(instance, load_plan(args.plan, instance) if args.plan else None, _session_options(args), progress)
     runner = ScriptRunner(Path.cwd(), session, file="--query")
     ok = True
     for number, text in enumerate(args.query, 1):
@@ -367,6 +399,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_report(args: argparse.Namespace) -> int:
     from mmapf_ql.report.command import run
+
     return run(args, load_instance_from(args))
 
 
@@ -374,10 +407,14 @@ def _tcp_token(path: str | None) -> tuple[str, str]:
     """The TCP server's token and where a client finds it: $MMAPF_QL_TOKEN, else the file
     (made owner-only, with a new token, when it does not exist yet)."""
     import secrets
+
     if os.environ.get("MMAPF_QL_TOKEN"):
         return os.environ["MMAPF_QL_TOKEN"], "in $MMAPF_QL_TOKEN"
-    file = Path(path) if path else Path(os.environ.get("XDG_RUNTIME_DIR") or Path.home() / ".cache") / \
-        "mmapf-ql" / "lsp-token"
+    file = (
+        Path(path)
+        if path
+        else Path(os.environ.get("XDG_RUNTIME_DIR") or Path.home() / ".cache") / "mmapf-ql" / "lsp-token"
+    )
     if file.is_file():
         if file.stat().st_mode & 0o077:
             raise InputError(f"the token file {file} is readable by others: chmod 600 it, or remove it")
@@ -402,18 +439,29 @@ def cmd_serve(args: argparse.Namespace) -> int:
     # stdout carries protocol messages only: anything printed by mistake goes to stderr
     protocol_out = sys.stdout.buffer
     sys.stdout = sys.stderr
-    logging.basicConfig(stream=sys.stderr, level=getattr(logging, args.log_level.upper()),
-                        format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    logging.basicConfig(
+        stream=sys.stderr,
+        level=getattr(logging, args.log_level.upper()),
+        format="%(asctime)s %(name)s %(levelname)s %(message)s",
+    )
     if args.tcp:
         host, _, port = args.tcp.rpartition(":")
         if not (port.isascii() and port.isdigit() and len(port) <= 5):
             raise InputError(f"--tcp takes HOST:PORT with a port from 1 to 65535, not {args.tcp!r}")
         token, where = _tcp_token(args.token_file)
         try:
-            serve_tcp(build_server(), host or "127.0.0.1", int(port), token,
-                      ready=lambda bound: print(f"mmapf-ql: listening on {host or '127.0.0.1'}:{bound}; "
-                                                f"clients authenticate with the token {where}",
-                                                file=sys.stderr, flush=True))
+            serve_tcp(
+                build_server(),
+                host or "127.0.0.1",
+                int(port),
+                token,
+                ready=lambda bound: print(
+                    f"mmapf-ql: listening on {host or '127.0.0.1'}:{bound}; "
+                    f"clients authenticate with the token {where}",
+                    file=sys.stderr,
+                    flush=True,
+                ),
+            )
         except (ValueError, OSError) as exc:
             raise InputError(f"--tcp {args.tcp}: {exc}") from None
     else:
@@ -423,8 +471,13 @@ def cmd_serve(args: argparse.Namespace) -> int:
 
 
 def _memory_arg(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--memory-limit", type=float, metavar="MB", help="megabytes one program may take "
-                   "(default: 1650, at most half the machine's); larger programs are refused before grounding")
+    p.add_argument(
+        "--memory-limit",
+        type=float,
+        metavar="MB",
+        help="megabytes one program may take "
+        "(default: 1650, at most half the machine's); larger programs are refused before grounding",
+    )
 
 
 def _engine_args(p: argparse.ArgumentParser) -> None:
@@ -434,8 +487,9 @@ def _engine_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
     p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
     _memory_arg(p)
-    p.add_argument("--no-keep", action="store_true",
-                   help="do not keep an alternative's constraint nor make it the current plan")
+    p.add_argument(
+        "--no-keep", action="store_true", help="do not keep an alternative's constraint nor make it the current plan"
+    )
     p.add_argument("--svg", metavar="DIR", help="also draw each answer as DIR/<line>-<type>.svg")
 
 
@@ -475,6 +529,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_run)
 
     from mmapf_ql.report.events import EVENTS
+
     p = sub.add_parser("report", help="explain every wait, charge and detour of a plan: JSON lines and an HTML page")
     _instance_args(p)
     p.add_argument("--plan", required=True, help="the plan to report on (.json, .lp, a table or a LaCAM result)")
@@ -482,10 +537,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="FILE", help="the answer records, one a line (default: the page's name, .jsonl)")
     p.add_argument("--resume", metavar="FILE", help="continue a stopped report from its JSON lines")
     p.add_argument("--agent", action="append", default=[], help="only this agent's events; repeat for more")
-    p.add_argument("--type", action="append", default=[], choices=tuple(EVENTS),
-                   help="only events asked as this query type; repeat for more")
-    p.add_argument("--workers", type=int, help="worker processes, or Ray actors (default: the cores, the cluster's CPUs)")
-    p.add_argument("--ray", metavar="ADDRESS", help="answer on a Ray cluster: auto, HOST:PORT, or local (a private one)")
+    p.add_argument(
+        "--type",
+        action="append",
+        default=[],
+        choices=tuple(EVENTS),
+        help="only events asked as this query type; repeat for more",
+    )
+    p.add_argument(
+        "--workers", type=int, help="worker processes, or Ray actors (default: the cores, the cluster's CPUs)"
+    )
+    p.add_argument(
+        "--ray", metavar="ADDRESS", help="answer on a Ray cluster: auto, HOST:PORT, or local (a private one)"
+    )
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
     p.add_argument("--time-limit", type=float, help="seconds per solver call (anytime search)")
     p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
@@ -499,10 +563,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_daemon)
 
     p = sub.add_parser("serve", help="the language server for .mmq scripts (LSP over stdio)")
-    p.add_argument("--tcp", metavar="HOST:PORT", help="listen on a loopback TCP port instead of stdio "
-                   "(clients send a token: initializationOptions.token)")
-    p.add_argument("--token-file", help="where the TCP token is kept (default $XDG_RUNTIME_DIR/mmapf-ql/lsp-token; "
-                   "$MMAPF_QL_TOKEN overrides it)")
+    p.add_argument(
+        "--tcp",
+        metavar="HOST:PORT",
+        help="listen on a loopback TCP port instead of stdio (clients send a token: initializationOptions.token)",
+    )
+    p.add_argument(
+        "--token-file",
+        help="where the TCP token is kept (default $XDG_RUNTIME_DIR/mmapf-ql/lsp-token; $MMAPF_QL_TOKEN overrides it)",
+    )
     p.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"))
     p.set_defaults(run=cmd_serve)
 
@@ -518,10 +587,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="draw an instance and a plan as SVG, or animate a plan as HTML")
     _instance_args(p)
-    p.add_argument("--plan", help="the plan to draw (.json, .lp, a table or a LaCAM result); --animate solves "
-                                  "one if absent")
-    p.add_argument("--animate", action="store_true",
-                   help="write a self-contained HTML page with a time slider instead of an SVG")
+    p.add_argument(
+        "--plan", help="the plan to draw (.json, .lp, a table or a LaCAM result); --animate solves one if absent"
+    )
+    p.add_argument(
+        "--animate", action="store_true", help="write a self-contained HTML page with a time slider instead of an SVG"
+    )
     p.add_argument("--output", "-o", help="the file to write (default: the instance's name, .svg or .html)")
     p.set_defaults(run=cmd_render)
 

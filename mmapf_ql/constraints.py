@@ -71,8 +71,10 @@ class ConstraintGroup:
     constraints: tuple[Constraint, ...]
 
 
-_MEET = ("agents {a} and {b} meet on the slow edge between {x} and {y} at step {t}",
-         "agents {a} and {b} would meet on the slow edge between {x} and {y} at step {t}")
+_MEET = (
+    "agents {a} and {b} meet on the slow edge between {x} and {y} at step {t}",
+    "agents {a} and {b} would meet on the slow edge between {x} and {y} at step {t}",
+)
 _PAIR_AT: tuple[Argument, ...] = ("agent", "agent", "time", "location")
 _PAIR_ON_EDGE: tuple[Argument, ...] = ("agent", "agent", "time", "location", "to")
 _ALONE_AT: tuple[Argument, ...] = ("agent", "time", "location")
@@ -81,31 +83,98 @@ _NOT_WAITS = frozenset({Family.CHARGE, Family.PATH, Family.UNSAT})
 _NOT_CHARGES = frozenset({Family.WAIT, Family.PATH, Family.UNSAT})
 
 GROUPS: tuple[ConstraintGroup, ...] = (
-    ConstraintGroup(Group.COLLISION, "collisions", own=False, relevant=_NOT_CHARGES, constraints=(
-        Constraint("collision", _PAIR_AT, "agents {a} and {b} collide at {x} at step {t}",
-                   "agents {a} and {b} would collide at {x} at step {t}", Drawing.CELL, 0, shares_subject=True),
-        Constraint("swap", _PAIR_ON_EDGE, "agents {a} and {b} swap places between {x} and {y} at step {t}",
-                   "agents {a} and {b} would swap places between {x} and {y} at step {t}", Drawing.EDGE, 1),
-        Constraint("slow_collision1", _PAIR_ON_EDGE, *_MEET, Drawing.EDGE, 2),
-        Constraint("slow_collision2", _PAIR_ON_EDGE, *_MEET, Drawing.EDGE, 3),
-    )),
-    ConstraintGroup(Group.GOAL, "goals", own=True, relevant=_NOT_WAITS, constraints=(
-        Constraint("goal", _ALONE, "agent {a} does not reach its goal {x}",
-                   "agent {a} would not reach its goal {x}", Drawing.MISSED, 7),
-    )),
-    ConstraintGroup(Group.WAYPOINT, "waypoints", own=True, relevant=frozenset(Family), constraints=(
-        Constraint("waypoint", _ALONE, "agent {a} does not visit its waypoint {x}",
-                   "agent {a} would not visit its waypoint {x}", Drawing.MISSED, 6),
-    )),
-    ConstraintGroup(Group.OBSTACLE, "obstacles", own=True, relevant=frozenset(Family), constraints=(
-        Constraint("obstacle", _ALONE_AT, "agent {a} runs into the obstacle at {x} at step {t}",
-                   "agent {a} would run into the obstacle at {x} at step {t}", Drawing.REMOVE, 5,
-                   shares_subject=True),
-    )),
-    ConstraintGroup(Group.BATTERY, "the battery limit", own=True, relevant=_NOT_WAITS, constraints=(
-        Constraint("min_battery", _ALONE_AT, "the battery of agent {a} runs out at step {t} (at {x})",
-                   "the battery of agent {a} would run out at step {t} (at {x})", Drawing.BATTERY, 4),
-    )),
+    ConstraintGroup(
+        Group.COLLISION,
+        "collisions",
+        own=False,
+        relevant=_NOT_CHARGES,
+        constraints=(
+            Constraint(
+                "collision",
+                _PAIR_AT,
+                "agents {a} and {b} collide at {x} at step {t}",
+                "agents {a} and {b} would collide at {x} at step {t}",
+                Drawing.CELL,
+                0,
+                shares_subject=True,
+            ),
+            Constraint(
+                "swap",
+                _PAIR_ON_EDGE,
+                "agents {a} and {b} swap places between {x} and {y} at step {t}",
+                "agents {a} and {b} would swap places between {x} and {y} at step {t}",
+                Drawing.EDGE,
+                1,
+            ),
+            Constraint("slow_collision1", _PAIR_ON_EDGE, *_MEET, Drawing.EDGE, 2),
+            Constraint("slow_collision2", _PAIR_ON_EDGE, *_MEET, Drawing.EDGE, 3),
+        ),
+    ),
+    ConstraintGroup(
+        Group.GOAL,
+        "goals",
+        own=True,
+        relevant=_NOT_WAITS,
+        constraints=(
+            Constraint(
+                "goal",
+                _ALONE,
+                "agent {a} does not reach its goal {x}",
+                "agent {a} would not reach its goal {x}",
+                Drawing.MISSED,
+                7,
+            ),
+        ),
+    ),
+    ConstraintGroup(
+        Group.WAYPOINT,
+        "waypoints",
+        own=True,
+        relevant=frozenset(Family),
+        constraints=(
+            Constraint(
+                "waypoint",
+                _ALONE,
+                "agent {a} does not visit its waypoint {x}",
+                "agent {a} would not visit its waypoint {x}",
+                Drawing.MISSED,
+                6,
+            ),
+        ),
+    ),
+    ConstraintGroup(
+        Group.OBSTACLE,
+        "obstacles",
+        own=True,
+        relevant=frozenset(Family),
+        constraints=(
+            Constraint(
+                "obstacle",
+                _ALONE_AT,
+                "agent {a} runs into the obstacle at {x} at step {t}",
+                "agent {a} would run into the obstacle at {x} at step {t}",
+                Drawing.REMOVE,
+                5,
+                shares_subject=True,
+            ),
+        ),
+    ),
+    ConstraintGroup(
+        Group.BATTERY,
+        "the battery limit",
+        own=True,
+        relevant=_NOT_WAITS,
+        constraints=(
+            Constraint(
+                "min_battery",
+                _ALONE_AT,
+                "the battery of agent {a} runs out at step {t} (at {x})",
+                "the battery of agent {a} would run out at step {t} (at {x})",
+                Drawing.BATTERY,
+                4,
+            ),
+        ),
+    ),
 )
 
 GROUP: dict[Group, ConstraintGroup] = {g.group: g for g in GROUPS}

@@ -22,11 +22,14 @@ def read_bytes(path: str | Path, what: str = "file", limit: int = MAX_FILE_BYTES
     path = Path(path)
     try:
         if not path.is_file():
-            raise InputError(f"{what} not found: {path}" if not path.exists() else
-                             f"{what} is not a regular file: {path}", file=str(path))
+            raise InputError(
+                f"{what} not found: {path}" if not path.exists() else f"{what} is not a regular file: {path}",
+                file=str(path),
+            )
         if path.stat().st_size > limit:
-            raise InputError(f"{what} is too large ({path.stat().st_size >> 20} MB; the limit is "
-                             f"{limit >> 20} MB)", file=str(path))
+            raise InputError(
+                f"{what} is too large ({path.stat().st_size >> 20} MB; the limit is {limit >> 20} MB)", file=str(path)
+            )
         with path.open("rb") as stream:
             data = stream.read(limit + 1)
     except OSError as exc:
@@ -42,8 +45,12 @@ def decode(data: bytes, file: str | None = None) -> str:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
         line_start = data.rfind(b"\n", 0, exc.start) + 1
-        raise InputError(f"not UTF-8 text: byte 0x{data[exc.start]:02x} cannot be read", file,
-                         data.count(b"\n", 0, exc.start) + 1, exc.start - line_start + 1) from None
+        raise InputError(
+            f"not UTF-8 text: byte 0x{data[exc.start]:02x} cannot be read",
+            file,
+            data.count(b"\n", 0, exc.start) + 1,
+            exc.start - line_start + 1,
+        ) from None
 
 
 def read_text(path: str | Path, what: str = "file") -> str:

@@ -99,8 +99,20 @@ class Instance:
     def _hash(self) -> int:
         """Instances key every grounding and memo; a real floor has tens of thousands of edges,
         so the hash is computed once."""
-        return hash((self.vertices, self.edges, self.obstacles, self.charging, self.agents, self.horizon,
-                     self.max_battery, self.grid, self.name, self.at_goal))
+        return hash(
+            (
+                self.vertices,
+                self.edges,
+                self.obstacles,
+                self.charging,
+                self.agents,
+                self.horizon,
+                self.max_battery,
+                self.grid,
+                self.name,
+                self.at_goal,
+            )
+        )
 
     @cached_property
     def edge_modes(self) -> dict[tuple[Name, Name], str]:
@@ -194,13 +206,14 @@ class Plan:
         the instance's STAY rule, when the path ends on the agent's goal, the goal again at every
         step until the makespan (an agent that ends elsewhere breaks the goal rule, and stays not)."""
         goals = {a.id: a.goal for a in instance.agents} if instance.at_goal == STAY else {}
-        return {p.agent: p.path + (p.path[-1],) * (self.makespan - p.length) if goals.get(p.agent) == p.path[-1]
-                else p.path for p in self.agents}
+        return {
+            p.agent: p.path + (p.path[-1],) * (self.makespan - p.length) if goals.get(p.agent) == p.path[-1] else p.path
+            for p in self.agents
+        }
 
     @property
     def cost(self) -> Cost:
-        return Cost(sum(p.length for p in self.agents), self.makespan,
-                    sum(len(p.charges) for p in self.agents))
+        return Cost(sum(p.length for p in self.agents), self.makespan, sum(len(p.charges) for p in self.agents))
 
     def waits(self, agent_id: Name) -> Iterable[tuple[int, Name]]:
         """(T, x) for every step at which the agent waits at x from T to T+1."""
@@ -234,12 +247,15 @@ class Violation:
     to: Name | None = None  # the far end of an edge, for swaps and slow-edge conflicts
 
     def to_json(self) -> dict:
-        out: dict = {"constraint": self.constraint, "agents": list(self.agents),
-                     "time": self.time, "location": self.location}
+        out: dict = {
+            "constraint": self.constraint,
+            "agents": list(self.agents),
+            "time": self.time,
+            "location": self.location,
+        }
         if self.to is not None:
             out["to"] = self.to
         return out
 
     def sort_key(self) -> tuple:
-        return (self.time if self.time is not None else -1, str(self.agents), self.constraint,
-                str(self.location))
+        return (self.time if self.time is not None else -1, str(self.agents), self.constraint, str(self.location))

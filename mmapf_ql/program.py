@@ -82,13 +82,13 @@ def instance_facts(instance: Instance, within: set[Name] | None = None) -> list[
     windows': a program never needs the rest of a large floor)."""
     keep = (lambda v: True) if within is None else within.__contains__
     out = [f"vertex({v})." for v in instance.vertices if keep(v)]
-    out += [f"edge({e.src},{e.dst}). mode({e.src},{e.dst},{e.mode})." for e in instance.edges
-            if keep(e.src) and keep(e.dst)]
+    out += [
+        f"edge({e.src},{e.dst}). mode({e.src},{e.dst},{e.mode})." for e in instance.edges if keep(e.src) and keep(e.dst)
+    ]
     out += [f"obstacle({v})." for v in instance.obstacles if keep(v)]
     out += [f"charging({v})." for v in instance.charging if keep(v)]
     for a in instance.agents:
-        out.append(f"agent({a.id}). init({a.id},{a.start}). goal({a.id},{a.goal}). "
-                   f"init_battery({a.id},{a.battery}).")
+        out.append(f"agent({a.id}). init({a.id},{a.start}). goal({a.id},{a.goal}). init_battery({a.id},{a.battery}).")
         out += [f"waypoint({a.id},{w})." for w in a.waypoints]
     if instance.at_goal == STAY:
         out.append("at_goal(stay).")
@@ -182,8 +182,10 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
     for a in agents:
         vertices = list(dict.fromkeys(v for v, _, _ in spans[a.id]))
         for v, w, there, ahead, behind in g.waypoint_legs(a, vertices):
-            out.append(f"ahead({a.id},{v},{w},{there},waypoint). ahead({a.id},{v},{w},{ahead},goal). "
-                       f"behind({a.id},{w},{v},{behind}).")
+            out.append(
+                f"ahead({a.id},{v},{w},{there},waypoint). ahead({a.id},{v},{w},{ahead},goal). "
+                f"behind({a.id},{w},{v},{behind})."
+            )
         for s in sorted(instance.charging, key=str):  # for "never charges at s" (queries.lp, QC1)
             for crossings in (0, 1) if Group.OBSTACLE in relaxed else (0,):
                 reach = g.battery_reach(a, instance.charging - {s}, crossings)

@@ -167,11 +167,20 @@ class GroundedProgram:
         return {"atoms": int(lp.get("atoms", 0)), "rules": int(lp.get("rules", 0))}
 
     # ---- solving -----------------------------------------------------------------------
-    def solve(self, active: Iterable[QueryPart] = (), fixed: Plan | None = None, ties: int = 1,
-              time_limit: float | None = None, progress: Progress | None = None,
-              near: Plan | None = None, decide: bool = False, prove: bool = False,
-              owner: object = None, conflicts: int | None = None,
-              floor: Sequence[int] | None = None) -> SolveResult:
+    def solve(
+        self,
+        active: Iterable[QueryPart] = (),
+        fixed: Plan | None = None,
+        ties: int = 1,
+        time_limit: float | None = None,
+        progress: Progress | None = None,
+        near: Plan | None = None,
+        decide: bool = False,
+        prove: bool = False,
+        owner: object = None,
+        conflicts: int | None = None,
+        floor: Sequence[int] | None = None,
+    ) -> SolveResult:
         """Solve with the given query parts on. ``fixed`` pins a plan (assumptions); ``ties`` > 1
         also collects that many equally good answers with different violations (optN, projected
         on the violate_* atoms); ``near`` is the plan an answer should stay close to; ``decide``
@@ -188,8 +197,9 @@ class GroundedProgram:
             finally:
                 self._owner = None
 
-    def _solve(self, active, fixed, ties, time_limit, progress, near, decide=False, conflicts=None,
-               floor=None) -> SolveResult:
+    def _solve(
+        self, active, fixed, ties, time_limit, progress, near, decide=False, conflicts=None, floor=None
+    ) -> SolveResult:
         self.ensure(active)
         for part in active ^ self._active:  # query externals: only the changes are assigned
             self.ctl.assign_external(part.external, part in active)
@@ -206,8 +216,15 @@ class GroundedProgram:
             result = result if result.optimal else None
         if result is None:
             self._near(None)
-            result = self._search(assumptions, ties, time_limit, progress, decide, conflicts=conflicts,
-                                  floor=floor if ties == 1 and not decide else None)
+            result = self._search(
+                assumptions,
+                ties,
+                time_limit,
+                progress,
+                decide,
+                conflicts=conflicts,
+                floor=floor if ties == 1 and not decide else None,
+            )
             if near is not None and result.optimal:
                 result = self._closest(assumptions, result, near, progress)
         return replace(result, seconds=time.perf_counter() - started)
@@ -233,16 +250,23 @@ class GroundedProgram:
             self.ctl.assign_external(clingo.Function("was", [to_symbol(agent), to_symbol(v)]), (agent, v) in visited)
         self._was = visited
 
-    def _search(self, assumptions: list[int], ties: int, time_limit: float | None, progress: Progress | None,
-                decide: bool, opt_mode: str | None = None, conflicts: int | None = None,
-                floor: Sequence[int] | None = None) -> SolveResult:
+    def _search(
+        self,
+        assumptions: list[int],
+        ties: int,
+        time_limit: float | None,
+        progress: Progress | None,
+        decide: bool,
+        opt_mode: str | None = None,
+        conflicts: int | None = None,
+        floor: Sequence[int] | None = None,
+    ) -> SolveResult:
         """One clingo search: the optimum (``ties`` of them with different violations), the first
         model (``decide``), or the best model within ``opt_mode``'s bound and ``conflicts``."""
         started = time.perf_counter()
         enumerate_ties = ties > 1 and not decide
         solve = _section(self.ctl.configuration, "solve")
-        solve.opt_mode = (opt_mode or "ignore" if decide else
-                          "optN" if enumerate_ties else opt_mode or "opt")
+        solve.opt_mode = opt_mode or "ignore" if decide else "optN" if enumerate_ties else opt_mode or "opt"
         solve.project = "project" if enumerate_ties else "no"
         solve.models = 1 if decide else 0  # 0: on to the optimum (with optN, past it)
         solve.solve_limit = str(conflicts) if conflicts else "umax"
@@ -279,8 +303,9 @@ class GroundedProgram:
                 status = Status.INTERRUPTED if finished and not conflicts else Status.UNKNOWN
             return SolveResult(status, seconds=seconds)
         stopped_early = enumerate_ties and len(best.optimal) >= ties  # enough ties: stopped on purpose
-        status = (Status.FEASIBLE if decide or not finished or (result.interrupted and not stopped_early)
-                  else Status.OPTIMAL)
+        status = (
+            Status.FEASIBLE if decide or not finished or (result.interrupted and not stopped_early) else Status.OPTIMAL
+        )
         if conflicts and not result.exhausted:
             status = Status.FEASIBLE
         if best.floored:
@@ -289,8 +314,9 @@ class GroundedProgram:
         others = tuple(self._decode(symbols) for symbols in best.optimal[1:])
         return SolveResult(status, plan, violations, tuple(best.cost), best.models, seconds, others)
 
-    def _run(self, strategy: str, assumptions: list[int], on_model: Callable[[clingo.Model], bool],
-             time_limit: float | None) -> tuple[bool, clingo.SolveResult]:
+    def _run(
+        self, strategy: str, assumptions: list[int], on_model: Callable[[clingo.Model], bool], time_limit: float | None
+    ) -> tuple[bool, clingo.SolveResult]:
         """One clingo solve call: whether it finished within ``time_limit``, and its result."""
         _section(self.ctl.configuration, "solver").opt_strategy = strategy
         with self.ctl.solve(assumptions=assumptions, on_model=on_model, async_=True) as handle:
@@ -350,8 +376,10 @@ class GroundedProgram:
             if s.name == "plan":
                 where = args[2]
                 steps.setdefault(from_symbol(args[0]), {})[args[1].number] = (
-                    INTRANSIT if where.type == clingo.SymbolType.Function and where.name == INTRANSIT
-                    else from_symbol(where))
+                    INTRANSIT
+                    if where.type == clingo.SymbolType.Function and where.name == INTRANSIT
+                    else from_symbol(where)
+                )
             elif s.name == "charge":
                 charges.setdefault(from_symbol(args[0]), []).append(args[1].number)
             elif s.name in BY_ATOM:
@@ -426,8 +454,10 @@ class ProgramPool:
             if pending is None:
                 pending, mine = self._grounding.setdefault(pool_key, Future()), True
                 size = grounding_size(instance, key)
-                while self._programs and (len(self._programs) >= self.capacity or
-                                          sum(p.triples for p in self._programs.values()) + size > self.budget):
+                while self._programs and (
+                    len(self._programs) >= self.capacity
+                    or sum(p.triples for p in self._programs.values()) + size > self.budget
+                ):
                     self._programs.pop(next(iter(self._programs)))
         if not mine:
             return pending.result()  # another thread grounds it (and raises what it raised)
@@ -449,8 +479,14 @@ class ProgramPool:
             return [p for (i, _, _), p in self._programs.items() if i == instance]
 
 
-def solve_instance(instance: Instance, objective: Objective = Objective.SOC, time_limit: float | None = None,
-                   progress: Progress | None = None, threads: int = 1) -> SolveResult:
+def solve_instance(
+    instance: Instance,
+    objective: Objective = Objective.SOC,
+    time_limit: float | None = None,
+    progress: Progress | None = None,
+    threads: int = 1,
+) -> SolveResult:
     """The optimal plan of an instance, with every constraint hard."""
     return GroundedProgram(instance, ProgramKey(objective=objective), threads).solve(
-        time_limit=time_limit, progress=progress)
+        time_limit=time_limit, progress=progress
+    )

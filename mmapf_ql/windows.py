@@ -39,8 +39,9 @@ class Restriction:
 
     def __and__(self, other: Restriction) -> Restriction:
         longest = min((x for x in (self.longest, other.longest) if x is not None), default=None)
-        return Restriction(self.vertices | other.vertices, self.edges | other.edges, longest,
-                           self.absent | other.absent)
+        return Restriction(
+            self.vertices | other.vertices, self.edges | other.edges, longest, self.absent | other.absent
+        )
 
 
 NONE = Restriction()
@@ -61,8 +62,9 @@ class Geometry:
         self._distances: dict[tuple, dict[Name, int]] = {}
         self._orders: dict[tuple, list] = {}
 
-    def distances(self, source: Name, reverse: bool = False, crossings: int | None = 0,
-                  restriction: Restriction = NONE) -> dict[Name, int]:
+    def distances(
+        self, source: Name, reverse: bool = False, crossings: int | None = 0, restriction: Restriction = NONE
+    ) -> dict[Name, int]:
         """Steps from ``source`` along the edges (to it, with ``reverse``) standing on at most
         ``crossings`` obstacle cells (None: any number). Edges cost 1 or 2, so buckets by
         distance (Dial's algorithm) do Dijkstra's work without a heap."""
@@ -71,8 +73,7 @@ class Geometry:
             self._distances[key] = self._search(source, reverse, crossings, restriction)
         return self._distances[key]
 
-    def _search(self, source: Name, reverse: bool, crossings: int | None,
-                restriction: Restriction) -> dict[Name, int]:
+    def _search(self, source: Name, reverse: bool, crossings: int | None, restriction: Restriction) -> dict[Name, int]:
         if source in restriction.vertices:
             return {}
         adjacency = self.backward if reverse else self.forward
@@ -110,8 +111,9 @@ class Geometry:
         return out
 
     # ---- tours ---------------------------------------------------------------------------
-    def tour(self, agent: Agent, crossings: int | None = 0, waypoints: bool = True,
-             restriction: Restriction = NONE) -> int:
+    def tour(
+        self, agent: Agent, crossings: int | None = 0, waypoints: bool = True, restriction: Restriction = NONE
+    ) -> int:
         """The shortest walk from the agent's start (through all its waypoints, in the best
         order, if ``waypoints``) to its goal, each leg standing on at most ``crossings`` obstacle
         cells: no plan that reaches its goal (and visits its waypoints) is shorter.
@@ -120,8 +122,13 @@ class Geometry:
         dist = {p: self.distances(p, crossings=crossings, restriction=restriction) for p in [agent.start, *stops]}
         far = lambda a, b: dist[a].get(b, UNREACHABLE)  # noqa: E731
         if len(stops) <= 6:
-            best = min((sum(far(a, b) for a, b in zip((agent.start, *order), (*order, agent.goal), strict=True))
-                        for order in itertools.permutations(stops)), default=far(agent.start, agent.goal))
+            best = min(
+                (
+                    sum(far(a, b) for a, b in zip((agent.start, *order), (*order, agent.goal), strict=True))
+                    for order in itertools.permutations(stops)
+                ),
+                default=far(agent.start, agent.goal),
+            )
         else:  # too many orders to try: the farthest single detour is still a bound
             best = max([far(agent.start, agent.goal)] + [far(agent.start, w) + far(w, agent.goal) for w in stops])
         best = min(best, UNREACHABLE)
@@ -130,14 +137,15 @@ class Geometry:
         return best
 
     # ---- windows -------------------------------------------------------------------------
-    def window(self, agent: Agent, cap: int, crossings: int | None = 0, to_goal: bool = True,
-               restriction: Restriction = NONE) -> dict[Name, Span]:
+    def window(
+        self, agent: Agent, cap: int, crossings: int | None = 0, to_goal: bool = True, restriction: Restriction = NONE
+    ) -> dict[Name, Span]:
         """Per vertex, the times the agent may stand there in a plan of length at most ``cap``
         (that ends on its goal, if ``to_goal``) on at most ``crossings`` obstacle cells."""
         if restriction.longest is not None:
             cap = min(cap, restriction.longest)
         order = self._slack_order(agent, crossings, to_goal, restriction)
-        cells = order[:bisect.bisect_right(order, (cap, UNREACHABLE))]
+        cells = order[: bisect.bisect_right(order, (cap, UNREACHABLE))]
         return {v: (early, cap - late) for _, _, v, early, late in cells}
 
     def _slack_order(self, agent: Agent, crossings: int | None, to_goal: bool, restriction: Restriction) -> list:
@@ -147,8 +155,11 @@ class Geometry:
         key = (agent, crossings, to_goal, restriction.vertices, restriction.edges)
         if key not in self._orders:
             early = self.distances(agent.start, crossings=crossings, restriction=restriction)
-            late = (self.distances(agent.goal, reverse=True, crossings=crossings, restriction=restriction)
-                    if to_goal else {})
+            late = (
+                self.distances(agent.goal, reverse=True, crossings=crossings, restriction=restriction)
+                if to_goal
+                else {}
+            )
             order = []
             for i, (v, d) in enumerate(early.items()):
                 rest = late.get(v, UNREACHABLE) if to_goal else 0

@@ -22,8 +22,14 @@ def example(name: str) -> Path:
 
 def run_cli(*args: str, stdin: str | None = None, cwd: Path | None = None) -> subprocess.CompletedProcess:
     """The real command line in a child process, as a user runs it."""
-    return subprocess.run([sys.executable, "-m", "mmapf_ql", *args], input=stdin, capture_output=True,
-                          text=True, cwd=cwd or ROOT, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "mmapf_ql", *args],
+        input=stdin,
+        capture_output=True,
+        text=True,
+        cwd=cwd or ROOT,
+        timeout=600,
+    )
 
 
 @pytest.fixture
@@ -32,6 +38,7 @@ def write(tmp_path: Path):
         path = tmp_path / name
         path.write_text(text, encoding="utf-8")
         return path
+
     return _write
 
 
@@ -39,8 +46,7 @@ def write(tmp_path: Path):
 def daemon(tmp_path):
     """A real `mmapf-ql daemon` on a socket in tmp_path."""
     path = tmp_path / "mmapf.sock"
-    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)],
-                            stderr=subprocess.PIPE)
+    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)], stderr=subprocess.PIPE)
     for _ in range(100):
         if path.exists():
             break

@@ -28,18 +28,25 @@ async def request(client: LanguageClient, method: str, params: dict):
     return plain(await client.protocol.send_request_async(method, params))
 
 
-def open_doc(client: LanguageClient, text: str, name: str = "s.mmq", folder: Path = EXAMPLES,
-             language: str = "mmapf-ql") -> str:
+def open_doc(
+    client: LanguageClient, text: str, name: str = "s.mmq", folder: Path = EXAMPLES, language: str = "mmapf-ql"
+) -> str:
     uri = (folder / name).as_uri()
-    client.text_document_did_open(types.DidOpenTextDocumentParams(
-        text_document=types.TextDocumentItem(uri=uri, language_id=language, version=1, text=text)))
+    client.text_document_did_open(
+        types.DidOpenTextDocumentParams(
+            text_document=types.TextDocumentItem(uri=uri, language_id=language, version=1, text=text)
+        )
+    )
     return uri
 
 
 def change_doc(client: LanguageClient, uri: str, text: str, version: int) -> None:
-    client.text_document_did_change(types.DidChangeTextDocumentParams(
-        text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
-        content_changes=[types.TextDocumentContentChangeWholeDocument(text=text)]))
+    client.text_document_did_change(
+        types.DidChangeTextDocumentParams(
+            text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
+            content_changes=[types.TextDocumentContentChangeWholeDocument(text=text)],
+        )
+    )
 
 
 async def diagnostics_for(client: LanguageClient, uri: str, want=lambda ds: True, tries: int = 40):
@@ -61,5 +68,5 @@ def apply_edits(text: str, edits) -> str:
         return offsets[position.line] + position.character if position.line < len(lines) else len(text)
 
     for edit in sorted(edits, key=lambda e: (e.range.start.line, e.range.start.character), reverse=True):
-        text = text[:at(edit.range.start)] + edit.new_text + text[at(edit.range.end):]
+        text = text[: at(edit.range.start)] + edit.new_text + text[at(edit.range.end) :]
     return text

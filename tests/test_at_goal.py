@@ -117,7 +117,8 @@ def test_cli_at_goal_for_every_format(write, tmp_path):
     result = run_cli("check", str(toml), str(through), "--at-goal", "stay", "--json")
     assert result.returncode == 1
     assert json.loads(result.stdout)["violations"] == [
-        {"constraint": "collision", "agents": [1, 2], "time": 3, "location": 2}]
+        {"constraint": "collision", "agents": [1, 2], "time": 3, "location": 2}
+    ]
     facts = run_cli("convert", str(toml), "--at-goal", "stay")
     assert "at_goal(stay)." in facts.stdout
     lp = write("two_rows.lp", facts.stdout)
@@ -139,14 +140,23 @@ def run_script(write, *lines: str):
 
 
 def test_script_set_at_goal(write):
-    result = run_script(write, 'load "two_rows.toml"', 'plan "around.json"', "set at-goal stay", "show state",
-                        "set at-goal leave", "show state")
+    result = run_script(
+        write,
+        'load "two_rows.toml"',
+        'plan "around.json"',
+        "set at-goal stay",
+        "show state",
+        "set at-goal leave",
+        "show state",
+    )
     assert result.returncode == 0, result.stderr
     assert result.stdout.count("at-goal: stay") == 1 and result.stdout.count("at-goal: leave") == 1
     result = run_script(write, 'load "two_rows.toml"', 'plan "through.json"', "set at-goal stay", "show state")
     assert result.returncode == 1
-    assert ("s.mmq:3:1: the given plan is not valid under at-goal stay: agents 1 and 2 collide at 2 at step 3"
-            in result.stderr)
+    assert (
+        "s.mmq:3:1: the given plan is not valid under at-goal stay: agents 1 and 2 collide at 2 at step 3"
+        in result.stderr
+    )
     assert "at-goal: leave" in result.stdout  # the refused setting changed nothing
     result = run_script(write, "set at-goal stay")
     assert result.returncode == 1 and "s.mmq:1:1: no instance loaded" in result.stderr

@@ -39,26 +39,50 @@ def summary(session: Session, answer) -> tuple:
         if cf.program not in relaxed:
             cost = cf.plan.cost.key(objective) if cf.plan is not None else None
             relaxed[cf.program] = (session.options.penalty(cf.violations), cost)
-    return (answer.outcome, alt.comparison if alt else None, alt.cost.key(objective) if alt else None,
-            tuple(sorted(relaxed.items())), answer.optimal)
+    return (
+        answer.outcome,
+        alt.comparison if alt else None,
+        alt.cost.key(objective) if alt else None,
+        tuple(sorted(relaxed.items())),
+        answer.optimal,
+    )
 
 
 small_floors = st.builds(
-    FamilySpec, rows=st.integers(3, 4), cols=st.integers(3, 5), agents=st.integers(2, 3),
-    obstacles=st.integers(0, 2), stations=st.integers(0, 1), slow_edges=st.integers(0, 2),
-    waypoints=st.integers(0, 1), battery=st.integers(5, 12), slack=st.integers(1, 4))
+    FamilySpec,
+    rows=st.integers(3, 4),
+    cols=st.integers(3, 5),
+    agents=st.integers(2, 3),
+    obstacles=st.integers(0, 2),
+    stations=st.integers(0, 1),
+    slow_edges=st.integers(0, 2),
+    waypoints=st.integers(0, 1),
+    battery=st.integers(5, 12),
+    slack=st.integers(1, 4),
+)
 
 
-@settings(max_examples=int(os.environ.get("BOUNDED_EXAMPLES", 40)), deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(spec=small_floors, seed=st.integers(0, 10_000), rule=st.sampled_from(["leave", "stay"]),
-       pick=st.integers(0, 10_000), objective=st.sampled_from(["soc", "soc", "makespan"]))
+@settings(
+    max_examples=int(os.environ.get("BOUNDED_EXAMPLES", 40)),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    spec=small_floors,
+    seed=st.integers(0, 10_000),
+    rule=st.sampled_from(["leave", "stay"]),
+    pick=st.integers(0, 10_000),
+    objective=st.sampled_from(["soc", "soc", "makespan"]),
+)
 def test_bounded_programs_answer_as_the_horizon_program(spec, seed, rule, pick, objective):
     try:
         instance = generate(spec, seed).with_at_goal(rule)
     except ValueError:
         assume(False)
-    engines = {s: Session(instance, options=SessionOptions(keep=False, objective=objective, strategy=s))
-               for s in ("horizon", "bounded")}
+    engines = {
+        s: Session(instance, options=SessionOptions(keep=False, objective=objective, strategy=s))
+        for s in ("horizon", "bounded")
+    }
     optimum = {s: e.solve(frozenset(), []) for s, e in engines.items()}
     assert optimum["horizon"].status == optimum["bounded"].status
     if not optimum["horizon"].found:  # no plan: both explain why
@@ -78,11 +102,17 @@ def test_bounded_programs_answer_as_the_horizon_program(spec, seed, rule, pick, 
     assert answers["horizon"] == answers["bounded"], query
 
 
-@pytest.mark.parametrize("text", [
-    "why does agent 1 wait at 11", "why does agent 2 wait at 8",  # necessary, alternative
-    "why does agent 1 visit 7", "why does not agent 1 have a plan shorter than 3",
-    "why does agent 2 move from 8 to 7", "why does agent 1 visit 11 at 0",
-])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "why does agent 1 wait at 11",
+        "why does agent 2 wait at 8",  # necessary, alternative
+        "why does agent 1 visit 7",
+        "why does not agent 1 have a plan shorter than 3",
+        "why does agent 2 move from 8 to 7",
+        "why does agent 1 visit 11 at 0",
+    ],
+)
 @pytest.mark.parametrize("rule", ["leave", "stay"])
 def test_scenario1_questions(text, rule):
     instance = load_instance(example("scenario1.toml")).with_at_goal(rule)
@@ -96,9 +126,15 @@ def test_scenario1_questions(text, rule):
 
 
 def test_what_queries_rule_out():
-    parts = [QueryPart.of(parse_script(t)[0].statement) for t in
-             ("why does agent 1 visit 7", "why does agent 1 move from 11 to 7",
-              "why does not agent 2 have a plan shorter than 5", "why does agent 2 visit 8 at 0")]
+    parts = [
+        QueryPart.of(parse_script(t)[0].statement)
+        for t in (
+            "why does agent 1 visit 7",
+            "why does agent 1 move from 11 to 7",
+            "why does not agent 2 have a plan shorter than 5",
+            "why does agent 2 visit 8 at 0",
+        )
+    ]
     found = restrictions(parts)
     assert found[1] == Restriction(vertices=frozenset({7}), edges=frozenset({(11, 7)}))
     assert found[2] == Restriction(longest=4, absent=frozenset({(0, 8)}))
@@ -122,8 +158,10 @@ def test_caps_shape_the_windows():
 def test_the_strategy_follows_the_size_of_the_floor():
     assert choose(load_instance(example("m2.toml"))) == "horizon"
     from mmapf_ql.formats.movingai import load_movingai
-    floor = load_movingai(REAL / "random-32-32-10.map", scen=REAL / "random-32-32-10-random-1.scen", agents=10,
-                          horizon=60)
+
+    floor = load_movingai(
+        REAL / "random-32-32-10.map", scen=REAL / "random-32-32-10-random-1.scen", agents=10, horizon=60
+    )
     assert choose(floor) == "bounded"
 
 
@@ -178,6 +216,7 @@ def test_a_relaxed_program_that_does_not_prove_in_its_effort_goes_to_the_bounded
     """Small floors answer with the horizon program; a relaxed program that does not prove its
     optimum within HORIZON_CONFLICTS is answered by the bounded search, with the same answer."""
     from mmapf_ql.engine import session as session_module
+
     instance = load_instance(example("m1.toml"))
     plan = Session(instance).current_plan()
     necessary = [q for q in query_instances(plan) if q.type in ("QP1", "QP2")][:4]
@@ -189,8 +228,11 @@ def test_a_relaxed_program_that_does_not_prove_in_its_effort_goes_to_the_bounded
     assert engine.strategy == "horizon"
     for q, want in zip(necessary, expected, strict=True):
         got = engine.explain(q)
-        assert (got.outcome, got.optimal, [c.violations for c in got.counterfactuals][:1]) == \
-            (want.outcome, want.optimal, [c.violations for c in want.counterfactuals][:1]), q
+        assert (got.outcome, got.optimal, [c.violations for c in got.counterfactuals][:1]) == (
+            want.outcome,
+            want.optimal,
+            [c.violations for c in want.counterfactuals][:1],
+        ), q
     bounded = [p for p in engine.pool.programs(instance) if p.key.bounds is not None and p.key.relaxed]
     assert bounded, "the bounded search answered the relaxed programs"
 
@@ -200,16 +242,20 @@ def test_a_known_optimum_bounds_the_questions_about_it():
     first Π_h plan that reaches it is optimal without a proof search. Same answers as without."""
     from mmapf_ql.program import ProgramKey
     from mmapf_ql.solver import GroundedProgram
+
     instance = load_instance(example("m1.toml"))
     program = GroundedProgram(instance, ProgramKey())
     optimum = program.solve()
     assert program.solve(floor=optimum.cost).optimal
-    anything = program.solve(floor=[10 ** 6] * len(optimum.cost))  # a floor is trusted: the first plan stops it
+    anything = program.solve(floor=[10**6] * len(optimum.cost))  # a floor is trusted: the first plan stops it
     assert anything.models == 1 and anything.optimal
     engine = Session(instance, options=SessionOptions(keep=False))  # its current plan is Π's optimum: known
     plan = engine.current_plan()
     reference = Session(instance, plan, SessionOptions(keep=False))  # a given plan: no floor
     for q in [q for q in query_instances(plan) if q.type in ("QW1", "QP3", "QP5", "QC2")][:8]:
         got, want = engine.explain(q), reference.explain(q)
-        assert (got.outcome, got.optimal, got.alternative and got.alternative.cost) == \
-            (want.outcome, want.optimal, want.alternative and want.alternative.cost), q
+        assert (got.outcome, got.optimal, got.alternative and got.alternative.cost) == (
+            want.outcome,
+            want.optimal,
+            want.alternative and want.alternative.cost,
+        ), q

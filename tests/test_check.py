@@ -30,6 +30,7 @@ def kinds(inst, plan):
 def test_valid_plans_pass():
     inst = load_instance(example("scenario1.toml"))
     from mmapf_ql.formats.plans import load_plan
+
     for name in ("scenario1-plan1.json", "scenario1-plan2.json"):
         assert check_plan(inst, load_plan(example(name))) == []
 

@@ -53,8 +53,7 @@ def atoms(statement) -> list[tuple[str, list[str]]]:
 
 
 def heads(stms) -> set[tuple[str, int]]:
-    return {(name, len(args)) for s in stms if s.ast_type == ASTType.Rule
-            for name, args in atoms(s.head)}
+    return {(name, len(args)) for s in stms if s.ast_type == ASTType.Rule for name, args in atoms(s.head)}
 
 
 TABLE = {(c.atom, c.arity) for c in CONSTRAINTS}
@@ -95,8 +94,11 @@ def test_the_relevant_groups_are_semantics_section_4s():
 
 
 def test_every_query_type_has_its_template_part_and_grammar_rule():
-    parts = {(s.name, len(s.parameters)) for s in statements("queries.lp")
-             if s.ast_type == ASTType.Program and s.name != "base"}
+    parts = {
+        (s.name, len(s.parameters))
+        for s in statements("queries.lp")
+        if s.ast_type == ASTType.Program and s.name != "base"
+    }
     assert parts == {(t.template, len(t.fields)) for t in QUERY_TYPES.values() if t.family != Family.UNSAT}
     rules = {str(r.expansion[0].name) for r in line_parser().rules if r.origin.name == "question"}
     assert rules == {t.template for t in QUERY_TYPES.values()}
@@ -115,15 +117,29 @@ def test_records_write_plain_strings():
     answer = session.explain(parse_query("why does agent 1 wait at 11"))
     record = answer.to_json()
     assert answer.outcome == Outcome.NECESSARY
-    values = [first["type"], first["outcome"], first["alternative"]["comparison"], record["type"], record["outcome"],
-              *(c["program"] for c in record["counterfactuals"])]
-    assert values == ["QW1", "alternative", "same", "QW1", "necessary", "current-plan",
-                      *["any-plan"] * (len(values) - 6)]
+    values = [
+        first["type"],
+        first["outcome"],
+        first["alternative"]["comparison"],
+        record["type"],
+        record["outcome"],
+        *(c["program"] for c in record["counterfactuals"]),
+    ]
+    assert values == [
+        "QW1",
+        "alternative",
+        "same",
+        "QW1",
+        "necessary",
+        "current-plan",
+        *["any-plan"] * (len(values) - 6),
+    ]
     assert all(type(v) is str for v in values)
     assert json.loads(json.dumps(record)) == record
 
 
 # ---- clingo's warnings ----------------------------------------------------------------------
+
 
 def clingo_warnings(caplog) -> list[str]:
     return [r.getMessage() for r in caplog.records if r.name == CLINGO and r.levelno >= logging.WARNING]
@@ -141,9 +157,15 @@ def test_a_misspelt_predicate_is_logged_with_its_file_and_line(spelling, warned,
     assert bool(found) == warned, clingo_warnings(caplog)
 
 
-QUESTIONS = ["why does agent 1 wait at 5", "why does agent 1 charge at time 2", "why does agent 1 visit 2 at 3",
-             "why does agent 1 move from 1 to 2 at 0", "why doesn't agent 1 charge less than 1 time",
-             "why doesn't agent 1 have a plan shorter than 3", "why does agent 1 wait at 5 at 2 for 1 step"]
+QUESTIONS = [
+    "why does agent 1 wait at 5",
+    "why does agent 1 charge at time 2",
+    "why does agent 1 visit 2 at 3",
+    "why does agent 1 move from 1 to 2 at 0",
+    "why doesn't agent 1 charge less than 1 time",
+    "why doesn't agent 1 have a plan shorter than 3",
+    "why does agent 1 wait at 5 at 2 for 1 step",
+]
 
 
 @pytest.mark.parametrize("name", ["m1.toml", "m2.toml", "m3.toml"])
@@ -162,8 +184,9 @@ def test_the_shipped_encodings_warn_about_nothing(name, caplog):
 
 def test_bounded_programs_warn_about_nothing(caplog):
     """Cost bounds and strict agents: the facts only bounded programs get."""
-    session = Session(load_instance(example("m1.toml")), load_plan(example("m1-plan.json")),
-                      SessionOptions(strategy=Strategy.BOUNDED))
+    session = Session(
+        load_instance(example("m1.toml")), load_plan(example("m1-plan.json")), SessionOptions(strategy=Strategy.BOUNDED)
+    )
     with caplog.at_level(logging.WARNING, logger=CLINGO):
         answer = session.explain(parse_query("why doesn't robot 2 charge less than 1 time"))
     assert answer.outcome == Outcome.NECESSARY and answer.counterfactuals

@@ -29,10 +29,14 @@ def need(program: str, hint: str) -> str:
 def run_editor(argv: list[str], tmp_path: Path, **env: str) -> dict:
     """Runs an editor test script, which writes what it saw to $MMAPF_QL_RESULT."""
     result = tmp_path / "result.json"
-    environment = {**os.environ, "MMAPF_QL_CMD": json.dumps(SERVER), "MMAPF_QL_RESULT": str(result),
-                   "PYTHONPATH": str(ROOT), **env}
-    done = subprocess.run(argv, cwd=SCRIPT.parent, env=environment, capture_output=True, text=True,
-                          timeout=180)
+    environment = {
+        **os.environ,
+        "MMAPF_QL_CMD": json.dumps(SERVER),
+        "MMAPF_QL_RESULT": str(result),
+        "PYTHONPATH": str(ROOT),
+        **env,
+    }
+    done = subprocess.run(argv, cwd=SCRIPT.parent, env=environment, capture_output=True, text=True, timeout=180)
     assert done.returncode == 0, done.stdout + done.stderr
     assert result.exists(), f"the editor wrote no result:\n{done.stdout}{done.stderr}"
     return json.loads(result.read_text())
@@ -52,20 +56,32 @@ def assert_features(seen: dict) -> None:
     assert seen["definition"] == {"file": "scenario1.toml", "line": 21, "text": "id = 2"}
     assert seen["actions"] == ["Replace 'in' with 'at'"]
     script = SCRIPT.read_text().splitlines()
-    assert seen["formatted"] == [*script[:3], "why does agent 2 wait at 8", "why does agent 9 wait at 8",
-                                              "why does agent 1 wait at 11"]
-    assert seen["symbols"] == ['load "../../examples/scenario1.toml"', "QW1 why does agent 2 wait at 8",
-                               "QW1 why does agent 9 wait at 8", "QW1 why does agent 1 wait at 11"]
+    assert seen["formatted"] == [
+        *script[:3],
+        "why does agent 2 wait at 8",
+        "why does agent 9 wait at 8",
+        "why does agent 1 wait at 11",
+    ]
+    assert seen["symbols"] == [
+        'load "../../examples/scenario1.toml"',
+        "QW1 why does agent 2 wait at 8",
+        "QW1 why does agent 9 wait at 8",
+        "QW1 why does agent 1 wait at 11",
+    ]
     assert seen["picture"]["title"] == "QW1: why does agent 2 wait at 8 → alternative"
     assert seen["picture"]["svg"].endswith(".svg") and seen["picture_readable"] is True
 
 
 # ---- Neovim -------------------------------------------------------------------------------
 
+
 def test_neovim_headless_gets_diagnostics_hover_definition_fixes_formatting_outline_and_pictures(tmp_path):
     nvim = need("nvim", "Debian: neovim")
-    seen = run_editor([nvim, "--headless", "--clean", "-u", str(ROOT / "tests/editors/nvim_init.lua"), SCRIPT.name],
-                      tmp_path, MMAPF_QL_NVIM=str(EDITORS / "nvim"))
+    seen = run_editor(
+        [nvim, "--headless", "--clean", "-u", str(ROOT / "tests/editors/nvim_init.lua"), SCRIPT.name],
+        tmp_path,
+        MMAPF_QL_NVIM=str(EDITORS / "nvim"),
+    )
     assert seen["filetype"] == "mmapf-ql" and seen["attached"]
     assert_scenario1(seen)
     assert_features(seen)
@@ -73,10 +89,14 @@ def test_neovim_headless_gets_diagnostics_hover_definition_fixes_formatting_outl
 
 # ---- Emacs --------------------------------------------------------------------------------
 
+
 def test_emacs_batch_with_eglot_gets_diagnostics_hover_definition_fixes_formatting_outline_and_pictures(tmp_path):
     emacs = need("emacs", "Debian: emacs-nox")
-    seen = run_editor([emacs, "--batch", "-q", "-l", str(ROOT / "tests/editors/emacs_test.el"), SCRIPT.name],
-                      tmp_path, MMAPF_QL_EMACS=str(EDITORS / "emacs"))
+    seen = run_editor(
+        [emacs, "--batch", "-q", "-l", str(ROOT / "tests/editors/emacs_test.el"), SCRIPT.name],
+        tmp_path,
+        MMAPF_QL_EMACS=str(EDITORS / "emacs"),
+    )
     if "skip" in seen:
         pytest.skip(seen["skip"])
     assert seen["mode"] == "mmapf-ql-mode" and seen["connected"] is True

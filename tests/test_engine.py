@@ -22,8 +22,11 @@ def ask(session: Session, text: str) -> dict:
 
 
 def violations(record: dict, program: str) -> list[list[tuple]]:
-    return [[(v["constraint"], tuple(v["agents"]), v["time"], v["location"]) for v in cf["violations"]]
-            for cf in record["counterfactuals"] if cf["program"] == program]
+    return [
+        [(v["constraint"], tuple(v["agents"]), v["time"], v["location"]) for v in cf["violations"]]
+        for cf in record["counterfactuals"]
+        if cf["program"] == program
+    ]
 
 
 @pytest.fixture
@@ -42,6 +45,7 @@ def m1(instance, **options) -> Session:
 
 
 # ---- the paper's scenarios ---------------------------------------------------------------
+
 
 def test_scenario1_alternative_of_the_same_cost(scenario1):
     record = ask(scenario1, "why does robot 2 wait at cell 8?")
@@ -63,8 +67,10 @@ def test_scenario2_necessary_with_both_counterfactuals(scenario1):
     assert any_plan[0] == [("collision", (1, 2), 1, 7)]
     assert [("waypoint", (1,), None, 7)] in any_plan  # the tie the paper mentions
     assert len(any_plan) == len({tuple(v) for v in any_plan}) <= 3
-    assert ("Agent 1 has to wait at 11 in the current plan; otherwise agents 1 and 2 would collide at 7 "
-            "at step 1 and at 6 at step 2.") in record["explanation"]
+    assert (
+        "Agent 1 has to wait at 11 in the current plan; otherwise agents 1 and 2 would collide at 7 "
+        "at step 1 and at 6 at step 2."
+    ) in record["explanation"]
     assert record["stats"]["calls"] >= 3
 
 
@@ -100,8 +106,10 @@ def test_scenario6_no_solution_and_the_obstacle_to_remove():
     assert violations(record, "obstacles-hard") == [[("collision", (1, 2), 3, 8)]]
     only = violations(record, "obstacles-only")
     assert [("obstacle", (2,), 1, 2)] in only and all(v[0][0] == "obstacle" and v[0][3] == 2 for v in only)
-    assert record["explanation"] == ("There is no solution because agents 1 and 2 would collide at 8 at "
-                                     "step 3; removing the obstacle at 2 would allow one.")
+    assert record["explanation"] == (
+        "There is no solution because agents 1 and 2 would collide at 8 at "
+        "step 3; removing the obstacle at 2 would allow one."
+    )
 
 
 # ---- every type, each outcome --------------------------------------------------------------
@@ -163,18 +171,26 @@ def test_outcomes(name, text, outcome, comparison, m1_instance, scenario1, write
     else:
         assert record["alternative"] is None
     if outcome == "necessary":
-        assert record["counterfactuals"] and all(cf["plan"] is None or cf["violations"]
-                                                 for cf in record["counterfactuals"])
+        assert record["counterfactuals"] and all(
+            cf["plan"] is None or cf["violations"] for cf in record["counterfactuals"]
+        )
     assert record["explanation"]
 
 
 def load_plan_json(alt: dict):
     from mmapf_ql.formats.plans import plan_from_json
+
     return plan_from_json(alt)
 
 
-@pytest.mark.parametrize("text", ["why does agent 1 wait at 11 at 0", "why does agent 1 wait at 11 at 0 for 1 step",
-                                  "why doesn't agent 1 wait at 11 at 0 for less than 1 step"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "why does agent 1 wait at 11 at 0",
+        "why does agent 1 wait at 11 at 0 for 1 step",
+        "why doesn't agent 1 wait at 11 at 0 for less than 1 step",
+    ],
+)
 def test_wait_types_necessary(text, scenario1):
     ask(scenario1, "why does agent 2 wait at 8")
     record = ask(scenario1, text)
@@ -197,10 +213,12 @@ def test_weights_change_the_preferred_violation(scenario1):
 
 def parse_set(text):
     from mmapf_ql.query import parse_statement
+
     return parse_statement(text)
 
 
 # ---- hypothetical state ------------------------------------------------------------------
+
 
 def test_chain_with_undo_and_reset(scenario1):
     plan1 = scenario1.current_plan()
@@ -217,8 +235,9 @@ def test_chain_with_undo_and_reset(scenario1):
 
 
 def test_assume_and_accept():
-    session = Session(load_instance(example("scenario1.toml")), load_plan(example("scenario1-plan1.json")),
-                      SessionOptions(keep=False))
+    session = Session(
+        load_instance(example("scenario1.toml")), load_plan(example("scenario1-plan1.json")), SessionOptions(keep=False)
+    )
     ask(session, "why does agent 2 wait at 8")
     assert session.kept == ()
     plan2 = session.accept()
@@ -261,12 +280,15 @@ def test_snapshot_round_trip(scenario1, tmp_path):
     assert restored.current_plan() == load_plan(example("scenario1-plan1.json"))
 
 
-@pytest.mark.parametrize("data,message", [
-    (b"\x00garbage\xff", "not an mmapf-ql snapshot"),
-    (__import__("msgpack").packb({"format": "something-else"}), "no mmapf-ql-session header"),
-    (__import__("msgpack").packb({"format": "mmapf-ql-session", "version": 99}), "version 99"),
-    (__import__("msgpack").packb({"format": "mmapf-ql-session", "version": 1}), "damaged"),
-])
+@pytest.mark.parametrize(
+    "data,message",
+    [
+        (b"\x00garbage\xff", "not an mmapf-ql snapshot"),
+        (__import__("msgpack").packb({"format": "something-else"}), "no mmapf-ql-session header"),
+        (__import__("msgpack").packb({"format": "mmapf-ql-session", "version": 99}), "version 99"),
+        (__import__("msgpack").packb({"format": "mmapf-ql-session", "version": 1}), "damaged"),
+    ],
+)
 def test_bad_snapshots_are_clear_errors(data, message):
     with pytest.raises(InputError, match=message):
         snapshot.loads(data)
@@ -279,6 +301,7 @@ def test_time_limit_reports_not_optimal():
     assert record["outcome"] in ("alternative", "necessary", "unknown")
     if record["alternative"]:
         from mmapf_ql.formats.plans import plan_from_json
+
         assert check_plan(session.instance, plan_from_json(record["alternative"])) == []
 
 
@@ -291,8 +314,12 @@ def test_a_time_limit_not_reached_searches_as_no_limit_does():
     for limit in (None, 600.0):
         session = Session(load_instance(example("m2.toml")), options=SessionOptions(time_limit=limit, keep=False))
         session.current_plan()
-        runs.append([(r["outcome"], r["optimal"], r["alternative"], r["stats"]["models"])
-                     for r in (ask(session, q) for q in questions)])
+        runs.append(
+            [
+                (r["outcome"], r["optimal"], r["alternative"], r["stats"]["models"])
+                for r in (ask(session, q) for q in questions)
+            ]
+        )
     assert runs[0] == runs[1]
     assert all(models <= 5 for *_, models in runs[1])
 
@@ -313,26 +340,47 @@ def test_unknown_agent_and_cell_are_errors_not_crashes(scenario1):
 
 # ---- the CLI -------------------------------------------------------------------------------
 
+
 def test_cli_explain_json_chain():
-    done = run_cli("explain", "examples/scenario1.toml", "--plan", "examples/scenario1-plan1.json",
-                   "-q", "why does robot 2 wait at cell 8?", "-q", "why does robot 1 wait at cell 11?", "--json")
+    done = run_cli(
+        "explain",
+        "examples/scenario1.toml",
+        "--plan",
+        "examples/scenario1-plan1.json",
+        "-q",
+        "why does robot 2 wait at cell 8?",
+        "-q",
+        "why does robot 1 wait at cell 11?",
+        "--json",
+    )
     assert done.returncode == 0, done.stderr
     first, second = [json.loads(line) for line in done.stdout.splitlines()]
     assert (first["outcome"], second["outcome"]) == ("alternative", "necessary")
-    assert set(first) == {"query", "type", "outcome", "alternative", "counterfactuals", "explanation",
-                          "optimal", "stats"}
+    assert set(first) == {
+        "query",
+        "type",
+        "outcome",
+        "alternative",
+        "counterfactuals",
+        "explanation",
+        "optimal",
+        "stats",
+    }
     assert set(first["stats"]) == {"calls", "models", "seconds"}
 
 
 def test_cli_run_parses_the_whole_script_before_it_solves(tmp_path):
     script = tmp_path / "s.mmq"
-    script.write_text(f'load "{example("scenario1.toml")}"\nwhy does agent 1 visit 6\n'
-                      'why does agent wait at 8\nwhy does agent 1 vist 3\n')
+    script.write_text(
+        f'load "{example("scenario1.toml")}"\nwhy does agent 1 visit 6\n'
+        "why does agent wait at 8\nwhy does agent 1 vist 3\n"
+    )
     done = run_cli("run", str(script))
     assert done.returncode == 2 and done.stdout == ""  # nothing solved
     assert "s.mmq:3:16: expected an agent id" in done.stderr and "s.mmq:4" in done.stderr
-    done = run_cli("explain", str(example("scenario1.toml")), "-q", "why does agent 1 visit 6",
-                   "-q", "why does agent wait at 8")
+    done = run_cli(
+        "explain", str(example("scenario1.toml")), "-q", "why does agent 1 visit 6", "-q", "why does agent wait at 8"
+    )
     assert done.returncode == 2 and done.stdout == "" and "--query 2:1:16" in done.stderr
 
 
@@ -347,12 +395,20 @@ def test_cli_run_goes_on_after_lines_that_fail(tmp_path):
 
 def test_cli_run_stdin_save_and_restore(tmp_path):
     state = tmp_path / "state.msgpack"
-    done = run_cli("run", "-", "--json", "--save", str(state),
-                   stdin=f'load "{example("scenario1.toml")}"\nplan "{example("scenario1-plan1.json")}"\n'
-                         "why does agent 2 wait at 8\n")
+    done = run_cli(
+        "run",
+        "-",
+        "--json",
+        "--save",
+        str(state),
+        stdin=f'load "{example("scenario1.toml")}"\nplan "{example("scenario1-plan1.json")}"\n'
+        "why does agent 2 wait at 8\n",
+    )
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout.splitlines()[-1])["outcome"] == "alternative"
-    done = run_cli("run", "-", "--json", "--restore", str(state), stdin="why does agent 1 wait at 11\nshow assumptions\n")
+    done = run_cli(
+        "run", "-", "--json", "--restore", str(state), stdin="why does agent 1 wait at 11\nshow assumptions\n"
+    )
     assert done.returncode == 0, done.stderr
     records = [json.loads(line) for line in done.stdout.splitlines()]
     assert records[0]["outcome"] == "necessary"

@@ -31,9 +31,14 @@ def test_scenario1_toml_is_the_papers_floor():
 
 
 def test_slow_zone_cells_and_edge_overrides(write):
-    inst = load_instance(write("w.toml", 'horizon = 5\nmax_battery = 3\nmap = """\n.S.\n"""\n'
-                               '[[edge]]\nfrom = 1\nto = 2\nmode = "normal"\nboth_ways = false\n'
-                               '[[agent]]\nid = 1\nstart = [1, 1]\ngoal = [1, 3]\n'))
+    inst = load_instance(
+        write(
+            "w.toml",
+            'horizon = 5\nmax_battery = 3\nmap = """\n.S.\n"""\n'
+            '[[edge]]\nfrom = 1\nto = 2\nmode = "normal"\nboth_ways = false\n'
+            "[[agent]]\nid = 1\nstart = [1, 1]\ngoal = [1, 3]\n",
+        )
+    )
     modes = inst.edge_modes
     assert modes[(1, 2)] == "n" and modes[(2, 1)] == SLOW and modes[(2, 3)] == SLOW
     assert inst.agents[0].battery == 3 and inst.agents[0].goal == 3
@@ -47,24 +52,29 @@ def test_facts_round_trip(path):
 
 
 def test_facts_accept_ranges_strings_and_comments():
-    inst = parse_facts('#const t=3. #const b=5.\n%* block\ncomment *%\nvertex(1..3). % line\n'
-                       'edge(1,2). edge(2,3). mode(2,3,"s").\nagent(r1). init(r1,1). goal(r1,3).\n')
+    inst = parse_facts(
+        "#const t=3. #const b=5.\n%* block\ncomment *%\nvertex(1..3). % line\n"
+        'edge(1,2). edge(2,3). mode(2,3,"s").\nagent(r1). init(r1,1). goal(r1,3).\n'
+    )
     assert inst.vertices == (1, 2, 3) and inst.edge_modes[(2, 3)] == "s"
     assert inst.agents[0].id == "r1" and inst.agents[0].battery == 5
 
 
-@pytest.mark.parametrize("text,message,line,column", [
-    ('#const t=3. #const b=5.\n#script (python)\nimport os\n#end.', "#script is not allowed", 2, 1),
-    ('#const t=3. #const b=5.\n#include "other.lp".', "#include is not allowed", 2, 1),
-    ('#const t=3. #const b=5.\nvertex(X) :- agent(X).', "expected a ground term", 2, 8),
-    ('#const t=3. #const b=5.\nvertex(1) :- agent(1).', "facts only, no rules", 2, 11),
-    ('#const t=3. #const b=5.\nrobot(1).', "unknown predicate robot/1", 2, 1),
-    ('#const t=3. #const horizon=5.', "unknown constant 'horizon'", 1, 20),
-    ('#const t=3. #const b=5.\nvertex("a). #script").', "is not a name", 2, 8),
-    ('#const t=3.\nvertex(1).', "missing #const b", None, None),
-    ('#const t=3. #const b=5.\nvertex(1). edge(1,2).', "2 is not a vertex", 2, 12),
-    ('#const t=3. #const b=5.\nvertex(1). agent(1). init(1,1).', "agent 1 has no goal", 2, 12),
-])
+@pytest.mark.parametrize(
+    "text,message,line,column",
+    [
+        ("#const t=3. #const b=5.\n#script (python)\nimport os\n#end.", "#script is not allowed", 2, 1),
+        ('#const t=3. #const b=5.\n#include "other.lp".', "#include is not allowed", 2, 1),
+        ("#const t=3. #const b=5.\nvertex(X) :- agent(X).", "expected a ground term", 2, 8),
+        ("#const t=3. #const b=5.\nvertex(1) :- agent(1).", "facts only, no rules", 2, 11),
+        ("#const t=3. #const b=5.\nrobot(1).", "unknown predicate robot/1", 2, 1),
+        ("#const t=3. #const horizon=5.", "unknown constant 'horizon'", 1, 20),
+        ('#const t=3. #const b=5.\nvertex("a). #script").', "is not a name", 2, 8),
+        ("#const t=3.\nvertex(1).", "missing #const b", None, None),
+        ("#const t=3. #const b=5.\nvertex(1). edge(1,2).", "2 is not a vertex", 2, 12),
+        ("#const t=3. #const b=5.\nvertex(1). agent(1). init(1,1).", "agent 1 has no goal", 2, 12),
+    ],
+)
 def test_facts_refusals_name_line_and_column(text, message, line, column):
     with pytest.raises(InputError) as err:
         parse_facts(text, "inst.lp")
@@ -73,18 +83,27 @@ def test_facts_refusals_name_line_and_column(text, message, line, column):
     assert err.value.file == "inst.lp"
 
 
-@pytest.mark.parametrize("text,message", [
-    ('horizon = 4\nmap = """\n..\n"""\n[[agent]]\nid = 1\nstart = 1\ngoal = 2\n', "missing key 'max_battery'"),
-    ('horizon = 4\nmax_battery = 3\nmap = """\n.X\n"""\n[[agent]]\nid = 1\nstart = 1\ngoal = 2\n',
-     "unknown cell 'X'"),
-    ('horizon = 4\nmax_battery = 3\nmap = """\n..\n...\n"""\n', "row 2 has 3 cells"),
-    ('horizon = 4\nmax_battery = 3\nmap = """\n..\n"""\n[[agent]]\nid = 1\nstart = 1\ngoal = 9\n',
-     "cell 9 is outside the map"),
-    ('horizon = 4\nmax_battery = 3\nmap = """\n..\n"""\n[[agent]]\nid = 1\nstart = 1\ngoal = 2\n'
-     'battery = 7\n', "battery must be an integer in 0..3"),
-    ('horizon = 4\nmax_battery = 3\nmap = """\n..\n"""\n', "no [[agent]] tables"),
-    ('horizon = = 4', "invalid TOML"),
-])
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ('horizon = 4\nmap = """\n..\n"""\n[[agent]]\nid = 1\nstart = 1\ngoal = 2\n', "missing key 'max_battery'"),
+        (
+            'horizon = 4\nmax_battery = 3\nmap = """\n.X\n"""\n[[agent]]\nid = 1\nstart = 1\ngoal = 2\n',
+            "unknown cell 'X'",
+        ),
+        ('horizon = 4\nmax_battery = 3\nmap = """\n..\n...\n"""\n', "row 2 has 3 cells"),
+        (
+            'horizon = 4\nmax_battery = 3\nmap = """\n..\n"""\n[[agent]]\nid = 1\nstart = 1\ngoal = 9\n',
+            "cell 9 is outside the map",
+        ),
+        (
+            'horizon = 4\nmax_battery = 3\nmap = """\n..\n"""\n[[agent]]\nid = 1\nstart = 1\ngoal = 2\nbattery = 7\n',
+            "battery must be an integer in 0..3",
+        ),
+        ('horizon = 4\nmax_battery = 3\nmap = """\n..\n"""\n', "no [[agent]] tables"),
+        ("horizon = = 4", "invalid TOML"),
+    ],
+)
 def test_toml_refusals(write, text, message):
     with pytest.raises(InputError) as err:
         load_instance(write("bad.toml", text))
@@ -107,8 +126,11 @@ def test_missing_and_unknown_files(tmp_path):
 
 def test_movingai_import(write):
     map_path = write("tiny.map", "type octile\nheight 3\nwidth 4\nmap\n..@.\n.T..\n....\n")
-    write("tiny.map.scen", "version 1\n0\ttiny.map\t4\t3\t0\t0\t3\t2\t5.0\n0\ttiny.map\t4\t3\t3\t0\t0\t2\t5.0\n"
-                           "0\ttiny.map\t4\t3\t1\t2\t2\t2\t1.0\n")
+    write(
+        "tiny.map.scen",
+        "version 1\n0\ttiny.map\t4\t3\t0\t0\t3\t2\t5.0\n0\ttiny.map\t4\t3\t3\t0\t0\t2\t5.0\n"
+        "0\ttiny.map\t4\t3\t1\t2\t2\t2\t1.0\n",
+    )
     inst = load_instance(map_path, agents=2, charging=(5,), max_battery=9)
     assert inst.obstacles == frozenset({3, 6}) and inst.charging == frozenset({5})
     assert [(a.start, a.goal, a.battery) for a in inst.agents] == [(1, 12, 9), (4, 9, 9)]
@@ -131,13 +153,16 @@ def test_movingai_terrains(write):
     assert len(inst.vertices) == 10  # water and obstacles stay vertices
 
 
-@pytest.mark.parametrize("scen,agents,message,line,column", [
-    ("version 1\n0\ttiny.map\t4\t3\t4\t0\t0\t0\t1\n", 1, "(4, 0) is outside the 4 x 3 map", 2, 16),
-    ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t3\t1\n", 1, "(1, 3) is outside the 4 x 3 map", 2, 20),
-    ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t-1\t1\n", 1, "(1, -1) is outside the 4 x 3 map", 2, 20),
-    ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t1\t1\n", 0, "must be at least 1, not 0", None, None),
-    ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t1\t1\n", 2, "the scenario has 1 agents, 2 asked for", None, None),
-])
+@pytest.mark.parametrize(
+    "scen,agents,message,line,column",
+    [
+        ("version 1\n0\ttiny.map\t4\t3\t4\t0\t0\t0\t1\n", 1, "(4, 0) is outside the 4 x 3 map", 2, 16),
+        ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t3\t1\n", 1, "(1, 3) is outside the 4 x 3 map", 2, 20),
+        ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t-1\t1\n", 1, "(1, -1) is outside the 4 x 3 map", 2, 20),
+        ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t1\t1\n", 0, "must be at least 1, not 0", None, None),
+        ("version 1\n0\ttiny.map\t4\t3\t0\t0\t1\t1\t1\n", 2, "the scenario has 1 agents, 2 asked for", None, None),
+    ],
+)
 def test_movingai_scenario_refusals(write, scen, agents, message, line, column):
     map_path = write("tiny.map", "type octile\nheight 3\nwidth 4\nmap\n....\n....\n....\n")
     write("tiny.map.scen", scen)
@@ -163,8 +188,14 @@ def test_plan_formats_round_trip():
 
 def test_plan_table_is_the_papers_figure():
     plan = load_plan(example("scenario1-plan1.json"))
-    assert plan_table(plan).splitlines() == ["Time  A1  A2", "   0  11   8", "   1   7   8",
-                                             "   2   6   7", "   3   5   6", "   4   -   2"]
+    assert plan_table(plan).splitlines() == [
+        "Time  A1  A2",
+        "   0  11   8",
+        "   1   7   8",
+        "   2   6   7",
+        "   3   5   6",
+        "   4   -   2",
+    ]
 
 
 def test_plan_refusals(write):

@@ -33,11 +33,44 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 REAL = ROOT / "bench" / "real"
 
-JUNK = ["5", '"x"', "[1]", "[]", "{}", "-1", "-5", "0", "4294967298", "2147483648", "99999999999999999999",
-        "1" * 5000, "1e400", "inf", "nan", "true", "null", '"\u00ff"', "x", "", "#", ",", "(", "intransit",
-        "1.5", "..", "0x10", "\t", "[[1]]", '{"a": 1}', "[" * 3000]
-FUZZ = settings(max_examples=int(__import__("os").environ.get("FUZZ_EXAMPLES", "60")), deadline=None,
-                suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+JUNK = [
+    "5",
+    '"x"',
+    "[1]",
+    "[]",
+    "{}",
+    "-1",
+    "-5",
+    "0",
+    "4294967298",
+    "2147483648",
+    "99999999999999999999",
+    "1" * 5000,
+    "1e400",
+    "inf",
+    "nan",
+    "true",
+    "null",
+    '"\u00ff"',
+    "x",
+    "",
+    "#",
+    ",",
+    "(",
+    "intransit",
+    "1.5",
+    "..",
+    "0x10",
+    "\t",
+    "[[1]]",
+    '{"a": 1}',
+    "[" * 3000,
+]
+FUZZ = settings(
+    max_examples=int(__import__("os").environ.get("FUZZ_EXAMPLES", "60")),
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 
 
 @st.composite
@@ -51,14 +84,14 @@ def mutated(draw, text: str) -> bytes:
             tokens = list(re.finditer(r'-?\d+|"[^"]*"|\w+', lines[i]))
             if tokens:
                 t = draw(st.sampled_from(tokens))
-                lines[i] = lines[i][:t.start()] + draw(st.sampled_from(JUNK)) + lines[i][t.end():]
+                lines[i] = lines[i][: t.start()] + draw(st.sampled_from(JUNK)) + lines[i][t.end() :]
         elif kind == "drop" and lines:
             del lines[i]
         elif kind == "double" and lines:
             lines.insert(i, lines[i])
         elif kind == "cut":
             joined = "\n".join(lines)
-            lines = joined[:draw(st.integers(0, len(joined)))].splitlines()
+            lines = joined[: draw(st.integers(0, len(joined)))].splitlines()
     data = ("\n".join(lines) + "\n").encode()
     if draw(st.booleans()) and draw(st.booleans()):
         at = draw(st.integers(0, len(data)))
@@ -79,6 +112,7 @@ def _write(tmp_path: Path, name: str, data: bytes) -> Path:
 
 # ---- instances -----------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("example", ["m1.toml", "m2.toml", "scenario6.toml"])
 @FUZZ
 @given(data=st.data())
@@ -91,6 +125,7 @@ def test_toml_instances(tmp_path, example, data):
 @given(data=st.data())
 def test_fact_instances(tmp_path, data):
     from mmapf_ql.formats.asp_facts import write_facts
+
     text = write_facts(load_instance(EXAMPLES / "m1.toml"))
     path = _write(tmp_path, "i.lp", data.draw(mutated(text)))
     _only_input_errors(lambda: load_instance(path))
@@ -112,12 +147,17 @@ def test_movingai_maps_and_scenarios(tmp_path, data):
 
 # ---- plans ---------------------------------------------------------------------------------
 
+
 def _plan_texts():
     from mmapf_ql.formats.plans import plan_table, plan_to_facts
+
     instance = load_instance(EXAMPLES / "m1.toml")
     plan = load_plan(EXAMPLES / "m1-plan.json", instance)
-    return instance, {".json": json.dumps(plan_to_json(plan), indent=1), ".txt": plan_table(plan),
-                      ".lp": plan_to_facts(plan)}
+    return instance, {
+        ".json": json.dumps(plan_to_json(plan), indent=1),
+        ".txt": plan_table(plan),
+        ".lp": plan_to_facts(plan),
+    }
 
 
 @pytest.mark.parametrize("suffix", [".json", ".txt", ".lp"])
@@ -132,8 +172,7 @@ def test_plan_files(tmp_path, suffix, data):
 @FUZZ
 @given(data=st.data())
 def test_lacam_plans(tmp_path, data):
-    instance = load_instance(REAL / "random-32-32-10.map", scen=str(REAL / "random-32-32-10-random-1.scen"),
-                             agents=10)
+    instance = load_instance(REAL / "random-32-32-10.map", scen=str(REAL / "random-32-32-10-random-1.scen"), agents=10)
     text = (REAL / "plans" / "lacam-random-32-32-10-random-1-N10.txt").read_text()
     path = _write(tmp_path, "p.txt", data.draw(mutated(text)))
     _only_input_errors(lambda: load_plan(path, instance))
@@ -147,6 +186,7 @@ def test_plans_nested_too_deep_are_refused(tmp_path):
 
 # ---- scripts and snapshots -----------------------------------------------------------------
 
+
 @FUZZ
 @given(data=st.data())
 def test_scripts_parse_or_say_where(data):
@@ -158,8 +198,7 @@ def test_scripts_parse_or_say_where(data):
 @FUZZ
 @given(data=st.data())
 def test_snapshots(data):
-    session = Session(load_instance(EXAMPLES / "scenario1.toml"),
-                      load_plan(EXAMPLES / "scenario1-plan1.json"))
+    session = Session(load_instance(EXAMPLES / "scenario1.toml"), load_plan(EXAMPLES / "scenario1-plan1.json"))
     state = msgpack.unpackb(snapshot.dumps(session))
     state["options"]["ties"] = 3
     text = json.dumps(state, indent=1)
@@ -177,15 +216,31 @@ OPTION_VALUES = ["-1", "0", "65", "2147483648", "a,b", "999", "abc", "1e400", "n
 
 
 @FUZZ
-@given(option=st.sampled_from(["--horizon", "--agents", "--charging", "--threads", "--ties", "--time-limit",
-                               "--max-battery", "--at-goal", "--objective"]),
-       value=st.sampled_from(OPTION_VALUES))
+@given(
+    option=st.sampled_from(
+        [
+            "--horizon",
+            "--agents",
+            "--charging",
+            "--threads",
+            "--ties",
+            "--time-limit",
+            "--max-battery",
+            "--at-goal",
+            "--objective",
+        ]
+    ),
+    value=st.sampled_from(OPTION_VALUES),
+)
 def test_cli_options(tmp_path, option, value):
     m1 = str(EXAMPLES / "m1.toml")
     real = [str(REAL / "random-32-32-10.map"), "--scen", str(REAL / "random-32-32-10-random-1.scen")]
     for instance in ([m1], real):
-        argv = ["solve", *instance, option, value, "--time-limit", "0.5"] if option != "--time-limit" else \
-            ["solve", *instance, option, value]
+        argv = (
+            ["solve", *instance, option, value, "--time-limit", "0.5"]
+            if option != "--time-limit"
+            else ["solve", *instance, option, value]
+        )
         stderr = io.StringIO()
         with redirect_stderr(stderr), redirect_stdout(io.StringIO()):
             try:
@@ -196,31 +251,57 @@ def test_cli_options(tmp_path, option, value):
         assert "Traceback" not in stderr.getvalue()
 
 
-
 # ---- the servers: LSP messages and daemon frames -------------------------------------------
 
-JSON = st.recursive(st.none() | st.booleans() | st.integers(-2**40, 2**40) | st.floats(allow_nan=False)
-                    | st.text(max_size=20),
-                    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=12), inner, max_size=4),
-                    max_leaves=12)
-LSP_METHODS = ["initialize", "textDocument/hover", "textDocument/completion", "textDocument/codeLens",
-               "textDocument/didOpen", "textDocument/didChange", "textDocument/didClose", "mmapf/explain",
-               "mmapf/solve", "mmapf/state", "workspace/executeCommand", "$/cancelRequest", "shutdownx", ""]
-WILD_NUMBERS = st.sampled_from([-1, 0, 3, 2**31, 2**31 - 1, 10**12, -2**40])
+JSON = st.recursive(
+    st.none() | st.booleans() | st.integers(-(2**40), 2**40) | st.floats(allow_nan=False) | st.text(max_size=20),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=12), inner, max_size=4),
+    max_leaves=12,
+)
+LSP_METHODS = [
+    "initialize",
+    "textDocument/hover",
+    "textDocument/completion",
+    "textDocument/codeLens",
+    "textDocument/didOpen",
+    "textDocument/didChange",
+    "textDocument/didClose",
+    "mmapf/explain",
+    "mmapf/solve",
+    "mmapf/state",
+    "workspace/executeCommand",
+    "$/cancelRequest",
+    "shutdownx",
+    "",
+]
+WILD_NUMBERS = st.sampled_from([-1, 0, 3, 2**31, 2**31 - 1, 10**12, -(2**40)])
 
 
 @st.composite
 def lsp_messages(draw, uri: str):
     method = draw(st.sampled_from(LSP_METHODS) | st.integers() | st.none())
     position = {"line": draw(WILD_NUMBERS), "character": draw(WILD_NUMBERS)}
-    params = draw(st.sampled_from([
-        {"textDocument": {"uri": draw(st.sampled_from([uri, "file:///dev/zero", "untitled:x", "", "file://"]))},
-         "position": position},
-        {"uri": uri, "query": draw(st.text(max_size=40)), "line": draw(WILD_NUMBERS)},
-        {"instance": draw(st.sampled_from(["/etc/passwd", "/dev/zero", str(EXAMPLES / "m1.toml"), ""]))},
-        {"textDocument": {"uri": uri, "version": draw(WILD_NUMBERS)},
-         "contentChanges": [{"range": {"start": position, "end": position}, "text": draw(st.text(max_size=20))}]},
-    ]) | JSON)
+    params = draw(
+        st.sampled_from(
+            [
+                {
+                    "textDocument": {
+                        "uri": draw(st.sampled_from([uri, "file:///dev/zero", "untitled:x", "", "file://"]))
+                    },
+                    "position": position,
+                },
+                {"uri": uri, "query": draw(st.text(max_size=40)), "line": draw(WILD_NUMBERS)},
+                {"instance": draw(st.sampled_from(["/etc/passwd", "/dev/zero", str(EXAMPLES / "m1.toml"), ""]))},
+                {
+                    "textDocument": {"uri": uri, "version": draw(WILD_NUMBERS)},
+                    "contentChanges": [
+                        {"range": {"start": position, "end": position}, "text": draw(st.text(max_size=20))}
+                    ],
+                },
+            ]
+        )
+        | JSON
+    )
     message = {"jsonrpc": draw(st.sampled_from(["2.0", "2.0", "1.0"])), "method": method, "params": params}
     if draw(st.booleans()):
         message["id"] = draw(st.integers(1000, 10**6) | st.text(min_size=1, max_size=8))
@@ -230,14 +311,41 @@ def lsp_messages(draw, uri: str):
 @pytest.fixture(scope="module")
 def lsp_server():
     from test_lsp_transport import frame
-    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "serve"], stdin=subprocess.PIPE,
-                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mmapf_ql", "serve"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+    )
     uri = (EXAMPLES / "fuzz.mmq").as_uri()
-    proc.stdin.write(frame({"jsonrpc": "2.0", "id": 1, "method": "initialize",
-                            "params": {"processId": None, "rootUri": None, "capabilities": {}}}))
+    proc.stdin.write(
+        frame(
+            {
+                "jsonrpc": "2.0",
+                "id": 1,
+                "method": "initialize",
+                "params": {"processId": None, "rootUri": None, "capabilities": {}},
+            }
+        )
+    )
     proc.stdin.write(frame({"jsonrpc": "2.0", "method": "initialized", "params": {}}))
-    proc.stdin.write(frame({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {"textDocument": {
-        "uri": uri, "languageId": "mmapf-ql", "version": 1, "text": 'load "scenario1.toml"\nwhy does agent 2 wait at 8\n'}}}))
+    proc.stdin.write(
+        frame(
+            {
+                "jsonrpc": "2.0",
+                "method": "textDocument/didOpen",
+                "params": {
+                    "textDocument": {
+                        "uri": uri,
+                        "languageId": "mmapf-ql",
+                        "version": 1,
+                        "text": 'load "scenario1.toml"\nwhy does agent 2 wait at 8\n',
+                    }
+                },
+            }
+        )
+    )
     proc.stdin.flush()
     yield proc, uri
     proc.kill()
@@ -250,6 +358,7 @@ def _answer(proc, wanted, timeout: float = 60.0) -> dict:
     import threading
 
     from test_lsp_transport import read_frame
+
     watchdog = threading.Timer(timeout, proc.kill)
     watchdog.start()
     try:
@@ -266,12 +375,21 @@ def _answer(proc, wanted, timeout: float = 60.0) -> dict:
 @given(data=st.data())
 def test_lsp_messages_never_end_the_server(lsp_server, data):
     from test_lsp_transport import frame
+
     proc, uri = lsp_server
     message = data.draw(lsp_messages(uri))
     proc.stdin.write(frame(message))
     probe = f"probe-{data.draw(st.integers(0, 10**9))}"
-    proc.stdin.write(frame({"jsonrpc": "2.0", "id": probe, "method": "textDocument/completion",
-                            "params": {"textDocument": {"uri": uri}, "position": {"line": 1, "character": 0}}}))
+    proc.stdin.write(
+        frame(
+            {
+                "jsonrpc": "2.0",
+                "id": probe,
+                "method": "textDocument/completion",
+                "params": {"textDocument": {"uri": uri}, "position": {"line": 1, "character": 0}},
+            }
+        )
+    )
     proc.stdin.flush()
     reply = _answer(proc, probe)
     assert proc.poll() is None
@@ -282,8 +400,7 @@ def test_lsp_messages_never_end_the_server(lsp_server, data):
 @pytest.fixture(scope="module")
 def daemon_socket(tmp_path_factory):
     path = tmp_path_factory.mktemp("fuzzd") / "d.sock"
-    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)],
-                            stderr=subprocess.PIPE)
+    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)], stderr=subprocess.PIPE)
     proc.stderr.readline()
     yield path
     proc.terminate()
@@ -291,15 +408,19 @@ def daemon_socket(tmp_path_factory):
 
 
 @FUZZ
-@given(frame_bytes=st.one_of(
-    st.binary(max_size=64),
-    st.builds(lambda m, p: msgpack.packb([0, 7, m, p]), st.sampled_from(["open", "line", "x", ""]), JSON),
-    st.builds(lambda p: msgpack.packb([0, 8, "open", {"base": ".", "options": p}]), JSON),
-    st.builds(lambda t, n: msgpack.packb([0, 9, "line", {"line": n, "text": t}]), st.text(max_size=60), JSON)))
+@given(
+    frame_bytes=st.one_of(
+        st.binary(max_size=64),
+        st.builds(lambda m, p: msgpack.packb([0, 7, m, p]), st.sampled_from(["open", "line", "x", ""]), JSON),
+        st.builds(lambda p: msgpack.packb([0, 8, "open", {"base": ".", "options": p}]), JSON),
+        st.builds(lambda t, n: msgpack.packb([0, 9, "line", {"line": n, "text": t}]), st.text(max_size=60), JSON),
+    )
+)
 def test_daemon_frames_never_end_the_daemon(daemon_socket, frame_bytes):
     import socket
 
     from mmapf_ql.pipe.client import DaemonClient
+
     with socket.socket(socket.AF_UNIX) as junk:
         junk.connect(str(daemon_socket))
         junk.settimeout(5)

@@ -46,6 +46,9 @@ def test_explain_does_not_import_the_session_it_works_on():
 
 def test_snapshots_touch_no_private_attribute():
     tree = ast.parse(MODULES["mmapf_ql.engine.snapshot"].read_text(encoding="utf-8"))
-    private = [node.attr for node in ast.walk(tree)
-               if isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__")]
+    private = [
+        node.attr
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__")
+    ]
     assert private == []

@@ -24,12 +24,16 @@ PLANS = REAL / "plans"
 
 # 4 x 3, an obstacle at (3,2) (cell 12) and water at (0,2) (cell 9)
 TINY_MAP = "type octile\nheight 3\nwidth 4\nmap\n....\n....\nW..@\n"
-TINY_SCEN = ("version 1\n"
-             "0\ttiny.map\t4\t3\t0\t1\t1\t1\t1\n"   # agent 1: (0,1) -> (1,1)
-             "0\ttiny.map\t4\t3\t3\t1\t2\t0\t2\n"   # agent 2: (3,1) -> (2,0)
-             "0\ttiny.map\t4\t3\t0\t0\t3\t0\t3\n")  # agent 3, not used by the plans
-HEADER = ("agents=2\nmap_file=tiny.map\nsolver=planner\nsolved=1\nsoc=4\nsoc_lb=3\nmakespan=3\nmakespan_lb=2\n"
-          "sum_of_loss=4\nsum_of_loss_lb=3\ncomp_time=0\nseed=0\nstarts=(0,1),(3,1),\ngoals=(1,1),(2,0),\n")
+TINY_SCEN = (
+    "version 1\n"
+    "0\ttiny.map\t4\t3\t0\t1\t1\t1\t1\n"  # agent 1: (0,1) -> (1,1)
+    "0\ttiny.map\t4\t3\t3\t1\t2\t0\t2\n"  # agent 2: (3,1) -> (2,0)
+    "0\ttiny.map\t4\t3\t0\t0\t3\t0\t3\n"
+)  # agent 3, not used by the plans
+HEADER = (
+    "agents=2\nmap_file=tiny.map\nsolver=planner\nsolved=1\nsoc=4\nsoc_lb=3\nmakespan=3\nmakespan_lb=2\n"
+    "sum_of_loss=4\nsum_of_loss_lb=3\ncomp_time=0\nseed=0\nstarts=(0,1),(3,1),\ngoals=(1,1),(2,0),\n"
+)
 STEPS = "0:(0,1),(3,1),\n1:(1,1),(2,1),\n2:(1,1),(2,1),\n3:(1,1),(2,0),\n"
 GOOD = HEADER + "solution=\n" + STEPS  # lines 1-14 header, 15 solution=, 16-19 the steps 0-3
 
@@ -50,8 +54,10 @@ def test_reads_the_plan_ending_each_agent_at_its_last_arrival(tiny):
     plan = plan_from_lacam(GOOD, tiny)
     assert plan == Plan((AgentPlan(1, (5, 6)), AgentPlan(2, (8, 7, 7, 3))))
     assert check_plan(tiny, plan) == []
-    there_and_back = (HEADER + "solution=\n0:(0,1),(3,1),\n1:(1,1),(2,1),\n2:(1,1),(2,0),\n3:(1,1),(2,1),\n"
-                      "4:(1,1),(2,0),\n5:(1,1),(2,0),\n")  # agent 2 is on its goal at 2, leaves, is back at 4
+    there_and_back = (
+        HEADER + "solution=\n0:(0,1),(3,1),\n1:(1,1),(2,1),\n2:(1,1),(2,0),\n3:(1,1),(2,1),\n"
+        "4:(1,1),(2,0),\n5:(1,1),(2,0),\n"
+    )  # agent 2 is on its goal at 2, leaves, is back at 4
     assert plan_from_lacam(there_and_back, tiny).of(2).path == (8, 7, 3, 7, 3)
 
 
@@ -70,24 +76,27 @@ def test_standing_on_an_obstacle_is_for_check_to_report(tiny):
     assert [(v.constraint, v.agents, v.time, v.location) for v in found] == [("obstacle", (2,), 3, 12)]
 
 
-@pytest.mark.parametrize("number,line,message,column", [
-    (1, "agents=3", "the plan is for 3 agents, the instance has 2", 8),
-    (1, "agents=two", "agents= takes a number", 8),
-    (13, "starts=(0,1),(3,0),", "agent 2 starts at (3,0), but the instance says (3,1)", 14),
-    (14, "goals=(1,1),(2,0),(3,0),", "2 goals expected, one for each agent of the instance, not 3", 7),
-    (14, "goals=(1,2),(2,0),", "agent 1 has the goal (1,2), but the instance says (1,1)", 7),
-    (16, "0:(0,1),(3,1),(0,0),", "2 cells expected, one for each agent of the instance, not 3", 3),
-    (17, "1:(1,1),", "2 cells expected, one for each agent of the instance, not 1", 3),
-    (16, "0:(0,0),(3,1),", "agent 1 starts at (0,0), but the instance says (0,1)", 3),
-    (17, "1:(1,1),(1,1),", "agent 2 jumps from (3,1) to (1,1)", 9),
-    (17, "1:(1,1),(4,1),", "(4,1) is off the 4 x 3 map", 9),
-    (17, "1:(1,1),(2,-1),", "(2,-1) is off the 4 x 3 map", 9),
-    (17, "2:(1,1),(2,1),", "time step 2 where 1 was expected", 1),
-    (17, "1 (1,1),(2,1),", "expected a time step", 1),
-    (17, "1:(1,1)(2,1),", "expected ',' between cells", 8),
-    (17, "1:(1,1),(2;1),", "expected a cell (x,y)", 9),
-    (5, "soc 4", "expected a key=value header line or solution=", 1),
-])
+@pytest.mark.parametrize(
+    "number,line,message,column",
+    [
+        (1, "agents=3", "the plan is for 3 agents, the instance has 2", 8),
+        (1, "agents=two", "agents= takes a number", 8),
+        (13, "starts=(0,1),(3,0),", "agent 2 starts at (3,0), but the instance says (3,1)", 14),
+        (14, "goals=(1,1),(2,0),(3,0),", "2 goals expected, one for each agent of the instance, not 3", 7),
+        (14, "goals=(1,2),(2,0),", "agent 1 has the goal (1,2), but the instance says (1,1)", 7),
+        (16, "0:(0,1),(3,1),(0,0),", "2 cells expected, one for each agent of the instance, not 3", 3),
+        (17, "1:(1,1),", "2 cells expected, one for each agent of the instance, not 1", 3),
+        (16, "0:(0,0),(3,1),", "agent 1 starts at (0,0), but the instance says (0,1)", 3),
+        (17, "1:(1,1),(1,1),", "agent 2 jumps from (3,1) to (1,1)", 9),
+        (17, "1:(1,1),(4,1),", "(4,1) is off the 4 x 3 map", 9),
+        (17, "1:(1,1),(2,-1),", "(2,-1) is off the 4 x 3 map", 9),
+        (17, "2:(1,1),(2,1),", "time step 2 where 1 was expected", 1),
+        (17, "1 (1,1),(2,1),", "expected a time step", 1),
+        (17, "1:(1,1)(2,1),", "expected ',' between cells", 8),
+        (17, "1:(1,1),(2;1),", "expected a cell (x,y)", 9),
+        (5, "soc 4", "expected a key=value header line or solution=", 1),
+    ],
+)
 def test_refusals_name_line_and_column(tiny, number, line, message, column):
     with pytest.raises(InputError) as err:
         plan_from_lacam(replace_line(GOOD, number, line), tiny, "plan.txt")
@@ -146,8 +155,9 @@ def test_round_trip_json_lacam_plan():
 def test_real_plans_are_valid_under_stay_and_cost_what_the_file_says(path):
     header = dict(line.split("=", 1) for line in path.read_text().split("solution=")[0].split())
     floor, agents = re.match(r"lacam-(.+)-random-1-N(\d+)", path.stem).groups()
-    instance = load_instance(REAL / f"{floor}.map", scen=REAL / f"{floor}-random-1.scen", agents=int(agents),
-                             horizon=int(header["makespan"]))
+    instance = load_instance(
+        REAL / f"{floor}.map", scen=REAL / f"{floor}-random-1.scen", agents=int(agents), horizon=int(header["makespan"])
+    )
     assert instance.at_goal == "stay"
     plan = load_plan(path, instance)
     assert check_plan(instance, plan) == []
@@ -163,14 +173,28 @@ def real_check(*args: str) -> dict:
 
 
 def random_floor(agents: int) -> list[str]:
-    return [str(REAL / "random-32-32-10.map"), "--scen", str(REAL / "random-32-32-10-random-1.scen"),
-            "--agents", str(agents), "--horizon", "60"]
+    return [
+        str(REAL / "random-32-32-10.map"),
+        "--scen",
+        str(REAL / "random-32-32-10-random-1.scen"),
+        "--agents",
+        str(agents),
+        "--horizon",
+        "60",
+    ]
 
 
 def test_cli_checks_the_real_plans():
     assert real_check(*random_floor(10), str(PLANS / "lacam-random-32-32-10-random-1-N10.txt"))["exit"] == 0
-    warehouse = [str(REAL / "warehouse-10-20-10-2-1.map"), "--scen", str(REAL / "warehouse-10-20-10-2-1-random-1.scen"),
-                 "--agents", "5", "--horizon", "180"]
+    warehouse = [
+        str(REAL / "warehouse-10-20-10-2-1.map"),
+        "--scen",
+        str(REAL / "warehouse-10-20-10-2-1-random-1.scen"),
+        "--agents",
+        "5",
+        "--horizon",
+        "180",
+    ]
     assert real_check(*warehouse, str(PLANS / "lacam-warehouse-10-20-10-2-1-random-1-N5.txt"))["exit"] == 0
     result = run_cli("check", *random_floor(5), str(PLANS / "lacam-random-32-32-10-random-1-N10.txt"))
     assert result.returncode == 2 and "N10.txt:1:8: the plan is for 10 agents, the instance has 5" in result.stderr
@@ -193,7 +217,8 @@ def test_cli_catches_a_planted_collision(tmp_path):
     record = real_check(*random_floor(10), str(planted))
     assert record["exit"] == 1
     assert [v for v in record["violations"] if v["constraint"] == "collision"] == [
-        {"constraint": "collision", "agents": [2, 5], "time": 29, "location": 16 * 32 + 7 + 1}]
+        {"constraint": "collision", "agents": [2, 5], "time": 29, "location": 16 * 32 + 7 + 1}
+    ]
 
 
 def test_cli_catches_a_collision_with_an_agent_that_stays_on_its_goal(tmp_path):

@@ -24,8 +24,11 @@ why does agent wait at 8
 
 @pytest_lsp.fixture(config=SERVER)
 async def client(lsp_client: LanguageClient):
-    await lsp_client.initialize_session(types.InitializeParams(capabilities=types.ClientCapabilities(
-        window=types.WindowClientCapabilities(work_done_progress=True))))
+    await lsp_client.initialize_session(
+        types.InitializeParams(
+            capabilities=types.ClientCapabilities(window=types.WindowClientCapabilities(work_done_progress=True))
+        )
+    )
     yield
     await lsp_client.shutdown_session()
 
@@ -33,8 +36,9 @@ async def client(lsp_client: LanguageClient):
 @pytest_lsp.fixture(config=SERVER)
 async def picture_client(lsp_client: LanguageClient):
     """A client that renders Markdown images from file: URIs, as VS Code does, and says so."""
-    await lsp_client.initialize_session(types.InitializeParams(capabilities=types.ClientCapabilities(),
-                                                               initialization_options={"pictures": True}))
+    await lsp_client.initialize_session(
+        types.InitializeParams(capabilities=types.ClientCapabilities(), initialization_options={"pictures": True})
+    )
     yield
     await lsp_client.shutdown_session()
 
@@ -47,16 +51,30 @@ async def test_diagnostics_for_a_bad_line_and_a_hint(client: LanguageClient):
     assert len(errors) == 1
     assert errors[0].range.start == types.Position(line=6, character=15)
     assert "expected an agent id" in errors[0].message
-    client.text_document_did_change(types.DidChangeTextDocumentParams(
-        text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=2),
-        content_changes=[types.TextDocumentContentChangeWholeDocument(
-            text=SCENARIO.replace("why does agent wait at 8\n", "why does agent 7 visit 99\n"))]))
+    client.text_document_did_change(
+        types.DidChangeTextDocumentParams(
+            text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=2),
+            content_changes=[
+                types.TextDocumentContentChangeWholeDocument(
+                    text=SCENARIO.replace("why does agent wait at 8\n", "why does agent 7 visit 99\n")
+                )
+            ],
+        )
+    )
     found = await diagnostics_for(client, uri, lambda ds: any("unknown agent 7" in d.message for d in ds))
     assert any("unknown place 99" in d.message for d in found)
-    client.text_document_did_change(types.DidChangeTextDocumentParams(
-        text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=3),
-        content_changes=[types.TextDocumentContentChangeWholeDocument(
-            text=SCENARIO.replace("why does agent wait at 8\n", "").replace("robot 2 wait at cell 8", "robot 2 wait at cell 7"))]))
+    client.text_document_did_change(
+        types.DidChangeTextDocumentParams(
+            text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=3),
+            content_changes=[
+                types.TextDocumentContentChangeWholeDocument(
+                    text=SCENARIO.replace("why does agent wait at 8\n", "").replace(
+                        "robot 2 wait at cell 8", "robot 2 wait at cell 7"
+                    )
+                )
+            ],
+        )
+    )
     found = await diagnostics_for(client, uri, lambda ds: any(d.severity == types.DiagnosticSeverity.Hint for d in ds))
     hint = next(d for d in found if d.severity == types.DiagnosticSeverity.Hint)
     assert hint.message == "agent 2 never waits at 7 in the current plan" and hint.range.start.line == 3
@@ -65,33 +83,51 @@ async def test_diagnostics_for_a_bad_line_and_a_hint(client: LanguageClient):
 @pytest.mark.asyncio
 async def test_hover_explains_scenario1_and_caches(client: LanguageClient):
     uri = open_doc(client, SCENARIO)
-    hover = await client.text_document_hover_async(types.HoverParams(
-        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=3, character=5)))
+    hover = await client.text_document_hover_async(
+        types.HoverParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=3, character=5)
+        )
+    )
     text = hover.contents.value
     assert text.startswith("**alternative (same)**")
     assert "Actually, agent 2 does not have to wait at 8." in text and "```" in text
     assert "![" not in text  # this client did not ask for pictures
-    second = await client.text_document_hover_async(types.HoverParams(
-        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=4, character=5)))
+    second = await client.text_document_hover_async(
+        types.HoverParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=4, character=5)
+        )
+    )
     assert second.contents.value.startswith("**necessary**")
     assert "collide at 7 at step 1 and at 6 at step 2" in second.contents.value
-    again = await client.text_document_hover_async(types.HoverParams(
-        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=4, character=5)))
+    again = await client.text_document_hover_async(
+        types.HoverParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=4, character=5)
+        )
+    )
     assert again.contents.value == second.contents.value
-    load = await client.text_document_hover_async(types.HoverParams(
-        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=1, character=2)))
+    load = await client.text_document_hover_async(
+        types.HoverParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=1, character=2)
+        )
+    )
     assert "**scenario1**" in load.contents.value and "horizon 4" in load.contents.value
 
 
 @pytest.mark.asyncio
 async def test_completion_offers_keywords_agents_and_places(client: LanguageClient):
     uri = open_doc(client, SCENARIO + "why does agent \n")
-    result = await client.text_document_completion_async(types.CompletionParams(
-        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=7, character=15)))
+    result = await client.text_document_completion_async(
+        types.CompletionParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=7, character=15)
+        )
+    )
     labels = {i.label for i in result.items}
     assert {"1", "2"} <= labels
-    result = await client.text_document_completion_async(types.CompletionParams(
-        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=7, character=4)))
+    result = await client.text_document_completion_async(
+        types.CompletionParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=7, character=4)
+        )
+    )
     assert {i.label for i in result.items} == {"does", "doesn't", "is"}
 
 
@@ -100,8 +136,12 @@ async def test_completion_and_diagnostics_know_the_set_options(client: LanguageC
     uri = open_doc(client, "set \nset at-goal \nset at-goal sit\n", "options.mmq")
 
     async def labels(line: int, character: int) -> set[str]:
-        result = await client.text_document_completion_async(types.CompletionParams(
-            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=line, character=character)))
+        result = await client.text_document_completion_async(
+            types.CompletionParams(
+                text_document=types.TextDocumentIdentifier(uri=uri),
+                position=types.Position(line=line, character=character),
+            )
+        )
         return {i.label for i in result.items}
 
     assert {"at-goal", "time-limit", "keep"} <= await labels(0, 4)
@@ -113,15 +153,20 @@ async def test_completion_and_diagnostics_know_the_set_options(client: LanguageC
 @pytest.mark.asyncio
 async def test_code_lens_and_explain_command(client: LanguageClient):
     uri = open_doc(client, SCENARIO)
-    lenses = await client.text_document_code_lens_async(types.CodeLensParams(
-        text_document=types.TextDocumentIdentifier(uri=uri)))
+    lenses = await client.text_document_code_lens_async(
+        types.CodeLensParams(text_document=types.TextDocumentIdentifier(uri=uri))
+    )
     assert [lens.range.start.line for lens in lenses] == [3, 4, 5]
     assert lenses[0].command.command == "mmapf-ql.explain"
-    record = plain(await client.workspace_execute_command_async(types.ExecuteCommandParams(
-        command="mmapf-ql.explain", arguments=[uri, 3])))
+    record = plain(
+        await client.workspace_execute_command_async(
+            types.ExecuteCommandParams(command="mmapf-ql.explain", arguments=[uri, 3])
+        )
+    )
     assert record["outcome"] == "alternative" and record["type"] == "QW1"
-    lenses = await client.text_document_code_lens_async(types.CodeLensParams(
-        text_document=types.TextDocumentIdentifier(uri=uri)))
+    lenses = await client.text_document_code_lens_async(
+        types.CodeLensParams(text_document=types.TextDocumentIdentifier(uri=uri))
+    )
     assert lenses[0].command.title.startswith("alternative (same)")
 
 
@@ -156,10 +201,15 @@ LONG_SCRIPT = f'load "{LONG_SOLVE}"\nwhy does agent 1 visit 2\n'
 @pytest.mark.asyncio
 async def test_cancel_a_long_solve_and_progress(client: LanguageClient):
     uri = open_doc(client, LONG_SCRIPT, "long.mmq")
-    task = asyncio.ensure_future(client.protocol.send_request_async(
-        types.TEXT_DOCUMENT_HOVER, types.HoverParams(text_document=types.TextDocumentIdentifier(uri=uri),
-                                                     position=types.Position(line=1, character=3)),
-        msg_id="long-hover"))
+    task = asyncio.ensure_future(
+        client.protocol.send_request_async(
+            types.TEXT_DOCUMENT_HOVER,
+            types.HoverParams(
+                text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=1, character=3)
+            ),
+            msg_id="long-hover",
+        )
+    )
     await asyncio.sleep(3.0)
     assert not task.done()  # the proof takes far longer than this
     client.protocol.notify(types.CANCEL_REQUEST, types.CancelParams(id="long-hover"))
@@ -181,10 +231,16 @@ async def test_hover_embeds_the_answers_picture_for_clients_that_ask(picture_cli
     from urllib.parse import unquote, urlparse
 
     uri = open_doc(picture_client, SCENARIO)
-    await picture_client.text_document_hover_async(types.HoverParams(
-        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=3, character=5)))
-    hover = await picture_client.text_document_hover_async(types.HoverParams(
-        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=4, character=5)))
+    await picture_client.text_document_hover_async(
+        types.HoverParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=3, character=5)
+        )
+    )
+    hover = await picture_client.text_document_hover_async(
+        types.HoverParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=4, character=5)
+        )
+    )
     text = hover.contents.value
     assert text.startswith("**necessary**")
     (image,) = re.findall(r"!\[[^\]]*\]\((file://[^)]+\.svg)\)", text)
@@ -195,9 +251,11 @@ async def test_hover_embeds_the_answers_picture_for_clients_that_ask(picture_cli
 
 # ---- reliability: errors are answers, cancels are local ------------------------------------
 
+
 def _hover(client: LanguageClient, uri: str, line: int, msg_id: str | None = None):
-    params = types.HoverParams(text_document=types.TextDocumentIdentifier(uri=uri),
-                               position=types.Position(line=line, character=3))
+    params = types.HoverParams(
+        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=line, character=3)
+    )
     if msg_id is None:
         return client.text_document_hover_async(params)
     return client.protocol.send_request_async(types.TEXT_DOCUMENT_HOVER, params, msg_id=msg_id)
@@ -218,8 +276,9 @@ async def test_closing_one_document_does_not_cancel_another_documents_hover(clie
     uri2 = open_doc(client, f'load "{LONG_SOLVE}"\nset time-limit 4\nwhy does agent 1 visit 2\n', "long2.mmq")
     hover = asyncio.ensure_future(_hover(client, uri2, 2))
     await asyncio.sleep(1.0)
-    client.text_document_did_close(types.DidCloseTextDocumentParams(
-        text_document=types.TextDocumentIdentifier(uri=uri1)))
+    client.text_document_did_close(
+        types.DidCloseTextDocumentParams(text_document=types.TextDocumentIdentifier(uri=uri1))
+    )
     answer = await hover  # not RequestCancelled (-32800)
     assert answer is not None and "agent 1" in answer.contents.value
 
@@ -254,13 +313,19 @@ async def test_a_huge_document_gets_one_diagnostic_and_a_burst_of_edits_one_pars
     await client.wait_for_notification(types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
     found = client.diagnostics[huge]
     assert len(found) == 1 and "MB" in found[0].message
-    completion = await client.text_document_completion_async(types.CompletionParams(
-        text_document=types.TextDocumentIdentifier(uri=huge), position=types.Position(line=0, character=0)))
+    completion = await client.text_document_completion_async(
+        types.CompletionParams(
+            text_document=types.TextDocumentIdentifier(uri=huge), position=types.Position(line=0, character=0)
+        )
+    )
     assert completion is None or isinstance(completion, (list, types.CompletionList))  # answered, not an error
     uri = open_doc(client, SCENARIO, "edits.mmq")
     for version in range(2, 2002):
-        client.text_document_did_change(types.DidChangeTextDocumentParams(
-            text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
-            content_changes=[types.TextDocumentContentChangeWholeDocument(text=SCENARIO + "#" * (version % 7))]))
+        client.text_document_did_change(
+            types.DidChangeTextDocumentParams(
+                text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
+                content_changes=[types.TextDocumentContentChangeWholeDocument(text=SCENARIO + "#" * (version % 7))],
+            )
+        )
     hover = await _hover(client, uri, 3)
     assert hover is not None and "agent 2" in hover.contents.value

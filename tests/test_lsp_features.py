@@ -55,20 +55,27 @@ async def client(lsp_client: LanguageClient):
     def register_capability(params: types.RegistrationParams) -> None:
         lsp_client.registrations += params.registrations
 
-    result = await lsp_client.initialize_session(types.InitializeParams(capabilities=types.ClientCapabilities(
-        window=types.WindowClientCapabilities(work_done_progress=True),
-        workspace=types.WorkspaceClientCapabilities(
-            inlay_hint=types.InlayHintWorkspaceClientCapabilities(refresh_support=True),
-            code_lens=types.CodeLensWorkspaceClientCapabilities(refresh_support=True),
-            did_change_watched_files=types.DidChangeWatchedFilesClientCapabilities(dynamic_registration=True)))))
+    result = await lsp_client.initialize_session(
+        types.InitializeParams(
+            capabilities=types.ClientCapabilities(
+                window=types.WindowClientCapabilities(work_done_progress=True),
+                workspace=types.WorkspaceClientCapabilities(
+                    inlay_hint=types.InlayHintWorkspaceClientCapabilities(refresh_support=True),
+                    code_lens=types.CodeLensWorkspaceClientCapabilities(refresh_support=True),
+                    did_change_watched_files=types.DidChangeWatchedFilesClientCapabilities(dynamic_registration=True),
+                ),
+            )
+        )
+    )
     lsp_client.server_capabilities = result.capabilities
     yield
     await lsp_client.shutdown_session()
 
 
 async def hover(client: LanguageClient, uri: str, line: int) -> str:
-    result = await client.text_document_hover_async(types.HoverParams(
-        text_document=ident(uri), position=types.Position(line=line, character=5)))
+    result = await client.text_document_hover_async(
+        types.HoverParams(text_document=ident(uri), position=types.Position(line=line, character=5))
+    )
     return result.contents.value
 
 
@@ -86,8 +93,11 @@ why does agent wait at 8
 @pytest.mark.asyncio
 async def test_formatting_writes_every_statement_canonically_and_twice_changes_nothing(client: LanguageClient):
     uri = open_doc(client, MESSY, "messy.mmq")
-    edits = await client.text_document_formatting_async(types.DocumentFormattingParams(
-        text_document=ident(uri), options=types.FormattingOptions(tab_size=4, insert_spaces=True)))
+    edits = await client.text_document_formatting_async(
+        types.DocumentFormattingParams(
+            text_document=ident(uri), options=types.FormattingOptions(tab_size=4, insert_spaces=True)
+        )
+    )
     formatted = apply_edits(MESSY, edits)
     assert formatted.splitlines() == [
         "# questions, as people type them",
@@ -98,47 +108,70 @@ async def test_formatting_writes_every_statement_canonically_and_twice_changes_n
         "why does agent wait at 8",  # a line that does not parse is left alone
     ]
     change_doc(client, uri, formatted, 2)
-    again = await client.text_document_formatting_async(types.DocumentFormattingParams(
-        text_document=ident(uri), options=types.FormattingOptions(tab_size=4, insert_spaces=True)))
+    again = await client.text_document_formatting_async(
+        types.DocumentFormattingParams(
+            text_document=ident(uri), options=types.FormattingOptions(tab_size=4, insert_spaces=True)
+        )
+    )
     assert list(again) == []
 
 
 @pytest.mark.asyncio
 async def test_range_formatting_touches_only_the_lines_in_the_range(client: LanguageClient):
     uri = open_doc(client, MESSY, "messy-range.mmq")
-    edits = await client.text_document_range_formatting_async(types.DocumentRangeFormattingParams(
-        text_document=ident(uri), range=types.Range(types.Position(3, 0), types.Position(4, 0)),
-        options=types.FormattingOptions(tab_size=4, insert_spaces=True)))
+    edits = await client.text_document_range_formatting_async(
+        types.DocumentRangeFormattingParams(
+            text_document=ident(uri),
+            range=types.Range(types.Position(3, 0), types.Position(4, 0)),
+            options=types.FormattingOptions(tab_size=4, insert_spaces=True),
+        )
+    )
     assert [(e.range.start.line, e.new_text) for e in edits] == [(3, "why does agent 2 wait at 8")]
 
 
 # ---- code actions ---------------------------------------------------------------------------
 
+
 @pytest.mark.asyncio
 async def test_quick_fixes_for_slips_spelled_numbers_capitals_and_near_names(client: LanguageClient, tmp_path):
     facts = tmp_path / "named.lp"
     facts.write_text(NAMED)
-    text = (f'load "{facts}"\nwhy does agent r1 wait in hall\nwhy does agent r1 wait at hall at 3 for two steps\n'
-            "why does agent r1 visit hall please\nwhy does agent r1 visit Hall\nwhy does agent r1 visit dock_c\n")
+    text = (
+        f'load "{facts}"\nwhy does agent r1 wait in hall\nwhy does agent r1 wait at hall at 3 for two steps\n'
+        "why does agent r1 visit hall please\nwhy does agent r1 visit Hall\nwhy does agent r1 visit dock_c\n"
+    )
     uri = open_doc(client, text, "fixes.mmq", tmp_path)
     found = await diagnostics_for(client, uri, lambda ds: len(ds) == 5)
     fixed = text
     titles = {}
     for diagnostic in found:
-        actions = await client.text_document_code_action_async(types.CodeActionParams(
-            text_document=ident(uri), range=diagnostic.range,
-            context=types.CodeActionContext(diagnostics=[diagnostic], only=[types.CodeActionKind.QuickFix])))
+        actions = await client.text_document_code_action_async(
+            types.CodeActionParams(
+                text_document=ident(uri),
+                range=diagnostic.range,
+                context=types.CodeActionContext(diagnostics=[diagnostic], only=[types.CodeActionKind.QuickFix]),
+            )
+        )
         titles[diagnostic.range.start.line] = [a.title for a in actions]
-        assert all(a.kind == types.CodeActionKind.QuickFix and [d.message for d in a.diagnostics]
-                   == [diagnostic.message] for a in actions)
+        assert all(
+            a.kind == types.CodeActionKind.QuickFix and [d.message for d in a.diagnostics] == [diagnostic.message]
+            for a in actions
+        )
         fixed = apply_edits(fixed, actions[0].edit.changes[uri])
-    assert titles == {1: ["Replace 'in' with 'at'"], 2: ["Replace 'two' with '2'"], 3: ["Remove 'please'"],
-                      4: ["Replace 'Hall' with 'hall'"],
-                      5: ["Replace 'dock_c' with 'dock_b'", "Replace 'dock_c' with 'dock_a'"]}
-    assert fixed.splitlines()[1:] == ["why does agent r1 wait at hall",
-                                      "why does agent r1 wait at hall at 3 for 2 steps",
-                                      "why does agent r1 visit hall", "why does agent r1 visit hall",
-                                      "why does agent r1 visit dock_b"]
+    assert titles == {
+        1: ["Replace 'in' with 'at'"],
+        2: ["Replace 'two' with '2'"],
+        3: ["Remove 'please'"],
+        4: ["Replace 'Hall' with 'hall'"],
+        5: ["Replace 'dock_c' with 'dock_b'", "Replace 'dock_c' with 'dock_a'"],
+    }
+    assert fixed.splitlines()[1:] == [
+        "why does agent r1 wait at hall",
+        "why does agent r1 wait at hall at 3 for 2 steps",
+        "why does agent r1 visit hall",
+        "why does agent r1 visit hall",
+        "why does agent r1 visit dock_b",
+    ]
     change_doc(client, uri, fixed, 2)
     await diagnostics_for(client, uri, lambda ds: not [d for d in ds if d.severity == types.DiagnosticSeverity.Error])
 
@@ -149,20 +182,29 @@ async def test_assume_this_and_accept_the_alternative_insert_their_lines(client:
     uri = open_doc(client, text, "refactor.mmq")
 
     async def refactorings(line: int) -> list[types.CodeAction]:
-        return await client.text_document_code_action_async(types.CodeActionParams(
-            text_document=ident(uri), range=types.Range(types.Position(line, 0), types.Position(line, 0)),
-            context=types.CodeActionContext(diagnostics=[], only=[types.CodeActionKind.Refactor])))
+        return await client.text_document_code_action_async(
+            types.CodeActionParams(
+                text_document=ident(uri),
+                range=types.Range(types.Position(line, 0), types.Position(line, 0)),
+                context=types.CodeActionContext(diagnostics=[], only=[types.CodeActionKind.Refactor]),
+            )
+        )
 
     before = await refactorings(4)  # not answered yet: whether an alternative exists is not known
     assert [a.title for a in before] == ["Assume this: keep 'not wait at 8'"]
     assert apply_edits(text, before[0].edit.changes[uri]).splitlines()[5] == "assume why does agent 2 wait at 8"
     assert (await hover(client, uri, 4)).startswith("**alternative (same)**")
     after = await refactorings(4)
-    assert [a.title for a in after] == ["Assume this: keep 'not wait at 8'",
-                                        "Accept the alternative: make it the current plan"]
+    assert [a.title for a in after] == [
+        "Assume this: keep 'not wait at 8'",
+        "Accept the alternative: make it the current plan",
+    ]
     accepted = apply_edits(text, after[1].edit.changes[uri])
-    assert accepted.splitlines()[4:7] == ["why does robot 2 wait at cell 8?", "accept",
-                                          "why does robot 1 wait at cell 11?"]
+    assert accepted.splitlines()[4:7] == [
+        "why does robot 2 wait at cell 8?",
+        "accept",
+        "why does robot 1 wait at cell 11?",
+    ]
     state = await request(client, "mmapf/state", {"uri": uri, "line": 4})
     assert state["assumptions"] == []  # keep off: nothing was kept by asking
     change_doc(client, uri, accepted, 2)
@@ -172,14 +214,16 @@ async def test_assume_this_and_accept_the_alternative_insert_their_lines(client:
 
 # ---- inlay hints ----------------------------------------------------------------------------
 
+
 @pytest.mark.asyncio
 async def test_inlay_hints_show_known_outcomes_and_never_solve(client: LanguageClient):
     uri = open_doc(client, SCENARIO, "hints.mmq")
     whole = types.Range(types.Position(0, 0), types.Position(10, 0))
 
     async def hints() -> list[tuple[int, str]]:
-        found = await client.text_document_inlay_hint_async(types.InlayHintParams(text_document=ident(uri),
-                                                                                  range=whole))
+        found = await client.text_document_inlay_hint_async(
+            types.InlayHintParams(text_document=ident(uri), range=whole)
+        )
         return [(h.position.line, h.label) for h in found]
 
     assert await hints() == []  # nothing answered, nothing solved
@@ -190,21 +234,28 @@ async def test_inlay_hints_show_known_outcomes_and_never_solve(client: LanguageC
     assert await hints() == [(3, "→ alternative, same")]
     await hover(client, uri, 4)
     assert await hints() == [(3, "→ alternative, same"), (4, "→ necessary: collision at 7 at step 1")]
-    (hint, _) = await client.text_document_inlay_hint_async(types.InlayHintParams(text_document=ident(uri),
-                                                                                 range=whole))
+    (hint, _) = await client.text_document_inlay_hint_async(
+        types.InlayHintParams(text_document=ident(uri), range=whole)
+    )
     assert hint.position.character == len("why does robot 2 wait at cell 8?")
 
 
 @pytest.mark.asyncio
 async def test_hints_and_lenses_do_not_wait_for_a_running_solve(client: LanguageClient):
     uri = open_doc(client, f'load "{LONG_SOLVE}"\nwhy does agent 1 visit 2\n', "busy.mmq")
-    solving = asyncio.ensure_future(client.protocol.send_request_async(types.TEXT_DOCUMENT_HOVER, types.HoverParams(
-        text_document=ident(uri), position=types.Position(line=1, character=3)), msg_id="busy-hover"))
+    solving = asyncio.ensure_future(
+        client.protocol.send_request_async(
+            types.TEXT_DOCUMENT_HOVER,
+            types.HoverParams(text_document=ident(uri), position=types.Position(line=1, character=3)),
+            msg_id="busy-hover",
+        )
+    )
     await asyncio.sleep(2.0)
     loop = asyncio.get_running_loop()
     started = loop.time()
-    hints = await client.text_document_inlay_hint_async(types.InlayHintParams(
-        text_document=ident(uri), range=types.Range(types.Position(0, 0), types.Position(5, 0))))
+    hints = await client.text_document_inlay_hint_async(
+        types.InlayHintParams(text_document=ident(uri), range=types.Range(types.Position(0, 0), types.Position(5, 0)))
+    )
     lenses = await client.text_document_code_lens_async(types.CodeLensParams(text_document=ident(uri)))
     assert loop.time() - started < 2 and not solving.done()  # the proof takes a minute
     assert list(hints) == [] and [lens.command.title for lens in lenses] == ["Explain"]
@@ -215,9 +266,11 @@ async def test_hints_and_lenses_do_not_wait_for_a_running_solve(client: Language
 
 # ---- go to definition and document links -----------------------------------------------------
 
+
 async def definition(client: LanguageClient, uri: str, line: int, character: int) -> types.Location:
-    return await client.text_document_definition_async(types.DefinitionParams(
-        text_document=ident(uri), position=types.Position(line, character)))
+    return await client.text_document_definition_async(
+        types.DefinitionParams(text_document=ident(uri), position=types.Position(line, character))
+    )
 
 
 def at(location: types.Location) -> tuple[str, int, int]:
@@ -250,26 +303,39 @@ async def test_names_lead_to_their_definitions_in_toml_facts_and_benchmark_files
     assert map_lines[cell.range.start.line - 2] == "map"
     links = await client.text_document_document_link_async(types.DocumentLinkParams(text_document=ident(uri)))
     assert [(link.range.start.line, Path(link.target.removeprefix("file://")).name) for link in links] == [
-        (1, "scenario1.toml"), (2, "scenario1-plan1.json")]
+        (1, "scenario1.toml"),
+        (2, "scenario1-plan1.json"),
+    ]
     assert links[0].range.start.character == len("load ")
 
 
 # ---- the outline ----------------------------------------------------------------------------
 
+
 @pytest.mark.asyncio
 async def test_the_outline_lists_each_load_with_its_questions(client: LanguageClient):
-    text = SCENARIO + (f'assume why does agent 1 visit 6\nload "{EXAMPLES / "m1.toml"}"\n'
-                       "why does agent 1 charge at time 3\n")
+    text = SCENARIO + (
+        f'assume why does agent 1 visit 6\nload "{EXAMPLES / "m1.toml"}"\nwhy does agent 1 charge at time 3\n'
+    )
     uri = open_doc(client, text, "outline.mmq")
     symbols = await client.text_document_document_symbol_async(types.DocumentSymbolParams(text_document=ident(uri)))
     outline = [(s.name.rsplit("/", 1)[-1], [c.name for c in s.children]) for s in symbols]
-    assert outline == [('scenario1.toml"', ["QW1 why does agent 2 wait at 8", "QW1 why does agent 1 wait at 11",
-                                            "QP2 assume why does agent 1 visit 6"]),
-                       ('m1.toml"', ["QC2 why does agent 1 charge at time 3"])]
+    assert outline == [
+        (
+            'scenario1.toml"',
+            [
+                "QW1 why does agent 2 wait at 8",
+                "QW1 why does agent 1 wait at 11",
+                "QP2 assume why does agent 1 visit 6",
+            ],
+        ),
+        ('m1.toml"', ["QC2 why does agent 1 charge at time 3"]),
+    ]
     assert symbols[0].range.end.line == 5 and symbols[1].range.start.line == 6
 
 
 # ---- instance and plan files ----------------------------------------------------------------
+
 
 @pytest.mark.asyncio
 async def test_errors_in_instance_and_plan_files_are_published_on_those_files(client: LanguageClient, tmp_path):
@@ -291,15 +357,23 @@ async def test_errors_in_instance_and_plan_files_are_published_on_those_files(cl
     assert script[0].range.start.line == 0 and "floor.toml:7:11" in script[0].message
 
     floor.write_text(good)  # fixed on disk: the watcher says so
-    client.workspace_did_change_watched_files(types.DidChangeWatchedFilesParams(
-        changes=[types.FileEvent(uri=floor.as_uri(), type=types.FileChangeType.Changed)]))
+    client.workspace_did_change_watched_files(
+        types.DidChangeWatchedFilesParams(
+            changes=[types.FileEvent(uri=floor.as_uri(), type=types.FileChangeType.Changed)]
+        )
+    )
     await diagnostics_for(client, floor.as_uri(), lambda ds: not ds)
     (bad_plan,) = await diagnostics_for(client, plan.as_uri())
     assert bad_plan.range.start.line == 0 and "invalid JSON" in bad_plan.message
 
     plan.write_text(json.dumps({"plan": {"1": [11, 7, 6, 5], "2": [8, 8, 7, 6, 2]}}))  # saved in the editor
-    client.text_document_did_open(types.DidOpenTextDocumentParams(text_document=types.TextDocumentItem(
-        uri=plan.as_uri(), language_id="json", version=1, text=plan.read_text())))
+    client.text_document_did_open(
+        types.DidOpenTextDocumentParams(
+            text_document=types.TextDocumentItem(
+                uri=plan.as_uri(), language_id="json", version=1, text=plan.read_text()
+            )
+        )
+    )
     client.text_document_did_save(types.DidSaveTextDocumentParams(text_document=ident(plan.as_uri())))
     await diagnostics_for(client, plan.as_uri(), lambda ds: not ds)
     await diagnostics_for(client, uri, lambda ds: not [d for d in ds if d.severity == types.DiagnosticSeverity.Error])
@@ -317,9 +391,11 @@ async def test_diagnostics_carry_the_document_version(client: LanguageClient):
 
 # ---- showPlan ---------------------------------------------------------------------------------
 
+
 async def show_plan(client: LanguageClient, uri: str, line: int | None) -> dict:
-    result = await client.workspace_execute_command_async(types.ExecuteCommandParams(
-        command="mmapf-ql.showPlan", arguments=[{"uri": uri, "line": line}]))
+    result = await client.workspace_execute_command_async(
+        types.ExecuteCommandParams(command="mmapf-ql.showPlan", arguments=[{"uri": uri, "line": line}])
+    )
     return plain(result)
 
 

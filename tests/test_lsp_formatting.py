@@ -10,14 +10,14 @@ from conftest import EXAMPLES, run_cli
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.formatting import format_script
 
-MESSY = '''# a comment line
+MESSY = """# a comment line
 
 LOAD "scenario1.toml"   # the floor
   Why does Robot 2 wait at cell 8?
 why does agent 1 visit location 9 at time step 3 # where
 set time-limit 10.0
 assume WHY DOESN'T agent 2 charge less than 2 times
-'''
+"""
 
 
 def statements(text: str) -> list:
@@ -31,8 +31,10 @@ def test_formatting_keeps_meaning_comments_and_blank_lines_and_is_idempotent(scr
     assert once.errors == ()
     assert statements(once.text) == statements(text)  # the same statements on the same lines
     lines, formatted = text.splitlines(), once.text.splitlines()
+
     def kept(text_lines: list[str]) -> list[str]:
         return [line for line in text_lines if line.lstrip().startswith("#") or not line.strip()]
+
     assert kept(formatted) == kept(lines)
     assert format_script(once.text).text == once.text
 

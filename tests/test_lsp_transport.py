@@ -30,10 +30,22 @@ def read_frame(stream) -> dict:
 
 @pytest.fixture
 def server():
-    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "serve"], stdin=subprocess.PIPE,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    proc.stdin.write(frame({"jsonrpc": "2.0", "id": 1, "method": "initialize",
-                            "params": {"processId": None, "rootUri": None, "capabilities": {}}}))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mmapf_ql", "serve"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    proc.stdin.write(
+        frame(
+            {
+                "jsonrpc": "2.0",
+                "id": 1,
+                "method": "initialize",
+                "params": {"processId": None, "rootUri": None, "capabilities": {}},
+            }
+        )
+    )
     proc.stdin.flush()
     assert read_frame(proc.stdout)["result"]["serverInfo"]["name"] == "mmapf-ql"
     yield proc
@@ -53,8 +65,9 @@ def responses_until(proc, wanted_id) -> list[dict]:
 
 
 def test_malformed_json_gets_a_parse_error(server):
-    server.stdin.write(frame(b'{"jsonrpc": "2.0", "id": 2, "method": ') + frame(
-        {"jsonrpc": "2.0", "id": 3, "method": "shutdown"}))
+    server.stdin.write(
+        frame(b'{"jsonrpc": "2.0", "id": 2, "method": ') + frame({"jsonrpc": "2.0", "id": 3, "method": "shutdown"})
+    )
     server.stdin.flush()
     got = responses_until(server, 3)
     assert got[0]["id"] is None and got[0]["error"]["code"] == -32700
@@ -90,15 +103,29 @@ def test_unknown_method_and_exit(server):
 
 SCHEMA_BREAKERS = [
     {"jsonrpc": "2.0", "id": 10, "method": "textDocument/hover", "params": {}},
-    {"jsonrpc": "2.0", "id": 11, "method": "textDocument/hover",
-     "params": {"textDocument": {"uri": "file:///x.mmq"}, "position": {"line": -1, "character": 0}}},
-    {"jsonrpc": "2.0", "id": 12, "method": "textDocument/hover",
-     "params": {"textDocument": {"uri": "file:///x.mmq"}, "position": {"line": 0, "character": 2 ** 31}}},
+    {
+        "jsonrpc": "2.0",
+        "id": 11,
+        "method": "textDocument/hover",
+        "params": {"textDocument": {"uri": "file:///x.mmq"}, "position": {"line": -1, "character": 0}},
+    },
+    {
+        "jsonrpc": "2.0",
+        "id": 12,
+        "method": "textDocument/hover",
+        "params": {"textDocument": {"uri": "file:///x.mmq"}, "position": {"line": 0, "character": 2**31}},
+    },
     {"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {}},
-    {"jsonrpc": "2.0", "method": "textDocument/didChange",
-     "params": {"textDocument": {"uri": "file:///x.mmq", "version": 2},
-                "contentChanges": [{"range": {"start": {"line": -3, "character": 0},
-                                              "end": {"line": 0, "character": 0}}, "text": "x"}]}},
+    {
+        "jsonrpc": "2.0",
+        "method": "textDocument/didChange",
+        "params": {
+            "textDocument": {"uri": "file:///x.mmq", "version": 2},
+            "contentChanges": [
+                {"range": {"start": {"line": -3, "character": 0}, "end": {"line": 0, "character": 0}}, "text": "x"}
+            ],
+        },
+    },
     {"jsonrpc": "2.0", "id": 13, "method": "initialize", "params": {}},
     {"jsonrpc": "2.0", "id": 14, "method": 7, "params": {}},
     {"jsonrpc": "2.0", "id": 15},
@@ -126,13 +153,20 @@ def test_messages_that_break_the_schema_are_answered_and_the_server_goes_on(serv
 
 # ---- TCP: a token, or nothing --------------------------------------------------------------
 
+
 @pytest.fixture
 def tcp_server(tmp_path):
     import os
     import re
+
     env = {**os.environ, "MMAPF_QL_TOKEN": "s3cret-token"}
-    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "serve", "--tcp", "127.0.0.1:0"], env=env,
-                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mmapf_ql", "serve", "--tcp", "127.0.0.1:0"],
+        env=env,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     line = proc.stderr.readline().decode()
     port = int(re.search(r"127\.0\.0\.1:(\d+)", line).group(1))
     yield port
@@ -142,12 +176,17 @@ def tcp_server(tmp_path):
 
 def _initialize(token=None) -> dict:
     options = {"token": token} if token is not None else None
-    return {"jsonrpc": "2.0", "id": 1, "method": "initialize",
-            "params": {"processId": None, "rootUri": None, "capabilities": {}, "initializationOptions": options}}
+    return {
+        "jsonrpc": "2.0",
+        "id": 1,
+        "method": "initialize",
+        "params": {"processId": None, "rootUri": None, "capabilities": {}, "initializationOptions": options},
+    }
 
 
 def test_tcp_clients_must_send_the_token(tcp_server):
     import socket
+
     for message in (_initialize(), _initialize("wrong"), {"jsonrpc": "2.0", "id": 1, "method": "shutdown"}):
         with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:
             conn.sendall(frame(message))
@@ -162,6 +201,7 @@ def test_tcp_clients_must_send_the_token(tcp_server):
 
 def test_tcp_refuses_a_first_message_that_is_not_json(tcp_server):
     import socket
+
     for junk in (frame(b"{not json"), frame(b"[1, 2]"), frame(b'{"method": 5}')):
         with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:
             conn.sendall(junk)

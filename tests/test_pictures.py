@@ -52,7 +52,7 @@ def rasterise(svg: str, tmp_path: Path):
 
 
 def hex_rgb(colour: str) -> tuple[int, int, int]:
-    return tuple(int(colour[i:i + 2], 16) for i in (1, 3, 5))
+    return tuple(int(colour[i : i + 2], 16) for i in (1, 3, 5))
 
 
 def near(pixel, colour: str, tolerance: int = 40) -> bool:
@@ -60,6 +60,7 @@ def near(pixel, colour: str, tolerance: int = 40) -> bool:
 
 
 # ---- what the SVG carries -----------------------------------------------------------------
+
 
 def test_plan_picture_has_the_floor_one_path_per_agent_and_the_marks():
     instance, plan = load_instance(example("m1.toml")), load_plan(example("m1-plan.json"))
@@ -84,7 +85,9 @@ def test_counterfactual_picture_marks_each_violation():
     assert len(marks) == len(expected) == 5
     first = marks[:2]
     assert [(m.get("data-constraint"), m.get("data-location"), m.get("data-time")) for m in first] == [
-        ("collision", "7", "1"), ("collision", "6", "2")]
+        ("collision", "7", "1"),
+        ("collision", "6", "2"),
+    ]
     assert "agents 1 and 2 would collide at 7 at step 1" in first[0].find(f"{SVG}title").text
     captions = [p.find(f"{SVG}text").text for p in elements(fig.svg, "panel")]
     assert captions[:2] == ["Current plan", "Counterfactual (current-plan)"]
@@ -93,7 +96,8 @@ def test_counterfactual_picture_marks_each_violation():
 def test_alternative_picture_halos_what_differs_from_the_current_plan():
     instance = load_instance(example("scenario1.toml"))
     answer = Session(instance, load_plan(example("scenario1-plan1.json"))).explain(
-        parse_query("why does robot 2 wait at cell 8"))
+        parse_query("why does robot 2 wait at cell 8")
+    )
     fig = answer_svg(instance, answer)
     current, alternative = elements(fig.svg, "panel")
     assert not elements(ET.tostring(current, encoding="unicode"), "difference")
@@ -105,11 +109,13 @@ def test_alternative_picture_halos_what_differs_from_the_current_plan():
 
 def test_graph_without_coordinates_gets_a_layered_layout(tmp_path):
     facts = tmp_path / "dock.lp"
-    facts.write_text("vertex(dock). vertex(hall). vertex(aisle). vertex(shelf). vertex(side).\n"
-                     "edge(dock,hall). edge(hall,dock). edge(hall,aisle). edge(aisle,hall).\n"
-                     "mode(hall,aisle,s). mode(aisle,hall,s).\n"
-                     "edge(aisle,shelf). edge(shelf,aisle). edge(hall,side). edge(side,hall).\n"
-                     "agent(r1). init(r1,dock). goal(r1,shelf). init_battery(r1,9).\n#const t=8.\n#const b=9.\n")
+    facts.write_text(
+        "vertex(dock). vertex(hall). vertex(aisle). vertex(shelf). vertex(side).\n"
+        "edge(dock,hall). edge(hall,dock). edge(hall,aisle). edge(aisle,hall).\n"
+        "mode(hall,aisle,s). mode(aisle,hall,s).\n"
+        "edge(aisle,shelf). edge(shelf,aisle). edge(hall,side). edge(side,hall).\n"
+        "agent(r1). init(r1,dock). goal(r1,shelf). init_battery(r1,9).\n#const t=8.\n#const b=9.\n"
+    )
     instance = load_facts(facts)
     layout = layout_of(instance)
     assert not layout.grid and set(layout.points) == set(instance.vertices)
@@ -138,6 +144,7 @@ def test_intransit_is_drawn_halfway_along_the_slow_edge():
 
 
 # ---- what a renderer paints ---------------------------------------------------------------
+
 
 def test_rendered_floor_is_dark_on_obstacles_and_yellow_on_charging_stations(tmp_path):
     instance, plan = load_instance(example("m1.toml")), load_plan(example("m1-plan.json"))
@@ -169,14 +176,16 @@ def test_rendered_counterfactual_circles_the_collision_cell_at_its_step(tmp_path
 
 # ---- the command line ---------------------------------------------------------------------
 
+
 def test_render_writes_svg_and_animated_html(tmp_path):
     out = tmp_path / "m1.svg"
     done = run_cli("render", str(example("m1.toml")), "--plan", str(example("m1-plan.json")), "-o", str(out))
     assert done.returncode == 0, done.stderr
     assert len(elements(out.read_text(), "agent-path")) == 2
     page = tmp_path / "m1.html"
-    done = run_cli("render", str(example("m1.toml")), "--plan", str(example("m1-plan.json")), "--animate",
-                   "-o", str(page))
+    done = run_cli(
+        "render", str(example("m1.toml")), "--plan", str(example("m1-plan.json")), "--animate", "-o", str(page)
+    )
     assert done.returncode == 0, done.stderr
     html = page.read_text()
     assert 'type="range"' in html and "<svg" in html
@@ -210,8 +219,17 @@ def test_run_and_explain_write_a_picture_per_answer(tmp_path, daemon):
     assert done.returncode == 0, done.stderr
     assert sorted(p.name for p in connected.iterdir()) == written
     explained = tmp_path / "explained"
-    done = run_cli("explain", str(example("scenario1.toml")), "--plan", str(example("scenario1-plan1.json")),
-                   "-q", "why does robot 2 wait at cell 8", "--svg", str(explained), "--json")
+    done = run_cli(
+        "explain",
+        str(example("scenario1.toml")),
+        "--plan",
+        str(example("scenario1-plan1.json")),
+        "-q",
+        "why does robot 2 wait at cell 8",
+        "--svg",
+        str(explained),
+        "--json",
+    )
     assert done.returncode == 0, done.stderr
     (picture,) = explained.iterdir()
     assert picture.name == "query1-qw1.svg" and len(elements(picture.read_text(), "panel")) == 2
@@ -221,14 +239,20 @@ def test_run_and_explain_write_a_picture_per_answer(tmp_path, daemon):
 
 # ---- the animated view in a real browser ---------------------------------------------------
 
+
 def test_animation_moves_the_agents_when_the_slider_moves(tmp_path, chromium):
     instance, plan = load_instance(example("m1.toml")), load_plan(example("m1-plan.json"))
     page = tmp_path / "m1.html"
-    assert run_cli("render", str(example("m1.toml")), "--plan", str(example("m1-plan.json")), "--animate",
-                   "-o", str(page)).returncode == 0
+    assert (
+        run_cli(
+            "render", str(example("m1.toml")), "--plan", str(example("m1-plan.json")), "--animate", "-o", str(page)
+        ).returncode
+        == 0
+    )
     chromium.open(page.as_uri())
-    body = chromium.evaluate("(() => {"
-                             " const m = document.querySelector('.moving').getScreenCTM(); return [m.e, m.f]; })()")
+    body = chromium.evaluate(
+        "(() => { const m = document.querySelector('.moving').getScreenCTM(); return [m.e, m.f]; })()"
+    )
     step = 3
     positions = frames(plan_svg(instance, plan).panels[0], plan)
 

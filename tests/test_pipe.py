@@ -61,8 +61,10 @@ def test_two_clients_have_their_own_sessions(daemon):
     def ask(name, client, text):
         results[name] = client.call("line", {"line": 3, "text": text})
 
-    threads = [threading.Thread(target=ask, args=("a", a, "why does agent 2 wait at 8")),
-               threading.Thread(target=ask, args=("b", b, "why does agent 1 visit 6"))]
+    threads = [
+        threading.Thread(target=ask, args=("a", a, "why does agent 2 wait at 8")),
+        threading.Thread(target=ask, args=("b", b, "why does agent 1 visit 6")),
+    ]
     for t in threads:
         t.start()
     for t in threads:
@@ -90,11 +92,15 @@ def _read_all(sock) -> list:
         decoder.feed(data)
 
 
-@pytest.mark.parametrize("payload", [
-    b"\xc1\xc1\xc1 not msgpack",
-    msgpack.packb([0, 1, "line", {"text": "x" * (2 << 20)}]),
-    msgpack.packb({"not": "a request"}),
-], ids=["garbage", "oversized", "not-a-request"])
+@pytest.mark.parametrize(
+    "payload",
+    [
+        b"\xc1\xc1\xc1 not msgpack",
+        msgpack.packb([0, 1, "line", {"text": "x" * (2 << 20)}]),
+        msgpack.packb({"not": "a request"}),
+    ],
+    ids=["garbage", "oversized", "not-a-request"],
+)
 def test_bad_frames_close_only_that_connection(daemon, payload):
     good = DaemonClient(daemon)
     good.call("open", {"base": str(EXAMPLES), "file": "g.mmq", "options": {}})

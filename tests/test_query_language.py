@@ -89,7 +89,8 @@ def test_canonical_round_trip(text, expected):
 
 def test_every_type_is_covered():
     assert {q.type for _, q in TABLE} == {f"QW{i}" for i in range(1, 5)} | {f"QC{i}" for i in range(1, 5)} | {
-        f"QP{i}" for i in range(1, 6)} | {"QU"}
+        f"QP{i}" for i in range(1, 6)
+    } | {"QU"}
 
 
 def test_spans():
@@ -101,7 +102,9 @@ COMMANDS = [
     ('load "warehouses/m1.toml"', Load("warehouses/m1.toml")),
     ('plan "plan1.json"', UsePlan("plan1.json")),
     ("assume why does agent 2 wait at 8", Assume(Q("QW1", 2, 8))),
-    ("accept", Accept()), ("UNDO", Undo()), ("show plan", Show("plan")),
+    ("accept", Accept()),
+    ("UNDO", Undo()),
+    ("show plan", Show("plan")),
     ("show assumptions", Show("assumptions")),
     ("set time-limit 10", SetOption("time-limit", 10.0)),
     ("set objective makespan", SetOption("objective", "makespan")),
@@ -165,6 +168,7 @@ def test_semantic_errors_suggest_names():
 
 # ---- generated sentences -------------------------------------------------------------------
 
+
 def _explicit():
     """Every terminal with a space after it (the generator may otherwise glue tokens together),
     keywords in random case, names from a small pool (CONST's keyword guard is a lookahead)."""
@@ -210,9 +214,34 @@ def test_junk_raises_only_our_syntax_error(text):
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.lists(st.sampled_from(["why", "does", "agent", "2", "wait", "at", "8", "not", "for", "less",
-                                 "than", "steps", "time", "visit", "move", "from", "to", "charge", "?"]),
-                max_size=14))
+@given(
+    st.lists(
+        st.sampled_from(
+            [
+                "why",
+                "does",
+                "agent",
+                "2",
+                "wait",
+                "at",
+                "8",
+                "not",
+                "for",
+                "less",
+                "than",
+                "steps",
+                "time",
+                "visit",
+                "move",
+                "from",
+                "to",
+                "charge",
+                "?",
+            ]
+        ),
+        max_size=14,
+    )
+)
 def test_word_salad_raises_only_our_syntax_error(words):
     try:
         parse_statement(" ".join(words))
@@ -221,6 +250,7 @@ def test_word_salad_raises_only_our_syntax_error(words):
 
 
 # ---- the CLI -------------------------------------------------------------------------------
+
 
 def test_cli_parse(write):
     script = write("s.mmq", 'load "m1.toml"\nWhy does Robot 2 wait at cell 8?\nwhy does agent wait at 8\n')
@@ -237,5 +267,8 @@ def test_cli_parse(write):
 
 def _named():
     from mmapf_ql.formats.asp_facts import parse_facts
-    return parse_facts("#const t=3. #const b=5. vertex(dock_a;aisle). edge(dock_a,aisle). agent(2). "
-                       "init(2,dock_a). goal(2,aisle).".replace("vertex(dock_a;aisle).", "vertex(dock_a). vertex(aisle)."))
+
+    return parse_facts(
+        "#const t=3. #const b=5. vertex(dock_a;aisle). edge(dock_a,aisle). agent(2). "
+        "init(2,dock_a). goal(2,aisle).".replace("vertex(dock_a;aisle).", "vertex(dock_a). vertex(aisle).")
+    )

@@ -51,8 +51,15 @@ def test_relaxed_optimum_is_the_plain_encodings(m1, text, relaxed):
     assert fast.violations
 
 
-@pytest.mark.parametrize("text", ["why does agent 1 visit 12", "why does agent 2 wait at 30",
-                                  "why does agent 1 move from 25 to 26", "why does agent 2 visit 6"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "why does agent 1 visit 12",
+        "why does agent 2 wait at 30",
+        "why does agent 1 move from 25 to 26",
+        "why does agent 2 visit 6",
+    ],
+)
 def test_hard_optimum_is_the_plain_encodings(m1, text):
     active = [query_part(text)]
     fast = GroundedProgram(m1, ProgramKey()).solve(active)
@@ -85,8 +92,9 @@ def test_battery_reach_across_obstacles():
     assert 1 in battery_reach(m3, robot, stations, crossings=2)  # straight through 26 and 25
 
 
-@pytest.mark.parametrize("relaxed", [frozenset({"battery", "goal", "obstacle", "waypoint"}), frozenset({"battery"}),
-                                     frozenset({"goal"})])
+@pytest.mark.parametrize(
+    "relaxed", [frozenset({"battery", "goal", "obstacle", "waypoint"}), frozenset({"battery"}), frozenset({"goal"})]
+)
 def test_a_station_it_cannot_do_without(corridor, relaxed):
     active = [query_part("why does agent 1 charge at 5")]
     for pruning in (True, False):

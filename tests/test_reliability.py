@@ -41,12 +41,14 @@ def main(*argv: str) -> tuple[int, str]:
 
 # ---- state that survives -------------------------------------------------------------------
 
+
 def test_a_write_that_fails_leaves_the_previous_file(tmp_path, monkeypatch):
     target = tmp_path / "state.msgpack"
     target.write_bytes(b"the previous good snapshot")
 
     def full_disk(fd):
         raise OSError(28, "No space left on device")
+
     monkeypatch.setattr(os, "fsync", full_disk)
     with pytest.raises(InputError, match="No space left"):
         write_atomic(target, b"x" * 100_000)
@@ -55,6 +57,7 @@ def test_a_write_that_fails_leaves_the_previous_file(tmp_path, monkeypatch):
 
     def killed(fd):
         raise KeyboardInterrupt
+
     monkeypatch.setattr(os, "fsync", killed)
     with pytest.raises(KeyboardInterrupt):
         write_atomic(target, b"y" * 100_000)
@@ -68,8 +71,12 @@ def test_run_save_killed_mid_write_keeps_the_previous_snapshot(tmp_path):
     assert run_cli("run", "-", "--save", str(state), stdin=script).returncode == 0
     good = state.read_bytes()
     for delay in (0.3, 0.6, 0.9):
-        proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "run", "-", "--save", str(state)],
-                                stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "mmapf_ql", "run", "-", "--save", str(state)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         proc.stdin.write(script.encode())
         proc.stdin.close()
         time.sleep(delay)
@@ -84,16 +91,19 @@ def _session_state() -> dict:
     return msgpack.unpackb(snapshot.dumps(session))
 
 
-@pytest.mark.parametrize("edit", [
-    lambda s: s["current_plan"]["plan"].__setitem__("1", [11, 999, 1000]),  # a jump off the floor
-    lambda s: s["steps"].append(["why does agent 99 wait at 8", None]),     # a kept step for agent 99
-    lambda s: s["options"].__setitem__("weights", [[c, -5, p] for c, _, p in s["options"]["weights"]]),
-    lambda s: s["options"].__setitem__("weights", [[c, w, 0] for c, w, _ in s["options"]["weights"]]),
-    lambda s: s["options"].__setitem__("time_limit", -1),
-    lambda s: s["options"].__setitem__("ties", 10 ** 18),
-    lambda s: s["options"].__setitem__("threads", 10_000),
-    lambda s: s.__setitem__("instance", 5),
-])
+@pytest.mark.parametrize(
+    "edit",
+    [
+        lambda s: s["current_plan"]["plan"].__setitem__("1", [11, 999, 1000]),  # a jump off the floor
+        lambda s: s["steps"].append(["why does agent 99 wait at 8", None]),  # a kept step for agent 99
+        lambda s: s["options"].__setitem__("weights", [[c, -5, p] for c, _, p in s["options"]["weights"]]),
+        lambda s: s["options"].__setitem__("weights", [[c, w, 0] for c, w, _ in s["options"]["weights"]]),
+        lambda s: s["options"].__setitem__("time_limit", -1),
+        lambda s: s["options"].__setitem__("ties", 10**18),
+        lambda s: s["options"].__setitem__("threads", 10_000),
+        lambda s: s.__setitem__("instance", 5),
+    ],
+)
 def test_an_edited_snapshot_is_refused(edit):
     state = _session_state()
     edit(state)
@@ -103,9 +113,9 @@ def test_an_edited_snapshot_is_refused(edit):
 
 # ---- sockets -------------------------------------------------------------------------------
 
+
 def _start_daemon(path: Path) -> subprocess.Popen:
-    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)],
-                            stderr=subprocess.PIPE)
+    proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql", "daemon", "--socket", str(path)], stderr=subprocess.PIPE)
     assert b"listening" in proc.stderr.readline()
     return proc
 
@@ -125,8 +135,14 @@ def test_a_second_daemon_leaves_the_live_socket_alone_and_sigterm_removes_it(tmp
 
 def test_daemon_options_are_validated(daemon):
     client = DaemonClient(daemon)
-    for options in ({"objective": "../../etc/passwd"}, {"ties": "abc"}, {"keep": "no"}, {"threads": -3},
-                    {"memory_limit": 0}, {"nonsense": 1}):
+    for options in (
+        {"objective": "../../etc/passwd"},
+        {"ties": "abc"},
+        {"keep": "no"},
+        {"threads": -3},
+        {"memory_limit": 0},
+        {"nonsense": 1},
+    ):
         with pytest.raises(InputError) as caught:
             client.call("open", {"base": ".", "options": options})
         assert "Traceback" not in str(caught.value) and "site-packages" not in str(caught.value)
@@ -161,6 +177,7 @@ def test_a_client_that_hangs_up_stops_its_solve_and_no_one_elses(daemon):
 
 # ---- cancellation is local -----------------------------------------------------------------
 
+
 def test_one_sessions_interrupt_does_not_stop_another_sessions_solve():
     pool = ProgramPool()
     instance = load_instance(LONG_SOLVE)
@@ -194,33 +211,40 @@ def test_grounding_does_not_hold_the_pool_lock():
 
 # ---- numbers and sizes ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("text, message", [
-    ('vertex(1..1000000000).', "too long"),
-    ('vertex(4294967298).', "larger than"),
-    ('vertex(intransit).', "reserved"),
-    ('#const t=2147483647.', "horizon"),
-    ('init_battery(1,"x").', "the battery is a number"),
-])
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("vertex(1..1000000000).", "too long"),
+        ("vertex(4294967298).", "larger than"),
+        ("vertex(intransit).", "reserved"),
+        ("#const t=2147483647.", "horizon"),
+        ('init_battery(1,"x").', "the battery is a number"),
+    ],
+)
 def test_facts_out_of_range_are_refused(tmp_path, text, message):
-    base = ("#const t=4. #const b=10. vertex(1..3). edge(1,2). edge(2,3). agent(1). init(1,1). goal(1,3).\n")
+    base = "#const t=4. #const b=10. vertex(1..3). edge(1,2). edge(2,3). agent(1). init(1,1). goal(1,3).\n"
     path = tmp_path / "i.lp"
     path.write_text(base + text + "\n")
     with pytest.raises(InputError, match=message):
         load_instance(path)
 
 
-@pytest.mark.parametrize("argv", [
-    ["solve", str(example("m1.toml")), "--threads", "65"],
-    ["solve", str(example("m1.toml")), "--horizon", "-5"],
-    ["solve", str(example("m1.toml")), "--horizon", str(2 ** 32 + 1)],
-    ["solve", str(example("m1.toml")), "--memory-limit", "0"],
-    ["solve", str(example("m1.toml")), "-o", "/nonexistent-folder/plan.json"],
-    ["explain", str(example("m1.toml")), "-q", "why does agent 1 wait at 4 for 4294967297 steps"],
-    ["explain", str(example("m1.toml")), "-q", "set weight collision 4294967297"],
-    ["explain", str(example("m1.toml")), "-q", "why does agent 1 visit " + "9" * 5000],
-    ["run", "-", "--save", "/nonexistent-folder/state.msgpack"],
-    ["daemon", "--socket", "/tmp/" + "x" * 120],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["solve", str(example("m1.toml")), "--threads", "65"],
+        ["solve", str(example("m1.toml")), "--horizon", "-5"],
+        ["solve", str(example("m1.toml")), "--horizon", str(2**32 + 1)],
+        ["solve", str(example("m1.toml")), "--memory-limit", "0"],
+        ["solve", str(example("m1.toml")), "-o", "/nonexistent-folder/plan.json"],
+        ["explain", str(example("m1.toml")), "-q", "why does agent 1 wait at 4 for 4294967297 steps"],
+        ["explain", str(example("m1.toml")), "-q", "set weight collision 4294967297"],
+        ["explain", str(example("m1.toml")), "-q", "why does agent 1 visit " + "9" * 5000],
+        ["run", "-", "--save", "/nonexistent-folder/state.msgpack"],
+        ["daemon", "--socket", "/tmp/" + "x" * 120],
+    ],
+)
 def test_bad_numbers_and_paths_exit_2_with_a_message(argv, monkeypatch):
     monkeypatch.setattr(sys, "stdin", io.StringIO(""))
     code, err = main(*argv)
@@ -234,8 +258,9 @@ def test_a_timed_out_unknown_is_not_a_no(tmp_path):
 
 
 def test_a_memory_limit_refuses_before_grounding():
-    session = Session(load_instance(example("m3.toml")).with_horizon(400),
-                      options=SessionOptions(strategy="horizon", memory_limit=50))
+    session = Session(
+        load_instance(example("m3.toml")).with_horizon(400), options=SessionOptions(strategy="horizon", memory_limit=50)
+    )
     with pytest.raises(InputError, match="memory limit of 50 MB"):
         session.current_plan()
 

@@ -13,8 +13,8 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import DATA, ROOT, example, run_cli
 
+from conftest import DATA, ROOT, example, run_cli
 from mmapf_ql.formats import load_instance
 from mmapf_ql.formats.plans import load_plan
 from mmapf_ql.report.events import questions
@@ -58,6 +58,7 @@ def sequential(tmp_path_factory) -> Path:
 
 # ---- events → questions --------------------------------------------------------------------
 
+
 def test_every_event_becomes_its_question():
     assert texts(M1, M1_PLAN) == [
         "why does agent 1 wait at 14 at 4",
@@ -76,8 +77,10 @@ def test_every_event_becomes_its_question():
 def test_only_agents_longer_than_their_shortest_tour_are_asked_about_their_length():
     # agents 2 and 4 take their shortest tours, agents 1 and 3 wait at their goals at the end
     asked = [t for t in texts(M2, M2_PLAN) if "shorter than" in t]
-    assert asked == ["why does not agent 1 have a plan shorter than 19",
-                     "why does not agent 3 have a plan shorter than 22"]
+    assert asked == [
+        "why does not agent 1 have a plan shorter than 19",
+        "why does not agent 3 have a plan shorter than 22",
+    ]
 
 
 def test_agent_and_type_filters(tmp_path):
@@ -85,17 +88,28 @@ def test_agent_and_type_filters(tmp_path):
     done = run_cli(*report_args(M1, M1_PLAN, out, "--agent", "2", "--type", "QW2", "--workers", "1"))
     assert done.returncode == 0, done.stderr
     assert [r["query"] for r in records(out.with_suffix(".jsonl"))] == [
-        "why does agent 2 wait at 30 at 0", "why does agent 2 wait at 30 at 1"]
+        "why does agent 2 wait at 30 at 0",
+        "why does agent 2 wait at 30 at 1",
+    ]
 
 
 # ---- the same answers, however they are computed ---------------------------------------------
+
 
 def test_records_are_the_answer_records_of_explain_json(sequential):
     found = records(sequential)
     assert [r["query"] for r in found] == texts(M2, M2_PLAN)
     for record in found:
-        assert list(record) == ["query", "type", "outcome", "alternative", "counterfactuals", "explanation",
-                                "optimal", "stats"]
+        assert list(record) == [
+            "query",
+            "type",
+            "outcome",
+            "alternative",
+            "counterfactuals",
+            "explanation",
+            "optimal",
+            "stats",
+        ]
     # a question asked on its own with explain --json (no state kept) has the same record
     first = found[0]
     done = run_cli("explain", str(M2), "--plan", str(M2_PLAN), "--no-keep", "--json", "-q", first["query"])
@@ -122,10 +136,17 @@ def test_a_local_ray_cluster_answers_as_one_worker(sequential, tmp_path):
 
 # ---- nothing lost -------------------------------------------------------------------------------
 
+
 def start(args: list[str]) -> subprocess.Popen:
     """The command in a session of its own, as a terminal runs it: its process group is its own."""
-    return subprocess.Popen([sys.executable, "-m", "mmapf_ql", *args], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "mmapf_ql", *args],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
 
 
 def complete_lines(path: Path) -> int:
@@ -222,14 +243,17 @@ def test_ctrl_c_stops_every_worker_and_keeps_what_is_done(tmp_path):
 
 # ---- bad input -----------------------------------------------------------------------------------
 
+
 def test_bad_input_is_a_message_and_exit_2(tmp_path, write):
     out = tmp_path / "m1.html"
     for args, message in [
         (["--workers", "0"], "--workers takes a number"),
         (["--agent", "7"], "no agent 7"),
         (["--resume", str(tmp_path / "none.jsonl")], "does not exist"),
-        (["--resume", str(write("other.jsonl", '{"query": "why does agent 1 wait at 3 at 2"}\n'))],
-         "answers a question this report does not ask"),
+        (
+            ["--resume", str(write("other.jsonl", '{"query": "why does agent 1 wait at 3 at 2"}\n'))],
+            "answers a question this report does not ask",
+        ),
     ]:
         done = run_cli(*report_args(M1, M1_PLAN, out, *args))
         assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr, (args, done.stderr)
@@ -241,13 +265,16 @@ def test_bad_input_is_a_message_and_exit_2(tmp_path, write):
 def test_without_ray_the_message_names_the_extra(tmp_path):
     out = tmp_path / "m1.html"
     # Python's own way to make a module absent: an import of it raises ImportError
-    code = ("import sys; sys.modules['ray'] = None; from mmapf_ql.cli import main; "
-            f"sys.exit(main({report_args(M1, M1_PLAN, out, '--ray', 'auto')!r}))")
+    code = (
+        "import sys; sys.modules['ray'] = None; from mmapf_ql.cli import main; "
+        f"sys.exit(main({report_args(M1, M1_PLAN, out, '--ray', 'auto')!r}))"
+    )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert done.returncode == 2 and "pip install 'mmapf-ql[cluster]'" in done.stderr, done.stderr
 
 
 # ---- the page ------------------------------------------------------------------------------------
+
 
 def test_the_summary_names_why_an_event_is_needed(tmp_path):
     # in the pocket, robot 1 cannot be faster: robot 2 is in the corridor
@@ -257,13 +284,15 @@ def test_the_summary_names_why_an_event_is_needed(tmp_path):
     necessary = [r for r in records(out.with_suffix(".jsonl")) if r["counterfactuals"]]
     assert [r["query"] for r in necessary] == ["why does not agent 1 have a plan shorter than 5"]
     page = out.read_text()
-    summary = page[page.index('<table id="summary">'):page.index("</table>")]
+    summary = page[page.index('<table id="summary">') : page.index("</table>")]
     assert "<th>collision, goal</th>" in summary
     assert 'class="wait" data-place="2"' in page  # the heat map: robot 1 waits at 2
 
 
-LOADED = ("window.pictures.then(() => [...document.images].every(i => i.complete && i.naturalWidth > 100))"
-          ".catch(e => String(e))")
+LOADED = (
+    "window.pictures.then(() => [...document.images].every(i => i.complete && i.naturalWidth > 100))"
+    ".catch(e => String(e))"
+)
 """Every picture unpacked and decoded as an image (or the error that stopped one)."""
 
 
@@ -282,14 +311,18 @@ def test_the_page_in_chromium_rows_filters_sorting_images(tmp_path, chromium):
     assert chromium.evaluate(LOADED) is True
     assert "no state carried" in chromium.evaluate("document.getElementById('nostate').textContent")
     # a filter by event kind, then by text
-    chromium.evaluate("(() => { const s = document.getElementById('event'); s.value = 'charge';"
-                      " s.dispatchEvent(new Event('input')); })()")
+    chromium.evaluate(
+        "(() => { const s = document.getElementById('event'); s.value = 'charge';"
+        " s.dispatchEvent(new Event('input')); })()"
+    )
     assert chromium.evaluate(visible) == [t for t in asked if " charge at " in t]
     assert chromium.evaluate("document.getElementById('shown').textContent") == f"3 of {len(asked)} rows"
-    chromium.evaluate("(() => { const s = document.getElementById('event'); s.value = '';"
-                      " s.dispatchEvent(new Event('input'));"
-                      " const f = document.getElementById('filter'); f.value = 'agent 2';"
-                      " f.dispatchEvent(new Event('input')); })()")
+    chromium.evaluate(
+        "(() => { const s = document.getElementById('event'); s.value = '';"
+        " s.dispatchEvent(new Event('input'));"
+        " const f = document.getElementById('filter'); f.value = 'agent 2';"
+        " f.dispatchEvent(new Event('input')); })()"
+    )
     assert chromium.evaluate(visible) == [t for t in asked if "agent 2" in t]
     # sorting by seconds, twice: up, then down
     chromium.evaluate("document.querySelectorAll('#answers th')[7].click()")
@@ -302,10 +335,26 @@ def test_the_page_in_chromium_rows_filters_sorting_images(tmp_path, chromium):
 def test_lacam_plan_on_a_real_floor(tmp_path, chromium):
     """LaCAM's 20-agent plan on random-32-32-10: one robot's events (the bench has the rest)."""
     out = tmp_path / "real.html"
-    done = run_cli("report", str(REAL / "random-32-32-10.map"), "--scen", str(REAL / "random-32-32-10-random-1.scen"),
-                   "--agents", "20", "--horizon", "60", "--at-goal", "stay", "--agent", "13",
-                   "--plan", str(REAL / "plans" / "lacam-random-32-32-10-random-1-N20.txt"), "-o", str(out),
-                   "--workers", "2")
+    done = run_cli(
+        "report",
+        str(REAL / "random-32-32-10.map"),
+        "--scen",
+        str(REAL / "random-32-32-10-random-1.scen"),
+        "--agents",
+        "20",
+        "--horizon",
+        "60",
+        "--at-goal",
+        "stay",
+        "--agent",
+        "13",
+        "--plan",
+        str(REAL / "plans" / "lacam-random-32-32-10-random-1-N20.txt"),
+        "-o",
+        str(out),
+        "--workers",
+        "2",
+    )
     assert done.returncode == 0, done.stderr
     found = records(out.with_suffix(".jsonl"))
     assert [r["type"] for r in found] == ["QW2", "QP1"] and all("error" not in r for r in found)

@@ -14,9 +14,14 @@ from mmapf_ql.solver import GroundedProgram, solve_instance
 from mmapf_ql.vocabulary import Group
 
 
-@pytest.mark.parametrize("name,soc,charges", [
-    ("scenario1.toml", 7, 0), ("m1.toml", 31, 2), ("warehouse12.toml", 88, 0),
-])
+@pytest.mark.parametrize(
+    "name,soc,charges",
+    [
+        ("scenario1.toml", 7, 0),
+        ("m1.toml", 31, 2),
+        ("warehouse12.toml", 88, 0),
+    ],
+)
 def test_optimal_costs(name, soc, charges):
     inst = load_instance(example(name))
     result = solve_instance(inst)
@@ -37,7 +42,8 @@ def test_scenario6_has_no_plan_but_relaxed_programs_do():
     assert solve_instance(inst).status == "unsatisfiable"
     relaxed = GroundedProgram(inst, ProgramKey(frozenset(Group) - {Group.OBSTACLE})).solve()
     assert [v.to_json() for v in relaxed.violations] == [
-        {"constraint": "collision", "agents": [1, 2], "time": 3, "location": 8}]
+        {"constraint": "collision", "agents": [1, 2], "time": 3, "location": 8}
+    ]
 
 
 def test_windows_do_not_change_the_optimum():

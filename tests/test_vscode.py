@@ -59,11 +59,16 @@ def test_vscode_extension_builds_and_passes_grammar_and_node_tests(npm):
 
 # ---- the vsix -------------------------------------------------------------------------------
 
+
 def clone_of_extension(into: Path) -> Path:
     """The extension's files as a clone has them once committed (tracked or not ignored), with the
     installed node_modules linked in: no out/, no old vsix."""
-    listed = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard", "."],
-                            cwd=VSCODE, capture_output=True, check=True).stdout.decode()
+    listed = subprocess.run(
+        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard", "."],
+        cwd=VSCODE,
+        capture_output=True,
+        check=True,
+    ).stdout.decode()
     for name in filter(None, listed.split("\0")):
         if (VSCODE / name).is_file():  # a tracked file deleted in the work tree is not there
             (into / name).parent.mkdir(parents=True, exist_ok=True)
@@ -84,8 +89,13 @@ def offline() -> list[str]:
 def test_plain_vsce_package_makes_a_small_vsix_of_the_bundle_offline(npm, tmp_path):
     need("git", "to list the extension's files")
     extension = clone_of_extension(tmp_path / "vscode")
-    done = subprocess.run([*offline(), shutil.which("npx") or "npx", "vsce", "package"], cwd=extension,
-                          capture_output=True, text=True, timeout=600)
+    done = subprocess.run(
+        [*offline(), shutil.which("npx") or "npx", "vsce", "package"],
+        cwd=extension,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     output = done.stdout + done.stderr
     assert done.returncode == 0, output
     # off a terminal vsce answers its own questions ("repository missing, continue?") with yes
@@ -97,8 +107,13 @@ def test_plain_vsce_package_makes_a_small_vsix_of_the_bundle_offline(npm, tmp_pa
         bundle = archive.read(f"extension/{os.path.normpath(manifest['main'])}").decode()
         packaged = json.loads(archive.read("extension/package.json"))
     grammar = f"extension/{os.path.normpath(manifest['contributes']['grammars'][0]['path'])}"
-    assert {"extension/package.json", "extension/LICENSE.txt", "extension/readme.md",
-            "extension/language-configuration.json", grammar} <= names
+    assert {
+        "extension/package.json",
+        "extension/LICENSE.txt",
+        "extension/readme.md",
+        "extension/language-configuration.json",
+        grammar,
+    } <= names
     assert packaged == manifest
     shipped = [n for n in names if n.startswith("extension/")]
     assert not [n for n in shipped if n.startswith(("extension/node_modules/", "extension/src/", "extension/test/"))]
@@ -109,6 +124,7 @@ def test_plain_vsce_package_makes_a_small_vsix_of_the_bundle_offline(npm, tmp_pa
 
 
 # ---- what the extension takes from the real server ---------------------------------------------
+
 
 @pytest_lsp.fixture(config=ClientServerConfig(server_command=[sys.executable, "-m", "mmapf_ql", "serve"]))
 async def server(lsp_client: LanguageClient):
@@ -134,34 +150,51 @@ async def test_the_explain_lens_marks_exactly_the_questions(server, tmp_path):
     client = server
     await initialize(client)
     script = tmp_path / "s.mmq"
-    text = (f'load "{EXAMPLES / "scenario1.toml"}"\nplan "{EXAMPLES / "scenario1-plan1.json"}"\n'
-            "# a comment\nwhy does robot 2 wait at cell 8?\n\nshow assumptions\nwhy does robot 1 wait at cell 11?\n")
+    text = (
+        f'load "{EXAMPLES / "scenario1.toml"}"\nplan "{EXAMPLES / "scenario1-plan1.json"}"\n'
+        "# a comment\nwhy does robot 2 wait at cell 8?\n\nshow assumptions\nwhy does robot 1 wait at cell 11?\n"
+    )
     script.write_text(text)
-    client.text_document_did_open(types.DidOpenTextDocumentParams(text_document=types.TextDocumentItem(
-        uri=script.as_uri(), language_id="mmapf-ql", version=1, text=text)))
-    lenses = await client.text_document_code_lens_async(types.CodeLensParams(
-        text_document=types.TextDocumentIdentifier(uri=script.as_uri())))
+    client.text_document_did_open(
+        types.DidOpenTextDocumentParams(
+            text_document=types.TextDocumentItem(uri=script.as_uri(), language_id="mmapf-ql", version=1, text=text)
+        )
+    )
+    lenses = await client.text_document_code_lens_async(
+        types.CodeLensParams(text_document=types.TextDocumentIdentifier(uri=script.as_uri()))
+    )
     explained = [lens.range.start.line for lens in lenses if lens.command.command == constant("EXPLAIN")]
     assert sorted(explained) == [3, 6]
 
 
 # ---- the plan page in the webview ---------------------------------------------------------------
 
+
 def webview_page(page: str, nonce: str) -> dict:
     """What src/planPage.ts makes of a page, run by node from the TypeScript source."""
-    script = ("const { webviewPage } = require('./test/source').loadSource('planPage');"
-              "const page = require('fs').readFileSync(0, 'utf8');"
-              "process.stdout.write(JSON.stringify(webviewPage(page, process.argv[1])));")
-    done = subprocess.run([need("node", "Node.js 20+"), "-e", script, nonce], cwd=VSCODE, input=page,
-                          capture_output=True, text=True, timeout=60)
+    script = (
+        "const { webviewPage } = require('./test/source').loadSource('planPage');"
+        "const page = require('fs').readFileSync(0, 'utf8');"
+        "process.stdout.write(JSON.stringify(webviewPage(page, process.argv[1])));"
+    )
+    done = subprocess.run(
+        [need("node", "Node.js 20+"), "-e", script, nonce],
+        cwd=VSCODE,
+        input=page,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout)
 
 
 # the policy's refusals, recorded from the first line of the page on
-RECORD_VIOLATIONS = ("window.violations = [];"
-                     "document.addEventListener('securitypolicyviolation',"
-                     " e => violations.push(e.effectiveDirective));")
+RECORD_VIOLATIONS = (
+    "window.violations = [];"
+    "document.addEventListener('securitypolicyviolation',"
+    " e => violations.push(e.effectiveDirective));"
+)
 
 
 def open_recording_violations(chromium, page: Path) -> None:
@@ -189,8 +222,10 @@ def test_the_plan_page_animates_under_the_webview_policy_and_nothing_else_runs(n
     chromium.press("ArrowRight", 39)
     assert chromium.evaluate("document.getElementById('step').textContent") == f"step 1 of {plan.makespan}"
     assert chromium.evaluate("violations") == []
-    injected = chromium.evaluate("(() => { const s = document.createElement('script');"
-                                 " s.textContent = 'window.injected = true'; document.body.append(s);"
-                                 " return window.injected === true; })()")
+    injected = chromium.evaluate(
+        "(() => { const s = document.createElement('script');"
+        " s.textContent = 'window.injected = true'; document.body.append(s);"
+        " return window.injected === true; })()"
+    )
     assert injected is False
     assert chromium.evaluate("new Promise(r => setTimeout(() => r(violations), 100))") == ["script-src-elem"]

@@ -39,8 +39,12 @@ class Alternative:
     plan: Plan
 
     def to_json(self) -> dict:
-        return {"comparison": str(self.comparison), "cost": self.cost.to_json(), "plan": plan_positions(self.plan),
-                "charges": {str(p.agent): list(p.charges) for p in self.plan}}
+        return {
+            "comparison": str(self.comparison),
+            "cost": self.cost.to_json(),
+            "plan": plan_positions(self.plan),
+            "charges": {str(p.agent): list(p.charges) for p in self.plan},
+        }
 
 
 @dataclass(frozen=True)
@@ -51,8 +55,11 @@ class Counterfactual:
     proven: bool = True  # False: the search stopped (time limit, memory budget) before it proved this
 
     def to_json(self) -> dict:
-        return {"program": str(self.program), "violations": [v.to_json() for v in self.violations],
-                "plan": plan_positions(self.plan) if self.plan is not None else None}
+        return {
+            "program": str(self.program),
+            "violations": [v.to_json() for v in self.violations],
+            "plan": plan_positions(self.plan) if self.plan is not None else None,
+        }
 
 
 @dataclass
@@ -76,10 +83,16 @@ class Answer:
         """SEMANTICS.md section 5's record; under the stay rule it also says so (``at_goal``), since
         its plans and costs mean something else then. The values are plain strings (SEMANTICS.md's),
         whatever reads the record."""
-        out = {"query": self.query, "type": str(self.type), "outcome": str(self.outcome),
-               "alternative": self.alternative.to_json() if self.alternative else None,
-               "counterfactuals": [c.to_json() for c in self.counterfactuals],
-               "explanation": self.explanation, "optimal": self.optimal, "stats": self.stats.to_json()}
+        out = {
+            "query": self.query,
+            "type": str(self.type),
+            "outcome": str(self.outcome),
+            "alternative": self.alternative.to_json() if self.alternative else None,
+            "counterfactuals": [c.to_json() for c in self.counterfactuals],
+            "explanation": self.explanation,
+            "optimal": self.optimal,
+            "stats": self.stats.to_json(),
+        }
         if self.at_goal != LEAVE:
             out["at_goal"] = self.at_goal
         return out

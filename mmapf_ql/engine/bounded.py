@@ -125,8 +125,16 @@ class BoundedSearch:
     def proofs(self) -> dict[tuple, HardProof]:
         return self.session.pool.memo(self.instance, "proofs")
 
-    def solve(self, relaxed: frozenset[Group], parts: list[QueryPart], fixed: Plan | None = None,
-              ties: int = 1, near: Plan | None = None, floor: int = 0, exact: bool = True) -> SolveResult:
+    def solve(
+        self,
+        relaxed: frozenset[Group],
+        parts: list[QueryPart],
+        fixed: Plan | None = None,
+        ties: int = 1,
+        near: Plan | None = None,
+        floor: int = 0,
+        exact: bool = True,
+    ) -> SolveResult:
         """``floor``: a proven lower bound on a hard program's objective; ``exact``: whether to try
         for the optimum at all (else only repair ``near``)."""
         deadline = _deadline(self.session.options.time_limit)
@@ -137,13 +145,22 @@ class BoundedSearch:
         return self.relaxed(relaxed, parts, ties, deadline)
 
     # ---- plumbing ------------------------------------------------------------------------
-    def _key(self, relaxed: frozenset[Group], parts, bounds: Bounds | None = None,
-             fixed: Plan | None = None) -> ProgramKey:
+    def _key(
+        self, relaxed: frozenset[Group], parts, bounds: Bounds | None = None, fixed: Plan | None = None
+    ) -> ProgramKey:
         found = sorted(restrictions(parts).items(), key=lambda kv: str(kv[0]))
         return replace(self.session.options.key(relaxed), bounds=bounds, fixed=fixed, restrictions=tuple(found))
 
-    def _run(self, key: ProgramKey, parts, deadline: float | None, ties: int = 1, near: Plan | None = None,
-             decide: bool = False, instance: Instance | None = None) -> SolveResult:
+    def _run(
+        self,
+        key: ProgramKey,
+        parts,
+        deadline: float | None,
+        ties: int = 1,
+        near: Plan | None = None,
+        decide: bool = False,
+        instance: Instance | None = None,
+    ) -> SolveResult:
         instance = instance or self.instance
         size = grounding_size(instance, key)
         if size > triples_within(self.session.options.memory_mb):
@@ -151,8 +168,17 @@ class BoundedSearch:
         log.debug("program: relaxed %s, %d triples, bounds %s", sorted(key.relaxed), size, key.bounds)
         program = self.session.pool.get(instance, key, self.session.options.threads)
         left = None if deadline is None else max(0.01, deadline - time.perf_counter())
-        return program.solve(parts, fixed=key.fixed, ties=ties, time_limit=left, progress=self.session.progress,
-                             near=near, decide=decide, prove=True, owner=self.session)
+        return program.solve(
+            parts,
+            fixed=key.fixed,
+            ties=ties,
+            time_limit=left,
+            progress=self.session.progress,
+            near=near,
+            decide=decide,
+            prove=True,
+            owner=self.session,
+        )
 
     def tours(self, parts) -> dict[Name, int]:
         """Per agent, its shortest tour that keeps its own constraints and the query parts."""
@@ -163,8 +189,9 @@ class BoundedSearch:
         return tuple(sorted(parts, key=repr)), self.session.options.objective
 
     # ---- hard programs ---------------------------------------------------------------------
-    def hard(self, parts, deadline: float | None, near: Plan | None = None, floor: int = 0,
-             exact: bool = True) -> SolveResult:
+    def hard(
+        self, parts, deadline: float | None, near: Plan | None = None, floor: int = 0, exact: bool = True
+    ) -> SolveResult:
         """The optimum of a hard program. When the exact search stops (time limit, memory
         budget), the answer is the better of its best plan and a repair of ``near`` (the current
         plan) that moves only the agents the query parts name: a plan, not proven optimal."""
@@ -218,8 +245,11 @@ class BoundedSearch:
             full = all(c == horizon for c in caps.values())
             soc = None if makespan or full else total + d
             try:
-                result = spent.add(self._run(self._key(frozenset(), parts, Bounds(tuple(caps.items()), soc=soc)),
-                                             parts, deadline, near=near))
+                result = spent.add(
+                    self._run(
+                        self._key(frozenset(), parts, Bounds(tuple(caps.items()), soc=soc)), parts, deadline, near=near
+                    )
+                )
             except TooLarge:
                 return spent.final(SolveResult(Status.UNKNOWN, stopped=Stop.MEMORY, bound=known))
             if result.optimal:
@@ -242,8 +272,11 @@ class BoundedSearch:
         if not movers:
             return None
         cells = {x for p in plan if p.agent in movers for x in p.path}
-        crossing = sorted((-len(cells.intersection(p.path)), str(p.agent), p.agent) for p in plan
-                          if p.agent not in movers and cells.intersection(p.path))
+        crossing = sorted(
+            (-len(cells.intersection(p.path)), str(p.agent), p.agent)
+            for p in plan
+            if p.agent not in movers and cells.intersection(p.path)
+        )
         neighbours = {a for _, _, a in crossing[:REPAIR_NEIGHBOURS]}
         for free in (movers, movers | neighbours):
             result = self._replan(parts, plan, free, deadline, spent)
@@ -311,8 +344,9 @@ class BoundedSearch:
             proof = self.proofs[self._proof_key(parts)]
         budget = _Budget(self, relaxed, parts, proof, table)
         found = restrictions(parts)
-        if budget.lower is None or any(impossible(self.instance, a, found.get(a.id, NONE), relaxed)
-                                       for a in self.instance.agents):
+        if budget.lower is None or any(
+            impossible(self.instance, a, found.get(a.id, NONE), relaxed) for a in self.instance.agents
+        ):
             return SolveResult(Status.UNSATISFIABLE)  # relaxing these constraints does not help
         spent = _Spent()
         d = 0
@@ -342,8 +376,14 @@ class _Budget:
     """One relaxed program's bounds, and what a penalty lets agents save by breaking their own
     constraints (a goal given up, a waypoint skipped, a short cut across obstacle cells)."""
 
-    def __init__(self, search: BoundedSearch, relaxed: frozenset[Group], parts, proof: HardProof,
-                 table: dict[str, tuple[int, int]]):
+    def __init__(
+        self,
+        search: BoundedSearch,
+        relaxed: frozenset[Group],
+        parts,
+        proof: HardProof,
+        table: dict[str, tuple[int, int]],
+    ):
         self.instance, self.relaxed, self.must = search.instance, relaxed, proof.must
         self.objective = search.session.options.objective
         self.table = table
@@ -355,8 +395,9 @@ class _Budget:
         if self.must and self.own_min is None:
             self.lower = None
         else:
-            self.lower = max(min(broken) if proof.status == Status.UNSATISFIABLE else 0,
-                             (self.own_min or 0) * len(self.must))
+            self.lower = max(
+                min(broken) if proof.status == Status.UNSATISFIABLE else 0, (self.own_min or 0) * len(self.must)
+            )
         self.crossings = self._crossings(self.lower or 0)
 
     def penalty(self, result: SolveResult) -> int:
@@ -372,8 +413,9 @@ class _Budget:
         """The shortest plan an agent can have while it breaks its own relaxed constraints."""
         if Group.GOAL in self.relaxed:
             return 0
-        return self.g.tour(self.instance.agent(agent), crossings, Group.WAYPOINT not in self.relaxed,
-                           self.found.get(agent, NONE))
+        return self.g.tour(
+            self.instance.agent(agent), crossings, Group.WAYPOINT not in self.relaxed, self.found.get(agent, NONE)
+        )
 
     def _capped(self, caps: dict[Name, int]) -> tuple[tuple[Name, int], ...]:
         return tuple((a, min(self.instance.horizon, c)) for a, c in caps.items())
@@ -416,8 +458,11 @@ class _Budget:
     @staticmethod
     def holds(bounds: Bounds, needed: Bounds) -> bool:
         caps, loose = dict(bounds.caps), dict(bounds.loose)
-        return (all(caps[a] >= c for a, c in needed.caps) and all(loose.get(a, -1) >= c for a, c in needed.loose)
-                and (bounds.crossings or 0) >= (needed.crossings or 0))
+        return (
+            all(caps[a] >= c for a, c in needed.caps)
+            and all(loose.get(a, -1) >= c for a, c in needed.loose)
+            and (bounds.crossings or 0) >= (needed.crossings or 0)
+        )
 
     @staticmethod
     def union(bounds: Bounds, needed: Bounds) -> Bounds:

@@ -34,8 +34,14 @@ class Asked(Protocol):
 
     def kept_parts(self) -> list[QueryPart]: ...
 
-    def solve(self, relaxed: frozenset[Group], active: list[QueryPart], fixed: Plan | None = None,
-              ties: int = 1, near: Plan | None = None) -> SolveResult: ...
+    def solve(
+        self,
+        relaxed: frozenset[Group],
+        active: list[QueryPart],
+        fixed: Plan | None = None,
+        ties: int = 1,
+        near: Plan | None = None,
+    ) -> SolveResult: ...
 
 
 def compare(new: Cost, old: Cost, objective: Objective) -> Comparison:
@@ -59,8 +65,9 @@ def explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
     alternative = None
     if hard.plan is not None:
         answer.outcome = Outcome.ALTERNATIVE
-        answer.alternative = Alternative(compare(hard.plan.cost, current.cost, session.options.objective),
-                                         hard.plan.cost, hard.plan)
+        answer.alternative = Alternative(
+            compare(hard.plan.cost, current.cost, session.options.objective), hard.plan.cost, hard.plan
+        )
         alternative = hard.plan
     elif hard.status == Status.UNSATISFIABLE:
         answer.outcome = Outcome.NECESSARY
@@ -70,8 +77,9 @@ def explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
             if revised is not None:
                 fixed = session.solve(relevant, active, fixed=revised)
                 stats.add(fixed)
-                answer.counterfactuals.append(Counterfactual(ProgramKind.CURRENT_PLAN, fixed.violations, fixed.plan,
-                                                             fixed.proven))
+                answer.counterfactuals.append(
+                    Counterfactual(ProgramKind.CURRENT_PLAN, fixed.violations, fixed.plan, fixed.proven)
+                )
         answer.counterfactuals += _minimal_sets(session, relevant, active, ProgramKind.ANY_PLAN, stats, query)
     answer.explanation = narrate(answer, query, session.options)
     return answer, alternative
@@ -85,14 +93,22 @@ def _explain_unsat(session: Asked, answer: Answer, stats: Stats) -> None:
         answer.outcome, answer.solution = Outcome.SOLVABLE, hard.plan
     elif hard.status == Status.UNSATISFIABLE:
         answer.outcome = Outcome.NO_SOLUTION
-        answer.counterfactuals += _minimal_sets(session, ALL_RELEVANT - {Group.OBSTACLE}, active,
-                                                ProgramKind.OBSTACLES_HARD, stats, None)
-        answer.counterfactuals += _minimal_sets(session, frozenset({Group.OBSTACLE}), active,
-                                                ProgramKind.OBSTACLES_ONLY, stats, None)
+        answer.counterfactuals += _minimal_sets(
+            session, ALL_RELEVANT - {Group.OBSTACLE}, active, ProgramKind.OBSTACLES_HARD, stats, None
+        )
+        answer.counterfactuals += _minimal_sets(
+            session, frozenset({Group.OBSTACLE}), active, ProgramKind.OBSTACLES_ONLY, stats, None
+        )
 
 
-def _minimal_sets(session: Asked, relaxed: frozenset[Group], active: list[QueryPart], program: ProgramKind,
-                  stats: Stats, query: Query | None) -> list[Counterfactual]:
+def _minimal_sets(
+    session: Asked,
+    relaxed: frozenset[Group],
+    active: list[QueryPart],
+    program: ProgramKind,
+    stats: Stats,
+    query: Query | None,
+) -> list[Counterfactual]:
     """Up to ``ties`` distinct violation sets of the optimal answers (equal penalty and plan
     cost), most informative first; one solver call."""
     result = session.solve(relaxed, active, ties=session.options.ties)

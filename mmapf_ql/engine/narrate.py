@@ -44,8 +44,10 @@ def narrate(answer: Answer, query: Query, options) -> str:
             assert alt is not None and current is not None  # explain() sets both with the outcome
             quality = _QUALITY[alt.comparison]
             change = _cost_change(alt.cost, current.cost, options.objective)
-            text = (f"Actually, {agent} does not have to {observation}. Here is an alternative plan that is "
-                    f"{quality}{f' ({change})' if change else ''}.")
+            text = (
+                f"Actually, {agent} does not have to {observation}. Here is an alternative plan that is "
+                f"{quality}{f' ({change})' if change else ''}."
+            )
             if answer.optimal:
                 return text
             if alt.comparison == Comparison.WORSE:
@@ -55,7 +57,10 @@ def narrate(answer: Answer, query: Query, options) -> str:
             return _necessary(answer, query, f"{agent[0].upper()}{agent[1:]} has to {observation}", stopped)
         case Outcome.SOLVABLE:
             return "The instance has a solution; here is " + (
-                "an optimal plan." if answer.optimal else f"a plan (not proven optimal: the search stopped at {stopped}).")
+                "an optimal plan."
+                if answer.optimal
+                else f"a plan (not proven optimal: the search stopped at {stopped})."
+            )
         case Outcome.NO_SOLUTION:
             return _no_solution(answer, stopped)
     return f"No answer: the search stopped at {stopped} before it found a plan or proved there is none."
@@ -76,18 +81,24 @@ def _necessary(answer: Answer, query: Query, subject: str, stopped: str) -> str:
     if current:
         cf = current[0]
         if cf.plan is None and not cf.proven:
-            sentences.append(f"Whether the current plan can do without it is not known: the search stopped at "
-                             f"{stopped} before it found a revision or proved there is none.")
+            sentences.append(
+                f"Whether the current plan can do without it is not known: the search stopped at "
+                f"{stopped} before it found a revision or proved there is none."
+            )
         elif cf.plan is None:
-            sentences.append(f"{subject} in the current plan: without it, the current plan cannot be carried "
-                             f"out even when {relaxed} may be violated.")
+            sentences.append(
+                f"{subject} in the current plan: without it, the current plan cannot be carried "
+                f"out even when {relaxed} may be violated."
+            )
         elif cf.violations:
             sentences.append(f"{subject} in the current plan; otherwise {_consequences(cf)}.")
     found = [c for c in others if c.plan is not None]
     if not found:
         if others and not others[0].proven:
-            tail = (f"no plan was found even when {relaxed} may be violated before the search stopped at "
-                    f"{stopped}, so no reason is proven.")
+            tail = (
+                f"no plan was found even when {relaxed} may be violated before the search stopped at "
+                f"{stopped}, so no reason is proven."
+            )
         else:
             tail = f"no plan exists even when {relaxed} may be violated, so these constraints do not explain it."
         sentences.append(f"Also, {tail}" if current else f"{subject}: {tail}")
@@ -98,8 +109,10 @@ def _necessary(answer: Answer, query: Query, subject: str, stopped: str) -> str:
     else:
         sentences.append(f"{subject}; otherwise {options}.")
     if not found[0].proven:
-        sentences.append(f"These are the fewest violations found before the search stopped at {stopped}; "
-                         "that fewer are impossible is not proven.")
+        sentences.append(
+            f"These are the fewest violations found before the search stopped at {stopped}; "
+            "that fewer are impossible is not proven."
+        )
     return " ".join(sentences)
 
 
@@ -111,17 +124,22 @@ def _no_solution(answer: Answer, stopped: str) -> str:
     if reasons:
         parts.append("There is no solution because " + ", or because ".join(_consequences(c) for c in reasons))
     elif any(not c.proven for c in hard):
-        parts.append("There is no solution; no reason was found before the search stopped at "
-                     f"{stopped} (collisions, missed waypoints and goals or an empty battery may still explain it)")
+        parts.append(
+            "There is no solution; no reason was found before the search stopped at "
+            f"{stopped} (collisions, missed waypoints and goals or an empty battery may still explain it)"
+        )
     else:
-        parts.append("There is no solution, and not even allowing collisions, missed waypoints and goals "
-                     "or an empty battery gives one")
+        parts.append(
+            "There is no solution, and not even allowing collisions, missed waypoints and goals "
+            "or an empty battery gives one"
+        )
     removals = []
     for c in only:
         if c.plan is not None:
             cells = sorted({v.location for v in c.violations}, key=str)
             phrase = ("the obstacle at " if len(cells) == 1 else "the obstacles at ") + join_clauses(
-                [str(x) for x in cells])
+                [str(x) for x in cells]
+            )
             if phrase not in removals:
                 removals.append(phrase)
     if removals:
@@ -163,16 +181,28 @@ def shown_plans(answer: Answer) -> list[Shown]:
     shown = []
     if answer.alternative:
         alt = answer.alternative
-        shown.append(Shown("Alternative plan (* differs from the current plan):",
-                           f"Alternative plan ({alt.comparison})", alt.plan,
-                           tuple(differences(alt.plan, answer.current))))
+        shown.append(
+            Shown(
+                "Alternative plan (* differs from the current plan):",
+                f"Alternative plan ({alt.comparison})",
+                alt.plan,
+                tuple(differences(alt.plan, answer.current)),
+            )
+        )
     if answer.solution:
         shown.append(Shown("A plan:", "A plan", answer.solution))
     for cf in answer.counterfactuals:
         if cf.plan is not None and cf.violations:
             marks = tuple((a, v.time) for v in cf.violations for a in v.agents if v.time is not None)
-            shown.append(Shown(f"Counterfactual ({cf.program}; * marks a violation):",
-                               f"Counterfactual ({cf.program})", cf.plan, marks, cf.violations))
+            shown.append(
+                Shown(
+                    f"Counterfactual ({cf.program}; * marks a violation):",
+                    f"Counterfactual ({cf.program})",
+                    cf.plan,
+                    marks,
+                    cf.violations,
+                )
+            )
     return shown
 
 
@@ -184,12 +214,15 @@ def plan_blocks(answer: Answer) -> list[tuple[str, str]]:
 def render_answer(answer: Answer) -> str:
     """The text form for a terminal: the explanation, the plans as tables, the solver stats."""
     head = f"? {answer.query}  [{answer.type}: {answer.outcome}" + (
-        f", {answer.alternative.comparison}]" if answer.alternative else "]")
+        f", {answer.alternative.comparison}]" if answer.alternative else "]"
+    )
     out = [head, answer.explanation]
     for title, table in plan_blocks(answer):
         out += ["", title, table]
     s = answer.stats
     calls = f"{s.calls} solver call" + ("s" if s.calls != 1 else "")
-    out += ["", f"({calls}, {s.models} models, {s.seconds:.2f} s"
-                + ("" if answer.optimal else ", not proven optimal") + ")"]
+    out += [
+        "",
+        f"({calls}, {s.models} models, {s.seconds:.2f} s" + ("" if answer.optimal else ", not proven optimal") + ")",
+    ]
     return "\n".join(out)

@@ -43,8 +43,10 @@ class SessionOptions:
         if self.memory_limit is None:  # not given: the default
             object.__setattr__(self, "memory_limit", DEFAULT_MEMORY_MB)
         if not _number(self.memory_limit) or not 1 <= self.memory_limit <= RAM_MB:
-            raise InputError(f"the memory limit is a number of megabytes from 1 to {RAM_MB:,} (this machine's), "
-                             f"not {self.memory_limit!r}")
+            raise InputError(
+                f"the memory limit is a number of megabytes from 1 to {RAM_MB:,} (this machine's), "
+                f"not {self.memory_limit!r}"
+            )
         if self.strategy not in tuple(Strategy):
             raise InputError(f"the strategy is {', '.join(Strategy)}, not {self.strategy!r}")
         object.__setattr__(self, "strategy", Strategy(self.strategy))
@@ -54,8 +56,9 @@ class SessionOptions:
             if not is_whole(w, 1, MAX_WEIGHT):
                 raise InputError(f"a weight is a whole number from 1 to {MAX_WEIGHT}, not {w!r} ({c})")
             if not is_whole(p, 3, MAX_WEIGHT):
-                raise InputError(f"a priority is a whole number from 3 (above the objective's) to "
-                                 f"{MAX_WEIGHT}, not {p!r} ({c})")
+                raise InputError(
+                    f"a priority is a whole number from 3 (above the objective's) to {MAX_WEIGHT}, not {p!r} ({c})"
+                )
 
     def apply(self, setting: SetOption) -> SessionOptions:
         value = setting.value
@@ -79,10 +82,17 @@ class SessionOptions:
                     raise InputError(f"set at-goal takes {' or '.join(GOAL_RULES)}, not {value!r}")
                 return self
             case "weight" | "priority":
-                return replace(self, weights=tuple(
-                    (c, int(value) if setting.option == "weight" and c == setting.target else w,
-                     int(value) if setting.option == "priority" and c == setting.target else p)
-                    for c, w, p in self.weights))
+                return replace(
+                    self,
+                    weights=tuple(
+                        (
+                            c,
+                            int(value) if setting.option == "weight" and c == setting.target else w,
+                            int(value) if setting.option == "priority" and c == setting.target else p,
+                        )
+                        for c, w, p in self.weights
+                    ),
+                )
         raise InputError(f"unknown option {setting.option}")
 
     @property
@@ -107,10 +117,16 @@ class SessionOptions:
 
     def to_json(self) -> dict:
         """Plain data (``show state`` prints it: a StrEnum's repr would show its class)."""
-        return {"objective": str(self.objective), "time_limit": self.time_limit, "ties": self.ties,
-                "threads": self.threads, "keep": self.keep, "strategy": str(self.strategy),
-                "memory_limit": self.memory_limit,
-                "weights": [list(entry) for entry in self.weights]}
+        return {
+            "objective": str(self.objective),
+            "time_limit": self.time_limit,
+            "ties": self.ties,
+            "threads": self.threads,
+            "keep": self.keep,
+            "strategy": str(self.strategy),
+            "memory_limit": self.memory_limit,
+            "weights": [list(entry) for entry in self.weights],
+        }
 
     @classmethod
     def from_json(cls, data: dict) -> SessionOptions:
@@ -121,7 +137,8 @@ class SessionOptions:
         if "weights" in fields:
             weights = fields["weights"]
             if not isinstance(weights, (list, tuple)) or not all(
-                    isinstance(e, (list, tuple)) and len(e) == 3 and isinstance(e[0], str) for e in weights):
+                isinstance(e, (list, tuple)) and len(e) == 3 and isinstance(e[0], str) for e in weights
+            ):
                 raise InputError("the weights are a list of [constraint, weight, priority]")
             fields["weights"] = tuple(tuple(e) for e in weights)
         return cls(**fields)
@@ -132,5 +149,9 @@ MAX_TIME_LIMIT = 1e7
 
 
 def _number(value: object) -> TypeGuard[float]:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and value == value \
+    return (
+        isinstance(value, (int, float))
+        and not isinstance(value, bool)
+        and value == value
         and abs(value) != float("inf")
+    )

@@ -25,7 +25,7 @@ def _waits_to_drop(plan: Plan, q: Query) -> list[int]:
         case QueryId.QW4:  # fewer than n waits in s..s+n-1: drop the last ones until n-1 remain
             s, n = given(q.time), given(q.count)
             window = [t for t in waits if s <= t < s + n]
-            return window[max(0, n - 1):]
+            return window[max(0, n - 1) :]
     return []
 
 
@@ -39,7 +39,7 @@ def _charges_to_drop(plan: AgentPlan, q: Query) -> list[int]:
         case QueryId.QC3:
             return [t for t in times if t == q.time and plan.path[t] == q.place]
         case QueryId.QC4:  # fewer than m charges: drop the earliest until m-1 remain
-            return times[:max(0, len(times) - given(q.count) + 1)]
+            return times[: max(0, len(times) - given(q.count) + 1)]
     return []
 
 

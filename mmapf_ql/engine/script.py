@@ -61,9 +61,15 @@ OpenSession = Callable[[Path, SessionOptions], Session]
 
 
 class ScriptRunner:
-    def __init__(self, base: Path, session: Session | None = None, options: SessionOptions | None = None,
-                 progress: Progress | None = None, file: str | None = None,
-                 open_session: OpenSession | None = None):
+    def __init__(
+        self,
+        base: Path,
+        session: Session | None = None,
+        options: SessionOptions | None = None,
+        progress: Progress | None = None,
+        file: str | None = None,
+        open_session: OpenSession | None = None,
+    ):
         self.base, self.session, self.progress, self.file = base, session, progress, file
         self.options = session.options if session else (options or SessionOptions())
         self.open_session = open_session or self._new_session
@@ -94,7 +100,7 @@ class ScriptRunner:
 
     def _need_session(self) -> Session:
         if self.session is None:
-            raise InputError("no instance loaded: start the script with load \"warehouse.toml\"")
+            raise InputError('no instance loaded: start the script with load "warehouse.toml"')
         return self.session
 
     def _execute(self, line: int, st) -> Output:
@@ -103,8 +109,10 @@ class ScriptRunner:
             case Load(path=path):
                 self.session = self.open_session(self.base / path, self.options)
                 instance = self.session.instance
-                out.text = (f"loaded {instance.name}: {len(instance.agents)} agents, {len(instance.vertices)} "
-                            f"vertices, horizon {instance.horizon}, max battery {instance.max_battery}")
+                out.text = (
+                    f"loaded {instance.name}: {len(instance.agents)} agents, {len(instance.vertices)} "
+                    f"vertices, horizon {instance.horizon}, max battery {instance.max_battery}"
+                )
             case UsePlan(path=path):
                 session = self._need_session()
                 session.use_plan(load_plan(self.base / path, session.instance))
@@ -121,8 +129,10 @@ class ScriptRunner:
                 elif session.current_status == Status.UNSATISFIABLE:
                     out.text += "\nno plan keeps it: there is no current plan now ('undo' takes it back)"
                 elif session.current_plan() is None:
-                    out.text += ("\nno plan keeping it was found before the search stopped: there is no "
-                                 "current plan now ('undo' takes it back, 'set time-limit' allows more time)")
+                    out.text += (
+                        "\nno plan keeping it was found before the search stopped: there is no "
+                        "current plan now ('undo' takes it back, 'set time-limit' allows more time)"
+                    )
             case Accept():
                 plan = self._need_session().accept()
                 out.text = f"accepted; the current plan is now:\n{plan_table(plan)}"
@@ -148,13 +158,19 @@ class ScriptRunner:
         parts = []
         if what in ("plan", "state"):
             plan = session.current_plan()
-            parts.append("no current plan (the instance has no solution)" if plan is None else
-                         f"current plan (sum of costs {plan.cost.sum_of_costs}, makespan {plan.cost.makespan}, "
-                         f"charges {plan.cost.charges}):\n{plan_table(plan)}")
+            parts.append(
+                "no current plan (the instance has no solution)"
+                if plan is None
+                else f"current plan (sum of costs {plan.cost.sum_of_costs}, makespan {plan.cost.makespan}, "
+                f"charges {plan.cost.charges}):\n{plan_table(plan)}"
+            )
         if what in ("assumptions", "state"):
             kept = session.kept
-            parts.append("assumptions: none" if not kept else
-                         "assumptions:\n" + "\n".join(f"  {i}. {print_query(q)}" for i, q in enumerate(kept, 1)))
+            parts.append(
+                "assumptions: none"
+                if not kept
+                else "assumptions:\n" + "\n".join(f"  {i}. {print_query(q)}" for i, q in enumerate(kept, 1))
+            )
         if what == "state":
             parts.append(f"options: {session.options.to_json()}")
             parts.append(f"at-goal: {session.instance.at_goal}")

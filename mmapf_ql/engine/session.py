@@ -37,9 +37,14 @@ class Step:
 
 
 class Session:
-    def __init__(self, instance: Instance, plan: Plan | None = None,
-                 options: SessionOptions | None = None, progress: Progress | None = None,
-                 pool: ProgramPool | None = None):
+    def __init__(
+        self,
+        instance: Instance,
+        plan: Plan | None = None,
+        options: SessionOptions | None = None,
+        progress: Progress | None = None,
+        pool: ProgramPool | None = None,
+    ):
         self.instance = instance
         self.options = options or SessionOptions()
         self.progress = progress
@@ -112,10 +117,13 @@ class Session:
         if plan is not None:
             return plan
         if self.current_status == Status.UNSATISFIABLE:
-            raise InputError("there is no current plan: the instance has no solution within the horizon; "
-                             "ask 'why does the instance have no solution'")
-        raise InputError(f"no plan was found within the time limit of {self.options.time_limit:g} s; "
-                         "raise it with 'set time-limit'")
+            raise InputError(
+                "there is no current plan: the instance has no solution within the horizon; "
+                "ask 'why does the instance have no solution'"
+            )
+        raise InputError(
+            f"no plan was found within the time limit of {self.options.time_limit:g} s; raise it with 'set time-limit'"
+        )
 
     def set_option(self, setting: SetOption) -> None:
         before = self.options
@@ -153,8 +161,10 @@ class Session:
         active = [*self.kept_parts(), QueryPart.of(query)]
         check = self.solve(frozenset(), active, fixed=current) if current is not None else None
         if check is not None and not check.found and check.status != Status.UNSATISFIABLE:
-            raise InputError("could not check the current plan against the assumption before the search "
-                             f"stopped ({check.status}); nothing was assumed")
+            raise InputError(
+                "could not check the current plan against the assumption before the search "
+                f"stopped ({check.status}); nothing was assumed"
+            )
         broken = check is not None and not check.found
         result = self.solve(frozenset(), active) if broken else None
         self.steps.append(Step(query, current))
@@ -203,13 +213,21 @@ class Session:
         size = grounding_size(self.instance, key)
         if size > triples_within(self.options.memory_mb):
             need = size * TRIPLE_BYTES / 1e6
-            raise InputError(f"this program would take about {need:,.0f} MB to ground, over the memory limit of "
-                             f"{self.options.memory_limit:,g} MB: raise it (--memory-limit, set memory-limit), "
-                             "shorten the horizon, or let the bounded programs answer (set strategy auto)")
+            raise InputError(
+                f"this program would take about {need:,.0f} MB to ground, over the memory limit of "
+                f"{self.options.memory_limit:,g} MB: raise it (--memory-limit, set memory-limit), "
+                "shorten the horizon, or let the bounded programs answer (set strategy auto)"
+            )
         return self.pool.get(self.instance, key, self.options.threads)
 
-    def solve(self, relaxed: frozenset[Group], active: list[QueryPart], fixed: Plan | None = None,
-              ties: int = 1, near: Plan | None = None) -> SolveResult:
+    def solve(
+        self,
+        relaxed: frozenset[Group],
+        active: list[QueryPart],
+        fixed: Plan | None = None,
+        ties: int = 1,
+        near: Plan | None = None,
+    ) -> SolveResult:
         if self._cancelled:
             raise Cancelled()
         strategy = self.options.strategy if self.options.strategy != Strategy.AUTO else self.strategy
@@ -229,9 +247,17 @@ class Session:
         return result
 
     def _horizon(self, relaxed, active, fixed, ties, near, conflicts=None, floor=None) -> SolveResult:
-        return self.program(relaxed).solve(active, fixed=fixed, ties=ties, time_limit=self.options.time_limit,
-                                           progress=self.progress, near=near, owner=self, conflicts=conflicts,
-                                           floor=floor)
+        return self.program(relaxed).solve(
+            active,
+            fixed=fixed,
+            ties=ties,
+            time_limit=self.options.time_limit,
+            progress=self.progress,
+            near=near,
+            owner=self,
+            conflicts=conflicts,
+            floor=floor,
+        )
 
     def _base(self) -> SolveResult:
         """Π's optimum, solved once per kept constraints and options (and shared through the pool)."""

@@ -24,23 +24,33 @@ def _plan(plan):
 
 
 def dumps(session: Session) -> bytes:
-    return msgpack.packb({
-        "format": FORMAT, "version": VERSION,
-        "instance": write_facts(session.instance), "name": session.instance.name,
-        "options": session.options.to_json(),
-        "given_plan": _plan(session.given_plan),
-        "current_plan": _plan(session.current_plan()),
-        "steps": [[print_query(s.query), _plan(s.previous)] for s in session.steps],
-    })
+    return msgpack.packb(
+        {
+            "format": FORMAT,
+            "version": VERSION,
+            "instance": write_facts(session.instance),
+            "name": session.instance.name,
+            "options": session.options.to_json(),
+            "given_plan": _plan(session.given_plan),
+            "current_plan": _plan(session.current_plan()),
+            "steps": [[print_query(s.query), _plan(s.previous)] for s in session.steps],
+        }
+    )
 
 
 def loads(data: bytes, file: str = "<snapshot>") -> Session:
     if len(data) > MAX_BYTES:
         raise InputError("the snapshot is too large", file=file)
     try:
-        unpacker = msgpack.Unpacker(max_buffer_size=MAX_BYTES, max_str_len=MAX_BYTES, max_bin_len=0,
-                                    max_array_len=1 << 20, max_map_len=1 << 16, raw=False,
-                                    strict_map_key=True)
+        unpacker = msgpack.Unpacker(
+            max_buffer_size=MAX_BYTES,
+            max_str_len=MAX_BYTES,
+            max_bin_len=0,
+            max_array_len=1 << 20,
+            max_map_len=1 << 16,
+            raw=False,
+            strict_map_key=True,
+        )
         unpacker.feed(data)
         state = unpacker.unpack()
         if unpacker.tell() != len(data):
@@ -50,11 +60,19 @@ def loads(data: bytes, file: str = "<snapshot>") -> Session:
     if not isinstance(state, dict) or state.get("format") != FORMAT:
         raise InputError("not an mmapf-ql snapshot (no mmapf-ql-session header)", file=file)
     if state.get("version") != VERSION:
-        raise InputError(f"snapshot version {state.get('version')!r} is not supported (this is {VERSION})",
-                         file=file)
+        raise InputError(f"snapshot version {state.get('version')!r} is not supported (this is {VERSION})", file=file)
     try:
-        _expect(state, {"instance": str, "name": str, "options": dict, "given_plan": (dict, type(None)),
-                        "current_plan": (dict, type(None)), "steps": list})
+        _expect(
+            state,
+            {
+                "instance": str,
+                "name": str,
+                "options": dict,
+                "given_plan": (dict, type(None)),
+                "current_plan": (dict, type(None)),
+                "steps": list,
+            },
+        )
         instance = parse_facts(state["instance"], file, state["name"])
         session = Session(instance, options=SessionOptions.from_json(state["options"]))
         steps = []

@@ -21,11 +21,14 @@ def read_instance(path: str | Path, **movingai_options) -> InstanceSource:
     suffix = path.suffix.lower()
     if suffix == ".toml":
         from mmapf_ql.formats.warehouse_toml import read_toml
+
         return read_toml(path)
     if suffix == ".lp":
         from mmapf_ql.formats.asp_facts import read_facts
+
         return read_facts(path)
     if suffix == ".map":
         from mmapf_ql.formats.movingai import read_movingai
+
         return read_movingai(path, **movingai_options)
     raise InputError(f"unknown instance format {suffix!r}: use .toml, .lp or .map (+ .scen)", file=str(path))

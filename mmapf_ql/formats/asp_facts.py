@@ -17,18 +17,32 @@ from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location
 from mmapf_ql.limits import MAX_VERTICES, too_large
 from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, Agent, Edge, Grid, Instance, Name, parse_name
 
-VOCABULARY = {"vertex": 1, "edge": 2, "mode": 3, "obstacle": 1, "charging": 1, "agent": 1,
-              "init": 2, "goal": 2, "waypoint": 2, "init_battery": 2, "at_goal": 1}
+VOCABULARY = {
+    "vertex": 1,
+    "edge": 2,
+    "mode": 3,
+    "obstacle": 1,
+    "charging": 1,
+    "agent": 1,
+    "init": 2,
+    "goal": 2,
+    "waypoint": 2,
+    "init_battery": 2,
+    "at_goal": 1,
+}
 CONSTANTS = ("t", "b")
 _GRID_NOTE = re.compile(r"%\s*mmapf-ql:\s*grid\s+(\d{1,7})\s+(\d{1,7})\b")
 
-_TOKEN = re.compile(r"""
+_TOKEN = re.compile(
+    r"""
     (?P<space>\s+) | (?P<block>%\*.*?\*%) | (?P<comment>%[^\n]*)
   | (?P<directive>\#[a-z]+) | (?P<range>\.\.) | (?P<number>-?\d+)
   | (?P<ident>[a-z][A-Za-z0-9_']*) | (?P<string>"(?:[^"\\\n]|\\.)*")
   | (?P<punct>[(),.=])
   | (?P<other>:-|:~|[A-Z_][A-Za-z0-9_']*|\S)
-""", re.VERBOSE | re.DOTALL)
+""",
+    re.VERBOSE | re.DOTALL,
+)
 
 MAX_RANGE = MAX_VERTICES
 """The longest range a..b expanded (vertex(1..1000000000) would not fit in memory)."""
@@ -59,8 +73,9 @@ def _tokens(text: str, file: str) -> list[_Tok]:
 class FactReader:
     """Ground facts of one vocabulary (predicate → arity) and ``#const`` of the given names."""
 
-    def __init__(self, text: str, file: str, vocabulary: dict[str, int] = VOCABULARY,
-                 constants: tuple[str, ...] = CONSTANTS):
+    def __init__(
+        self, text: str, file: str, vocabulary: dict[str, int] = VOCABULARY, constants: tuple[str, ...] = CONSTANTS
+    ):
         self.vocabulary, self.constants = vocabulary, constants
         self.lines, self.file = text.splitlines(), file
         self.toks, self.i = _tokens(text, file), 0
@@ -68,8 +83,9 @@ class FactReader:
     def fail(self, tok: _Tok | None, message: str) -> InputError:
         if tok is None:
             return InputError(f"{message} at the end of the file", file=self.file)
-        return InputError(message, self.file, tok.line, tok.col,
-                          caret(self.lines[tok.line - 1], tok.col, len(tok.text)))
+        return InputError(
+            message, self.file, tok.line, tok.col, caret(self.lines[tok.line - 1], tok.col, len(tok.text))
+        )
 
     def peek(self) -> _Tok | None:
         return self.toks[self.i] if self.i < len(self.toks) else None
@@ -85,8 +101,11 @@ class FactReader:
         while (tok := self.peek()) is not None:
             if tok.kind == "directive":
                 if tok.text != "#const":
-                    raise self.fail(tok, f"{tok.text} is not allowed in an instance file "
-                                         "(instance files are data: only facts and #const t/b)")
+                    raise self.fail(
+                        tok,
+                        f"{tok.text} is not allowed in an instance file "
+                        "(instance files are data: only facts and #const t/b)",
+                    )
                 self.i += 1
                 name = self.take("ident", what="a constant name (t or b)")
                 if name.text not in self.constants:
@@ -225,20 +244,37 @@ def facts_source(text: str, file: str = "<facts>", name: str = "") -> InstanceSo
         for p in ("init", "goal"):
             if a not in pairs[p]:
                 raise bad("agent", (a,), f"agent {a} has no {p}/2 fact")
-        agents.append(Agent(a, pairs["init"][a], pairs["goal"][a],
-                            batteries.get(a, consts["b"]), tuple(waypoints.get(a, ()))))
+        agents.append(
+            Agent(a, pairs["init"][a], pairs["goal"][a], batteries.get(a, consts["b"]), tuple(waypoints.get(a, ())))
+        )
     note = _GRID_NOTE.search(text)
     grid = Grid(int(note.group(1)), int(note.group(2))) if note else None
     from mmapf_ql.formats.validate import validate
-    instance = validate(Instance(vertices, tuple(edges), frozenset(singles["obstacle"]),
-                                 frozenset(singles["charging"]), tuple(agents), consts["t"], consts["b"],
-                                 grid, name, _goal_rule(facts["at_goal"], bad)), file)
+
+    instance = validate(
+        Instance(
+            vertices,
+            tuple(edges),
+            frozenset(singles["obstacle"]),
+            frozenset(singles["charging"]),
+            tuple(agents),
+            consts["t"],
+            consts["b"],
+            grid,
+            name,
+            _goal_rule(facts["at_goal"], bad),
+        ),
+        file,
+    )
 
     def at(pred: str, value: Name) -> Location:
         tok = where[(pred, value)]
         return Location(file, tok.line, tok.col, tok.col + len(tok.text))
-    return InstanceSource(instance, Definitions({a.id: at("agent", a.id) for a in agents},
-                                                {v: at("vertex", v) for v in vertices}, files=(file,)))
+
+    return InstanceSource(
+        instance,
+        Definitions({a.id: at("agent", a.id) for a in agents}, {v: at("vertex", v) for v in vertices}, files=(file,)),
+    )
 
 
 def _goal_rule(facts: list[tuple], bad) -> str:
@@ -271,8 +307,7 @@ def write_facts(instance: Instance) -> str:
     out += [f"obstacle({v})." for v in sorted(instance.obstacles, key=str)]
     out += [f"charging({v})." for v in sorted(instance.charging, key=str)]
     for a in instance.agents:
-        out.append(f"agent({a.id}). init({a.id},{a.start}). goal({a.id},{a.goal}). "
-                   f"init_battery({a.id},{a.battery}).")
+        out.append(f"agent({a.id}). init({a.id},{a.start}). goal({a.id},{a.goal}). init_battery({a.id},{a.battery}).")
         out += [f"waypoint({a.id},{w})." for w in a.waypoints]
     if instance.at_goal != LEAVE:
         out.append(f"at_goal({instance.at_goal}).")

@@ -21,8 +21,14 @@ class Floor:
         return tuple(range(1, self.grid.rows * self.grid.cols + 1))
 
 
-def build_floor(rows: int, cols: int, obstacles: set[int], charging: set[int],
-                slow_cells: set[int], water: AbstractSet[int] = frozenset()) -> Floor:
+def build_floor(
+    rows: int,
+    cols: int,
+    obstacles: set[int],
+    charging: set[int],
+    slow_cells: set[int],
+    water: AbstractSet[int] = frozenset(),
+) -> Floor:
     """An edge that touches a slow-zone cell is slow; water cells are joined only to water cells
     (Moving AI's water is "traversable, but not passable from terrain")."""
     grid = Grid(rows, cols)

@@ -30,8 +30,11 @@ def looks_like_lacam(text: str) -> bool:
 
 def _grid(instance: Instance | None, file: str) -> Grid:
     if instance is None or instance.grid is None:
-        raise InputError("a LaCAM plan names cells by (x, y): read it with the grid instance it was planned "
-                         "for (a Moving AI .map or a TOML floor)", file=file)
+        raise InputError(
+            "a LaCAM plan names cells by (x, y): read it with the grid instance it was planned "
+            "for (a Moving AI .map or a TOML floor)",
+            file=file,
+        )
     return instance.grid
 
 
@@ -64,8 +67,9 @@ class _Reader:
                 raise self.fail(number, pos + 1, "expected a cell (x,y)")
             x, y, column = int(m.group(2)), int(m.group(3)), m.start(1) + 1
             if not (0 <= x < self.grid.cols and 0 <= y < self.grid.rows):
-                raise self.fail(number, column, f"({x},{y}) is off the {self.grid.cols} x {self.grid.rows} map",
-                                len(m.group(1)))
+                raise self.fail(
+                    number, column, f"({x},{y}) is off the {self.grid.cols} x {self.grid.rows} map", len(m.group(1))
+                )
             out.append((y * self.grid.cols + x + 1, column))
             pos = m.end()
             if pos < len(text):
@@ -77,16 +81,22 @@ class _Reader:
     def one_per_agent(self, number: int, start: int, what: str) -> list[tuple[int, int]]:
         cells = self.cells(number, start)
         if len(cells) != len(self.agents):
-            raise self.fail(number, start + 1, f"{len(self.agents)} {what} expected, one for each agent of the "
-                                               f"instance, not {len(cells)}")
+            raise self.fail(
+                number,
+                start + 1,
+                f"{len(self.agents)} {what} expected, one for each agent of the instance, not {len(cells)}",
+            )
         return cells
 
     def expect(self, number: int, cells: list[tuple[int, int]], wanted: list[Name], what: str) -> None:
         """Each agent's cell is its scenario start (or goal)."""
         for agent, (cell, column), want in zip(self.agents, cells, wanted, strict=True):
             if cell != want:
-                raise self.fail(number, column, f"agent {agent.id} {what} {_xy(self.grid, cell)}, "
-                                                f"but the instance says {_xy(self.grid, want)}")
+                raise self.fail(
+                    number,
+                    column,
+                    f"agent {agent.id} {what} {_xy(self.grid, cell)}, but the instance says {_xy(self.grid, want)}",
+                )
 
     def header(self) -> int:
         """Check the header lines; the number of the ``solution=`` line."""
@@ -106,15 +116,22 @@ class _Reader:
                 cells = self.one_per_agent(number, len(key) + 1, key)
                 wanted = [a.start if key == "starts" else a.goal for a in self.agents]
                 self.expect(number, cells, wanted, "starts at" if key == "starts" else "has the goal")
-        raise InputError("no solution= line: a LaCAM plan lists its time steps after solution=", file=self.file,
-                         line=max(len(self.lines), 1))
+        raise InputError(
+            "no solution= line: a LaCAM plan lists its time steps after solution=",
+            file=self.file,
+            line=max(len(self.lines), 1),
+        )
 
     def count(self, number: int, column: int, value: str) -> None:
         if not (value.strip().isascii() and value.strip().isdigit() and len(value.strip()) <= 9):
             raise self.fail(number, column, f"agents= takes a number, not {value!r}")
         if int(value) != len(self.agents):
-            raise self.fail(number, column, f"the plan is for {int(value)} agents, the instance has "
-                                            f"{len(self.agents)} (a Moving AI instance takes --agents {int(value)})")
+            raise self.fail(
+                number,
+                column,
+                f"the plan is for {int(value)} agents, the instance has "
+                f"{len(self.agents)} (a Moving AI instance takes --agents {int(value)})",
+            )
 
     def steps(self, first: int) -> list[tuple[int, ...]]:
         """The configurations of the time steps 0, 1, 2, ... after the ``solution=`` line."""
@@ -127,8 +144,12 @@ class _Reader:
             if m is None:
                 raise self.fail(number, 1, "expected a time step t:(x,y),(x,y),...")
             if int(m.group(1)) != len(steps):
-                raise self.fail(number, 1, f"time step {m.group(1)} where {len(steps)} was expected "
-                                           "(the steps count 0, 1, 2, ...)", len(m.group(1)))
+                raise self.fail(
+                    number,
+                    1,
+                    f"time step {m.group(1)} where {len(steps)} was expected (the steps count 0, 1, 2, ...)",
+                    len(m.group(1)),
+                )
             cells = self.one_per_agent(number, m.end(), "cells")
             if steps:
                 self.moves(number, steps[-1], cells)
@@ -136,16 +157,21 @@ class _Reader:
                 self.expect(number, cells, [a.start for a in self.agents], "starts at")
             steps.append(tuple(cell for cell, _ in cells))
         if not steps:
-            raise InputError("the solution= section is empty (solved=0: the planner found no plan)",
-                             file=self.file, line=first - 1)
+            raise InputError(
+                "the solution= section is empty (solved=0: the planner found no plan)", file=self.file, line=first - 1
+            )
         return steps
 
     def moves(self, number: int, before: tuple[int, ...], cells: list[tuple[int, int]]) -> None:
         for agent, x, (y, column) in zip(self.agents, before, cells, strict=True):
             if x != y and (x, y) not in self.instance.edge_modes:
-                raise self.fail(number, column, f"agent {agent.id} jumps from {_xy(self.grid, x)} to "
-                                                f"{_xy(self.grid, y)}: a step waits or moves to a neighbour "
-                                                "along an edge of the instance")
+                raise self.fail(
+                    number,
+                    column,
+                    f"agent {agent.id} jumps from {_xy(self.grid, x)} to "
+                    f"{_xy(self.grid, y)}: a step waits or moves to a neighbour "
+                    "along an edge of the instance",
+                )
 
 
 def _last_arrival(path: list[int], goal: Name) -> int:
@@ -163,7 +189,7 @@ def plan_from_lacam(text: str, instance: Instance | None, file: str = "<lacam>")
     agents = []
     for i, agent in enumerate(reader.agents):
         path = [step[i] for step in steps]
-        agents.append(AgentPlan(agent.id, tuple(path[:_last_arrival(path, agent.goal) + 1])))
+        agents.append(AgentPlan(agent.id, tuple(path[: _last_arrival(path, agent.goal) + 1])))
     return Plan(tuple(agents))
 
 
@@ -183,9 +209,16 @@ def plan_to_lacam(plan: Plan, instance: Instance) -> str:
     def cells(vertices) -> str:
         return "".join(f"{_xy(grid, v)}," for v in vertices)
 
-    lines = [f"agents={len(instance.agents)}", f"map_file={instance.name}.map", "solver=mmapf-ql", "solved=1",
-             f"soc={plan.cost.sum_of_costs}", f"makespan={plan.makespan}",
-             f"starts={cells(a.start for a in instance.agents)}", f"goals={cells(a.goal for a in instance.agents)}",
-             SOLUTION]
+    lines = [
+        f"agents={len(instance.agents)}",
+        f"map_file={instance.name}.map",
+        "solver=mmapf-ql",
+        "solved=1",
+        f"soc={plan.cost.sum_of_costs}",
+        f"makespan={plan.makespan}",
+        f"starts={cells(a.start for a in instance.agents)}",
+        f"goals={cells(a.goal for a in instance.agents)}",
+        SOLUTION,
+    ]
     lines += [f"{t}:{cells(column[t] for column in columns)}" for t in range(plan.makespan + 1)]
     return "\n".join(lines) + "\n"

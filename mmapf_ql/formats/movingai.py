@@ -21,8 +21,7 @@ from mmapf_ql.formats.validate import validate
 from mmapf_ql.limits import MAX_HORIZON
 from mmapf_ql.model import STAY, Agent, Grid, Instance
 
-TERRAIN = {".": "free", "G": "free", "@": "obstacle", "O": "obstacle", "T": "obstacle", "S": "swamp",
-           "W": "water"}
+TERRAIN = {".": "free", "G": "free", "@": "obstacle", "O": "obstacle", "T": "obstacle", "S": "swamp", "W": "water"}
 
 
 @dataclass(frozen=True)
@@ -32,26 +31,51 @@ class _Map:
     rows: tuple[MapRow, ...]
 
 
-def load_movingai(path: Path, scen: str | Path | None = None, agents: int = 2,
-                  horizon: int | None = None, max_battery: int | None = None,
-                  charging: tuple[int, ...] = (), at_goal: str = STAY) -> Instance:
+def load_movingai(
+    path: Path,
+    scen: str | Path | None = None,
+    agents: int = 2,
+    horizon: int | None = None,
+    max_battery: int | None = None,
+    charging: tuple[int, ...] = (),
+    at_goal: str = STAY,
+) -> Instance:
     return read_movingai(path, scen, agents, horizon, max_battery, charging, at_goal).instance
 
 
-def read_movingai(path: Path, scen: str | Path | None = None, agents: int = 2,
-                  horizon: int | None = None, max_battery: int | None = None,
-                  charging: tuple[int, ...] = (), at_goal: str = STAY) -> InstanceSource:
+def read_movingai(
+    path: Path,
+    scen: str | Path | None = None,
+    agents: int = 2,
+    horizon: int | None = None,
+    max_battery: int | None = None,
+    charging: tuple[int, ...] = (),
+    at_goal: str = STAY,
+) -> InstanceSource:
     """The instance, and where its agents (scenario lines) and cells (map lines) are."""
     terrain = _read_map(path)
     grid = terrain.grid
-    floor = build_floor(grid.rows, grid.cols, terrain.cells["obstacle"], set(charging),
-                        terrain.cells["swamp"], terrain.cells["water"])
+    floor = build_floor(
+        grid.rows, grid.cols, terrain.cells["obstacle"], set(charging), terrain.cells["swamp"], terrain.cells["water"]
+    )
     battery = max_battery if max_battery is not None else 2 * (grid.rows + grid.cols)
     scen_path = _scenario_path(path, scen)
     chosen, longest, lines = _read_scenario(scen_path, grid, agents, battery)
-    instance = validate(Instance(floor.vertices, floor.edges, floor.obstacles, floor.charging, chosen,
-                                 horizon if horizon is not None else 2 * longest + 2, battery, floor.grid,
-                                 path.stem, at_goal), str(path))
+    instance = validate(
+        Instance(
+            floor.vertices,
+            floor.edges,
+            floor.obstacles,
+            floor.charging,
+            chosen,
+            horizon if horizon is not None else 2 * longest + 2,
+            battery,
+            floor.grid,
+            path.stem,
+            at_goal,
+        ),
+        str(path),
+    )
     agents_at = {a.id: Location(str(scen_path), line) for a, line in zip(chosen, lines, strict=True)}
     return InstanceSource(instance, Definitions(agents_at, rows=terrain.rows, files=(str(path), str(scen_path))))
 
@@ -68,9 +92,10 @@ def _read_map(path: Path) -> _Map:
     try:
         height, width = int(header["height"]), int(header["width"])
     except (KeyError, ValueError):
-        raise InputError("a .map file starts with 'type octile', 'height H', 'width W', 'map'",
-                         file=str(path), line=1) from None
-    rows = lines[i + 1:i + 1 + height]
+        raise InputError(
+            "a .map file starts with 'type octile', 'height H', 'width W', 'map'", file=str(path), line=1
+        ) from None
+    rows = lines[i + 1 : i + 1 + height]
     if len(rows) != height:
         raise InputError(f"the map has {len(rows)} rows, the header says {height}", file=str(path))
     cells: dict[str, set[int]] = {kind: set() for kind in TERRAIN.values()}
@@ -79,8 +104,12 @@ def _read_map(path: Path) -> _Map:
             raise InputError(f"map row {r} is shorter than width {width}", file=str(path), line=i + 1 + r)
         for c, char in enumerate(row[:width], 1):
             if char not in TERRAIN:
-                raise InputError(f"unknown map character {char!r} (the terrains are {''.join(TERRAIN)})",
-                                 file=str(path), line=i + 1 + r, column=c)
+                raise InputError(
+                    f"unknown map character {char!r} (the terrains are {''.join(TERRAIN)})",
+                    file=str(path),
+                    line=i + 1 + r,
+                    column=c,
+                )
             cells[TERRAIN[char]].add((r - 1) * width + c)
     return _Map(Grid(height, width), cells, tuple(MapRow(str(path), i + 1 + r, row) for r, row in enumerate(rows, 1)))
 
@@ -97,8 +126,7 @@ def _scenario_path(path: Path, scen: str | Path | None) -> Path:
 _FIELDS = "bucket, map, width, height, start x, start y, goal x, goal y, optimal length"
 
 
-def _read_scenario(path: Path, grid: Grid, agents: int,
-                   battery: int) -> tuple[tuple[Agent, ...], int, tuple[int, ...]]:
+def _read_scenario(path: Path, grid: Grid, agents: int, battery: int) -> tuple[tuple[Agent, ...], int, tuple[int, ...]]:
     """The first ``agents`` agents of the scenario, numbered 1.., the longest optimal length, and
     the line of each agent."""
     if agents < 1:
@@ -117,13 +145,18 @@ def _read_scenario(path: Path, grid: Grid, agents: int,
                 raise ValueError(length)
             longest = max(longest, int(length))
         except (ValueError, IndexError):
-            raise InputError(f"a scenario line has 9 tab-separated fields: {_FIELDS}",
-                             file=str(path), line=number) from None
+            raise InputError(
+                f"a scenario line has 9 tab-separated fields: {_FIELDS}", file=str(path), line=number
+            ) from None
         for index, (x, y) in ((4, (sx, sy)), (6, (gx, gy))):
             if not (0 <= x < grid.cols and 0 <= y < grid.rows):
-                raise InputError(f"({x}, {y}) is outside the {grid.cols} x {grid.rows} map "
-                                 f"(x in 0..{grid.cols - 1}, y in 0..{grid.rows - 1})", file=str(path),
-                                 line=number, column=sum(len(f) + 1 for f in fields[:index]) + 1)
+                raise InputError(
+                    f"({x}, {y}) is outside the {grid.cols} x {grid.rows} map "
+                    f"(x in 0..{grid.cols - 1}, y in 0..{grid.rows - 1})",
+                    file=str(path),
+                    line=number,
+                    column=sum(len(f) + 1 for f in fields[:index]) + 1,
+                )
         chosen.append(Agent(len(chosen) + 1, grid.cell(sy + 1, sx + 1), grid.cell(gy + 1, gx + 1), battery))
         lines.append(number)
         if len(chosen) == agents:

@@ -32,20 +32,22 @@ def _position(value: Any, where: str) -> Position:
             return parse_name(value)
         except ValueError:
             pass
-    raise InputError(f"{where}: {value!r} is not a vertex or \"intransit\"")
+    raise InputError(f'{where}: {value!r} is not a vertex or "intransit"')
 
 
 # ---- JSON ----------------------------------------------------------------------------------
 
+
 def plan_to_json(plan: Plan) -> dict[str, Any]:
-    return {"plan": {str(p.agent): list(p.path) for p in plan},
-            "charges": {str(p.agent): list(p.charges) for p in plan}}
+    return {
+        "plan": {str(p.agent): list(p.path) for p in plan},
+        "charges": {str(p.agent): list(p.charges) for p in plan},
+    }
 
 
 def plan_from_json(data: Any, file: str = "<json>") -> Plan:
     if not isinstance(data, dict) or not isinstance(data.get("plan"), dict):
-        raise InputError('a JSON plan is an object {"plan": {"1": [11, 7, ...]}, "charges": {"1": []}}',
-                         file=file)
+        raise InputError('a JSON plan is an object {"plan": {"1": [11, 7, ...]}, "charges": {"1": []}}', file=file)
     charges = data.get("charges") or {}
     if not isinstance(charges, dict):
         raise InputError('"charges" is an object of lists of times, {"1": [9]}', file=file)
@@ -71,12 +73,12 @@ def plan_from_json(data: Any, file: str = "<json>") -> Plan:
 
 # ---- ASP facts -----------------------------------------------------------------------------
 
+
 def plan_to_facts(plan: Plan) -> str:
     lines = []
     for p in plan:
         lines.append(" ".join(f"plan({p.agent},{t},{x})." for t, x in enumerate(p.path)))
-        lines.append(f"planLength({p.agent},{p.length})." +
-                     "".join(f" charge({p.agent},{t})." for t in p.charges))
+        lines.append(f"planLength({p.agent},{p.length})." + "".join(f" charge({p.agent},{t})." for t in p.charges))
     return "\n".join(lines) + "\n"
 
 
@@ -102,12 +104,14 @@ def plan_from_facts(text: str, file: str = "<facts>") -> Plan:
         missing = [t for t in range(length + 1) if t not in by_time]
         if missing:
             raise InputError(f"agent {agent} has no plan/3 fact for time {missing[0]}", file=file)
-        agents.append(AgentPlan(agent, tuple(by_time[t] for t in range(length + 1)),
-                                tuple(sorted(charges.get(agent, [])))))
+        agents.append(
+            AgentPlan(agent, tuple(by_time[t] for t in range(length + 1)), tuple(sorted(charges.get(agent, []))))
+        )
     return Plan(tuple(agents))
 
 
 # ---- the Fig. 1 table ----------------------------------------------------------------------
+
 
 def plan_table(plan: Plan, marked: Iterable[tuple[Name, int]] = ()) -> str:
     """Time rows, one column per agent, ``-`` once an agent has left; ``*`` marks given cells."""
@@ -126,11 +130,15 @@ def plan_table(plan: Plan, marked: Iterable[tuple[Name, int]] = ()) -> str:
 
 
 def plan_from_table(text: str, file: str = "<table>") -> Plan:
-    rows = [(number, line.split()) for number, line in enumerate(text.splitlines(), 1)
-            if line.strip() and not line.startswith("#")]
+    rows = [
+        (number, line.split())
+        for number, line in enumerate(text.splitlines(), 1)
+        if line.strip() and not line.startswith("#")
+    ]
     if not rows or rows[0][1][0].lower() != "time":
-        raise InputError("a plan table starts with a header line 'Time A1 A2 ...'", file=file,
-                         line=rows[0][0] if rows else 1)
+        raise InputError(
+            "a plan table starts with a header line 'Time A1 A2 ...'", file=file, line=rows[0][0] if rows else 1
+        )
     first, header = rows[0]
     try:
         agents = [parse_name(h[1:] if h[:1] in "AaRr" and h[1:] else h) for h in header[1:]]
@@ -144,8 +152,9 @@ def plan_from_table(text: str, file: str = "<table>") -> Plan:
         if len(cells) != len(agents) + 1:
             raise InputError(f"expected {len(agents) + 1} columns", file=file, line=number)
         if cells[0] != str(time):
-            raise InputError(f"the time column counts 0, 1, 2, ...: expected {time}, not {cells[0]!r}",
-                             file=file, line=number)
+            raise InputError(
+                f"the time column counts 0, 1, 2, ...: expected {time}, not {cells[0]!r}", file=file, line=number
+            )
         for agent, cell in zip(agents, cells[1:], strict=True):
             cell = cell.rstrip("*")
             if cell == "-":

@@ -19,8 +19,7 @@ def validate(instance: Instance, file: str | None = None) -> Instance:
     if not instance.agents:
         raise InputError("the instance has no agents", file=file)
     if len(instance.vertices) > MAX_VERTICES:
-        raise InputError(f"the floor has {len(instance.vertices):,} vertices; the limit is {MAX_VERTICES:,}",
-                         file=file)
+        raise InputError(f"the floor has {len(instance.vertices):,} vertices; the limit is {MAX_VERTICES:,}", file=file)
     for v in instance.vertices:
         _name(v, "a vertex", file)
     in_range(instance.horizon, "the horizon", high=MAX_HORIZON, file=file)
@@ -34,6 +33,7 @@ def validate(instance: Instance, file: str | None = None) -> Instance:
             if not instance.has_vertex(v):
                 raise InputError(f"agent {a.id}: {role} {v} is not a vertex of the instance", file=file)
         if not 0 <= a.battery <= instance.max_battery:
-            raise InputError(f"agent {a.id}: initial battery {a.battery} is outside 0..{instance.max_battery}",
-                             file=file)
+            raise InputError(
+                f"agent {a.id}: initial battery {a.battery} is outside 0..{instance.max_battery}", file=file
+            )
     return instance

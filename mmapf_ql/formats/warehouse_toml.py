@@ -34,16 +34,21 @@ def read_toml(path: Path) -> InstanceSource:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         at = _DECODE_AT.search(str(exc))  # tomllib says where only in its message (until 3.14)
-        message = str(exc)[:at.start()] if at else str(exc)
-        raise InputError(f"invalid TOML: {message}", file=str(path), line=int(at.group(1)) if at else None,
-                         column=int(at.group(2)) if at else None) from None
+        message = str(exc)[: at.start()] if at else str(exc)
+        raise InputError(
+            f"invalid TOML: {message}",
+            file=str(path),
+            line=int(at.group(1)) if at else None,
+            column=int(at.group(2)) if at else None,
+        ) from None
     except (RecursionError, ValueError) as exc:  # nested too deeply; a number of 5,000 digits
         raise InputError(f"invalid TOML: {str(exc).split(';')[0]}", file=str(path)) from None
     try:
         if "movingai" in data:
             source = _benchmark(data, path)
-            return replace(source, definitions=replace(source.definitions,
-                                                       files=(str(path), *source.definitions.files)))
+            return replace(
+                source, definitions=replace(source.definitions, files=(str(path), *source.definitions.files))
+            )
         instance = _instance(data, path.stem)
     except _TomlError as exc:
         raise InputError(exc.message, file=str(path), line=_line_of(text, exc.needle)) from None
@@ -62,7 +67,7 @@ def _definitions(text: str, file: str, instance: Instance) -> Definitions:
                 if lines[i].lstrip().startswith("["):
                     break
                 if found := re.match(r"\s*id\s*=\s*", lines[i]):
-                    value = lines[i][found.end():].split("#")[0].rstrip()
+                    value = lines[i][found.end() :].split("#")[0].rstrip()
                     where = Location(file, i + 1, found.end() + 1, found.end() + 1 + len(value))
                     break
             agents[agent.id] = where
@@ -126,7 +131,7 @@ def _benchmark(data: dict, path: Path) -> InstanceSource:
 
     table = data["movingai"]
     if not isinstance(table, dict):
-        raise _TomlError("[movingai] is a table: map = \"x.map\", agents = N (scen = \"x.scen\")", "movingai")
+        raise _TomlError('[movingai] is a table: map = "x.map", agents = N (scen = "x.scen")', "movingai")
     agents = _require(table, "agents", int, "[movingai]")
     charging = table.get("charging", [])
     if not isinstance(charging, list) or not all(isinstance(c, int) and not isinstance(c, bool) for c in charging):
@@ -137,11 +142,16 @@ def _benchmark(data: dict, path: Path) -> InstanceSource:
             optional[key] = _require(data, key, int, "instance")
     at_goal = data.get("at_goal", STAY)
     if at_goal not in GOAL_RULES:
-        raise _TomlError(f"at_goal must be \"leave\" or \"stay\", not {at_goal!r}", "at_goal")
+        raise _TomlError(f'at_goal must be "leave" or "stay", not {at_goal!r}', "at_goal")
     scen = table.get("scen")
-    source = read_movingai(path.parent / _require(table, "map", str, "[movingai]"),
-                           path.parent / scen if isinstance(scen, str) else None, agents,
-                           charging=tuple(charging), at_goal=at_goal, **optional)
+    source = read_movingai(
+        path.parent / _require(table, "map", str, "[movingai]"),
+        path.parent / scen if isinstance(scen, str) else None,
+        agents,
+        charging=tuple(charging),
+        at_goal=at_goal,
+        **optional,
+    )
     return replace(source, instance=replace(source.instance, name=str(data.get("name", path.stem))))
 
 
@@ -161,8 +171,11 @@ def _instance(data: dict, default_name: str) -> Instance:
             raise _TomlError(f"map row {r} has {len(row)} cells, row 1 has {cols}", row)
         for c, char in enumerate(row, 1):
             if char not in LEGEND:
-                raise _TomlError(f"map row {r}, column {c}: unknown cell {char!r} "
-                                 f"(legend: . free, # obstacle, C charging station, S slow zone)", row)
+                raise _TomlError(
+                    f"map row {r}, column {c}: unknown cell {char!r} "
+                    f"(legend: . free, # obstacle, C charging station, S slow zone)",
+                    row,
+                )
             cells[LEGEND[char]].add((r - 1) * cols + c)
     floor = build_floor(len(rows), cols, cells["obstacle"], cells["charging"], cells["slow"])
 
@@ -174,7 +187,9 @@ def _instance(data: dict, default_name: str) -> Instance:
             return floor.grid.cell(r, c)
         if isinstance(value, int) and not isinstance(value, bool):
             if not 1 <= value <= floor.grid.rows * floor.grid.cols:
-                raise _TomlError(f"{where}: cell {value} is outside the map (cells 1..{floor.grid.rows * floor.grid.cols})")
+                raise _TomlError(
+                    f"{where}: cell {value} is outside the map (cells 1..{floor.grid.rows * floor.grid.cols})"
+                )
             return value
         raise _TomlError(f"{where}: a cell is a number or [row, col], not {value!r}")
 
@@ -206,18 +221,32 @@ def _instance(data: dict, default_name: str) -> Instance:
         battery = table.get("battery", max_battery)
         if isinstance(battery, bool) or not isinstance(battery, int) or not 0 <= battery <= max_battery:
             raise _TomlError(f"{where}: battery must be an integer in 0..{max_battery}")
-        agents.append(Agent(
-            id=agent_id,
-            start=cell(table.get("start"), f"{where}: start"),
-            goal=cell(table.get("goal"), f"{where}: goal"),
-            battery=battery,
-            waypoints=tuple(cell(w, f"{where}: waypoint") for w in table.get("waypoints", [])),
-        ))
+        agents.append(
+            Agent(
+                id=agent_id,
+                start=cell(table.get("start"), f"{where}: start"),
+                goal=cell(table.get("goal"), f"{where}: goal"),
+                battery=battery,
+                waypoints=tuple(cell(w, f"{where}: waypoint") for w in table.get("waypoints", [])),
+            )
+        )
     if not agents:
         raise _TomlError("the instance has no [[agent]] tables")
     edges = tuple(Edge(x, y, m) for (x, y), m in modes.items())
     at_goal = data.get("at_goal", LEAVE)
     if at_goal not in GOAL_RULES:
-        raise _TomlError(f"at_goal must be \"leave\" or \"stay\", not {at_goal!r}", "at_goal")
-    return validate(Instance(floor.vertices, edges, floor.obstacles, floor.charging, tuple(agents),
-                    horizon, max_battery, floor.grid, str(data.get("name", default_name)), at_goal))
+        raise _TomlError(f'at_goal must be "leave" or "stay", not {at_goal!r}', "at_goal")
+    return validate(
+        Instance(
+            floor.vertices,
+            edges,
+            floor.obstacles,
+            floor.charging,
+            tuple(agents),
+            horizon,
+            max_battery,
+            floor.grid,
+            str(data.get("name", default_name)),
+            at_goal,
+        )
+    )

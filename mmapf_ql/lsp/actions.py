@@ -21,15 +21,21 @@ def quick_fixes(uri: str, diagnostics: list[types.Diagnostic]) -> list[types.Cod
     for diagnostic in diagnostics:
         fixes = from_data(diagnostic.data)
         for fix in fixes:
-            actions.append(types.CodeAction(title=fix.title, kind=types.CodeActionKind.QuickFix,
-                                            diagnostics=[diagnostic], is_preferred=len(fixes) == 1,
-                                            edit=types.WorkspaceEdit(changes={uri: [fix.edit]})))
+            actions.append(
+                types.CodeAction(
+                    title=fix.title,
+                    kind=types.CodeActionKind.QuickFix,
+                    diagnostics=[diagnostic],
+                    is_preferred=len(fixes) == 1,
+                    edit=types.WorkspaceEdit(changes={uri: [fix.edit]}),
+                )
+            )
     return actions
 
 
 def insert_after(doc: Document, entry: ScriptLine, text: str) -> types.TextEdit:
     """A new line after ``entry``, indented as it is."""
-    indent = entry.text[:len(entry.text) - len(entry.text.lstrip())]
+    indent = entry.text[: len(entry.text) - len(entry.text.lstrip())]
     if entry.line >= len(doc.text.splitlines()) and not doc.text.endswith("\n"):
         at = types.Position(entry.line - 1, len(entry.text))
         return types.TextEdit(types.Range(at, at), f"\n{indent}{text}")
@@ -51,12 +57,22 @@ def refactorings(doc: Document, first: int, last: int) -> list[types.CodeAction]
         kept = step is not None and step.session is not None and step.session.options.keep
         if answer is None or answer.alternative is None or not kept:  # else it is kept already
             edit = insert_after(doc, entry, f"assume {print_query(query)}")
-            actions.append(types.CodeAction(title=f"Assume this: keep '{query.kind.denial.format(**query.words())}'",
-                                            kind=REFACTOR, edit=types.WorkspaceEdit(changes={doc.uri: [edit]})))
+            actions.append(
+                types.CodeAction(
+                    title=f"Assume this: keep '{query.kind.denial.format(**query.words())}'",
+                    kind=REFACTOR,
+                    edit=types.WorkspaceEdit(changes={doc.uri: [edit]}),
+                )
+            )
         if answer is not None and answer.alternative is not None and not kept:
             edit = insert_after(doc, entry, "accept")
-            actions.append(types.CodeAction(title="Accept the alternative: make it the current plan", kind=REFACTOR,
-                                            edit=types.WorkspaceEdit(changes={doc.uri: [edit]})))
+            actions.append(
+                types.CodeAction(
+                    title="Accept the alternative: make it the current plan",
+                    kind=REFACTOR,
+                    edit=types.WorkspaceEdit(changes={doc.uri: [edit]}),
+                )
+            )
     return actions
 
 
@@ -65,8 +81,10 @@ def _wanted(kind: str, only: list[str] | None) -> bool:
 
 
 def register(server: MmqServer) -> None:
-    @server.feature(types.TEXT_DOCUMENT_CODE_ACTION, types.CodeActionOptions(
-        code_action_kinds=[types.CodeActionKind.QuickFix, REFACTOR]))
+    @server.feature(
+        types.TEXT_DOCUMENT_CODE_ACTION,
+        types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix, REFACTOR]),
+    )
     async def code_actions(ls: MmqServer, params: types.CodeActionParams) -> list[types.CodeAction]:
         doc = ls.document(params.text_document.uri)
         only = [getattr(k, "value", k) for k in params.context.only] if params.context.only else None

@@ -16,8 +16,13 @@ from mmapf_ql.query.parser import expected_after, line_parser
 
 _AFTER_AGENT = {"agent", "robot"}
 _AFTER_PLACE = {"at", "visit", "from", "to", "cell", "location", "vertex"}
-_REGEX_WORDS = {"AGENT_WORD": ["agent", "robot"], "PLACE_WORD": ["cell", "location", "vertex"],
-                "STEP_WORD": ["steps", "step"], "TIMES_WORD": ["times", "time"], "DOESNT": ["doesn't"]}
+_REGEX_WORDS = {
+    "AGENT_WORD": ["agent", "robot"],
+    "PLACE_WORD": ["cell", "location", "vertex"],
+    "STEP_WORD": ["steps", "step"],
+    "TIMES_WORD": ["times", "time"],
+    "DOESNT": ["doesn't"],
+}
 MAX_PLACES = 500
 
 
@@ -40,8 +45,10 @@ def settings(words: list[str]) -> list[types.CompletionItem]:
     """After ``set``: the option names; after ``set OPTION`` (and its constraint): its values when
     they are words. The parser's OPTION token is a pattern, so it cannot list them itself."""
     if len(words) == 1:
-        return [types.CompletionItem(label=name, kind=types.CompletionItemKind.Property, detail=about)
-                for name, (_, _, about) in OPTIONS.items()]
+        return [
+            types.CompletionItem(label=name, kind=types.CompletionItemKind.Property, detail=about)
+            for name, (_, _, about) in OPTIONS.items()
+        ]
     needs_target, kind, _ = OPTIONS.get(words[1].lower(), (False, None, ""))
     if needs_target and len(words) == 2:
         return [types.CompletionItem(label=c, kind=types.CompletionItemKind.EnumMember) for c in CONSTRAINT_NAMES]
@@ -63,11 +70,19 @@ def items_at(doc: Document, line: int, text: str) -> list[types.CompletionItem]:
         previous = prefix.split()[-1].lower() if prefix.split() else ""
         instance = doc.instance_at(line)
         if instance is not None and previous in _AFTER_AGENT:
-            items += [types.CompletionItem(label=str(a.id), kind=types.CompletionItemKind.Variable,
-                                           detail=f"agent {a.id}: {a.start} → {a.goal}") for a in instance.agents]
+            items += [
+                types.CompletionItem(
+                    label=str(a.id),
+                    kind=types.CompletionItemKind.Variable,
+                    detail=f"agent {a.id}: {a.start} → {a.goal}",
+                )
+                for a in instance.agents
+            ]
         elif instance is not None and previous in _AFTER_PLACE:
-            items += [types.CompletionItem(label=str(v), kind=types.CompletionItemKind.Constant)
-                      for v in instance.vertices[:MAX_PLACES]]
+            items += [
+                types.CompletionItem(label=str(v), kind=types.CompletionItemKind.Constant)
+                for v in instance.vertices[:MAX_PLACES]
+            ]
     return [item for item in items if item.label.lower().startswith(partial.lower())]
 
 

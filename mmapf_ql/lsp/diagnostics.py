@@ -34,10 +34,13 @@ DEBOUNCE_SECONDS = 0.3
 SOURCE = "mmapf-ql"
 
 
-def _diagnostic(rng: types.Range, message: str, severity: types.DiagnosticSeverity = types.DiagnosticSeverity.Error,
-                fixes: list[Fix] | None = None) -> types.Diagnostic:
-    return types.Diagnostic(range=rng, message=message, severity=severity, source=SOURCE,
-                            data=as_data(fixes or []))
+def _diagnostic(
+    rng: types.Range,
+    message: str,
+    severity: types.DiagnosticSeverity = types.DiagnosticSeverity.Error,
+    fixes: list[Fix] | None = None,
+) -> types.Diagnostic:
+    return types.Diagnostic(range=rng, message=message, severity=severity, source=SOURCE, data=as_data(fixes or []))
 
 
 @dataclass
@@ -52,7 +55,7 @@ class Checked:
 def _syntax(entry: ScriptLine) -> types.Diagnostic:
     err = entry.error
     assert err is not None
-    rest = entry.text[err.column - 1:].split() if err.column else []
+    rest = entry.text[err.column - 1 :].split() if err.column else []
     column = err.column or 1
     rng = line_range(entry.line, column, column + max(1, len(rest[0]) if rest else 1))
     fixes = [syntax_fix(entry.line, entry.text, err.suggestion)] if err.suggestion else []
@@ -69,8 +72,13 @@ def _query_problems(entry: ScriptLine, query: Query, instance: Instance) -> list
         if ref is None:
             out.append(_diagnostic(span_range(query.span, entry.line), problem.message))
         else:
-            out.append(_diagnostic(line_range(entry.line, ref.column, ref.end_column), problem.message,
-                                   fixes=name_fixes(entry.line, ref, problem.suggestions)))
+            out.append(
+                _diagnostic(
+                    line_range(entry.line, ref.column, ref.end_column),
+                    problem.message,
+                    fixes=name_fixes(entry.line, ref, problem.suggestions),
+                )
+            )
     return out
 
 
@@ -78,9 +86,13 @@ def static_diagnostics(doc: Document) -> Checked:
     """Everything that needs no solving: syntax, files, names."""
     found = Checked()
     if doc.too_large:
-        found.diagnostics.append(_diagnostic(
-            line_range(1), f"the script is {len(doc.text) >> 20} MB; the server reads scripts "
-            f"of up to {MAX_DOCUMENT_CHARS >> 20} MB (split it, or run it with mmapf-ql run)"))
+        found.diagnostics.append(
+            _diagnostic(
+                line_range(1),
+                f"the script is {len(doc.text) >> 20} MB; the server reads scripts "
+                f"of up to {MAX_DOCUMENT_CHARS >> 20} MB (split it, or run it with mmapf-ql run)",
+            )
+        )
         return found
     instance = None
     for entry in doc.lines:
@@ -106,9 +118,13 @@ def static_diagnostics(doc: Document) -> Checked:
         query = st if isinstance(st, Query) else st.query if isinstance(st, Assume) else None
         if query is not None:
             if instance is None:
-                found.diagnostics.append(_diagnostic(span_range(query.span, entry.line),
-                                                     "no instance loaded: add a line load \"warehouse.toml\" above",
-                                                     types.DiagnosticSeverity.Warning))
+                found.diagnostics.append(
+                    _diagnostic(
+                        span_range(query.span, entry.line),
+                        'no instance loaded: add a line load "warehouse.toml" above',
+                        types.DiagnosticSeverity.Warning,
+                    )
+                )
                 continue
             found.diagnostics += _query_problems(entry, query, instance)
     return found
@@ -138,8 +154,9 @@ class Diagnostics:
         self.server, self.files = server, files
 
     def _send(self, doc: Document, diagnostics: list[types.Diagnostic]) -> None:
-        self.server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(
-            uri=doc.uri, diagnostics=diagnostics, version=doc.version))
+        self.server.text_document_publish_diagnostics(
+            types.PublishDiagnosticsParams(uri=doc.uri, diagnostics=diagnostics, version=doc.version)
+        )
 
     async def publish(self, uri: str) -> None:
         doc = self.server.documents.get(uri)

@@ -110,8 +110,7 @@ class Document:
         """Run the statements up to line ``upto`` (1-based, inclusive). Without ``solve``, stop
         before the first question or assumption whose answer is not known yet, and before a
         ``show`` (it may need the current plan solved)."""
-        runner = ScriptRunner(self.base, open_session=self.open_session,
-                              file=str(self.path) if self.path else self.uri)
+        runner = ScriptRunner(self.base, open_session=self.open_session, file=str(self.path) if self.path else self.uri)
         for entry in self.lines:
             if upto is not None and entry.line > upto:
                 return
@@ -133,8 +132,11 @@ class Document:
 
     def known_answers(self) -> dict[int, Answer]:
         """The answers already known, by line, without solving (lenses and inlay hints show them)."""
-        return {s.entry.line: s.output.answer for s in self.replay(solve=False)
-                if s.output is not None and s.output.answer is not None}
+        return {
+            s.entry.line: s.output.answer
+            for s in self.replay(solve=False)
+            if s.output is not None and s.output.answer is not None
+        }
 
     def instance_at(self, line: int) -> Instance | None:
         """The instance loaded before ``line``, without solving anything."""

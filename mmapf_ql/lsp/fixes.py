@@ -26,7 +26,7 @@ class Fix:
 
 
 def syntax_fix(line: int, text: str, suggestion: Suggestion) -> Fix:
-    old = text[suggestion.column - 1:suggestion.end_column - 1].strip()
+    old = text[suggestion.column - 1 : suggestion.end_column - 1].strip()
     title = f"Replace '{old}' with '{suggestion.text}'" if suggestion.text else f"Remove '{old}'"
     return Fix(title, types.TextEdit(line_range(line, suggestion.column, suggestion.end_column), suggestion.text))
 

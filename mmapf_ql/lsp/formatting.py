@@ -13,8 +13,10 @@ from mmapf_ql.query.formatting import line_changes
 def edits(text: str, lines: range | None = None) -> list[types.TextEdit]:
     """Lines that do not parse are left as they are (the diagnostics say why)."""
     changes, _ = line_changes(text, lines=lines)
-    return [types.TextEdit(types.Range(types.Position(c.line - 1, 0), types.Position(c.line - 1, len(c.old))), c.new)
-            for c in changes]
+    return [
+        types.TextEdit(types.Range(types.Position(c.line - 1, 0), types.Position(c.line - 1, len(c.old))), c.new)
+        for c in changes
+    ]
 
 
 def register(server: MmqServer) -> None:

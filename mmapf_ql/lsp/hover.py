@@ -33,8 +33,9 @@ def register(server: MmqServer, pictures: Pictures) -> None:
                 return _markdown(f"**cannot load**: {exc.message}", rng)
         if not isinstance(st, Query):
             return None
-        step = await ls.in_solver(doc, lambda: doc.evaluate(line), f"Explaining: {print_query(st)}",
-                                  params.work_done_token)
+        step = await ls.in_solver(
+            doc, lambda: doc.evaluate(line), f"Explaining: {print_query(st)}", params.work_done_token
+        )
         if step is None or step.output is None:
             return None
         if step.output.error is not None:

@@ -37,6 +37,11 @@ def register(server: MmqServer) -> None:
             st = entry.statement
             if answer is None or not isinstance(st, Query) or st.span is None or not first <= entry.line <= last:
                 continue
-            hints.append(types.InlayHint(position=types.Position(entry.line - 1, st.span.end_column - 1),
-                                         label=hint_label(answer), padding_left=True))
+            hints.append(
+                types.InlayHint(
+                    position=types.Position(entry.line - 1, st.span.end_column - 1),
+                    label=hint_label(answer),
+                    padding_left=True,
+                )
+            )
         return hints

@@ -20,8 +20,9 @@ LaCAM results, which are usually .txt)."""
 
 def file_diagnostic(error: InputError) -> types.Diagnostic:
     rng = line_range(error.line, error.column or 1) if error.line else line_range(1)
-    return types.Diagnostic(range=rng, message=error.message, severity=types.DiagnosticSeverity.Error,
-                            source="mmapf-ql")
+    return types.Diagnostic(
+        range=rng, message=error.message, severity=types.DiagnosticSeverity.Error, source="mmapf-ql"
+    )
 
 
 class InstanceFiles:
@@ -55,9 +56,18 @@ def register(server: MmqServer) -> InstanceFiles:
         caps = ls.client_capabilities.workspace
         watched = caps.did_change_watched_files if caps else None
         if watched and watched.dynamic_registration:
-            ls.client_register_capability(types.RegistrationParams(registrations=[types.Registration(
-                id="mmapf-ql-instance-files", method=types.WORKSPACE_DID_CHANGE_WATCHED_FILES,
-                register_options=types.DidChangeWatchedFilesRegistrationOptions(
-                    watchers=[types.FileSystemWatcher(glob_pattern=WATCHED)]))]))
+            ls.client_register_capability(
+                types.RegistrationParams(
+                    registrations=[
+                        types.Registration(
+                            id="mmapf-ql-instance-files",
+                            method=types.WORKSPACE_DID_CHANGE_WATCHED_FILES,
+                            register_options=types.DidChangeWatchedFilesRegistrationOptions(
+                                watchers=[types.FileSystemWatcher(glob_pattern=WATCHED)]
+                            ),
+                        )
+                    ]
+                )
+            )
 
     return files

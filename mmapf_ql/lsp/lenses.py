@@ -26,13 +26,20 @@ def register(server: MmqServer) -> None:
         uri = params.text_document.uri
         doc = ls.document(uri)
         known: dict[int, Answer] = await ls.if_idle(doc, doc.known_answers, {})
-        return [types.CodeLens(range=span_range(entry.statement.span, entry.line),
-                               command=types.Command(title=lens_title(known.get(entry.line)), command=EXPLAIN_COMMAND,
-                                                     arguments=[uri, entry.line - 1]))
-                for entry in doc.lines if isinstance(entry.statement, Query)]
+        return [
+            types.CodeLens(
+                range=span_range(entry.statement.span, entry.line),
+                command=types.Command(
+                    title=lens_title(known.get(entry.line)), command=EXPLAIN_COMMAND, arguments=[uri, entry.line - 1]
+                ),
+            )
+            for entry in doc.lines
+            if isinstance(entry.statement, Query)
+        ]
 
     @server.command(EXPLAIN_COMMAND)
     async def explain_command(ls: MmqServer, uri: str, line: int) -> dict[str, Any]:
         """Arguments ``[uri, line]`` (0-based): the answer record of the question on that line."""
         from mmapf_ql.lsp.requests import explain_at
+
         return await explain_at(ls, ls.document(uri), line + 1, None)

@@ -13,16 +13,24 @@ def answer_markdown(answer: Answer) -> str:
     for title, table in plan_blocks(answer):
         out += ["", f"*{title}*", "```", table, "```"]
     s = answer.stats
-    out += ["", f"_{s.calls} solver call{'s' if s.calls != 1 else ''}, {s.models} models, {s.seconds:.2f} s"
-                + ("" if answer.optimal else ", not proven optimal") + "_"]
+    out += [
+        "",
+        f"_{s.calls} solver call{'s' if s.calls != 1 else ''}, {s.models} models, {s.seconds:.2f} s"
+        + ("" if answer.optimal else ", not proven optimal")
+        + "_",
+    ]
     return "\n".join(out)
 
 
 def instance_markdown(instance: Instance) -> str:
     grid = f"{instance.grid.rows} × {instance.grid.cols} grid, " if instance.grid else ""
-    agents = "\n".join(f"- agent {a.id}: {a.start} → {a.goal}, battery {a.battery}"
-                       + (f", waypoints {', '.join(map(str, a.waypoints))}" if a.waypoints else "")
-                       for a in instance.agents)
-    return (f"**{instance.name}**: {grid}{len(instance.vertices)} vertices, {len(instance.obstacles)} obstacles, "
-            f"{len(instance.charging)} charging stations; horizon {instance.horizon}, max battery "
-            f"{instance.max_battery}\n\n{agents}")
+    agents = "\n".join(
+        f"- agent {a.id}: {a.start} → {a.goal}, battery {a.battery}"
+        + (f", waypoints {', '.join(map(str, a.waypoints))}" if a.waypoints else "")
+        for a in instance.agents
+    )
+    return (
+        f"**{instance.name}**: {grid}{len(instance.vertices)} vertices, {len(instance.obstacles)} obstacles, "
+        f"{len(instance.charging)} charging stations; horizon {instance.horizon}, max battery "
+        f"{instance.max_battery}\n\n{agents}"
+    )

@@ -58,8 +58,9 @@ def definition(doc: Document, line: int, column: int) -> types.Location | None:
 def register(server: MmqServer) -> None:
     @server.feature(types.TEXT_DOCUMENT_DEFINITION)
     def goto_definition(ls: MmqServer, params: types.DefinitionParams) -> types.Location | None:
-        return definition(ls.document(params.text_document.uri), params.position.line + 1,
-                          params.position.character + 1)
+        return definition(
+            ls.document(params.text_document.uri), params.position.line + 1, params.position.character + 1
+        )
 
     @server.feature(types.TEXT_DOCUMENT_DOCUMENT_LINK)
     def document_links(ls: MmqServer, params: types.DocumentLinkParams) -> list[types.DocumentLink]:

@@ -19,4 +19,3 @@ def span_range(span: Span | None, line: int) -> types.Range:
     if span is None:
         return line_range(line)
     return line_range(line, span.column, span.end_column)
-

@@ -97,17 +97,26 @@ async def run(ls: MmqServer, doc: Document, work: Callable[[], Any], title: str 
 
 def _solve_record(session: Session, plan: Plan | None) -> Record:
     record = plan_to_json(plan) if plan is not None else {"plan": None, "charges": None}
-    return {**record, "cost": plan.cost.to_json() if plan else None, "status": str(session.current_status),
-            "optimal": session.current_status.proven}
+    return {
+        **record,
+        "cost": plan.cost.to_json() if plan else None,
+        "status": str(session.current_status),
+        "optimal": session.current_status.proven,
+    }
 
 
 def _state_record(session: Session, plan: Plan | None) -> Record:
-    return {"instance": session.instance.name, "plan": plan_to_json(plan) if plan is not None else None,
-            "assumptions": [print_query(q) for q in session.kept], "options": session.options.to_json()}
+    return {
+        "instance": session.instance.name,
+        "plan": plan_to_json(plan) if plan is not None else None,
+        "assumptions": [print_query(q) for q in session.kept],
+        "options": session.options.to_json(),
+    }
 
 
-async def _about_session(ls: MmqServer, params: SessionParams, record: Callable[[Session, Plan | None], Record],
-                         title: str | None = None) -> Record:
+async def _about_session(
+    ls: MmqServer, params: SessionParams, record: Callable[[Session, Plan | None], Record], title: str | None = None
+) -> Record:
     """``record(session, current plan)`` for the session a request names, on the solver thread."""
     doc = target_document(ls, params)
     line = None if params.line is None else params.line + 1
@@ -115,6 +124,7 @@ async def _about_session(ls: MmqServer, params: SessionParams, record: Callable[
     def work() -> Record:
         session = session_before(doc, line)
         return record(session, session.current_plan())
+
     return await run(ls, doc, work, title)
 
 

@@ -63,8 +63,9 @@ class MmqProtocol(LanguageServerProtocol):
 
 class MmqServer(LanguageServer):
     def __init__(self) -> None:
-        super().__init__("mmapf-ql", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Full,
-                         protocol_cls=MmqProtocol)
+        super().__init__(
+            "mmapf-ql", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Full, protocol_cls=MmqProtocol
+        )
         self.pool = ProgramPool()
         self.documents: dict[str, Document] = {}
         self.solver = ThreadPoolExecutor(max_workers=SOLVER_THREADS, thread_name_prefix="solver")
@@ -109,6 +110,7 @@ class MmqServer(LanguageServer):
         views of what is already known (lenses, inlay hints, refactorings): they neither queue
         behind a solve nor hold a solver thread waiting for one, and the answer that solve
         brings refreshes them (answered)."""
+
         def unless_locked() -> T:
             if not doc.lock.acquire(blocking=False):
                 return busy
@@ -116,10 +118,12 @@ class MmqServer(LanguageServer):
                 return work()
             finally:
                 doc.lock.release()
+
         return await asyncio.get_running_loop().run_in_executor(self.solver, unless_locked)
 
-    async def in_solver(self, doc: Document, work: Callable[[], Any], title: str | None = None,
-                        token: types.ProgressToken | None = None) -> Any:
+    async def in_solver(
+        self, doc: Document, work: Callable[[], Any], title: str | None = None, token: types.ProgressToken | None = None
+    ) -> Any:
         """Run ``work`` under the document's lock on the solver thread, reporting progress.
         A cancelled request interrupts clingo and is answered with RequestCancelled."""
         loop = asyncio.get_running_loop()
@@ -182,8 +186,10 @@ class _Reporter:
                     return
                 self._last = now
             message = f"{models} models, cost {list(cost)}, {elapsed:.1f} s"
-            loop.call_soon_threadsafe(self.server.work_done_progress.report, self.token,
-                                      types.WorkDoneProgressReport(message=message))
+            loop.call_soon_threadsafe(
+                self.server.work_done_progress.report, self.token, types.WorkDoneProgressReport(message=message)
+            )
+
         return report
 
     def end(self) -> None:
@@ -206,6 +212,7 @@ def build_server() -> MmqServer:
         show_plan,
         symbols,
     )
+
     server = MmqServer()
     shown = pictures.register(server)
     checked = instance_files.register(server)

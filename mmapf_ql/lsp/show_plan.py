@@ -51,8 +51,9 @@ def answer_picture(pictures: Pictures, doc: Document, line: int) -> ShownPlan:
     answer = step.output.answer
     assert answer is not None
     title = f"{answer.type}: {answer.query} → {answer.outcome}"
-    return _shown(pictures, step.session.instance, title, answer_svg(step.session.instance, answer).svg,
-                  animated_plan(answer))
+    return _shown(
+        pictures, step.session.instance, title, answer_svg(step.session.instance, answer).svg, animated_plan(answer)
+    )
 
 
 def current_picture(pictures: Pictures, doc: Document) -> ShownPlan:

@@ -22,15 +22,27 @@ def outline(doc: Document) -> list[types.DocumentSymbol]:
         rng = span_range(st.span, entry.line)
         end = types.Position(entry.line - 1, len(entry.text))
         if isinstance(st, Load):
-            loads.append((types.DocumentSymbol(name=print_statement(st), kind=types.SymbolKind.File, range=rng,
-                                               selection_range=rng), [], end))
+            loads.append(
+                (
+                    types.DocumentSymbol(
+                        name=print_statement(st), kind=types.SymbolKind.File, range=rng, selection_range=rng
+                    ),
+                    [],
+                    end,
+                )
+            )
             continue
         query = st if isinstance(st, Query) else st.query if isinstance(st, Assume) else None
         if query is None:
             continue
         kind = types.SymbolKind.Event if isinstance(st, Query) else types.SymbolKind.Constant
-        symbol = types.DocumentSymbol(name=f"{query.type} {print_statement(st)}", detail=query.kind.family,
-                                      kind=kind, range=rng, selection_range=rng)
+        symbol = types.DocumentSymbol(
+            name=f"{query.type} {print_statement(st)}",
+            detail=query.kind.family,
+            kind=kind,
+            range=rng,
+            selection_range=rng,
+        )
         if loads:
             load, children, _ = loads[-1]
             children.append(symbol)
@@ -38,8 +50,15 @@ def outline(doc: Document) -> list[types.DocumentSymbol]:
         else:
             top.append(symbol)
     for load, children, end in loads:
-        top.append(types.DocumentSymbol(name=load.name, kind=load.kind, range=types.Range(load.range.start, end),
-                                        selection_range=load.selection_range, children=children))
+        top.append(
+            types.DocumentSymbol(
+                name=load.name,
+                kind=load.kind,
+                range=types.Range(load.range.start, end),
+                selection_range=load.selection_range,
+                children=children,
+            )
+        )
     return top
 
 

@@ -90,7 +90,7 @@ class FrameReader:
                 self.pending = window[found:] + self.pending
                 return
             skipped += len(chunk)
-            carry = window[-len(_HEADER):]
+            carry = window[-len(_HEADER) :]
 
     def next(self) -> bytes | Refused | None:
         """The next body, a Refused for a message that will not be read, or None at the end."""
@@ -148,8 +148,11 @@ def _frame(body: bytes) -> bytes:
 
 def _error_frame(refused: Refused, msg_id=None) -> bytes:
     """A JSON-RPC error, also with "id": null (pygls would drop the null id)."""
-    return _frame(json.dumps({"jsonrpc": "2.0", "id": msg_id,
-                              "error": {"code": refused.code, "message": refused.message}}).encode())
+    return _frame(
+        json.dumps(
+            {"jsonrpc": "2.0", "id": msg_id, "error": {"code": refused.code, "message": refused.message}}
+        ).encode()
+    )
 
 
 def _send_error(protocol, refused: Refused, msg_id=None) -> None:
@@ -158,8 +161,12 @@ def _send_error(protocol, refused: Refused, msg_id=None) -> None:
 
 def _request_id(data) -> int | str | None:
     """The id to answer a message with: a request's, or None for a notification or junk."""
-    if isinstance(data, dict) and "method" in data and isinstance(data.get("id"), (int, str)) \
-            and not isinstance(data.get("id"), bool):
+    if (
+        isinstance(data, dict)
+        and "method" in data
+        and isinstance(data.get("id"), (int, str))
+        and not isinstance(data.get("id"), bool)
+    ):
         return data["id"]
     return None
 
@@ -259,8 +266,9 @@ def _authenticated(frames: FrameReader, conn: socket.socket, token: str) -> bool
     except (KeyError, TypeError):
         given = None
     if not isinstance(given, str) or not hmac.compare_digest(given.encode(), token.encode()):
-        refused = Refused(-32001, "authentication required: send the server's token as "
-                                  "initializationOptions.token in initialize")
+        refused = Refused(
+            -32001, "authentication required: send the server's token as initializationOptions.token in initialize"
+        )
         with contextlib.suppress(OSError):
             conn.sendall(_error_frame(refused, _request_id(message)))
         return False

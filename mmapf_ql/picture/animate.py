@@ -89,5 +89,6 @@ def animation_html(instance: Instance, plan: Plan, title: str | None = None) -> 
         add(disc, "text", str(p.agent), y=4, font_size=12, font_weight="bold", fill="#fff", text_anchor="middle")
     positions = {a: [(round(x, 1), round(y, 1)) for x, y in pts] for a, pts in frames(panel, plan).items()}
     svg = to_string(root)
-    return _PAGE.format(title=html.escape(title), last=plan.makespan, svg=svg,
-                        frames=json.dumps(positions, separators=(",", ":")))
+    return _PAGE.format(
+        title=html.escape(title), last=plan.makespan, svg=svg, frames=json.dumps(positions, separators=(",", ":"))
+    )

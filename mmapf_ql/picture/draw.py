@@ -39,8 +39,13 @@ def _runs(times: list[int]) -> str:
 
 
 def _star(x: float, y: float, r: float) -> list[Point]:
-    return [(x + (r if i % 2 == 0 else r * 0.45) * math.sin(i * math.pi / 5),
-             y - (r if i % 2 == 0 else r * 0.45) * math.cos(i * math.pi / 5)) for i in range(10)]
+    return [
+        (
+            x + (r if i % 2 == 0 else r * 0.45) * math.sin(i * math.pi / 5),
+            y - (r if i % 2 == 0 else r * 0.45) * math.cos(i * math.pi / 5),
+        )
+        for i in range(10)
+    ]
 
 
 class Panel:
@@ -88,23 +93,58 @@ class Panel:
                 add(g, "line", x1=x0, y1=y0, x2=x1, y2=y1, stroke=GRID_LINE, stroke_width=2)
         label: dict[str, object]  # where the vertex's number goes
         for v in inst.vertices:
-            kind, fill = (("obstacle", OBSTACLE) if v in inst.obstacles else
-                          ("charging", CHARGING) if v in inst.charging else ("free", FREE))
+            kind, fill = (
+                ("obstacle", OBSTACLE)
+                if v in inst.obstacles
+                else ("charging", CHARGING)
+                if v in inst.charging
+                else ("free", FREE)
+            )
             x, y = self.centre(v)
             if grid:
-                add(g, "rect", class_=f"cell {kind}", data_vertex=v, x=x - CELL / 2 + 1, y=y - CELL / 2 + 1,
-                    width=CELL - 2, height=CELL - 2, fill=fill, stroke=GRID_LINE)
+                add(
+                    g,
+                    "rect",
+                    class_=f"cell {kind}",
+                    data_vertex=v,
+                    x=x - CELL / 2 + 1,
+                    y=y - CELL / 2 + 1,
+                    width=CELL - 2,
+                    height=CELL - 2,
+                    fill=fill,
+                    stroke=GRID_LINE,
+                )
                 label = dict(x=x - CELL / 2 + 3, y=y - CELL / 2 + 10)
             else:
-                add(g, "circle", class_=f"cell {kind}", data_vertex=v, cx=x, cy=y, r=CELL * 0.3, fill=fill,
-                    stroke="#999")
+                add(
+                    g,
+                    "circle",
+                    class_=f"cell {kind}",
+                    data_vertex=v,
+                    cx=x,
+                    cy=y,
+                    r=CELL * 0.3,
+                    fill=fill,
+                    stroke="#999",
+                )
                 label = dict(x=x, y=y + CELL * 0.3 + 9, text_anchor="middle")
             add(g, "text", str(v), font_size=8, fill="#aaa" if kind == "obstacle" else "#777", **label)
         for pair, slow in sorted(pairs.items(), key=lambda it: sorted(map(str, it[0]))):
             if slow:
                 (x0, y0), (x1, y1) = (self.centre(v) for v in sorted(pair, key=str))
-                add(g, "line", class_="slow", x1=x0, y1=y0, x2=x1, y2=y1, stroke=SLOW, stroke_width=8,
-                    stroke_opacity=0.55, stroke_linecap="round")
+                add(
+                    g,
+                    "line",
+                    class_="slow",
+                    x1=x0,
+                    y1=y0,
+                    x2=x1,
+                    y2=y1,
+                    stroke=SLOW,
+                    stroke_width=8,
+                    stroke_opacity=0.55,
+                    stroke_linecap="round",
+                )
 
     def agents(self) -> None:
         """Waypoints as stars in the agent's colour, starts as numbered discs, goals as squares."""
@@ -115,16 +155,55 @@ class Panel:
             for w in a.waypoints:
                 x, y = self.centre(w)
                 x += dx * 2 if shared[w] > 1 else 0
-                add(g, "polygon", class_="waypoint", data_agent=a.id, points=points(_star(x, y - 8, 7)),
-                    fill=colour, stroke="#222", stroke_width=0.6)
+                add(
+                    g,
+                    "polygon",
+                    class_="waypoint",
+                    data_agent=a.id,
+                    points=points(_star(x, y - 8, 7)),
+                    fill=colour,
+                    stroke="#222",
+                    stroke_width=0.6,
+                )
             x, y = self.centre(a.goal)
-            add(g, "rect", class_="goal", data_agent=a.id, x=x - 12, y=y - 12, width=24, height=24, fill="none",
-                stroke=colour, stroke_width=2.5, stroke_dasharray="5 2")
+            add(
+                g,
+                "rect",
+                class_="goal",
+                data_agent=a.id,
+                x=x - 12,
+                y=y - 12,
+                width=24,
+                height=24,
+                fill="none",
+                stroke=colour,
+                stroke_width=2.5,
+                stroke_dasharray="5 2",
+            )
             x, y = self.centre(a.start)
-            add(g, "circle", class_="start", data_agent=a.id, cx=x, cy=y, r=9, fill=colour, stroke="#fff",
-                stroke_width=1.5)
-            add(g, "text", str(a.id), x=x, y=y + 3.5, font_size=10, font_weight="bold", fill="#fff",
-                text_anchor="middle")
+            add(
+                g,
+                "circle",
+                class_="start",
+                data_agent=a.id,
+                cx=x,
+                cy=y,
+                r=9,
+                fill=colour,
+                stroke="#fff",
+                stroke_width=1.5,
+            )
+            add(
+                g,
+                "text",
+                str(a.id),
+                x=x,
+                y=y + 3.5,
+                font_size=10,
+                font_weight="bold",
+                fill="#fff",
+                text_anchor="middle",
+            )
 
     # ---- a plan --------------------------------------------------------------------------
 
@@ -142,37 +221,98 @@ class Panel:
         """Under ``at_goal = stay``: a filled square where the agent stands after its plan ends."""
         x, y = self.centre(p.path[-1])
         d = self.offset[p.agent]
-        mark = add(self.body, "rect", class_="stay", data_agent=p.agent, x=x + d + 5, y=y + d + 5, width=7,
-                   height=7, fill=agent_colour(self.instance, p.agent), stroke="#fff", stroke_width=1)
+        mark = add(
+            self.body,
+            "rect",
+            class_="stay",
+            data_agent=p.agent,
+            x=x + d + 5,
+            y=y + d + 5,
+            width=7,
+            height=7,
+            fill=agent_colour(self.instance, p.agent),
+            stroke="#fff",
+            stroke_width=1,
+        )
         add(mark, "title", f"agent {p.agent} stays on {p.path[-1]} from step {p.length + 1} to {until}")
 
     def _agent_plan(self, p: AgentPlan, waits: list[tuple[int, Name]], marked: set) -> None:
         colour, d = agent_colour(self.instance, p.agent), self.offset[p.agent]
         g = add(self.body, "g", class_="agent-plan", data_agent=p.agent)
         pts = [(x + d, y + d) for x, y in (self.position(p.path, t) for t in range(len(p.path)))]
-        add(g, "polyline", class_="agent-path", data_agent=p.agent, points=points(pts), fill="none",
-            stroke=colour, stroke_width=3, stroke_opacity=0.85, stroke_linejoin="round", stroke_linecap="round")
+        add(
+            g,
+            "polyline",
+            class_="agent-path",
+            data_agent=p.agent,
+            points=points(pts),
+            fill="none",
+            stroke=colour,
+            stroke_width=3,
+            stroke_opacity=0.85,
+            stroke_linejoin="round",
+            stroke_linecap="round",
+        )
         for t, (x, y) in enumerate(pts):
             if (p.agent, t) in marked:
-                add(g, "circle", class_="difference", data_time=t, cx=x, cy=y, r=8, fill=colour, fill_opacity=0.3,
-                    stroke=colour, stroke_width=1.5)
+                add(
+                    g,
+                    "circle",
+                    class_="difference",
+                    data_time=t,
+                    cx=x,
+                    cy=y,
+                    r=8,
+                    fill=colour,
+                    fill_opacity=0.3,
+                    stroke=colour,
+                    stroke_width=1.5,
+                )
             add(g, "circle", class_="step", data_time=t, cx=x, cy=y, r=2.5, fill=colour)
         by_point: dict[Point, list[int]] = {}
         for t, pt in enumerate(pts):
             by_point.setdefault(pt, []).append(t)
         for (x, y), times in by_point.items():
-            add(g, "text", _runs(times), class_="time", x=x + 4, y=y - 4 + d, font_size=8, fill=colour,
-                font_weight="bold")
+            add(
+                g,
+                "text",
+                _runs(times),
+                class_="time",
+                x=x + 4,
+                y=y - 4 + d,
+                font_size=8,
+                fill=colour,
+                font_weight="bold",
+            )
         for first, last, at in _wait_runs(waits):
             x, y = pts[first]
-            ring = add(g, "circle", class_="wait", cx=x, cy=y, r=10, fill="none", stroke=colour, stroke_width=1.5,
-                       stroke_dasharray="2 2")
+            ring = add(
+                g,
+                "circle",
+                class_="wait",
+                cx=x,
+                cy=y,
+                r=10,
+                fill="none",
+                stroke=colour,
+                stroke_width=1.5,
+                stroke_dasharray="2 2",
+            )
             add(ring, "title", f"agent {p.agent} waits at {at} from step {first} to {last + 1}")
         for t in p.charges:
             x, y = pts[t]
-            bolt = add(g, "polygon", class_="charge", data_time=t, fill=CHARGING, stroke=colour, stroke_width=1.2,
-                       points=points([(x + 9, y - 14), (x + 3, y - 4), (x + 8, y - 4), (x + 4, y + 5),
-                                      (x + 13, y - 7), (x + 8, y - 7)]))
+            bolt = add(
+                g,
+                "polygon",
+                class_="charge",
+                data_time=t,
+                fill=CHARGING,
+                stroke=colour,
+                stroke_width=1.2,
+                points=points(
+                    [(x + 9, y - 14), (x + 3, y - 4), (x + 8, y - 4), (x + 4, y + 5), (x + 13, y - 7), (x + 8, y - 7)]
+                ),
+            )
             add(bolt, "title", f"agent {p.agent} charges at {p.path[t]} at step {t}")
 
     # ---- violations ----------------------------------------------------------------------
@@ -181,8 +321,14 @@ class Panel:
         for v in violations:
             if v.constraint not in DRAWN:
                 continue
-            g = add(self.body, "g", class_="violation", data_constraint=v.constraint, data_location=v.location,
-                    data_time=v.time)
+            g = add(
+                self.body,
+                "g",
+                class_="violation",
+                data_constraint=v.constraint,
+                data_location=v.location,
+                data_time=v.time,
+            )
             add(g, "title", describe_violation(v, would=True))
             self._violation(g, v)
 
@@ -206,13 +352,21 @@ class Panel:
             x, y = self.centre(v.location)
             r = CELL * 0.42
             for sx in (-1, 1):
-                add(g, "line", x1=x - r, y1=y - sx * r, x2=x + r, y2=y + sx * r, stroke=VIOLATION, stroke_width=5,
-                    stroke_linecap="round")
+                add(
+                    g,
+                    "line",
+                    x1=x - r,
+                    y1=y - sx * r,
+                    x2=x + r,
+                    y2=y + sx * r,
+                    stroke=VIOLATION,
+                    stroke_width=5,
+                    stroke_linecap="round",
+                )
             label = (x, y - CELL * 0.5 - 3, f"remove (step {v.time})")
         elif drawing == Drawing.BATTERY:
             x, y = self.centre(v.location)
-            add(g, "rect", x=x - 11, y=y + 6, width=20, height=10, rx=2, fill="#fff", stroke=VIOLATION,
-                stroke_width=2)
+            add(g, "rect", x=x - 11, y=y + 6, width=20, height=10, rx=2, fill="#fff", stroke=VIOLATION, stroke_width=2)
             add(g, "rect", x=x + 9, y=y + 9, width=3, height=4, fill=VIOLATION)
             add(g, "circle", cx=x, cy=y, r=CELL * 0.5 - 1, stroke_dasharray="6 3", **ring)
             label = (x, y - CELL * 0.5 - 3, f"battery empty, step {v.time}")
@@ -221,8 +375,20 @@ class Panel:
             add(g, "circle", cx=x, cy=y, r=CELL * 0.5 - 1, stroke_dasharray="6 3", **ring)
             label = (x, y - CELL * 0.5 - 3, f"{v.constraint} missed")
         x, y, text = label
-        add(g, "text", text, x=x, y=max(y, 9), font_size=10, font_weight="bold", fill=VIOLATION, text_anchor="middle",
-            stroke="#fff", stroke_width=3, paint_order="stroke")
+        add(
+            g,
+            "text",
+            text,
+            x=x,
+            y=max(y, 9),
+            font_size=10,
+            font_weight="bold",
+            fill=VIOLATION,
+            text_anchor="middle",
+            stroke="#fff",
+            stroke_width=3,
+            paint_order="stroke",
+        )
 
 
 def _wait_runs(waits: list[tuple[int, Name]]):

@@ -73,19 +73,29 @@ def figure(instance: Instance, specs: list[PanelSpec], heading: str = "") -> Fig
 def _legend(root, instance: Instance, x: float, y: float) -> None:
     g = add(root, "g", class_="legend", font_size=11, fill="#333")
     stays = " · small square: stays on its goal" if instance.at_goal == STAY else ""
-    add(g, "text", "disc: start · dashed square: goal · star: waypoint · dotted ring: wait · bolt: charge · "
-        "red band: slow edge" + stays, x=x, y=y + 16, font_size=10, fill="#555")
+    add(
+        g,
+        "text",
+        "disc: start · dashed square: goal · star: waypoint · dotted ring: wait · bolt: charge · "
+        "red band: slow edge" + stays,
+        x=x,
+        y=y + 16,
+        font_size=10,
+        fill="#555",
+    )
     for a in instance.agents:
         add(g, "circle", cx=x + 6, cy=y - 4, r=6, fill=agent_colour(instance, a.id))
         add(g, "text", f"agent {a.id}", x=x + 16, y=y)
         x += 80
 
 
-def plan_svg(instance: Instance, plan: Plan | None = None, title: str | None = None,
-             violations: tuple[Violation, ...] = ()) -> Figure:
+def plan_svg(
+    instance: Instance, plan: Plan | None = None, title: str | None = None, violations: tuple[Violation, ...] = ()
+) -> Figure:
     """The floor, and a plan over it with whatever it breaks marked."""
     caption = title or (instance.name or "instance") + (
-        f": sum of costs {plan.cost.sum_of_costs}, makespan {plan.makespan}" if plan else "")
+        f": sum of costs {plan.cost.sum_of_costs}, makespan {plan.makespan}" if plan else ""
+    )
     return figure(instance, [PanelSpec(caption, plan, violations=violations)])
 
 
@@ -95,14 +105,19 @@ def answer_svg(instance: Instance, answer: Answer) -> Figure:
     if answer.current is not None:
         specs.append(PanelSpec("Current plan", answer.current))
     for shown in shown_plans(answer):
-        specs.append(PanelSpec(shown.caption, shown.plan, shown.marks, highlight=not shown.violations,
-                               violations=shown.violations))
+        specs.append(
+            PanelSpec(
+                shown.caption, shown.plan, shown.marks, highlight=not shown.violations, violations=shown.violations
+            )
+        )
     for cf in answer.counterfactuals:
         if cf.plan is None:
-            specs.append(PanelSpec(f"Counterfactual ({cf.program})",
-                                   note="no plan, even with these constraints relaxed"))
+            specs.append(
+                PanelSpec(f"Counterfactual ({cf.program})", note="no plan, even with these constraints relaxed")
+            )
     if not specs:
         specs.append(PanelSpec("The floor"))
     heading = f"{answer.query}: {answer.outcome}" + (
-        f" ({answer.alternative.comparison})" if answer.alternative else "")
+        f" ({answer.alternative.comparison})" if answer.alternative else ""
+    )
     return figure(instance, specs, heading)

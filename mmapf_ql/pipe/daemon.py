@@ -56,8 +56,12 @@ class Client:
             raise InputError("params must be a map")
         if method == "open":
             options = SessionOptions.from_json(params.get("options") or {})
-            self.runner = ScriptRunner(Path(str(params.get("base", "."))), options=options,
-                                       file=str(params.get("file", "<daemon>")), open_session=self.open_session)
+            self.runner = ScriptRunner(
+                Path(str(params.get("base", "."))),
+                options=options,
+                file=str(params.get("file", "<daemon>")),
+                open_session=self.open_session,
+            )
             return {"ok": True}
         if method == "line":
             if self.runner is None:
@@ -190,8 +194,11 @@ def _claim(path: Path) -> None:
 async def serve(path: Path, ready=None) -> None:
     """Serve until SIGTERM or SIGINT; then remove the socket, if it is still the one made here."""
     if len(os.fsencode(path)) > MAX_SOCKET_PATH:
-        raise InputError(f"the socket path is {len(os.fsencode(path))} bytes; Unix sockets take at most "
-                         f"{MAX_SOCKET_PATH} (use a shorter folder, such as $XDG_RUNTIME_DIR)", file=str(path))
+        raise InputError(
+            f"the socket path is {len(os.fsencode(path))} bytes; Unix sockets take at most "
+            f"{MAX_SOCKET_PATH} (use a shorter folder, such as $XDG_RUNTIME_DIR)",
+            file=str(path),
+        )
     if not path.parent.is_dir():
         raise InputError(f"the folder {path.parent} does not exist", file=str(path))
     _claim(path)

@@ -15,9 +15,16 @@ class FrameError(Exception):
 
 
 def unpacker() -> msgpack.Unpacker:
-    return msgpack.Unpacker(raw=False, max_buffer_size=MAX_FRAME_BYTES, max_str_len=MAX_FRAME_BYTES,
-                            max_bin_len=MAX_FRAME_BYTES, max_array_len=1 << 12, max_map_len=1 << 12,
-                            max_ext_len=0, strict_map_key=True)
+    return msgpack.Unpacker(
+        raw=False,
+        max_buffer_size=MAX_FRAME_BYTES,
+        max_str_len=MAX_FRAME_BYTES,
+        max_bin_len=MAX_FRAME_BYTES,
+        max_array_len=1 << 12,
+        max_map_len=1 << 12,
+        max_ext_len=0,
+        strict_map_key=True,
+    )
 
 
 def frames(decoder: msgpack.Unpacker, data: bytes) -> list[Any]:
@@ -44,7 +51,12 @@ def notification(method: str, params: Any) -> bytes:
 
 
 def check_request(message: Any) -> tuple[int, str, Any]:
-    if (not isinstance(message, list) or len(message) != 4 or message[0] != REQUEST
-            or not isinstance(message[1], int) or not isinstance(message[2], str)):
+    if (
+        not isinstance(message, list)
+        or len(message) != 4
+        or message[0] != REQUEST
+        or not isinstance(message[1], int)
+        or not isinstance(message[2], str)
+    ):
         raise FrameError("expected a request [0, msgid, method, params]")
     return message[1], message[2], message[3]

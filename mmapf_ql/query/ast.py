@@ -59,9 +59,15 @@ class Query:
     def words(self) -> dict[str, object]:
         """Values for the type's sentence templates."""
         plural = self.count != 1
-        return {"agent": self.agent, "place": self.place, "to": self.to, "time": self.time,
-                "count": self.count, "steps": "steps" if plural else "step",
-                "times": "times" if plural else "time"}
+        return {
+            "agent": self.agent,
+            "place": self.place,
+            "to": self.to,
+            "time": self.time,
+            "count": self.count,
+            "steps": "steps" if plural else "step",
+            "times": "times" if plural else "time",
+        }
 
 
 @dataclass(frozen=True)

@@ -36,9 +36,9 @@ def format_line(entry: ScriptLine) -> str:
         same = False
     if not same:
         return entry.text
-    rest = entry.text[span.end_column - 1:].strip()
+    rest = entry.text[span.end_column - 1 :].strip()
     comment = f"  {rest}" if rest else ""
-    return entry.text[:span.column - 1] + printed + comment
+    return entry.text[: span.column - 1] + printed + comment
 
 
 @dataclass(frozen=True)
@@ -48,8 +48,9 @@ class LineChange:
     new: str
 
 
-def line_changes(text: str, file: str | None = None,
-                 lines: range | None = None) -> tuple[list[LineChange], list[QuerySyntaxError]]:
+def line_changes(
+    text: str, file: str | None = None, lines: range | None = None
+) -> tuple[list[LineChange], list[QuerySyntaxError]]:
     """The lines that formatting changes (within ``lines``, 1-based, if given) and the syntax
     errors found there."""
     changes, errors = [], []

@@ -56,11 +56,16 @@ class QuerySyntaxError(InputError):
 
 @cache
 def line_parser() -> Lark:
-    return Lark(grammar("mmq.lark").read_text(encoding="utf-8"), parser="lalr",
-                propagate_positions=True, maybe_placeholders=False)
+    return Lark(
+        grammar("mmq.lark").read_text(encoding="utf-8"),
+        parser="lalr",
+        propagate_positions=True,
+        maybe_placeholders=False,
+    )
 
 
 # ---- tree → AST ----------------------------------------------------------------------------
+
 
 def _int(tok: Token) -> int:
     """A number as clingo holds it (32 bits), or an error at the token."""
@@ -115,7 +120,9 @@ class _ToAst(Transformer):
         kind = BY_TEMPLATE.get(data)
         if kind is None:  # words that carry nothing (negation, time_word, any_time)
             return super().__default__(data, children, meta)
-        fields: dict[str, Any] = dict(zip(kind.fields, (c.value for c in children if isinstance(c, _Value)), strict=False))
+        fields: dict[str, Any] = dict(
+            zip(kind.fields, (c.value for c in children if isinstance(c, _Value)), strict=False)
+        )
         return Query(kind.id, span=_span(meta, self.line), **fields)
 
     @v_args(meta=True)
@@ -173,8 +180,9 @@ def _set_option(option_tok: Token, values: list[Token], span: Span) -> SetOption
     target = None
     if needs_target:
         if not values or str(values[0]) not in CONSTRAINT_NAMES:
-            raise _BadToken(f"set {option} needs a constraint: {', '.join(CONSTRAINT_NAMES)}",
-                              values[0] if values else option_tok)
+            raise _BadToken(
+                f"set {option} needs a constraint: {', '.join(CONSTRAINT_NAMES)}", values[0] if values else option_tok
+            )
         target, values = str(values[0]), values[1:]
     if len(values) != 1:
         raise _BadToken(f"set {option} takes one value", values[1] if len(values) > 1 else option_tok)
@@ -199,30 +207,81 @@ def _set_option(option_tok: Token, values: list[Token], span: Span) -> SetOption
 # ---- friendly errors -----------------------------------------------------------------------
 
 _SLIPS = {
-    "missing-agent": ["why does agent wait at 8", "why does robot charge at 3", "why does agent visit 5",
-                      "why does agent move from 4 to 5", "why doesn't agent charge less than 2 times",
-                      "why doesn't robot have a plan shorter than 5"],
-    "wait-in": ["why does agent 2 wait in 8", "why does agent 2 wait on 8", "why does agent 2 charge in 8",
-                "why does agent 2 wait in cell 8"],
-    "spelled-number": ["why does agent 2 wait at 8 at 3 for two steps",
-                       "why doesn't agent 2 charge less than two times",
-                       "why doesn't agent 2 wait at 8 at 3 for less than two steps",
-                       "why doesn't agent 1 have a plan shorter than twenty"],
-    "trailing-word": ["why does agent 2 wait at 8 please", "why is there no solution now",
-                      "why does agent 1 visit 5 at 3 now", "why does agent 1 move from 4 to 5 at 3 now",
-                      "why does agent 2 wait at 8 at 3 for 2 steps now",
-                      "why does the instance have no solution now", "why does agent a wait at b now",
-                      "why does agent a visit b now"],
+    "missing-agent": [
+        "why does agent wait at 8",
+        "why does robot charge at 3",
+        "why does agent visit 5",
+        "why does agent move from 4 to 5",
+        "why doesn't agent charge less than 2 times",
+        "why doesn't robot have a plan shorter than 5",
+    ],
+    "wait-in": [
+        "why does agent 2 wait in 8",
+        "why does agent 2 wait on 8",
+        "why does agent 2 charge in 8",
+        "why does agent 2 wait in cell 8",
+    ],
+    "spelled-number": [
+        "why does agent 2 wait at 8 at 3 for two steps",
+        "why doesn't agent 2 charge less than two times",
+        "why doesn't agent 2 wait at 8 at 3 for less than two steps",
+        "why doesn't agent 1 have a plan shorter than twenty",
+    ],
+    "trailing-word": [
+        "why does agent 2 wait at 8 please",
+        "why is there no solution now",
+        "why does agent 1 visit 5 at 3 now",
+        "why does agent 1 move from 4 to 5 at 3 now",
+        "why does agent 2 wait at 8 at 3 for 2 steps now",
+        "why does the instance have no solution now",
+        "why does agent a wait at b now",
+        "why does agent a visit b now",
+    ],
 }
 
-NUMBER_WORDS = {word: n for n, word in enumerate(
-    ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen", "twenty"])}
+NUMBER_WORDS = {
+    word: n
+    for n, word in enumerate(
+        [
+            "zero",
+            "one",
+            "two",
+            "three",
+            "four",
+            "five",
+            "six",
+            "seven",
+            "eight",
+            "nine",
+            "ten",
+            "eleven",
+            "twelve",
+            "thirteen",
+            "fourteen",
+            "fifteen",
+            "sixteen",
+            "seventeen",
+            "eighteen",
+            "nineteen",
+            "twenty",
+        ]
+    )
+}
 """Spelled-out numbers the spelled-number slip can replace with digits."""
 
 _WORDS = {  # terminal → how the error message names it
-    "INT": "a number", "CONST": "a name", "STRING": 'a quoted path ("...")', "AGENT_WORD": "'agent'",
-    "PLACE_WORD": "'cell'", "STEP_WORD": "'steps'", "TIMES_WORD": "'times'", "DOESNT": "'doesn't'",
-    "OPTION": "an option", "DECIMAL": "a number", "$END": "the end of the line", "QMARK": "'?'",
+    "INT": "a number",
+    "CONST": "a name",
+    "STRING": 'a quoted path ("...")',
+    "AGENT_WORD": "'agent'",
+    "PLACE_WORD": "'cell'",
+    "STEP_WORD": "'steps'",
+    "TIMES_WORD": "'times'",
+    "DOESNT": "'doesn't'",
+    "OPTION": "an option",
+    "DECIMAL": "a number",
+    "$END": "the end of the line",
+    "QMARK": "'?'",
 }
 
 
@@ -234,8 +293,10 @@ def _describe(terminal: str) -> str:
 
 
 def expected_words(terminals) -> list[str]:
-    return sorted({_describe(t) for t in terminals if not t.startswith("__ANON")} |
-                  {"'?'" for t in terminals if t.startswith("__ANON")})
+    return sorted(
+        {_describe(t) for t in terminals if not t.startswith("__ANON")}
+        | {"'?'" for t in terminals if t.startswith("__ANON")}
+    )
 
 
 def expected_after(prefix: str) -> set[str]:
@@ -245,8 +306,7 @@ def expected_after(prefix: str) -> set[str]:
         interactive.exhaust_lexer()
     except UnexpectedInput:
         return set()
-    return {t for t in interactive.accepts() if t != "$END"} | (
-        {"$END"} if "$END" in interactive.accepts() else set())
+    return {t for t in interactive.accepts() if t != "$END"} | ({"$END"} if "$END" in interactive.accepts() else set())
 
 
 def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> QuerySyntaxError:
@@ -254,9 +314,9 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
     at_end = isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
     if column in (None, -1) or at_end:
         column = len(text.rstrip()) + 1
-    before = text[:column - 1].split()
+    before = text[: column - 1].split()
     last = before[-1].lower() if before else ""
-    word = text[column - 1:].split()[0] if text[column - 1:].split() else ""
+    word = text[column - 1 :].split()[0] if text[column - 1 :].split() else ""
     label = None
     if isinstance(exc, UnexpectedToken):
         try:
@@ -266,7 +326,7 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
     if isinstance(exc, UnexpectedToken):
         expected = expected_words(exc.expected)
     else:  # the lexer's "allowed" set is too wide: ask the parser what fits here
-        expected = expected_words(expected_after(text[:column - 1]))
+        expected = expected_words(expected_after(text[: column - 1]))
     end = column + len(word)
     fix = None
     if label == "missing-agent" and last in ("agent", "robot"):
@@ -280,14 +340,17 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
             fix = Suggestion(column, end, str(NUMBER_WORDS[word.lower()]))
     elif label == "trailing-word" and word:
         message = f"unexpected '{word}' after a complete question"
-        fix = Suggestion(len(text[:column - 1].rstrip()) + 1, end, "")
+        fix = Suggestion(len(text[: column - 1].rstrip()) + 1, end, "")
     elif word[:1].isupper() and "a name" in expected:
-        message = (f"names are numbers or ASP constants, which start with a lower-case letter: "
-                   f"'{word}' should be '{word[0].lower() + word[1:]}'")
+        message = (
+            f"names are numbers or ASP constants, which start with a lower-case letter: "
+            f"'{word}' should be '{word[0].lower() + word[1:]}'"
+        )
         fix = Suggestion(column, end, word[0].lower() + word[1:])
     elif isinstance(exc, UnexpectedCharacters):
         message = f"unexpected character {text[column - 1]!r}" + (
-            f"; expected {' or '.join(expected)}" if expected else "")
+            f"; expected {' or '.join(expected)}" if expected else ""
+        )
     elif word == "" and expected:
         noun = "a time" if last in ("time", "step", "at") and "a number" in expected else " or ".join(expected)
         message = f"expected {noun} after '{' '.join(before[-2:])}'"
@@ -300,6 +363,7 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
 
 # ---- entry points --------------------------------------------------------------------------
 
+
 def parse_statement(text: str, line: int = 1, file: str | None = None) -> Statement | None:
     """One line: a statement, or None for a blank or comment line."""
     try:
@@ -307,8 +371,9 @@ def parse_statement(text: str, line: int = 1, file: str | None = None) -> Statem
     except UnexpectedInput as exc:
         raise _friendly(exc, text, line, file) from None
     except LarkError as exc:  # anything else the parser may raise is still a syntax error
-        raise QuerySyntaxError(f"cannot parse this line ({exc.__class__.__name__})", file, line, 1,
-                               caret(text, 1)) from None
+        raise QuerySyntaxError(
+            f"cannot parse this line ({exc.__class__.__name__})", file, line, 1, caret(text, 1)
+        ) from None
     if isinstance(tree, Tree) and tree.data == "start" and not tree.children:
         return None
     try:
@@ -324,8 +389,13 @@ def parse_statement(text: str, line: int = 1, file: str | None = None) -> Statem
 def parse_query(text: str, line: int = 1, file: str | None = None) -> Query:
     statement = parse_statement(text, line, file)
     if not isinstance(statement, Query):
-        raise QuerySyntaxError("expected a question such as 'why does agent 2 wait at 8'", file, line, 1,
-                               caret(text, 1, len(text.strip()) or 1))
+        raise QuerySyntaxError(
+            "expected a question such as 'why does agent 2 wait at 8'",
+            file,
+            line,
+            1,
+            caret(text, 1, len(text.strip()) or 1),
+        )
     return statement
 
 

@@ -30,8 +30,7 @@ def _unknown(what: str, field: str, name: Name, known) -> Problem:
     if isinstance(name, int) and numbers and len(numbers) == len(known) == max(numbers) - min(numbers) + 1:
         return Problem(f"unknown {what} {name} (they are {min(numbers)}..{max(numbers)})", field)
     close = tuple(difflib.get_close_matches(str(name), [str(k) for k in known], n=3, cutoff=0.4))
-    return Problem(f"unknown {what} {name}" + (f"; did you mean {' or '.join(close)}?" if close else ""),
-                   field, close)
+    return Problem(f"unknown {what} {name}" + (f"; did you mean {' or '.join(close)}?" if close else ""), field, close)
 
 
 def problems(query: Query, instance: Instance) -> list[Problem]:
@@ -39,8 +38,11 @@ def problems(query: Query, instance: Instance) -> list[Problem]:
     out = []
     if query.agent is not None and query.agent not in instance.agent_ids:
         ids = instance.agent_ids
-        out.append(Problem(f"unknown agent {query.agent} (agents: {', '.join(map(str, ids))})", "agent")
-                   if len(ids) <= 10 else _unknown("agent", "agent", query.agent, ids))
+        out.append(
+            Problem(f"unknown agent {query.agent} (agents: {', '.join(map(str, ids))})", "agent")
+            if len(ids) <= 10
+            else _unknown("agent", "agent", query.agent, ids)
+        )
     for field, place in (("place", query.place), ("to", query.to)):
         if place is not None and not instance.has_vertex(place):
             out.append(_unknown("place", field, place, instance.vertices))
@@ -57,5 +59,6 @@ def check_query(query: Query, instance: Instance, file: str | None = None) -> No
     found = problems(query, instance)
     if found:
         span = query.span
-        raise QueryError("; ".join(p.message for p in found), file, span.line if span else None,
-                         span.column if span else None)
+        raise QueryError(
+            "; ".join(p.message for p in found), file, span.line if span else None, span.column if span else None
+        )

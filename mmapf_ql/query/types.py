@@ -52,46 +52,132 @@ class QueryType:
         return None
 
 
-def _t(id: QueryId, family: Family, fields: str, canonical: str, observation: str, denial: str,
-       rules_out: str = "") -> QueryType:
+def _t(
+    id: QueryId, family: Family, fields: str, canonical: str, observation: str, denial: str, rules_out: str = ""
+) -> QueryType:
     return QueryType(id, family, tuple(fields.split()), canonical, observation, denial, rules_out)
 
 
-QUERY_TYPES: dict[QueryId, QueryType] = {t.id: t for t in [
-    _t(QueryId.QW1, Family.WAIT, "agent place", "why does agent {agent} wait at {place}",
-       "wait at {place}", "not wait at {place}"),
-    _t(QueryId.QW2, Family.WAIT, "agent place time", "why does agent {agent} wait at {place} at {time}",
-       "wait at {place} at step {time}", "not wait at {place} at step {time}"),
-    _t(QueryId.QW3, Family.WAIT, "agent place time count",
-       "why does agent {agent} wait at {place} at {time} for {count} {steps}",
-       "wait at {place} at step {time} for {count} {steps}",
-       "not wait at {place} at step {time} for {count} {steps}"),
-    _t(QueryId.QW4, Family.WAIT, "agent place time count",
-       "why does not agent {agent} wait at {place} at {time} for less than {count} {steps}",
-       "wait at {place} from step {time} for {count} {steps} or more",
-       "wait at {place} at step {time} for less than {count} {steps}"),
-    _t(QueryId.QC1, Family.CHARGE, "agent place", "why does agent {agent} charge at {place}",
-       "charge at {place}", "not charge at {place}"),
-    _t(QueryId.QC2, Family.CHARGE, "agent time", "why does agent {agent} charge at time {time}",
-       "charge at step {time}", "not charge at step {time}"),
-    _t(QueryId.QC3, Family.CHARGE, "agent place time", "why does agent {agent} charge at {place} at {time}",
-       "charge at {place} at step {time}", "not charge at {place} at step {time}"),
-    _t(QueryId.QC4, Family.CHARGE, "agent count",
-       "why does not agent {agent} charge less than {count} {times}",
-       "charge {count} {times} or more", "charge less than {count} {times}"),
-    _t(QueryId.QP1, Family.PATH, "agent count", "why does not agent {agent} have a plan shorter than {count}",
-       "take a plan of length {count} or more", "follow a plan shorter than {count}", "length"),
-    _t(QueryId.QP2, Family.PATH, "agent place", "why does agent {agent} visit {place}",
-       "visit {place}", "not visit {place}", "vertex"),
-    _t(QueryId.QP3, Family.PATH, "agent place time", "why does agent {agent} visit {place} at {time}",
-       "visit {place} at step {time}", "not visit {place} at step {time}", "cell-time"),
-    _t(QueryId.QP4, Family.PATH, "agent place to", "why does agent {agent} move from {place} to {to}",
-       "move from {place} to {to}", "not move from {place} to {to}", "edge"),
-    _t(QueryId.QP5, Family.PATH, "agent place to time",
-       "why does agent {agent} move from {place} to {to} at {time}",
-       "move from {place} to {to} at step {time}", "not move from {place} to {to} at step {time}"),
-    _t(QueryId.QU, Family.UNSAT, "", "why does the instance have no solution",
-       "have no solution", "have a solution"),
-]}
+QUERY_TYPES: dict[QueryId, QueryType] = {
+    t.id: t
+    for t in [
+        _t(
+            QueryId.QW1,
+            Family.WAIT,
+            "agent place",
+            "why does agent {agent} wait at {place}",
+            "wait at {place}",
+            "not wait at {place}",
+        ),
+        _t(
+            QueryId.QW2,
+            Family.WAIT,
+            "agent place time",
+            "why does agent {agent} wait at {place} at {time}",
+            "wait at {place} at step {time}",
+            "not wait at {place} at step {time}",
+        ),
+        _t(
+            QueryId.QW3,
+            Family.WAIT,
+            "agent place time count",
+            "why does agent {agent} wait at {place} at {time} for {count} {steps}",
+            "wait at {place} at step {time} for {count} {steps}",
+            "not wait at {place} at step {time} for {count} {steps}",
+        ),
+        _t(
+            QueryId.QW4,
+            Family.WAIT,
+            "agent place time count",
+            "why does not agent {agent} wait at {place} at {time} for less than {count} {steps}",
+            "wait at {place} from step {time} for {count} {steps} or more",
+            "wait at {place} at step {time} for less than {count} {steps}",
+        ),
+        _t(
+            QueryId.QC1,
+            Family.CHARGE,
+            "agent place",
+            "why does agent {agent} charge at {place}",
+            "charge at {place}",
+            "not charge at {place}",
+        ),
+        _t(
+            QueryId.QC2,
+            Family.CHARGE,
+            "agent time",
+            "why does agent {agent} charge at time {time}",
+            "charge at step {time}",
+            "not charge at step {time}",
+        ),
+        _t(
+            QueryId.QC3,
+            Family.CHARGE,
+            "agent place time",
+            "why does agent {agent} charge at {place} at {time}",
+            "charge at {place} at step {time}",
+            "not charge at {place} at step {time}",
+        ),
+        _t(
+            QueryId.QC4,
+            Family.CHARGE,
+            "agent count",
+            "why does not agent {agent} charge less than {count} {times}",
+            "charge {count} {times} or more",
+            "charge less than {count} {times}",
+        ),
+        _t(
+            QueryId.QP1,
+            Family.PATH,
+            "agent count",
+            "why does not agent {agent} have a plan shorter than {count}",
+            "take a plan of length {count} or more",
+            "follow a plan shorter than {count}",
+            "length",
+        ),
+        _t(
+            QueryId.QP2,
+            Family.PATH,
+            "agent place",
+            "why does agent {agent} visit {place}",
+            "visit {place}",
+            "not visit {place}",
+            "vertex",
+        ),
+        _t(
+            QueryId.QP3,
+            Family.PATH,
+            "agent place time",
+            "why does agent {agent} visit {place} at {time}",
+            "visit {place} at step {time}",
+            "not visit {place} at step {time}",
+            "cell-time",
+        ),
+        _t(
+            QueryId.QP4,
+            Family.PATH,
+            "agent place to",
+            "why does agent {agent} move from {place} to {to}",
+            "move from {place} to {to}",
+            "not move from {place} to {to}",
+            "edge",
+        ),
+        _t(
+            QueryId.QP5,
+            Family.PATH,
+            "agent place to time",
+            "why does agent {agent} move from {place} to {to} at {time}",
+            "move from {place} to {to} at step {time}",
+            "not move from {place} to {to} at step {time}",
+        ),
+        _t(
+            QueryId.QU,
+            Family.UNSAT,
+            "",
+            "why does the instance have no solution",
+            "have no solution",
+            "have a solution",
+        ),
+    ]
+}
 BY_TEMPLATE: dict[str, QueryType] = {t.template: t for t in QUERY_TYPES.values()}
 """A query part (solver.QueryPart) or a grammar rule names its type by the template."""

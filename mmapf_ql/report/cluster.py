@@ -7,9 +7,11 @@ does not restart a dead actor here: the runner replaces it and asks its question
 
 from __future__ import annotations
 
+import contextlib
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.report.local import LocalWorker, WorkerLost
@@ -66,10 +68,8 @@ class RayWorker:
         return self._get(self.actor.answer.remote(index))
 
     def kill(self) -> None:
-        try:
+        with contextlib.suppress(self.ray.exceptions.RayError):  # already gone
             self.ray.kill(self.actor, no_restart=True)
-        except self.ray.exceptions.RayError:
-            pass
 
     close = kill
 

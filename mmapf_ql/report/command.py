@@ -39,19 +39,29 @@ def run(args: Namespace, instance: Instance) -> int:
     if unknown := agents - set(instance.agent_ids):
         raise InputError(f"--agent: no agent {', '.join(map(str, sorted(unknown, key=str)))} in {instance.name}")
     plan = load_plan(args.plan, instance)
-    options = SessionOptions(objective=args.objective, time_limit=args.time_limit or None, ties=args.ties,
-                             keep=False, memory_limit=args.memory_limit)
+    options = SessionOptions(
+        objective=args.objective,
+        time_limit=args.time_limit or None,
+        ties=args.ties,
+        keep=False,
+        memory_limit=args.memory_limit,
+    )
     Session(instance, plan, options)  # a plan that breaks the rules is refused here, with what it breaks
     asked = questions(instance, plan, agents, set(args.type))
     page, answers = _paths(args)
     store = AnswerFile(answers, asked, resume=bool(args.resume))
     todo = store.missing()
     job = Job(instance, plan, options, tuple(q.query for q in asked), pictures=not args.no_pictures)
-    print(f"mmapf-ql: {len(asked)} questions about {instance.name}'s plan"
-          + (f", {store.resumed} answered in {answers} already" if args.resume else "")
-          + f"; {len(todo)} to ask", file=sys.stderr, flush=True)
-    progress = tqdm(total=len(asked), initial=store.resumed, desc="answering", unit="question", file=sys.stderr,
-                    disable=None)
+    print(
+        f"mmapf-ql: {len(asked)} questions about {instance.name}'s plan"
+        + (f", {store.resumed} answered in {answers} already" if args.resume else "")
+        + f"; {len(todo)} to ask",
+        file=sys.stderr,
+        flush=True,
+    )
+    progress = tqdm(
+        total=len(asked), initial=store.resumed, desc="answering", unit="question", file=sys.stderr, disable=None
+    )
 
     def deliver(result: Result) -> None:
         store.add(result)
@@ -62,8 +72,11 @@ def run(args: Namespace, instance: Instance) -> int:
     except KeyboardInterrupt:
         progress.close()
         store.finish()
-        print(f"mmapf-ql: stopped; {len(store.lines)} of {len(asked)} answers kept in {answers} "
-              f"(--resume {answers} continues)", file=sys.stderr)
+        print(
+            f"mmapf-ql: stopped; {len(store.lines)} of {len(asked)} answers kept in {answers} "
+            f"(--resume {answers} continues)",
+            file=sys.stderr,
+        )
         raise
     finally:
         progress.close()
@@ -71,6 +84,5 @@ def run(args: Namespace, instance: Instance) -> int:
     rows = [Row(q, json.loads(store.lines[q.index]), store.pictures.get(q.index)) for q in asked]
     write_atomic(page, report_html(instance, plan, rows))
     errors = sum("error" in row.record for row in rows)
-    print(f"mmapf-ql: wrote {page} and {answers}" + (f"; {errors} questions failed" if errors else ""),
-          file=sys.stderr)
+    print(f"mmapf-ql: wrote {page} and {answers}" + (f"; {errors} questions failed" if errors else ""), file=sys.stderr)
     return 1 if errors else 0

@@ -7,8 +7,8 @@ whose plan is longer than its shortest tour (``windows.tour_lengths``) a QP1 at 
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
-from typing import Collection
 
 from mmapf_ql.model import Instance, Name, Plan
 from mmapf_ql.query.ast import Query
@@ -38,8 +38,9 @@ class Question:
         return print_query(self.query)
 
 
-def questions(instance: Instance, plan: Plan, agents: Collection[Name] = (),
-              types: Collection[str] = ()) -> tuple[Question, ...]:
+def questions(
+    instance: Instance, plan: Plan, agents: Collection[Name] = (), types: Collection[str] = ()
+) -> tuple[Question, ...]:
     """The plan's events as questions, agent by agent in the instance's order, each agent's in
     time order; ``agents`` and ``types`` (query type ids) keep only those, when given."""
     tours = tour_lengths(instance, frozenset())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import pickle
 import subprocess
 import sys
@@ -16,8 +17,9 @@ class WorkerLost(Exception):
 
 class LocalWorker:
     def __init__(self, job: Job):
-        self.proc = subprocess.Popen([sys.executable, "-m", "mmapf_ql.report.worker"],
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "mmapf_ql.report.worker"], stdin=subprocess.PIPE, stdout=subprocess.PIPE
+        )
         self.pid = self.proc.pid
         kind, detail = self._exchange(job)
         if kind == "failed":
@@ -54,7 +56,5 @@ class LocalWorker:
     def _close_pipes(self) -> None:
         for stream in (self.proc.stdin, self.proc.stdout):
             if stream is not None and not stream.closed:
-                try:
+                with contextlib.suppress(OSError):  # a broken pipe: the worker is gone
                     stream.close()
-                except OSError:
-                    pass

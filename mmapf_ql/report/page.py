@@ -15,17 +15,27 @@ import json
 from collections import Counter, defaultdict
 from dataclasses import dataclass
 
+from mmapf_ql.constraints import GROUP_OF
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.picture.layout import layout_of
-from mmapf_ql.constraints import GROUP_OF
 from mmapf_ql.report.events import EVENTS, WAIT, Question
 
-REASON_COLOURS = {"collision": "#d62728", "battery": "#ff7f0e", "waypoint": "#9467bd", "obstacle": "#444444",
-                  "goal": "#8c564b", "not needed": "#1f77b4", "unexplained": "#bbbbbb", "error": "#e377c2"}
-EVENT_COLOURS = dict(zip(EVENTS.values(), ("#1f77b4", "#17becf", "#ff7f0e", "#d62728", "#2ca02c")))
-NO_STATE = ("Each question is asked of the same plan, with no state carried from one to the next: "
-            "an alternative found for one question is not kept for the others (a script chains its "
-            "answers; a report does not).")
+REASON_COLOURS = {
+    "collision": "#d62728",
+    "battery": "#ff7f0e",
+    "waypoint": "#9467bd",
+    "obstacle": "#444444",
+    "goal": "#8c564b",
+    "not needed": "#1f77b4",
+    "unexplained": "#bbbbbb",
+    "error": "#e377c2",
+}
+EVENT_COLOURS = dict(zip(EVENTS.values(), ("#1f77b4", "#17becf", "#ff7f0e", "#d62728", "#2ca02c"), strict=True))
+NO_STATE = (
+    "Each question is asked of the same plan, with no state carried from one to the next: "
+    "an alternative found for one question is not kept for the others (a script chains its "
+    "answers; a report does not)."
+)
 
 
 @dataclass(frozen=True)
@@ -49,8 +59,7 @@ class Row:
             return "error"
         if self.record.get("alternative") is not None:
             return "not needed"
-        groups = sorted({GROUP_OF[v["constraint"]] for c in self.record["counterfactuals"]
-                         for v in c["violations"]})
+        groups = sorted({GROUP_OF[v["constraint"]] for c in self.record["counterfactuals"] for v in c["violations"]})
         return ", ".join(groups) if groups else "unexplained"
 
     @property
@@ -68,9 +77,11 @@ def _summary(rows: list[Row]) -> str:
         by_outcome, by_reason = Counter(r.outcome for r in mine), Counter(r.reason for r in mine)
         cells = [len(mine), *(by_outcome[o] for o in outcomes), *(by_reason[w] for w in reasons)]
         body.append(f"<tr><td>{html.escape(event)}</td>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
-    return (f'<table id="summary"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table>'
-            f'<p class="note">Reasons: the constraints a plan without the event would break '
-            f'(counterfactuals); "not needed": an alternative plan does without it.</p>')
+    return (
+        f'<table id="summary"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table>'
+        f'<p class="note">Reasons: the constraints a plan without the event would break '
+        f'(counterfactuals); "not needed": an alternative plan does without it.</p>'
+    )
 
 
 def _colour(reason: str) -> str:
@@ -85,26 +96,34 @@ def _heat_map(instance: Instance, rows: list[Row]) -> str:
     for r in rows:
         if r.question.query.type == WAIT:
             waits[r.question.query.place].append(r)
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" id="heatmap" width="{layout.width * cell:.0f}" '
-             f'height="{layout.height * cell:.0f}">']
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" id="heatmap" width="{layout.width * cell:.0f}" '
+        f'height="{layout.height * cell:.0f}">'
+    ]
     for v, (x, y) in layout.points.items():
         fill = "#333" if v in instance.obstacles else "#fff3b0" if v in instance.charging else "#eeeeee"
-        parts.append(f'<rect x="{x * cell:.1f}" y="{y * cell:.1f}" width="{cell - 1:.1f}" height="{cell - 1:.1f}" '
-                     f'fill="{fill}"/>')
+        parts.append(
+            f'<rect x="{x * cell:.1f}" y="{y * cell:.1f}" width="{cell - 1:.1f}" height="{cell - 1:.1f}" '
+            f'fill="{fill}"/>'
+        )
     most = max((len(w) for w in waits.values()), default=1)
     for v, here in waits.items():
         x, y = layout.points[v]
         why = Counter(r.reason for r in here).most_common(1)[0][0]
         radius = cell * (0.25 + 0.3 * len(here) / most)
         title = f"{v}: " + "; ".join(f"{r.question.text} ({r.reason})" for r in here)
-        parts.append(f'<circle class="wait" data-place="{html.escape(str(v))}" cx="{(x + 0.5) * cell - 0.5:.1f}" '
-                     f'cy="{(y + 0.5) * cell - 0.5:.1f}" r="{radius:.1f}" fill="{_colour(why)}" fill-opacity="0.85">'
-                     f'<title>{html.escape(title)}</title></circle>')
+        parts.append(
+            f'<circle class="wait" data-place="{html.escape(str(v))}" cx="{(x + 0.5) * cell - 0.5:.1f}" '
+            f'cy="{(y + 0.5) * cell - 0.5:.1f}" r="{radius:.1f}" fill="{_colour(why)}" fill-opacity="0.85">'
+            f"<title>{html.escape(title)}</title></circle>"
+        )
     parts.append("</svg>")
     seen = sorted({r.reason for here in waits.values() for r in here})
     legend = " ".join(f'<span class="key" style="background:{_colour(w)}"></span>{html.escape(w)}' for w in seen)
-    return "".join(parts) + f'<p class="note">{len(waits)} cells with waits; the larger the disc, the more ' \
-                            f'waits there. {legend}</p>'
+    return (
+        "".join(parts) + f'<p class="note">{len(waits)} cells with waits; the larger the disc, the more '
+        f"waits there. {legend}</p>"
+    )
 
 
 def _times(rows: list[Row]) -> str:
@@ -112,25 +131,41 @@ def _times(rows: list[Row]) -> str:
     width, height, pad = 720, 180, 30
     longest = max((r.seconds for r in rows), default=0.0) or 1.0
     bar = (width - pad) / max(len(rows), 1)
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" id="times" width="{width}" height="{height + 20}">',
-             f'<text x="0" y="12" font-size="11">{longest:.2f} s</text>',
-             f'<line x1="{pad}" y1="{height}" x2="{width}" y2="{height}" stroke="#888"/>']
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" id="times" width="{width}" height="{height + 20}">',
+        f'<text x="0" y="12" font-size="11">{longest:.2f} s</text>',
+        f'<line x1="{pad}" y1="{height}" x2="{width}" y2="{height}" stroke="#888"/>',
+    ]
     for i, r in enumerate(rows):
         h = max(1.0, (height - 20) * r.seconds / longest)
-        parts.append(f'<rect x="{pad + i * bar:.1f}" y="{height - h:.1f}" width="{max(bar - 1, 1):.1f}" '
-                     f'height="{h:.1f}" fill="{EVENT_COLOURS[r.question.event]}">'
-                     f'<title>{html.escape(r.question.text)}: {r.seconds:.3f} s</title></rect>')
+        parts.append(
+            f'<rect x="{pad + i * bar:.1f}" y="{height - h:.1f}" width="{max(bar - 1, 1):.1f}" '
+            f'height="{h:.1f}" fill="{EVENT_COLOURS[r.question.event]}">'
+            f"<title>{html.escape(r.question.text)}: {r.seconds:.3f} s</title></rect>"
+        )
     parts.append(f'<text x="{pad}" y="{height + 14}" font-size="11">questions in report order</text></svg>')
-    legend = " ".join(f'<span class="key" style="background:{c}"></span>{html.escape(e)}'
-                      for e, c in EVENT_COLOURS.items() if any(r.question.event == e for r in rows))
+    legend = " ".join(
+        f'<span class="key" style="background:{c}"></span>{html.escape(e)}'
+        for e, c in EVENT_COLOURS.items()
+        if any(r.question.event == e for r in rows)
+    )
     total = sum(r.seconds for r in rows)
     return "".join(parts) + f'<p class="note">{total:.1f} s of solving in all. {legend}</p>'
 
 
 def _table(rows: list[Row]) -> str:
-    heads = [("#", "number"), ("agent", "text"), ("event", "text"), ("time", "number"), ("question", "text"),
-             ("outcome", "text"), ("reason", "text"), ("seconds", "number"), ("explanation", "text"),
-             ("picture", "")]
+    heads = [
+        ("#", "number"),
+        ("agent", "text"),
+        ("event", "text"),
+        ("time", "number"),
+        ("question", "text"),
+        ("outcome", "text"),
+        ("reason", "text"),
+        ("seconds", "number"),
+        ("explanation", "text"),
+        ("picture", ""),
+    ]
     head = "".join(f'<th data-kind="{kind}">{name}</th>' for name, kind in heads)
     body = []
     for r in rows:
@@ -138,11 +173,21 @@ def _table(rows: list[Row]) -> str:
         text = r.record.get("explanation") or r.record.get("error", "")
         packed = base64.b64encode(gzip.compress(r.svg.encode(), mtime=0)).decode() if r.svg else ""
         picture = f'<img alt="{html.escape(r.question.text)}" data-svgz="{packed}">' if r.svg else ""
-        cells = [r.question.index + 1, q.agent, r.question.event, "" if q.time is None else q.time, r.question.text,
-                 r.outcome, r.reason, f"{r.seconds:.3f}"]
-        body.append(f'<tr data-event="{html.escape(r.question.event)}" data-outcome="{html.escape(r.outcome)}">'
-                    + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells)
-                    + f'<td class="text">{html.escape(text)}</td><td>{picture}</td></tr>')
+        cells = [
+            r.question.index + 1,
+            q.agent,
+            r.question.event,
+            "" if q.time is None else q.time,
+            r.question.text,
+            r.outcome,
+            r.reason,
+            f"{r.seconds:.3f}",
+        ]
+        body.append(
+            f'<tr data-event="{html.escape(r.question.event)}" data-outcome="{html.escape(r.outcome)}">'
+            + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells)
+            + f'<td class="text">{html.escape(text)}</td><td>{picture}</td></tr>'
+        )
     return f'<table id="answers"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table>'
 
 
@@ -156,12 +201,19 @@ def report_html(instance: Instance, plan: Plan, rows: list[Row]) -> str:
     title = f"Report: {instance.name or 'instance'}"
     return _PAGE.format(
         title=html.escape(title),
-        heading=html.escape(f"{title}: {len(instance.agents)} agents, sum of costs {cost.sum_of_costs}, "
-                            f"makespan {cost.makespan}, {cost.charges} charges; {len(rows)} events"),
-        note=html.escape(NO_STATE), summary=_summary(rows), heatmap=_heat_map(instance, rows),
-        times=_times(rows), table=_table(rows),
+        heading=html.escape(
+            f"{title}: {len(instance.agents)} agents, sum of costs {cost.sum_of_costs}, "
+            f"makespan {cost.makespan}, {cost.charges} charges; {len(rows)} events"
+        ),
+        note=html.escape(NO_STATE),
+        summary=_summary(rows),
+        heatmap=_heat_map(instance, rows),
+        times=_times(rows),
+        table=_table(rows),
         events=_select("event", dict.fromkeys(r.question.event for r in rows)),
-        outcomes=_select("outcome", sorted({r.outcome for r in rows})), rows=json.dumps(len(rows)))
+        outcomes=_select("outcome", sorted({r.outcome for r in rows})),
+        rows=json.dumps(len(rows)),
+    )
 
 
 _PAGE = """<!DOCTYPE html>

@@ -13,7 +13,8 @@ import os
 import queue
 import threading
 from collections import Counter, deque
-from typing import Callable, Protocol, Sequence
+from collections.abc import Callable, Sequence
+from typing import Protocol
 
 from mmapf_ql.report.local import LocalWorker, WorkerLost
 from mmapf_ql.report.worker import Job, Result, error_line
@@ -51,15 +52,22 @@ class _Work:
             return True
 
 
-def answer_all(todo: Sequence[int], start: Callable[[], Worker], workers: int,
-               deliver: Callable[[Result], None], describe: Callable[[int, str], str]) -> None:
+def answer_all(
+    todo: Sequence[int],
+    start: Callable[[], Worker],
+    workers: int,
+    deliver: Callable[[Result], None],
+    describe: Callable[[int, str], str],
+) -> None:
     """``start`` makes a warm worker; ``describe(index, message)`` the error record of a question
     no worker survived. Raises what a worker's start raised (a refused warm-up), and
     KeyboardInterrupt after stopping every worker."""
     work = _Work(todo)
     results: queue.Queue[Result | BaseException] = queue.Queue()
-    threads = [threading.Thread(target=_slot, args=(work, start, results, describe), daemon=True)
-               for _ in range(max(1, min(workers, len(todo))))]
+    threads = [
+        threading.Thread(target=_slot, args=(work, start, results, describe), daemon=True)
+        for _ in range(max(1, min(workers, len(todo))))
+    ]
     for thread in threads:
         thread.start()
     delivered = 0
@@ -88,15 +96,18 @@ def answer_all(todo: Sequence[int], start: Callable[[], Worker], workers: int,
             thread.join()
 
 
-def run_job(job: Job, todo: Sequence[int], workers: int | None, ray: str | None,
-            deliver: Callable[[Result], None]) -> None:
+def run_job(
+    job: Job, todo: Sequence[int], workers: int | None, ray: str | None, deliver: Callable[[Result], None]
+) -> None:
     """``todo`` of the job's questions on local worker processes (default: one per core), or on
     Ray actors at ``ray`` (an address, ``auto``, or ``local``; default: one per CPU of the cluster)."""
+
     def describe(index: int, message: str) -> str:
         return error_line(job.questions[index], message)
 
     if ray:
         from mmapf_ql.report.cluster import Cluster
+
         with Cluster(ray, workers) as cluster:
             answer_all(todo, cluster.starter(job), workers or cluster.size(), deliver, describe)
     else:

@@ -53,8 +53,12 @@ class AnswerFile:
                     self.pictures[by_text[entry["query"]]] = entry["svg"]
             for number, entry, line in _entries(path, "answers"):
                 if entry["query"] not in by_text:
-                    raise InputError(f"answers a question this report does not ask ({entry['query']}): "
-                                     "another plan, instance or --agent/--type?", str(path), number)
+                    raise InputError(
+                        f"answers a question this report does not ask ({entry['query']}): "
+                        "another plan, instance or --agent/--type?",
+                        str(path),
+                        number,
+                    )
                 self.lines[by_text[entry["query"]]] = line  # as written: kept, not recomputed
         self.resumed = len(self.lines)
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -92,5 +96,11 @@ class AnswerFile:
         self.close()
         done = [q for q in self.questions if q.index in self.lines]
         write_atomic(self.path, "".join(self.lines[q.index] + "\n" for q in done))
-        write_atomic(pictures_path(self.path), "".join(
-            json.dumps({"query": q.text, "svg": self.pictures[q.index]}) + "\n" for q in done if q.index in self.pictures))
+        write_atomic(
+            pictures_path(self.path),
+            "".join(
+                json.dumps({"query": q.text, "svg": self.pictures[q.index]}) + "\n"
+                for q in done
+                if q.index in self.pictures
+            ),
+        )

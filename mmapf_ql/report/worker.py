@@ -92,8 +92,11 @@ class Answerer:
         _, status = os.waitpid(pid, 0)
         if not data:
             why = f"signal {os.WTERMSIG(status)}" if os.WIFSIGNALED(status) else f"exit {os.WEXITSTATUS(status)}"
-            return Result(index, error_line(self.job.questions[index], f"the process answering it died ({why})"),
-                          worker=os.getpid())
+            return Result(
+                index,
+                error_line(self.job.questions[index], f"the process answering it died ({why})"),
+                worker=os.getpid(),
+            )
         return pickle.loads(data)
 
     def _answer(self, index: int) -> Result:
@@ -105,6 +108,7 @@ class Answerer:
         svg = None
         if self.job.pictures:
             from mmapf_ql.picture import answer_svg
+
             svg = answer_svg(self.job.instance, answer).svg
         return Result(index, json.dumps(answer.to_json()), svg, os.getppid())
 
@@ -144,4 +148,5 @@ def main() -> None:
 
 if __name__ == "__main__":  # run as the module itself, so that its pickles name mmapf_ql.report.worker
     from mmapf_ql.report.worker import main as run_worker
+
     run_worker()
