@@ -433,7 +433,7 @@ def _tcp_token(path: str | None) -> tuple[str, str]:
 def cmd_serve(args: argparse.Namespace) -> int:
     import logging
 
-    from mmapf_ql.lsp.server import build_server
+    from mmapf_ql.lsp.app import build_server
     from mmapf_ql.lsp.transport import serve_stdio, serve_tcp
 
     # stdout carries protocol messages only: anything printed by mistake goes to stderr

@@ -1,6 +1,6 @@
 """The mmapf-ql language server: documents, the solver thread, progress and cancellation.
 
-Features live in their own modules, one per LSP method or two (the list is in build_server), and
+Features live in their own modules, one per LSP method or two (lsp/app.py lists them), and
 register themselves here; a feature's state (pictures, instance-file checks) belongs to it.
 Solving never runs on the event loop: it runs on a small executor of its own, so the loop (and
 the reader thread) stay free to take $/cancelRequest, which stops clingo through
@@ -194,31 +194,3 @@ class _Reporter:
 
     def end(self) -> None:
         self.server.work_done_progress.end(self.token, types.WorkDoneProgressEnd(message="done"))
-
-
-def build_server() -> MmqServer:
-    from mmapf_ql.lsp import (
-        actions,
-        completion,
-        diagnostics,
-        formatting,
-        hover,
-        inlay,
-        instance_files,
-        lenses,
-        navigation,
-        pictures,
-        requests,
-        show_plan,
-        symbols,
-    )
-
-    server = MmqServer()
-    shown = pictures.register(server)
-    checked = instance_files.register(server)
-    diagnostics.register(server, checked)
-    hover.register(server, shown)
-    show_plan.register(server, shown)
-    for feature in (completion, lenses, requests, formatting, actions, inlay, navigation, symbols):
-        feature.register(server)
-    return server
