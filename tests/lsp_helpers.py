@@ -57,6 +57,18 @@ async def diagnostics_for(client: LanguageClient, uri: str, want=lambda ds: True
     raise AssertionError(f"no matching diagnostics for {uri}: {client.diagnostics.get(uri)}")
 
 
+async def eventually(ask, want, tries: int = 100):
+    """What ``ask()`` returns once ``want`` holds of it. Lenses, inlay hints and refactorings show
+    what is known without waiting for a solve: while a diagnostics pass solves they show less for
+    a moment (and the server asks the client to refresh them after it)."""
+    for _ in range(tries):
+        seen = await ask()
+        if want(seen):
+            return seen
+        await asyncio.sleep(0.1)
+    raise AssertionError(f"still {seen!r}")
+
+
 def apply_edits(text: str, edits) -> str:
     """The text after the edits (LSP ranges, applied from the last to the first)."""
     lines = text.split("\n")

@@ -10,7 +10,7 @@ from lsprotocol import types
 from pytest_lsp import LanguageClient
 
 from conftest import EXAMPLES, LONG_SOLVE
-from lsp_helpers import SERVER, diagnostics_for, open_doc, plain, request
+from lsp_helpers import SERVER, diagnostics_for, eventually, open_doc, plain, request
 
 SCENARIO = f'''# the paper's Scenarios 1 and 2
 load "{EXAMPLES / "scenario1.toml"}"
@@ -164,10 +164,12 @@ async def test_code_lens_and_explain_command(client: LanguageClient):
         )
     )
     assert record["outcome"] == "alternative" and record["type"] == "QW1"
-    lenses = await client.text_document_code_lens_async(
-        types.CodeLensParams(text_document=types.TextDocumentIdentifier(uri=uri))
+    await eventually(
+        lambda: client.text_document_code_lens_async(
+            types.CodeLensParams(text_document=types.TextDocumentIdentifier(uri=uri))
+        ),
+        lambda lenses: lenses[0].command.title.startswith("alternative (same)"),
     )
-    assert lenses[0].command.title.startswith("alternative (same)")
 
 
 @pytest.mark.asyncio

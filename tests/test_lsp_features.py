@@ -15,7 +15,7 @@ from lsprotocol import types
 from pytest_lsp import LanguageClient
 
 from conftest import EXAMPLES, LONG_SOLVE
-from lsp_helpers import SERVER, apply_edits, change_doc, diagnostics_for, open_doc, plain, request
+from lsp_helpers import SERVER, apply_edits, change_doc, diagnostics_for, eventually, open_doc, plain, request
 
 SCENARIO = f'''# the paper's Scenario 1
 load "{EXAMPLES / "scenario1.toml"}"
@@ -194,7 +194,7 @@ async def test_assume_this_and_accept_the_alternative_insert_their_lines(client:
     assert [a.title for a in before] == ["Assume this: keep 'not wait at 8'"]
     assert apply_edits(text, before[0].edit.changes[uri]).splitlines()[5] == "assume why does agent 2 wait at 8"
     assert (await hover(client, uri, 4)).startswith("**alternative (same)**")
-    after = await refactorings(4)
+    after = await eventually(lambda: refactorings(4), lambda actions: len(actions) == 2)
     assert [a.title for a in after] == [
         "Assume this: keep 'not wait at 8'",
         "Accept the alternative: make it the current plan",
@@ -231,9 +231,10 @@ async def test_inlay_hints_show_known_outcomes_and_never_solve(client: LanguageC
     assert reports == 0
     await hover(client, uri, 3)
     assert "inlay" in client.refreshes and "lens" in client.refreshes
-    assert await hints() == [(3, "→ alternative, same")]
+    assert await eventually(hints, lambda h: h == [(3, "→ alternative, same")])
     await hover(client, uri, 4)
-    assert await hints() == [(3, "→ alternative, same"), (4, "→ necessary: collision at 7 at step 1")]
+    expected = [(3, "→ alternative, same"), (4, "→ necessary: collision at 7 at step 1")]
+    assert await eventually(hints, lambda h: h == expected)
     (hint, _) = await client.text_document_inlay_hint_async(
         types.InlayHintParams(text_document=ident(uri), range=whole)
     )

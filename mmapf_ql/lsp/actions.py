@@ -5,9 +5,11 @@ known to be an alternative that was not kept (``set keep off``), "accept the alt
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 from lsprotocol import types
 
-from mmapf_ql.lsp.documents import Document
+from mmapf_ql.lsp.documents import Document, Step
 from mmapf_ql.lsp.fixes import from_data
 from mmapf_ql.lsp.server import MmqServer
 from mmapf_ql.query import Query, print_query
@@ -43,10 +45,14 @@ def insert_after(doc: Document, entry: ScriptLine, text: str) -> types.TextEdit:
     return types.TextEdit(types.Range(at, at), f"{indent}{text}\n")
 
 
-def refactorings(doc: Document, first: int, last: int) -> list[types.CodeAction]:
-    """On the questions of lines ``first``..``last`` (1-based); runs on the solver thread, as it
-    looks up known answers (it never solves)."""
-    steps = {step.entry.line: step for step in doc.replay(solve=False)}
+def replayed(doc: Document) -> dict[int, Step]:
+    """The script's steps by line, as far as their answers are known (it never solves)."""
+    return {step.entry.line: step for step in doc.replay(solve=False)}
+
+
+def refactorings(doc: Document, first: int, last: int, steps: Mapping[int, Step]) -> list[types.CodeAction]:
+    """On the questions of lines ``first``..``last`` (1-based). A question without a step (not
+    answered yet, or the document is solving) is offered what an unknown answer allows."""
     actions = []
     for entry in doc.lines:
         query = entry.statement
@@ -91,5 +97,6 @@ def register(server: MmqServer) -> None:
         actions = quick_fixes(doc.uri, list(params.context.diagnostics)) if _wanted("quickfix", only) else []
         if _wanted(REFACTOR.value, only):
             first, last = params.range.start.line + 1, params.range.end.line + 1
-            actions += await ls.if_idle(doc, lambda: refactorings(doc, first, last), [])
+            known: dict[int, Step] = await ls.if_idle(doc, lambda: replayed(doc), {})
+            actions += refactorings(doc, first, last, known)
         return actions
