@@ -14,6 +14,8 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 DATA = Path(__file__).resolve().parent / "data"
 LONG_SOLVE = DATA / "bottleneck.toml"  # proving its plan optimal takes a minute
+RECORD_FIELDS = ["query", "type", "outcome", "alternative", "counterfactuals", "explanation", "optimal", "stats"]
+"""The answer record's fields in the order `--json` writes them (SEMANTICS.md section 5)."""
 
 
 def example(name: str) -> Path:

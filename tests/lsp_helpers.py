@@ -50,23 +50,25 @@ def change_doc(client: LanguageClient, uri: str, text: str, version: int) -> Non
 
 
 async def diagnostics_for(client: LanguageClient, uri: str, want=lambda ds: True, tries: int = 40):
-    for _ in range(tries):
-        if uri in client.diagnostics and want(client.diagnostics[uri]):
-            return client.diagnostics[uri]
-        await asyncio.sleep(0.25)
-    raise AssertionError(f"no matching diagnostics for {uri}: {client.diagnostics.get(uri)}")
+    async def published():
+        return client.diagnostics.get(uri)
+
+    return await eventually(
+        published, lambda ds: ds is not None and want(ds), tries, pause=0.25, what=f"diagnostics for {uri}"
+    )
 
 
-async def eventually(ask, want, tries: int = 100):
-    """What ``ask()`` returns once ``want`` holds of it. Lenses, inlay hints and refactorings show
-    what is known without waiting for a solve: while a diagnostics pass solves they show less for
-    a moment (and the server asks the client to refresh them after it)."""
+async def eventually(ask, want, tries: int = 100, pause: float = 0.1, what: str = "the view"):
+    """What ``ask()`` returns once ``want`` holds of it. Diagnostics arrive when the server has
+    checked; lenses, inlay hints and refactorings show what is known without waiting for a solve,
+    so while a diagnostics pass solves they show less for a moment (and the server asks the
+    client to refresh them after it)."""
     for _ in range(tries):
         seen = await ask()
         if want(seen):
             return seen
-        await asyncio.sleep(0.1)
-    raise AssertionError(f"still {seen!r}")
+        await asyncio.sleep(pause)
+    raise AssertionError(f"no matching {what}: still {seen!r}")
 
 
 def apply_edits(text: str, edits) -> str:

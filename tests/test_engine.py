@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from conftest import LONG_SOLVE, example, run_cli
+from conftest import LONG_SOLVE, RECORD_FIELDS, example, run_cli
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions, snapshot
 from mmapf_ql.engine.script import ScriptRunner
@@ -356,16 +356,7 @@ def test_cli_explain_json_chain():
     assert done.returncode == 0, done.stderr
     first, second = [json.loads(line) for line in done.stdout.splitlines()]
     assert (first["outcome"], second["outcome"]) == ("alternative", "necessary")
-    assert set(first) == {
-        "query",
-        "type",
-        "outcome",
-        "alternative",
-        "counterfactuals",
-        "explanation",
-        "optimal",
-        "stats",
-    }
+    assert set(first) == set(RECORD_FIELDS)
     assert set(first["stats"]) == {"calls", "models", "seconds"}
 
 

@@ -310,25 +310,10 @@ def lsp_messages(draw, uri: str):
 
 @pytest.fixture(scope="module")
 def lsp_server():
-    from test_lsp_transport import frame
+    from test_lsp_transport import frame, started_server
 
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "mmapf_ql", "serve"],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-    )
+    proc = started_server(stderr=subprocess.DEVNULL)
     uri = (EXAMPLES / "fuzz.mmq").as_uri()
-    proc.stdin.write(
-        frame(
-            {
-                "jsonrpc": "2.0",
-                "id": 1,
-                "method": "initialize",
-                "params": {"processId": None, "rootUri": None, "capabilities": {}},
-            }
-        )
-    )
     proc.stdin.write(frame({"jsonrpc": "2.0", "method": "initialized", "params": {}}))
     proc.stdin.write(
         frame(

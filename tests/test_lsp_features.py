@@ -340,10 +340,10 @@ async def test_the_outline_lists_each_load_with_its_questions(client: LanguageCl
 
 @pytest.mark.asyncio
 async def test_errors_in_instance_and_plan_files_are_published_on_those_files(client: LanguageClient, tmp_path):
-    for _ in range(40):
-        if client.registrations:
-            break
-        await asyncio.sleep(0.1)
+    async def registered():
+        return client.registrations
+
+    await eventually(registered, bool, tries=40, what="registration")
     assert [r.method for r in client.registrations] == [types.WORKSPACE_DID_CHANGE_WATCHED_FILES]
     assert client.registrations[0].register_options["watchers"][0]["globPattern"] == "**/*.{toml,lp,map,scen,json,txt}"
     good = (EXAMPLES / "scenario1.toml").read_text()

@@ -28,13 +28,13 @@ def read_frame(stream) -> dict:
     return json.loads(stream.read(length))
 
 
-@pytest.fixture
-def server():
+def started_server(stderr=subprocess.PIPE) -> subprocess.Popen:
+    """``mmapf-ql serve`` on raw pipes, initialized (its initialize answer read)."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "mmapf_ql", "serve"],
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
+        stderr=stderr,
     )
     proc.stdin.write(
         frame(
@@ -48,6 +48,12 @@ def server():
     )
     proc.stdin.flush()
     assert read_frame(proc.stdout)["result"]["serverInfo"]["name"] == "mmapf-ql"
+    return proc
+
+
+@pytest.fixture
+def server():
+    proc = started_server()
     yield proc
     proc.kill()
     proc.wait()

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import DATA, ROOT, example, run_cli
+from conftest import DATA, RECORD_FIELDS, ROOT, example, run_cli
 from mmapf_ql.formats import load_instance
 from mmapf_ql.formats.plans import load_plan
 from mmapf_ql.report.events import questions
@@ -100,16 +100,7 @@ def test_records_are_the_answer_records_of_explain_json(sequential):
     found = records(sequential)
     assert [r["query"] for r in found] == texts(M2, M2_PLAN)
     for record in found:
-        assert list(record) == [
-            "query",
-            "type",
-            "outcome",
-            "alternative",
-            "counterfactuals",
-            "explanation",
-            "optimal",
-            "stats",
-        ]
+        assert list(record) == RECORD_FIELDS
     # a question asked on its own with explain --json (no state kept) has the same record
     first = found[0]
     done = run_cli("explain", str(M2), "--plan", str(M2_PLAN), "--no-keep", "--json", "-q", first["query"])
