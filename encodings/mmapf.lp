@@ -162,13 +162,15 @@ violate_min_battery(A,T,X) :- batteryLevel(A,T,0), plan(A,T,X), active(A,T), not
 %    ahead(A,X,W,D,K), behind(A,W,X,D): from X to waypoint W (K=waypoint) or through it to
 %                           the goal (K=goal) takes D steps; from the start through W to X took
 %                           D steps (obstacles impassable),
+%    need(A,X,M), needVia(A,X,W,M): on X (with waypoint W still to visit) A's battery must be
+%                           at least M, or it runs out before a station or the end of its tour,
 %    beyond(A,S,X,K)        without charging at S, A's battery runs out before it gets to X,
 %                           even standing on up to K obstacle cells (K=1 only if relaxed).
 %  An agent that reaches its goal and stands on no obstacle stays inside its hard window and
 %  is no shorter than its hard bounds; with obstacles relaxed the soft bounds hold for all.
 % ==================================================================================
 #defined windowed/0. #defined window/3. #defined goalDistance/3. #defined tourLength/3.
-#defined ahead/5.    #defined behind/4.
+#defined ahead/5.    #defined behind/4.     #defined need/3.      #defined needVia/4.
 
 missesGoal(A)     :- violate_goal(A,_).
 missesWaypoint(A) :- violate_waypoint(A,_).
@@ -189,3 +191,12 @@ unless(A,goal) :- missesGoal(A).
 :- plan(A,T,X), ahead(A,X,W,D,K), not seen(A,W,T), not active(A,T+D-1),
    not violate_waypoint(A,W), not unless(A,K), not hitsObstacle(A).
 :- plan(A,T,X), behind(A,W,X,D), seen(A,W,T), T < D, not hitsObstacle(A).
+
+% The charge left bounds where an agent can still be: a station must be near enough to reach
+% before the battery is empty, or the goal (through the waypoints left) before it runs out
+% (without these the solver finds out only when it gets there: Π's first plan 73 s -> 23 s on a
+% generated M2-sized floor whose agents must charge on the way).
+:- plan(A,T,X), need(A,X,M), batteryLevel(A,T,B), B < M,
+   not ranOut(A), not missesGoal(A), not hitsObstacle(A).
+:- plan(A,T,X), needVia(A,X,W,M), batteryLevel(A,T,B), B < M, not seen(A,W,T),
+   not ranOut(A), not missesGoal(A), not violate_waypoint(A,W), not hitsObstacle(A).

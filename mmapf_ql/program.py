@@ -161,7 +161,7 @@ def _fixed_windows(plan: Plan) -> list[str]:
 
 def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Name, int, int]]]) -> list[str]:
     """Facts for the encoding's redundant constraints: hard windows, plan-length bounds, waypoint
-    legs and how far the battery goes without each station."""
+    legs, the charge each vertex needs and how far the battery goes without each station."""
     g = geometry(instance)
     relaxed = key.relaxed
     out = []
@@ -186,6 +186,8 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
                 f"ahead({a.id},{v},{w},{there},waypoint). ahead({a.id},{v},{w},{ahead},goal). "
                 f"behind({a.id},{w},{v},{behind})."
             )
+        for v, via, level in g.battery_need(a, vertices):
+            out.append(f"need({a.id},{v},{level})." if via is None else f"needVia({a.id},{v},{via},{level}).")
         for s in sorted(instance.charging, key=str):  # for "never charges at s" (queries.lp, QC1)
             for crossings in (0, 1) if Group.OBSTACLE in relaxed else (0,):
                 reach = g.battery_reach(a, instance.charging - {s}, crossings)

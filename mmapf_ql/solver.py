@@ -213,7 +213,7 @@ class GroundedProgram:
         if near is not None and not decide:  # small programs prove the closest plan at once
             self._near(near)
             result = self._search(assumptions, ties, time_limit, progress, decide, conflicts=CLOSENESS_CONFLICTS)
-            result = result if result.optimal else None
+            result = result if result.optimal or result.status == Status.UNSATISFIABLE else None  # both proven
         if result is None:
             self._near(None)
             result = self._search(

@@ -36,11 +36,16 @@ class Restriction:
     edges: frozenset[tuple[Name, Name]] = frozenset()
     longest: int | None = None
     absent: frozenset[tuple[int, Name]] = frozenset()  # (s, x): not at x at time s
+    uncharged: frozenset[Name] = frozenset()  # stations it must not charge at
 
     def __and__(self, other: Restriction) -> Restriction:
         longest = min((x for x in (self.longest, other.longest) if x is not None), default=None)
         return Restriction(
-            self.vertices | other.vertices, self.edges | other.edges, longest, self.absent | other.absent
+            self.vertices | other.vertices,
+            self.edges | other.edges,
+            longest,
+            self.absent | other.absent,
+            self.uncharged | other.uncharged,
         )
 
 
@@ -61,6 +66,8 @@ class Geometry:
             self.backward[e.dst].append((e.src, cost))
         self._distances: dict[tuple, dict[Name, int]] = {}
         self._orders: dict[tuple, list] = {}
+        self._charged: dict[tuple, int] = {}
+        self._breaking: dict[tuple, int] = {}
 
     def distances(
         self, source: Name, reverse: bool = False, crossings: int | None = 0, restriction: Restriction = NONE
@@ -136,6 +143,119 @@ class Geometry:
             return UNREACHABLE
         return best
 
+    def charged_tour(self, agent: Agent, restriction: Restriction = NONE) -> int:
+        """The shortest plan that also keeps the battery above 0, charging where it can (obstacles
+        impassable, other agents ignored): ``tour`` unless the agent must charge on the way, and
+        then often far longer (a detour to a station), which is what bounds an agent's delay on a
+        floor with batteries. UNREACHABLE when there is none within the horizon."""
+        plain = self.tour(agent, 0, True, restriction)
+        stops = list(dict.fromkeys(agent.waypoints))
+        if plain >= UNREACHABLE or plain <= agent.battery or len(stops) > 6:  # no charge needed, or too many orders
+            return plain
+        key = (agent, restriction.vertices, restriction.edges, restriction.longest, restriction.uncharged)
+        if key not in self._charged:
+            self._charged[key] = self._charged_search(agent, stops, restriction)
+        found = self._charged[key]
+        return UNREACHABLE if restriction.longest is not None and found > restriction.longest else found
+
+    def _charged_search(self, agent: Agent, stops: list[Name], restriction: Restriction) -> int:
+        """Breadth first over time, per (vertex, waypoints visited) the highest level it can have:
+        a higher level at the same time is never worse, so that is all a state needs."""
+        instance = self.instance
+        bit = {w: 1 << i for i, w in enumerate(stops)}
+        done = (1 << len(stops)) - 1
+        walls = instance.obstacles | restriction.vertices
+        stations = instance.charging - restriction.uncharged
+        layers: list[dict[tuple[Name, int], int]] = [{} for _ in range(instance.horizon + 2)]
+        layers[0][agent.start, bit.get(agent.start, 0)] = agent.battery
+
+        def reach(t: int, state: tuple[Name, int], level: int) -> None:
+            # an empty battery ends the plan: only on the goal, with every waypoint visited
+            if t <= instance.horizon and (level > 0 or state == (agent.goal, done)):
+                layers[t][state] = max(level, layers[t].get(state, -1))
+
+        for t in range(instance.horizon + 1):
+            if (agent.goal, done) in layers[t]:
+                return t
+            for (x, seen), level in layers[t].items():
+                if level == 0:
+                    continue
+                after = instance.max_battery if x in stations else level - 1
+                reach(t + 1, (x, seen), after)
+                for y, duration in self.forward[x]:
+                    if y in walls or (x, y) in restriction.edges:
+                        continue
+                    if duration == 1:
+                        reach(t + 1, (y, seen | bit.get(y, 0)), after)
+                    elif after > 0:  # in transit it must not run out either
+                        reach(t + 2, (y, seen | bit.get(y, 0)), after - 1)
+        return UNREACHABLE
+
+    def breaking_tour(self, agent: Agent, costs: dict[Group, int], budget: int, restriction: Restriction = NONE) -> int:
+        """The shortest plan whose own violations cost at most ``budget``, one violation of each
+        group in ``costs`` (the relaxed ones) costing its weight: a missed goal, a skipped
+        waypoint, a step on an obstacle, a battery that runs out (once empty it stays empty and
+        costs nothing more). What a relaxed program's agent can save by breaking its own
+        constraints is what its tour exceeds this by. UNREACHABLE when there is none."""
+        stops = list(dict.fromkeys(agent.waypoints))
+        if len(stops) > 6:
+            return 0  # too many orders: no plan is shorter than nothing
+        key = (agent, tuple(sorted(costs.items())), budget, restriction.vertices, restriction.edges)
+        if key not in self._breaking:
+            self._breaking[key] = self._breaking_search(agent, stops, costs, budget, restriction)
+        return self._breaking[key]
+
+    def _breaking_search(
+        self, agent: Agent, stops: list[Name], costs: dict[Group, int], budget: int, restriction: Restriction
+    ) -> int:
+        """Breadth first over time; per (vertex, waypoints visited, level) the least cost so far.
+        Level -1: empty and already paid for; a battery that outlasts the horizon is not tracked."""
+        instance = self.instance
+        bit = {w: 1 << i for i, w in enumerate(stops)}
+        done = (1 << len(stops)) - 1
+        goal, waypoint, obstacle, battery = (
+            costs.get(g) for g in (Group.GOAL, Group.WAYPOINT, Group.OBSTACLE, Group.BATTERY)
+        )
+        endless = agent.battery >= instance.horizon
+        walls = restriction.vertices | (instance.obstacles if obstacle is None else frozenset())
+        layer: dict[tuple[Name, int, int], int] = {(agent.start, bit.get(agent.start, 0), agent.battery): 0}
+        arriving: dict[tuple[Name, int, int], int] = {}  # at t + 1, from slow edges started at t - 1
+
+        stations = instance.charging - restriction.uncharged
+
+        def step(into: dict, state: tuple[Name, int, int], paid: int) -> None:
+            paid += (obstacle or 0) if state[0] in instance.obstacles else 0
+            if paid <= budget and paid < into.get(state, budget + 1):
+                into[state] = paid
+
+        for t in range(instance.horizon + 1):
+            for (x, seen, _), paid in layer.items():
+                missed = bin(done & ~seen).count("1")
+                ends = (x == agent.goal or goal is not None) and (missed == 0 or waypoint is not None)
+                if ends and paid + (goal or 0) * (x != agent.goal) + (waypoint or 0) * missed <= budget:
+                    return t
+            after_layer: dict[tuple[Name, int, int], int] = arriving
+            later: dict[tuple[Name, int, int], int] = {}
+            for (x, seen, level), paid in layer.items():
+                if level == 0:  # it goes on with an empty battery: that is the violation
+                    if battery is None:
+                        continue
+                    paid, level = paid + battery, -1
+                after = level if endless else instance.max_battery if x in stations else max(-1, level - 1)
+                step(after_layer, (x, seen, after), paid)
+                for y, duration in self.forward[x]:
+                    if y in walls or (x, y) in restriction.edges:
+                        continue
+                    seen_y = seen | bit.get(y, 0)
+                    if duration == 1:
+                        step(after_layer, (y, seen_y, after), paid)
+                    elif after != 0 or battery is not None:  # empty in transit: paid for then
+                        in_transit = paid + ((battery or 0) if after == 0 else 0)
+                        arrive = after if endless else max(-1, after - 1) if after != 0 else -1
+                        step(later, (y, seen_y, arrive), in_transit)
+            layer, arriving = after_layer, later
+        return UNREACHABLE
+
     # ---- windows -------------------------------------------------------------------------
     def window(
         self, agent: Agent, cap: int, crossings: int | None = 0, to_goal: bool = True, restriction: Restriction = NONE
@@ -187,6 +307,35 @@ class Geometry:
                 behind = from_start.get(w, UNREACHABLE) + from_w.get(v, UNREACHABLE)
                 if min(there, behind) < never:
                     out.append((v, w, min(there, never), min(ahead, never), min(behind, never)))
+        return out
+
+    def battery_need(self, agent: Agent, among: Iterable[Name]) -> list[tuple[Name, Name | None, int]]:
+        """(vertex v, waypoint w or None, level) for v in ``among`` off the stations: standing on v
+        (with w still to visit), the agent's battery must be at least ``level``, or it runs out
+        before it can reach a station (one more step: it must not be empty there) or finish its
+        tour. Obstacles are impassable. Only where the level says more than "not empty"; an
+        agent whose battery outlasts the horizon never needs these."""
+        instance = self.instance
+        if agent.battery >= instance.horizon:
+            return []
+        to_goal = self.distances(agent.goal, reverse=True)
+        stations = [self.distances(s, reverse=True) for s in instance.charging]
+        legs = [
+            (w, self.distances(w, reverse=True), to_goal.get(w, UNREACHABLE)) for w in dict.fromkeys(agent.waypoints)
+        ]
+        out: list[tuple[Name, Name | None, int]] = []
+        for v in among:
+            if v in instance.charging:
+                continue
+            charge = min((d.get(v, UNREACHABLE) + 1 for d in stations), default=UNREACHABLE)
+            finish = min(charge, to_goal.get(v, UNREACHABLE))
+            never = instance.max_battery + 1  # no level is enough: it cannot be there at all
+            if 1 < finish < UNREACHABLE:
+                out.append((v, None, min(finish, never)))
+            for w, to_w, after in legs:
+                level = min(charge, to_w.get(v, UNREACHABLE) + after)
+                if finish < level < UNREACHABLE and finish < never:
+                    out.append((v, w, min(level, never)))
         return out
 
     def battery_reach(self, agent: Agent, stations: frozenset[Name], crossings: int = 0) -> set[Name]:

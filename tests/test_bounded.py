@@ -259,3 +259,28 @@ def test_a_known_optimum_bounds_the_questions_about_it():
             want.optimal,
             want.alternative and want.alternative.cost,
         ), q
+
+
+def test_a_plan_with_the_fewest_violations_settles_the_relaxed_search():
+    """A relaxed horizon program that found a plan but did not prove it hands it on: where it
+    breaks as little as anything can, the bounded search starts from the bounds it needs (and no
+    higher sum of costs) instead of widening, and proves the horizon program's optimum."""
+    instance = load_instance(example("m1.toml"))
+    plan = Session(instance).current_plan()
+    reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
+    engine = Session(instance, plan, SessionOptions(keep=False))
+    settled = 0
+    for q in [q for q in query_instances(plan) if q.type in ("QP1", "QP2", "QC1", "QC4")]:
+        active = [QueryPart.of(q)]
+        if reference.solve(frozenset(), active).status != "unsatisfiable":
+            continue
+        best = reference.solve(q.kind.relevant, active)
+        if not best.found:  # relaxing these does not help
+            continue
+        assert best.optimal
+        seen = replace(best, status="feasible")  # as if the effort had run out before the proof
+        got = engine.bounded.solve(q.kind.relevant, active, seen=seen)
+        assert got.optimal and got.cost[:3] == best.cost[:3], q
+        with_soc = [p for p in engine.pool.programs(instance) if p.key.bounds is not None and p.key.bounds.soc]
+        settled += bool(with_soc)
+    assert settled, "some relaxed search started from the plan it was given"

@@ -5,16 +5,26 @@ that skip a waypoint, stop short of the goal, run the battery down or cross an o
 
 from __future__ import annotations
 
-import pytest
+import os
+import sys
+from dataclasses import replace
 
-from conftest import DATA, example
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from conftest import DATA, ROOT, example
 from mmapf_ql.formats import load_instance
 from mmapf_ql.program import ProgramKey
 from mmapf_ql.query import parse_script
+from mmapf_ql.query.generate import query_instances
 from mmapf_ql.query.types import ALL_RELEVANT
-from mmapf_ql.solver import GroundedProgram, QueryPart
+from mmapf_ql.solver import GroundedProgram, QueryPart, solve_instance
 from mmapf_ql.vocabulary import Group
-from mmapf_ql.windows import battery_reach
+from mmapf_ql.windows import battery_reach, geometry
+
+sys.path.insert(0, str(ROOT / "bench"))
+from generate import FamilySpec, generate
 
 # Each query is necessary on M1 (its hard program has no plan), so its relaxed program must break
 # something; the relaxation sets are the paper's (the query type's relevant constraints) and more.
@@ -102,3 +112,72 @@ def test_a_station_it_cannot_do_without(corridor, relaxed):
     fast = GroundedProgram(corridor, ProgramKey(relaxed)).solve(active)
     plain = GroundedProgram(corridor, ProgramKey(relaxed, pruning=False)).solve(active)
     assert fast.optimal and plain.optimal and fast.cost[:-1] == plain.cost[:-1]
+
+
+# ---- batteries: tours that must charge, the charge each vertex needs --------------------------
+battery_floors = st.builds(
+    FamilySpec,
+    rows=st.integers(2, 3),
+    cols=st.integers(3, 5),
+    agents=st.integers(1, 2),
+    obstacles=st.integers(0, 1),
+    stations=st.integers(1, 2),
+    slow_edges=st.integers(0, 2),
+    waypoints=st.integers(0, 2),
+    battery=st.integers(3, 6),  # short batteries: most tours must charge on the way
+    slack=st.integers(1, 4),
+)
+
+
+@settings(max_examples=int(os.environ.get("BATTERY_EXAMPLES", 25)), deadline=None)
+@given(spec=battery_floors, seed=st.integers(0, 10_000), pick=st.integers(0, 10_000))
+def test_battery_bounds_agree_with_the_plain_encoding(spec, seed, pick):
+    """An agent's charged tour is its one-agent optimum; a plan that breaks nothing of its own
+    is no shorter than that, and with a budget of violations no shorter than its breaking tour.
+    The need/needVia facts change no optimum, hard or relaxed."""
+    try:
+        instance = generate(spec, seed)
+    except ValueError:
+        assume(False)
+    g = geometry(instance)
+    for agent in instance.agents:
+        alone = solve_instance(replace(instance, agents=(agent,)))
+        assert g.charged_tour(agent) == alone.plan.cost.sum_of_costs
+        every = {group: 1 for group in (Group.GOAL, Group.WAYPOINT, Group.OBSTACLE, Group.BATTERY)}
+        lengths = [g.breaking_tour(agent, every, budget) for budget in range(4)]
+        assert lengths[0] == g.charged_tour(agent) and lengths == sorted(lengths, reverse=True)
+    fast = GroundedProgram(instance, ProgramKey())
+    optimum = fast.solve()
+    plain = GroundedProgram(instance, ProgramKey(pruning=False)).solve()
+    assert (optimum.status, optimum.cost[:2]) == (plain.status, plain.cost[:2])  # plan cost, charges
+    if not optimum.found:
+        return
+    questions = list(query_instances(optimum.plan))
+    active = [QueryPart.of(questions[pick % len(questions)])]
+    for relaxed in (frozenset(), ALL_RELEVANT):
+        got = GroundedProgram(instance, ProgramKey(relaxed)).solve(active)
+        want = GroundedProgram(instance, ProgramKey(relaxed, pruning=False)).solve(active)
+        levels = 3 if relaxed else 2  # (penalty,) plan cost, charges: not the closeness preference
+        assert (got.status, got.cost[:levels]) == (want.status, want.cost[:levels]), (relaxed, active)
+        if relaxed and got.found:  # the breaking tours bound the agents that break their own
+            penalty = {a: 0 for a in instance.agent_ids}
+            for v in got.violations:
+                if len(v.agents) == 1:
+                    penalty[v.agents[0]] += 1
+            for p in got.plan:
+                assert p.length >= g.breaking_tour(instance.agent(p.agent), every, penalty[p.agent])
+
+
+def test_a_tour_that_must_charge_on_the_way():
+    """A generated M2-sized floor whose agents' batteries do not last their tours: the detours to
+    a station are what their plans' lower bounds (and so the bounded programs' caps) start from."""
+    instance = generate(FamilySpec(), 3)
+    g = geometry(instance)
+    assert [g.tour(a) for a in instance.agents] == [16, 28, 21, 14]
+    assert [g.charged_tour(a) for a in instance.agents] == [17, 33, 24, 20]
+    first = instance.agents[0]  # skipping its far waypoint 18 is worth one violation: 5 steps
+    assert g.breaking_tour(first, {Group.WAYPOINT: 1}, 1) == 5
+    assert g.breaking_tour(first, {Group.GOAL: 1}, 1) == 16  # stops after its last waypoint
+    need = {(v, w): level for v, w, level in g.battery_need(first, instance.vertices)}
+    assert all(v not in instance.charging for v, _ in need)
+    assert need[first.start, None] <= first.battery  # it can start

@@ -8,8 +8,9 @@ optimum is the horizon program's whenever every plan that could beat it lies ins
 each search below proves before it answers "optimal". Where it cannot within the time limit or
 the memory budget, it answers with the best plan it found, not proven optimal.
 
-Hard programs (Π, Π_h), sum of costs. LB, the sum of the agents' shortest tours (less what the
-query parts rule out), bounds every plan's cost from below. The program with the sum bound LB + D
+Hard programs (Π, Π_h), sum of costs. LB, the sum of the agents' shortest tours (charging on the
+way where a battery does not last, less what the query parts rule out), bounds every plan's cost
+from below. The program with the sum bound LB + D
 (each agent capped at its tour + D) holds every plan that costs at most LB + D, so if it has a
 plan, its optimum is the optimum, ties and the lower levels (charges, closeness) included. D
 grows until there is one. It starts at the optimum of the program without the question's
@@ -21,7 +22,11 @@ cannot keep its own constraints even alone on the floor (``must``). A bounded pr
 optimum meets that lower bound is exact if it also holds every plan with that penalty and no
 higher cost. How long such a plan can let each agent be follows from the cost found, the others'
 tours, and what the penalty left over lets them save by breaking their own constraints
-(``_Budget.required``). Otherwise the bounds widen, up to the horizon program.
+(``_Budget.required``; an agent that must break its own constraints is no shorter than its
+breaking tour for the penalty it can pay). Otherwise the bounds widen, up to the horizon
+program. A plan with that lower bound's penalty known already (the horizon program's before its
+effort ran out, the revised current plan) skips the widening: the bounds it needs, and no higher
+sum of costs, come at once.
 """
 
 from __future__ import annotations
@@ -31,7 +36,7 @@ import time
 from dataclasses import dataclass, replace
 from typing import Protocol
 
-from mmapf_ql.constraints import GROUP, broken_alone, broken_by
+from mmapf_ql.constraints import GROUP, GROUPS, broken_alone, broken_by
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.model import Agent, Instance, Name, Plan
 from mmapf_ql.program import Bounds, ProgramKey, grounding_size, triples_within, window_size, windows
@@ -74,11 +79,17 @@ def restrictions(parts: list[QueryPart]) -> dict[Name, Restriction]:
 
 def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozenset[Group] = frozenset()) -> bool:
     """The agent cannot keep its query parts at all, even alone, as the relaxation allows: no
-    tour within the horizon, or it cannot be anywhere but x at a time s it must not be at x."""
+    tour within the horizon (charging where it may), or it cannot be anywhere but x at a time s
+    it must not be at x."""
     g = geometry(instance)
     crossings = None if Group.OBSTACLE in relaxed else 0
     free_goal = Group.GOAL in relaxed
-    tour = 0 if free_goal else g.tour(agent, crossings, Group.WAYPOINT not in relaxed, r)
+    if free_goal:
+        tour = 0
+    elif relaxed & {Group.OBSTACLE, Group.WAYPOINT, Group.BATTERY}:
+        tour = g.tour(agent, crossings, Group.WAYPOINT not in relaxed, r)
+    else:  # it keeps its battery too: no station it must not charge at can help it
+        tour = g.charged_tour(agent, r)
     if tour > instance.horizon:
         return True
     for s, x in r.absent:
@@ -134,15 +145,17 @@ class BoundedSearch:
         near: Plan | None = None,
         floor: int = 0,
         exact: bool = True,
+        seen: SolveResult | None = None,
     ) -> SolveResult:
         """``floor``: a proven lower bound on a hard program's objective; ``exact``: whether to try
-        for the optimum at all (else only repair ``near``)."""
+        for the optimum at all (else only repair ``near``); ``seen``: a relaxed program's plan
+        found already (not proven best)."""
         deadline = _deadline(self.session.options.time_limit)
         if fixed is not None:  # the plan is given: its windows are the plan itself
             return self._run(self._key(relaxed, parts, fixed=fixed), parts, deadline, ties)
         if not relaxed:
             return self.hard(parts, deadline, near, floor, exact)
-        return self.relaxed(relaxed, parts, ties, deadline)
+        return self.relaxed(relaxed, parts, ties, deadline, seen)
 
     # ---- plumbing ------------------------------------------------------------------------
     def _key(
@@ -181,9 +194,10 @@ class BoundedSearch:
         )
 
     def tours(self, parts) -> dict[Name, int]:
-        """Per agent, its shortest tour that keeps its own constraints and the query parts."""
+        """Per agent, its shortest tour that keeps its own constraints (its battery included)
+        and the query parts."""
         g, found = geometry(self.instance), restrictions(parts)
-        return {a.id: g.tour(a, 0, True, found.get(a.id, NONE)) for a in self.instance.agents}
+        return {a.id: g.charged_tour(a, found.get(a.id, NONE)) for a in self.instance.agents}
 
     def _proof_key(self, parts) -> tuple:
         return tuple(sorted(parts, key=repr)), self.session.options.objective
@@ -215,12 +229,18 @@ class BoundedSearch:
         best = min(found, key=lambda r: r.found_plan.cost.key(self.session.options.objective))
         return spent.final(replace(best, status=Status.FEASIBLE, stopped=result.stopped))
 
-    def _stopped(self, parts, spent: _Spent, floor: int) -> SolveResult:
-        """What is proven without a search: impossible query parts, or only the floor."""
+    def stuck(self, parts) -> SolveResult | None:
+        """Proven without a search: some agent cannot keep its query parts even alone, so the
+        hard program has no plan (and the relaxed ones learn who must break its own)."""
         found = restrictions(parts)
         stuck = frozenset(a.id for a in self.instance.agents if impossible(self.instance, a, found.get(a.id, NONE)))
+        return self._proved(parts, SolveResult(Status.UNSATISFIABLE), stuck) if stuck else None
+
+    def _stopped(self, parts, spent: _Spent, floor: int) -> SolveResult:
+        """What is proven without a search: impossible query parts, or only the floor."""
+        stuck = self.stuck(parts)
         if stuck:
-            return self._proved(parts, spent.final(SolveResult(Status.UNSATISFIABLE)), stuck)
+            return spent.final(stuck)
         return self._proved(parts, spent.final(SolveResult(Status.UNKNOWN, bound=floor)), frozenset())
 
     def _exact(self, parts, deadline: float | None, near: Plan | None, floor: int, spent: _Spent) -> SolveResult:
@@ -228,10 +248,9 @@ class BoundedSearch:
         plan or the caps reach the horizon."""
         horizon = self.instance.horizon
         lb = self.tours(parts)
-        found = restrictions(parts)
-        stuck = frozenset(a.id for a in self.instance.agents if impossible(self.instance, a, found.get(a.id, NONE)))
+        stuck = self.stuck(parts)
         if stuck:  # some agent cannot keep its constraints at all
-            return self._proved(parts, spent.final(SolveResult(Status.UNSATISFIABLE)), stuck)
+            return spent.final(stuck)
         total, longest = sum(lb.values()), max(lb.values())
         makespan = self.session.options.objective == Objective.MAKESPAN
         base = longest if makespan else total
@@ -334,7 +353,12 @@ class BoundedSearch:
         return result
 
     # ---- relaxed programs ------------------------------------------------------------------
-    def relaxed(self, relaxed: frozenset[Group], parts, ties: int, deadline: float | None) -> SolveResult:
+    def relaxed(
+        self, relaxed: frozenset[Group], parts, ties: int, deadline: float | None, seen: SolveResult | None = None
+    ) -> SolveResult:
+        """The fewest violations first, then the cost. A plan ``seen`` with as few violations as
+        there can be settles the first: the bounds it needs (and no higher cost) come at once,
+        without widening."""
         table = {c: (w, p) for c, w, p in self.session.options.weights}
         if len({table[c.name][1] for c in broken_by(relaxed)}) > 1:  # penalties on several levels: no single budget
             return self._run(self._key(relaxed, parts), parts, deadline, ties)
@@ -351,6 +375,10 @@ class BoundedSearch:
         spent = _Spent()
         d = 0
         bounds = budget.first()
+        if seen is not None and seen.found:
+            spent.keep(seen, budget)
+            if budget.penalty(seen) == budget.lower:
+                bounds = budget.within(bounds, seen)
         while True:
             try:
                 key = self._key(relaxed, parts, None if budget.full(bounds) else bounds)
@@ -369,7 +397,7 @@ class BoundedSearch:
             needed = budget.required(result)
             if budget.holds(bounds, needed):
                 return spent.final(result)
-            bounds = budget.union(bounds, needed)
+            bounds = budget.within(bounds, result)
 
 
 class _Budget:
@@ -417,6 +445,19 @@ class _Budget:
             self.instance.agent(agent), crossings, Group.WAYPOINT not in self.relaxed, self.found.get(agent, NONE)
         )
 
+    def breaking(self, agent: Name, penalty: int) -> int:
+        """The shortest plan an agent in ``must`` can have when its own violations cost at most
+        what ``penalty`` leaves it (every other agent in ``must`` pays at least the cheapest
+        one): far tighter than ``floor`` where a missed goal alone would allow nothing at all."""
+        own = penalty - (self.own_min or 0) * (len(self.must) - 1)
+        costs = {
+            g.group: min(self.table[c.name][0] for c in g.constraints)
+            for g in GROUPS
+            if g.own and g.group in self.relaxed
+        }
+        found = self.g.breaking_tour(self.instance.agent(agent), costs, own, self.found.get(agent, NONE))
+        return min(found, self.instance.horizon)
+
     def _capped(self, caps: dict[Name, int]) -> tuple[tuple[Name, int], ...]:
         return tuple((a, min(self.instance.horizon, c)) for a, c in caps.items())
 
@@ -441,7 +482,7 @@ class _Budget:
         crossings = self._crossings(penalty)
         # each agent in ``must`` breaks one of its own; what is left may let ``extra`` others break theirs
         extra = (penalty - self.own_min * len(self.must)) // self.own_min if self.own_min else 0
-        floor = {a: self.floor(a, crossings) if a in self.must else self.lb[a] for a in self.lb}
+        floor = {a: self.breaking(a, penalty) if a in self.must else self.lb[a] for a in self.lb}
         saving = {a: 0 if a in self.must else self.lb[a] - self.floor(a, crossings) for a in self.lb}
         cost = result.found_plan.cost
         need = {}
@@ -463,6 +504,15 @@ class _Budget:
             and all(loose.get(a, -1) >= c for a, c in needed.loose)
             and (bounds.crossings or 0) >= (needed.crossings or 0)
         )
+
+    def within(self, bounds: Bounds, result: SolveResult) -> Bounds:
+        """Bounds that hold every plan as good as ``result``, which has as few violations as
+        there can be: the answer costs no more than it, so (sum of costs) neither does any plan
+        the program need hold."""
+        wider = self.union(bounds, self.required(result))
+        if self.objective != Objective.SOC:
+            return wider
+        return replace(wider, soc=result.found_plan.cost.sum_of_costs)
 
     @staticmethod
     def union(bounds: Bounds, needed: Bounds) -> Bounds:

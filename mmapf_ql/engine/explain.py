@@ -41,6 +41,7 @@ class Asked(Protocol):
         fixed: Plan | None = None,
         ties: int = 1,
         near: Plan | None = None,
+        seen: SolveResult | None = None,
     ) -> SolveResult: ...
 
 
@@ -72,6 +73,7 @@ def explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
     elif hard.status == Status.UNSATISFIABLE:
         answer.outcome = Outcome.NECESSARY
         relevant = query.kind.relevant
+        seen = None  # the revised current plan is a plan of the relaxed program too
         if query.kind.family in (Family.WAIT, Family.CHARGE):
             revised = revise(current, query)
             if revised is not None:
@@ -80,7 +82,8 @@ def explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
                 answer.counterfactuals.append(
                     Counterfactual(ProgramKind.CURRENT_PLAN, fixed.violations, fixed.plan, fixed.proven)
                 )
-        answer.counterfactuals += _minimal_sets(session, relevant, active, ProgramKind.ANY_PLAN, stats, query)
+                seen = fixed if fixed.found else None
+        answer.counterfactuals += _minimal_sets(session, relevant, active, ProgramKind.ANY_PLAN, stats, query, seen)
     answer.explanation = narrate(answer, query, session.options)
     return answer, alternative
 
@@ -108,10 +111,11 @@ def _minimal_sets(
     program: ProgramKind,
     stats: Stats,
     query: Query | None,
+    seen: SolveResult | None = None,
 ) -> list[Counterfactual]:
     """Up to ``ties`` distinct violation sets of the optimal answers (equal penalty and plan
-    cost), most informative first; one solver call."""
-    result = session.solve(relaxed, active, ties=session.options.ties)
+    cost), most informative first; one solver call. ``seen``: a plan of the program known already."""
+    result = session.solve(relaxed, active, ties=session.options.ties, seen=seen)
     stats.add(result)
     if not result.found:
         return [Counterfactual(program, (), None, result.proven)]

@@ -227,21 +227,27 @@ class Session:
         fixed: Plan | None = None,
         ties: int = 1,
         near: Plan | None = None,
+        seen: SolveResult | None = None,
     ) -> SolveResult:
+        """``seen``: a plan of this (relaxed) program found already, which a bounded search can
+        start from."""
         if self._cancelled:
             raise Cancelled()
         strategy = self.options.strategy if self.options.strategy != Strategy.AUTO else self.strategy
         if strategy == Strategy.BOUNDED:
-            result = self._solve_bounded(relaxed, active, fixed, ties, near)
+            result = self._solve_bounded(relaxed, active, fixed, ties, near, seen)
         else:
             # auto, small floor: a relaxed program gets a fixed effort in the horizon program; one that
             # does not prove within it goes to the bounded search, which proves it in seconds
             capped = self.options.strategy == Strategy.AUTO and bool(relaxed) and fixed is None
             # a hard Π_h costs at least Π's optimum: once that is known, a plan reaching it is optimal
             floor = self._floor() if not relaxed and fixed is None and active != self.kept_parts() else None
-            result = self._horizon(relaxed, active, fixed, ties, near, HORIZON_CONFLICTS if capped else None, floor)
+            stuck = self.bounded.stuck(active) if not relaxed and fixed is None else None
+            result = stuck or self._horizon(
+                relaxed, active, fixed, ties, near, HORIZON_CONFLICTS if capped else None, floor
+            )
             if capped and not result.proven and not self._cancelled and result.status != Status.INTERRUPTED:
-                result = self._solve_bounded(relaxed, active, fixed, ties, near)
+                result = self._solve_bounded(relaxed, active, fixed, ties, near, _better(result, seen))
         if self._cancelled or result.status == Status.INTERRUPTED:
             raise Cancelled()
         return result
@@ -272,9 +278,10 @@ class Session:
         base = self._optimum.get((self.kept, self.options))
         return base.cost if base is not None and base.optimal else None
 
-    def _solve_bounded(self, relaxed, active, fixed, ties, near) -> SolveResult:
+    def _solve_bounded(self, relaxed, active, fixed, ties, near, seen: SolveResult | None = None) -> SolveResult:
         """A question's Π_h costs at least what Π costs: that optimum (once per session) is
-        where the bounded search of every Π_h starts."""
+        where the bounded search of every Π_h starts. ``seen``: what the horizon program found
+        before its effort ran out (a relaxed search can start from its plan)."""
         floor, exact = 0, True
         kept = self.kept_parts()
         if not relaxed and fixed is None and active != kept:
@@ -285,7 +292,7 @@ class Session:
             # Π_h has Π's plans and fewer: where Π's optimum did not come within the time limit,
             # Π_h's would not either, and the time is better spent on a repair
             exact = base.proven or base.stopped != Stop.TIME
-        return self.bounded.solve(relaxed, active, fixed, ties, near, floor, exact)
+        return self.bounded.solve(relaxed, active, fixed, ties, near, floor, exact, seen)
 
     def interrupt(self) -> None:
         """Stop the running solve and the rest of the current operation (from another thread)."""
@@ -319,3 +326,9 @@ class Session:
 
     def ground_sizes(self) -> dict[str, dict[str, int]]:
         return {",".join(sorted(p.key.relaxed)) or "hard": p.size() for p in self.pool.programs(self.instance)}
+
+
+def _better(a: SolveResult | None, b: SolveResult | None) -> SolveResult | None:
+    """Of two relaxed programs' plans (either may be missing), the one with the lower cost vector."""
+    found = [r for r in (a, b) if r is not None and r.found]
+    return min(found, key=lambda r: list(r.cost)) if found else None

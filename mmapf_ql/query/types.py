@@ -24,7 +24,9 @@ class QueryType:
     canonical: str  # the printer's sentence; {steps}/{times} agree with the count
     observation: str  # what the engineer saw: "agent {agent} waits at {place}"
     denial: str  # the hard constraint's wording: "agent {agent} does not wait at {place}"
-    rules_out: str = ""  # what the hard constraint forbids outright: a vertex, an edge, a length, a cell-time
+    rules_out: str = (
+        ""  # what the hard constraint forbids outright: a vertex, an edge, a length, a cell-time, a station
+    )
 
     @property
     def template(self) -> str:
@@ -49,6 +51,8 @@ class QueryType:
                 return Restriction(longest=named["count"] - 1)
             case "cell-time":
                 return Restriction(absent=frozenset({(named["time"], named["place"])}))
+            case "station":
+                return Restriction(uncharged=frozenset({named["place"]}))
         return None
 
 
@@ -100,6 +104,7 @@ QUERY_TYPES: dict[QueryId, QueryType] = {
             "why does agent {agent} charge at {place}",
             "charge at {place}",
             "not charge at {place}",
+            "station",
         ),
         _t(
             QueryId.QC2,
