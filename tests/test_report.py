@@ -107,7 +107,10 @@ def test_records_are_the_answer_records_of_explain_json(sequential):
     assert done.returncode == 0, done.stderr
     alone = json.loads(done.stdout)
     assert alone["query"] == first["query"] and alone["outcome"] == first["outcome"]
-    assert alone["alternative"]["cost"] == first["alternative"]["cost"]
+    # the objective's levels; a tie (another plan as good) may end at another step: under the
+    # sum of costs the makespan is not part of what is optimal
+    objective = lambda record: {k: v for k, v in record["alternative"]["cost"].items() if k != "makespan"}  # noqa: E731
+    assert objective(alone) == objective(first)
 
 
 def test_two_workers_answer_as_one(sequential, tmp_path):
@@ -221,7 +224,7 @@ def test_a_killed_worker_is_replaced_and_every_question_answered_once(sequential
 
 
 def test_ctrl_c_stops_every_worker_and_keeps_what_is_done(tmp_path):
-    proc, answers, workers = started(tmp_path, "2")
+    proc, answers, workers = started(tmp_path, "1")  # one worker: the rest takes long enough to interrupt
     os.killpg(proc.pid, signal.SIGINT)  # what the terminal sends the foreground group
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
