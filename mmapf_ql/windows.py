@@ -200,7 +200,14 @@ class Geometry:
         stops = list(dict.fromkeys(agent.waypoints))
         if len(stops) > 6:
             return 0  # too many orders: no plan is shorter than nothing
-        key = (agent, tuple(sorted(costs.items())), budget, restriction.vertices, restriction.edges)
+        key = (
+            agent,
+            tuple(sorted(costs.items())),
+            budget,
+            restriction.vertices,
+            restriction.edges,
+            restriction.uncharged,
+        )
         if key not in self._breaking:
             self._breaking[key] = self._breaking_search(agent, stops, costs, budget, restriction)
         return self._breaking[key]

@@ -21,7 +21,7 @@ from mmapf_ql.query.generate import query_instances
 from mmapf_ql.query.types import ALL_RELEVANT
 from mmapf_ql.solver import GroundedProgram, QueryPart, solve_instance
 from mmapf_ql.vocabulary import Group
-from mmapf_ql.windows import battery_reach, geometry
+from mmapf_ql.windows import UNREACHABLE, Restriction, battery_reach, geometry
 
 sys.path.insert(0, str(ROOT / "bench"))
 from generate import FamilySpec, generate
@@ -178,6 +178,9 @@ def test_a_tour_that_must_charge_on_the_way():
     first = instance.agents[0]  # skipping its far waypoint 18 is worth one violation: 5 steps
     assert g.breaking_tour(first, {Group.WAYPOINT: 1}, 1) == 5
     assert g.breaking_tour(first, {Group.GOAL: 1}, 1) == 16  # stops after its last waypoint
+    second, nowhere = instance.agents[1], Restriction(uncharged=instance.charging)
+    assert g.breaking_tour(second, {}, 0) == 33  # remembered per restriction, stations included:
+    assert g.breaking_tour(second, {}, 0, nowhere) == g.charged_tour(second, nowhere) == UNREACHABLE
     need = {(v, w): level for v, w, level in g.battery_need(first, instance.vertices)}
     assert all(v not in instance.charging for v, _ in need)
     assert need[first.start, None] <= first.battery  # it can start
