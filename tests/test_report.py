@@ -109,8 +109,8 @@ def test_records_are_the_answer_records_of_explain_json(sequential):
     assert alone["query"] == first["query"] and alone["outcome"] == first["outcome"]
     # the objective's levels; a tie (another plan as good) may end at another step: under the
     # sum of costs the makespan is not part of what is optimal
-    objective = lambda record: {k: v for k, v in record["alternative"]["cost"].items() if k != "makespan"}  # noqa: E731
-    assert objective(alone) == objective(first)
+    for level in ("sum_of_costs", "charges"):
+        assert alone["alternative"]["cost"][level] == first["alternative"]["cost"][level]
 
 
 def test_two_workers_answer_as_one(sequential, tmp_path):

@@ -419,6 +419,10 @@ class _Budget:
         self.found = restrictions(parts)
         self.lb = search.tours(parts)
         self.own_min = min((table[c.name][0] for c in broken_alone(relaxed)), default=None)
+        # per relaxed group an agent breaks on its own, the cheapest of its violations
+        self.own_costs = {
+            g.group: min(table[c.name][0] for c in g.constraints) for g in GROUPS if g.own and g.group in relaxed
+        }
         broken = [table[c.name][0] for c in broken_by(relaxed)]
         if self.must and self.own_min is None:
             self.lower = None
@@ -450,12 +454,7 @@ class _Budget:
         what ``penalty`` leaves it (every other agent in ``must`` pays at least the cheapest
         one): far tighter than ``floor`` where a missed goal alone would allow nothing at all."""
         own = penalty - (self.own_min or 0) * (len(self.must) - 1)
-        costs = {
-            g.group: min(self.table[c.name][0] for c in g.constraints)
-            for g in GROUPS
-            if g.own and g.group in self.relaxed
-        }
-        found = self.g.breaking_tour(self.instance.agent(agent), costs, own, self.found.get(agent, NONE))
+        found = self.g.breaking_tour(self.instance.agent(agent), self.own_costs, own, self.found.get(agent, NONE))
         return min(found, self.instance.horizon)
 
     def _capped(self, caps: dict[Name, int]) -> tuple[tuple[Name, int], ...]:

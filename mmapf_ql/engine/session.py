@@ -280,8 +280,8 @@ class Session:
 
     def _solve_bounded(self, relaxed, active, fixed, ties, near, seen: SolveResult | None = None) -> SolveResult:
         """A question's Π_h costs at least what Π costs: that optimum (once per session) is
-        where the bounded search of every Π_h starts. ``seen``: what the horizon program found
-        before its effort ran out (a relaxed search can start from its plan)."""
+        where the bounded search of every Π_h starts. ``seen``: a plan of the relaxed program found
+        already (the horizon program's before its effort ran out, or the caller's)."""
         floor, exact = 0, True
         kept = self.kept_parts()
         if not relaxed and fixed is None and active != kept:

@@ -24,9 +24,8 @@ class QueryType:
     canonical: str  # the printer's sentence; {steps}/{times} agree with the count
     observation: str  # what the engineer saw: "agent {agent} waits at {place}"
     denial: str  # the hard constraint's wording: "agent {agent} does not wait at {place}"
-    rules_out: str = (
-        ""  # what the hard constraint forbids outright: a vertex, an edge, a length, a cell-time, a station
-    )
+    # what the hard constraint forbids outright: a vertex, an edge, a length, a cell-time, a station
+    rules_out: str = ""
 
     @property
     def template(self) -> str:
