@@ -177,8 +177,12 @@ def started(tmp_path: Path, workers: str) -> tuple[subprocess.Popen, Path, list[
     out = tmp_path / "m2.html"
     answers = out.with_suffix(".jsonl")
     proc = start(report_args(M2, M2_PLAN, out, "--workers", workers))
+    # the workers first: scanning /proc on a loaded machine can outlast the rest of the report
+    while len(running := workers_of(proc.pid)) < int(workers):
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.01)
     wait_for_answers(answers, proc)
-    return proc, answers, workers_of(proc.pid)
+    return proc, answers, running
 
 
 def alive(pid: int) -> bool:
