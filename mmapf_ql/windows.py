@@ -37,16 +37,26 @@ class Restriction:
     longest: int | None = None
     absent: frozenset[tuple[int, Name]] = frozenset()  # (s, x): not at x at time s
     uncharged: frozenset[Name] = frozenset()  # stations it must not charge at
+    charges: int | None = None  # the most times it may charge
 
     def __and__(self, other: Restriction) -> Restriction:
-        longest = min((x for x in (self.longest, other.longest) if x is not None), default=None)
         return Restriction(
             self.vertices | other.vertices,
             self.edges | other.edges,
-            longest,
+            _least(self.longest, other.longest),
             self.absent | other.absent,
             self.uncharged | other.uncharged,
+            _least(self.charges, other.charges),
         )
+
+    def stations(self, instance: Instance) -> frozenset[Name]:
+        """Where the agent may charge (the breaking search models of a count of charges only
+        "never": a tour that may charge more often is no longer, so its bounds stay sound)."""
+        return frozenset() if self.charges == 0 else instance.charging - self.uncharged
+
+
+def _least(a: int | None, b: int | None) -> int | None:
+    return min((x for x in (a, b) if x is not None), default=None)
 
 
 NONE = Restriction()
@@ -152,43 +162,58 @@ class Geometry:
         stops = list(dict.fromkeys(agent.waypoints))
         if plain >= UNREACHABLE or plain <= agent.battery or len(stops) > 6:  # no charge needed, or too many orders
             return plain
-        key = (agent, restriction.vertices, restriction.edges, restriction.longest, restriction.uncharged)
+        key = (
+            agent,
+            restriction.vertices,
+            restriction.edges,
+            restriction.longest,
+            restriction.stations(self.instance),
+            restriction.charges,
+        )
         if key not in self._charged:
             self._charged[key] = self._charged_search(agent, stops, restriction)
         found = self._charged[key]
         return UNREACHABLE if restriction.longest is not None and found > restriction.longest else found
 
     def _charged_search(self, agent: Agent, stops: list[Name], restriction: Restriction) -> int:
-        """Breadth first over time, per (vertex, waypoints visited) the highest level it can have:
-        a higher level at the same time is never worse, so that is all a state needs."""
+        """Breadth first over time, per (vertex, waypoints visited, charges so far) the highest
+        level it can have: a higher level at the same time is never worse, so that is all a state
+        needs. Without a limit on charges (the count stays 0) it always charges on a station."""
         instance = self.instance
         bit = {w: 1 << i for i, w in enumerate(stops)}
         done = (1 << len(stops)) - 1
         walls = instance.obstacles | restriction.vertices
-        stations = instance.charging - restriction.uncharged
-        layers: list[dict[tuple[Name, int], int]] = [{} for _ in range(instance.horizon + 2)]
-        layers[0][agent.start, bit.get(agent.start, 0)] = agent.battery
+        stations = restriction.stations(instance)
+        limit = restriction.charges
+        layers: list[dict[tuple[Name, int, int], int]] = [{} for _ in range(instance.horizon + 2)]
+        layers[0][agent.start, bit.get(agent.start, 0), 0] = agent.battery
 
-        def reach(t: int, state: tuple[Name, int], level: int) -> None:
+        def reach(t: int, state: tuple[Name, int, int], level: int) -> None:
             # an empty battery ends the plan: only on the goal, with every waypoint visited
-            if t <= instance.horizon and (level > 0 or state == (agent.goal, done)):
+            if t <= instance.horizon and (level > 0 or state[:2] == (agent.goal, done)):
                 layers[t][state] = max(level, layers[t].get(state, -1))
 
         for t in range(instance.horizon + 1):
-            if (agent.goal, done) in layers[t]:
+            if any(state[:2] == (agent.goal, done) for state in layers[t]):
                 return t
-            for (x, seen), level in layers[t].items():
+            for (x, seen, k), level in layers[t].items():
                 if level == 0:
                     continue
-                after = instance.max_battery if x in stations else level - 1
-                reach(t + 1, (x, seen), after)
-                for y, duration in self.forward[x]:
-                    if y in walls or (x, y) in restriction.edges:
-                        continue
-                    if duration == 1:
-                        reach(t + 1, (y, seen | bit.get(y, 0)), after)
-                    elif after > 0:  # in transit it must not run out either
-                        reach(t + 2, (y, seen | bit.get(y, 0)), after - 1)
+                if x not in stations:
+                    choices = [(level - 1, k)]
+                elif limit is None:
+                    choices = [(instance.max_battery, k)]
+                else:
+                    choices = [(level - 1, k)] + ([(instance.max_battery, k + 1)] if k < limit else [])
+                for after, used in choices:
+                    reach(t + 1, (x, seen, used), after)
+                    for y, duration in self.forward[x]:
+                        if y in walls or (x, y) in restriction.edges:
+                            continue
+                        if duration == 1:
+                            reach(t + 1, (y, seen | bit.get(y, 0), used), after)
+                        elif after > 0:  # in transit it must not run out either
+                            reach(t + 2, (y, seen | bit.get(y, 0), used), after - 1)
         return UNREACHABLE
 
     def breaking_tour(self, agent: Agent, costs: dict[Group, int], budget: int, restriction: Restriction = NONE) -> int:
@@ -206,7 +231,7 @@ class Geometry:
             budget,
             restriction.vertices,
             restriction.edges,
-            restriction.uncharged,
+            restriction.stations(self.instance),
         )
         if key not in self._breaking:
             self._breaking[key] = self._breaking_search(agent, stops, costs, budget, restriction)
@@ -230,7 +255,7 @@ class Geometry:
         walls = restriction.vertices | (instance.obstacles if obstacle is None else frozenset())
         layer: dict[tuple[Name, int, int], int] = {(agent.start, bit.get(agent.start, 0), agent.battery): 0}
         arriving: dict[tuple[Name, int, int], int] = {}  # at t + 1, from slow edges started at t - 1
-        stations = instance.charging - restriction.uncharged
+        stations = restriction.stations(instance)
 
         def step(into: dict, state: tuple[Name, int, int], paid: int) -> None:
             paid += (obstacle or 0) if state[0] in instance.obstacles else 0

@@ -22,10 +22,11 @@ from mmapf_ql.program import Bounds, ProgramKey, window_size, windows
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.generate import query_instances
 from mmapf_ql.solver import QueryPart
-from mmapf_ql.windows import Restriction
+from mmapf_ql.vocabulary import Group
+from mmapf_ql.windows import Restriction, geometry
 
 sys.path.insert(0, str(ROOT / "bench"))
-from generate import FamilySpec, generate
+from generate import FAMILIES, FamilySpec, generate
 
 REAL = ROOT / "bench" / "real"
 
@@ -143,6 +144,17 @@ def test_what_queries_rule_out():
     assert impossible(instance, instance.agent(1), found[1])  # 7 is its waypoint
     assert impossible(instance, instance.agent(1), Restriction(vertices=frozenset({6})))  # the detour is too long
     assert not impossible(instance, instance.agent(1), Restriction(vertices=frozenset({12})))
+    never, once = (
+        restrictions([QueryPart.of(parse_script(f"why does not agent 1 charge less than {n} {t}")[0].statement)])[1]
+        for n, t in ((1, "time"), (2, "times"))
+    )
+    assert (never, once) == (Restriction(charges=0), Restriction(charges=1))
+    battery = generate(FAMILIES["m2"], 3)  # its agents' batteries do not last their tours
+    g = geometry(battery)
+    for agent in battery.agents:
+        assert impossible(battery, agent, never) == (g.tour(agent, 0, True) > agent.battery), agent.id
+    assert [impossible(battery, a, once) for a in battery.agents] == [True] * 4  # each charges twice or more
+    assert [impossible(battery, a, Restriction(charges=2)) for a in battery.agents] == [False, True, False, False]
 
 
 def test_caps_shape_the_windows():
@@ -284,3 +296,37 @@ def test_a_plan_with_the_fewest_violations_settles_the_relaxed_search():
         with_soc = [p for p in engine.pool.programs(instance) if p.key.bounds is not None and p.key.bounds.soc]
         settled += bool(with_soc)
     assert settled, "some relaxed search started from the plan it was given"
+
+
+def test_the_agents_that_must_break_their_own_constraints_settle_the_relaxed_search():
+    """Where Π_h has no plan because an agent cannot keep its query parts even alone, the fewest
+    violations there can be are that agent's one own violation and nothing else: the program
+    that relaxes only its own constraints (no collisions, every other agent strict) holds every
+    such plan, and gives the horizon program's answer, at once."""
+    instance = load_instance(example("m1.toml"))
+    plan = Session(instance).current_plan()
+    reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
+    engine = Session(instance, plan, SessionOptions(keep=False))
+    settled = 0
+    for q in [q for q in query_instances(plan) if q.type in ("QP1", "QP2", "QC1")][:12]:
+        active = [QueryPart.of(q)]
+        if engine.bounded.stuck(active) is None or not engine.bounded.breakers_first(q.kind.relevant, active):
+            continue
+        must = engine.bounded.proof(active).must
+        before = set(engine.pool.programs(instance))
+        got, best = engine.solve(q.kind.relevant, active), reference.solve(q.kind.relevant, active)
+        if not best.found:  # relaxing these does not help (the agent's start, say)
+            assert got.status == best.status == "unsatisfiable", q
+            continue
+        assert got.optimal and best.optimal, q
+        penalty = engine.options.penalty
+        assert (penalty(got.violations), got.cost[:3]) == (penalty(best.violations), best.cost[:3]), q
+        assert {v.agents for v in got.violations} == {(a,) for a in must}, q
+        breakers = [
+            p.key
+            for p in set(engine.pool.programs(instance)) - before
+            if p.key.bounds is not None and p.key.bounds.loose and Group.COLLISION not in p.key.relaxed
+        ]
+        assert {a for key in breakers for a, _ in key.bounds.loose} == set(must), q
+        settled += 1
+    assert settled >= 3

@@ -141,8 +141,16 @@ def test_battery_bounds_agree_with_the_plain_encoding(spec, seed, pick):
         assume(False)
     g = geometry(instance)
     for agent in instance.agents:
-        alone = solve_instance(replace(instance, agents=(agent,)))
+        solo = replace(instance, agents=(agent,))
+        alone = solve_instance(solo)
         assert g.charged_tour(agent) == alone.plan.cost.sum_of_costs
+        for fewer in (1, 2):  # QC4's Π_h: it charges at most fewer - 1 times
+            asked = query_part(
+                f"why does not agent {agent.id} charge less than {fewer} {'time' if fewer == 1 else 'times'}"
+            )
+            limited = GroundedProgram(solo, ProgramKey(pruning=False)).solve([asked])
+            tour = g.charged_tour(agent, Restriction(charges=fewer - 1))
+            assert (tour if tour < UNREACHABLE else None) == (limited.cost[0] if limited.found else None), fewer
         every = {group: 1 for group in (Group.GOAL, Group.WAYPOINT, Group.OBSTACLE, Group.BATTERY)}
         lengths = [g.breaking_tour(agent, every, budget) for budget in range(4)]
         assert lengths[0] == g.charged_tour(agent) and lengths == sorted(lengths, reverse=True)
@@ -175,6 +183,8 @@ def test_a_tour_that_must_charge_on_the_way():
     g = geometry(instance)
     assert [g.tour(a) for a in instance.agents] == [16, 28, 21, 14]
     assert [g.charged_tour(a) for a in instance.agents] == [17, 33, 24, 20]
+    twice = Restriction(charges=2)  # the second agent charges more than twice on its tour
+    assert [g.charged_tour(a, twice) for a in instance.agents] == [17, UNREACHABLE, 24, 20]
     first = instance.agents[0]  # skipping its far waypoint 18 is worth one violation: 5 steps
     assert g.breaking_tour(first, {Group.WAYPOINT: 1}, 1) == 5
     assert g.breaking_tour(first, {Group.GOAL: 1}, 1) == 16  # stops after its last waypoint

@@ -26,7 +26,9 @@ tours, and what the penalty left over lets them save by breaking their own const
 breaking tour for the penalty it can pay). Otherwise the bounds widen, up to the horizon
 program. A plan with that lower bound's penalty known already (the horizon program's before its
 effort ran out, the revised current plan) skips the widening: the bounds it needs, and no higher
-sum of costs, come at once.
+sum of costs, come at once. Where that lower bound is one cheapest own violation per agent in
+``must``, a plan that meets it breaks nothing else, so the program that relaxes only those
+agents' own constraints (``_breakers``: no collisions, everyone else strict) is searched first.
 """
 
 from __future__ import annotations
@@ -199,6 +201,10 @@ class BoundedSearch:
         g, found = geometry(self.instance), restrictions(parts)
         return {a.id: g.charged_tour(a, found.get(a.id, NONE)) for a in self.instance.agents}
 
+    def proof(self, parts) -> HardProof | None:
+        """What solving the hard program of these query parts proved, if it was solved."""
+        return self.proofs.get(self._proof_key(parts))
+
     def _proof_key(self, parts) -> tuple:
         return tuple(sorted(parts, key=repr)), self.session.options.objective
 
@@ -353,16 +359,32 @@ class BoundedSearch:
         return result
 
     # ---- relaxed programs ------------------------------------------------------------------
+    def _table(self) -> dict[str, tuple[int, int]]:
+        return {c: (w, p) for c, w, p in self.session.options.weights}
+
+    def breakers_first(self, relaxed: frozenset[Group], parts) -> bool:
+        """Whether a relaxed program is known, before any search, to be settled by the agents
+        that must break their own constraints (``_breakers``): then an effort in the horizon
+        program that relaxes everything is wasted."""
+        proof = self.proof(parts)
+        table = self._table()
+        return (
+            proof is not None
+            and bool(proof.must)
+            and len({table[c.name][1] for c in broken_by(relaxed)}) == 1
+            and _Budget(self, relaxed, parts, proof, table).breakers_only()
+        )
+
     def relaxed(
         self, relaxed: frozenset[Group], parts, ties: int, deadline: float | None, seen: SolveResult | None = None
     ) -> SolveResult:
         """The fewest violations first, then the cost. A plan ``seen`` with as few violations as
         there can be settles the first: the bounds it needs (and no higher cost) come at once,
         without widening."""
-        table = {c: (w, p) for c, w, p in self.session.options.weights}
+        table = self._table()
         if len({table[c.name][1] for c in broken_by(relaxed)}) > 1:  # penalties on several levels: no single budget
             return self._run(self._key(relaxed, parts), parts, deadline, ties)
-        proof = self.proofs.get(self._proof_key(parts))
+        proof = self.proof(parts)
         if proof is None:
             self.hard(parts, deadline)
             proof = self.proofs[self._proof_key(parts)]
@@ -375,10 +397,15 @@ class BoundedSearch:
         spent = _Spent()
         d = 0
         bounds = budget.first()
+        settled = seen is not None and seen.found and budget.penalty(seen) == budget.lower
         if seen is not None and seen.found:
             spent.keep(seen, budget)
-            if budget.penalty(seen) == budget.lower:
+            if settled:
                 bounds = budget.within(bounds, seen)
+        if budget.breakers_only():
+            result = self._breakers(relaxed, parts, ties, deadline, budget, spent, bounds if settled else None)
+            if result is not None:
+                return result
         while True:
             try:
                 key = self._key(relaxed, parts, None if budget.full(bounds) else bounds)
@@ -398,6 +425,42 @@ class BoundedSearch:
             if budget.holds(bounds, needed):
                 return spent.final(result)
             bounds = budget.within(bounds, result)
+
+    def _breakers(
+        self,
+        relaxed: frozenset[Group],
+        parts,
+        ties: int,
+        deadline: float | None,
+        budget: _Budget,
+        spent: _Spent,
+        bounds: Bounds | None,
+    ) -> SolveResult | None:
+        """Where the fewest violations there can be is one cheapest own violation per agent in
+        ``must``, a plan with that penalty breaks nothing else: no collision, every other agent
+        keeps its own constraints. The program with only that freedom holds every such plan, and
+        it is far easier than the one that relaxes everything (an M2-sized floor's "why does
+        agent 4 visit 29": 68 s without a proof and 4 violations, 9 s proven with 1). Its bounds:
+        those a plan seen with that penalty needs (and no higher sum of costs), else every agent
+        anywhere within the horizon. Its optimum is the answer when it has that penalty; None
+        when it does not (or is too large): then every plan breaks more, which the widening
+        search finds."""
+        if bounds is None:
+            horizon = self.instance.horizon
+            caps = tuple((a, 0 if a in budget.must else horizon) for a in budget.lb)
+            loose = tuple((a, horizon) for a in sorted(budget.must, key=str))
+            bounds = Bounds(caps, loose, budget.crossings)
+        own = frozenset(g for g in relaxed if GROUP[g].own)
+        key = self._key(own, parts, bounds)
+        if grounding_size(self.instance, key) > HORIZON_TRIPLES:
+            return None
+        result = spent.add(self._run(key, parts, deadline, ties))
+        if result.found and not result.optimal:  # out of time
+            spent.keep(result, budget)
+            return spent.final(spent.best or result)
+        if result.optimal and budget.penalty(result) == budget.lower:
+            return spent.final(result)
+        return None
 
 
 class _Budget:
@@ -431,6 +494,11 @@ class _Budget:
                 min(broken) if proof.status == Status.UNSATISFIABLE else 0, (self.own_min or 0) * len(self.must)
             )
         self.crossings = self._crossings(self.lower or 0)
+
+    def breakers_only(self) -> bool:
+        """Whether the fewest violations there can be are the agents in ``must`` breaking one
+        cheapest own constraint each (and so nothing else is broken)."""
+        return bool(self.must) and self.lower == (self.own_min or 0) * len(self.must)
 
     def penalty(self, result: SolveResult) -> int:
         return sum(self.table[v.constraint][0] for v in result.violations)

@@ -234,12 +234,13 @@ class Session:
         if self._cancelled:
             raise Cancelled()
         strategy = self.options.strategy if self.options.strategy != Strategy.AUTO else self.strategy
-        if strategy == Strategy.BOUNDED:
+        # auto, small floor: a relaxed program gets a fixed effort in the horizon program; one that
+        # does not prove within it goes to the bounded search, which proves it in seconds (at once
+        # where the agents that must break their own constraints are known to settle it)
+        capped = self.options.strategy == Strategy.AUTO and bool(relaxed) and fixed is None
+        if strategy == Strategy.BOUNDED or (capped and self.bounded.breakers_first(relaxed, active)):
             result = self._solve_bounded(relaxed, active, fixed, ties, near, seen)
         else:
-            # auto, small floor: a relaxed program gets a fixed effort in the horizon program; one that
-            # does not prove within it goes to the bounded search, which proves it in seconds
-            capped = self.options.strategy == Strategy.AUTO and bool(relaxed) and fixed is None
             # a hard Π_h costs at least Π's optimum: once that is known, a plan reaching it is optimal
             floor = self._floor() if not relaxed and fixed is None and active != self.kept_parts() else None
             stuck = self.bounded.stuck(active) if not relaxed and fixed is None else None

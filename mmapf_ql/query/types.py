@@ -24,7 +24,8 @@ class QueryType:
     canonical: str  # the printer's sentence; {steps}/{times} agree with the count
     observation: str  # what the engineer saw: "agent {agent} waits at {place}"
     denial: str  # the hard constraint's wording: "agent {agent} does not wait at {place}"
-    # what the hard constraint forbids outright: a vertex, an edge, a length, a cell-time, a station
+    # what the hard constraint forbids outright: a vertex, an edge, a length, a cell-time, a station,
+    # a count of charges
     rules_out: str = ""
 
     @property
@@ -52,6 +53,8 @@ class QueryType:
                 return Restriction(absent=frozenset({(named["time"], named["place"])}))
             case "station":
                 return Restriction(uncharged=frozenset({named["place"]}))
+            case "charges":
+                return Restriction(charges=named["count"] - 1)
         return None
 
 
@@ -128,6 +131,7 @@ QUERY_TYPES: dict[QueryId, QueryType] = {
             "why does not agent {agent} charge less than {count} {times}",
             "charge {count} {times} or more",
             "charge less than {count} {times}",
+            "charges",
         ),
         _t(
             QueryId.QP1,
