@@ -362,6 +362,11 @@ class BoundedSearch:
     def _table(self) -> dict[str, tuple[int, int]]:
         return {c: (w, p) for c, w, p in self.session.options.weights}
 
+    @staticmethod
+    def _one_level(relaxed: frozenset[Group], table: dict[str, tuple[int, int]]) -> bool:
+        """Whether every violation pays at one priority (else no single penalty budget)."""
+        return len({table[c.name][1] for c in broken_by(relaxed)}) <= 1
+
     def breakers_first(self, relaxed: frozenset[Group], parts) -> bool:
         """Whether a relaxed program is known, before any search, to be settled by the agents
         that must break their own constraints (``_breakers``): then an effort in the horizon
@@ -371,7 +376,7 @@ class BoundedSearch:
         return (
             proof is not None
             and bool(proof.must)
-            and len({table[c.name][1] for c in broken_by(relaxed)}) == 1
+            and self._one_level(relaxed, table)
             and _Budget(self, relaxed, parts, proof, table).breakers_only()
         )
 
@@ -382,7 +387,7 @@ class BoundedSearch:
         there can be settles the first: the bounds it needs (and no higher cost) come at once,
         without widening."""
         table = self._table()
-        if len({table[c.name][1] for c in broken_by(relaxed)}) > 1:  # penalties on several levels: no single budget
+        if not self._one_level(relaxed, table):
             return self._run(self._key(relaxed, parts), parts, deadline, ties)
         proof = self.proof(parts)
         if proof is None:
@@ -440,7 +445,7 @@ class BoundedSearch:
         ``must``, a plan with that penalty breaks nothing else: no collision, every other agent
         keeps its own constraints. The program with only that freedom holds every such plan, and
         it is far easier than the one that relaxes everything (an M2-sized floor's "why does
-        agent 4 visit 29": 68 s without a proof and 4 violations, 9 s proven with 1). Its bounds:
+        agent 4 visit 29": 68 s without a proof and 4 violations, 6-9 s proven with 1). Its bounds:
         those a plan seen with that penalty needs (and no higher sum of costs), else every agent
         anywhere within the horizon. Its optimum is the answer when it has that penalty; None
         when it does not (or is too large): then every plan breaks more, which the widening
