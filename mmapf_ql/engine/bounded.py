@@ -375,7 +375,6 @@ class BoundedSearch:
         table = self._table()
         return (
             proof is not None
-            and bool(proof.must)
             and self._one_level(relaxed, table)
             and _Budget(self, relaxed, parts, proof, table).breakers_only()
         )
