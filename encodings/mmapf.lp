@@ -44,6 +44,16 @@ active(A,T-1) :- active(A,T), T > 0.
 busy(T+1) :- active(_,T).                          % some plan lasts until T+1 or longer
 :- socBound(B), #sum { L,A : planLength(A,L) } > B.
 
+% The same bounds, switched on per solve in a warm program (mmapf_ql.engine.bounded.limits):
+% no plan of agent a longer than l, no sum of plan lengths above s.
+#program limit(a,l).
+#external query(limit,a,l).
+:- query(limit,a,l), planLength(a,L), L > l.
+#program limit_soc(s).
+#external query(limit_soc,s).
+:- query(limit_soc,s), #sum { L,A : planLength(A,L) } > s.
+#program base.
+
 % ----------------------------------------------------------------------------------
 %  Generation: at each active step an agent on a vertex waits, moves along a normal
 %  edge, or starts a slow edge (intransit at T+1, at the far end at T+2).

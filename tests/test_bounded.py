@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import sys
+from collections import defaultdict
 from dataclasses import replace
 
 import pytest
@@ -15,14 +16,14 @@ from hypothesis import strategies as st
 from conftest import ROOT, example
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions
-from mmapf_ql.engine.bounded import choose, impossible, restrictions
+from mmapf_ql.engine.bounded import choose, impossible, limits, restrictions
 from mmapf_ql.formats import load_instance
 from mmapf_ql.model import STAY, AgentPlan, Plan
 from mmapf_ql.program import Bounds, ProgramKey, window_size, windows
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.generate import query_instances
 from mmapf_ql.solver import QueryPart
-from mmapf_ql.vocabulary import Group
+from mmapf_ql.vocabulary import Group, Objective
 from mmapf_ql.windows import Restriction, geometry
 
 sys.path.insert(0, str(ROOT / "bench"))
@@ -273,11 +274,34 @@ def test_a_known_optimum_bounds_the_questions_about_it():
         ), q
 
 
+def test_bounds_switched_on_per_solve_hold_what_their_windows_hold():
+    """A warm program with the horizon's windows takes a plan's bounds as solve-time constraints
+    (``limits``): the same answer as the program grounded with those windows, on every question
+    that shares it."""
+    from mmapf_ql.solver import GroundedProgram
+
+    instance = load_instance(example("m1.toml"))
+    plan = Session(instance).current_plan()
+    soc = plan.cost.sum_of_costs
+    first, *rest = [p.agent for p in plan]
+    horizon = GroundedProgram(instance, ProgramKey())
+    for cap, bound in ((0, soc), (-1, None), (-1, soc + 2), (0, soc - 1)):
+        caps = tuple((a, plan.of(a).length + cap if a == first else instance.horizon) for a in [first, *rest])
+        bounds = Bounds(caps, soc=bound)
+        windowed = GroundedProgram(instance, ProgramKey(bounds=bounds)).solve()
+        switched = horizon.solve(limits(bounds, instance.horizon))
+        assert (switched.status, switched.cost) == (windowed.status, windowed.cost), (cap, bound)
+    assert horizon.solve().cost == (*plan.cost.key(Objective.SOC), 0)  # and off again
+
+
 def test_a_plan_with_the_fewest_violations_settles_the_relaxed_search():
     """A relaxed horizon program that found a plan but did not prove it hands it on: where it
     breaks as little as anything can, the bounded search starts from the bounds it needs (and no
-    higher sum of costs) instead of widening, and proves the horizon program's optimum."""
-    instance = load_instance(example("m1.toml"))
+    higher sum of costs) instead of widening, and proves the horizon program's optimum. (On M1-M3
+    every such program is settled by the agents that must break their own constraints, which
+    need no plan: this generated floor's "why does not agent 1 have a plan shorter than 23" has
+    no such agent.)"""
+    instance = generate(FAMILIES["m1"], 4)
     plan = Session(instance).current_plan()
     reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
     engine = Session(instance, plan, SessionOptions(keep=False))
@@ -307,13 +331,13 @@ def test_the_agents_that_must_break_their_own_constraints_settle_the_relaxed_sea
     plan = Session(instance).current_plan()
     reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
     engine = Session(instance, plan, SessionOptions(keep=False))
-    settled = 0
+    settled, used = 0, defaultdict(set)
     for q in [q for q in query_instances(plan) if q.type in ("QP1", "QP2", "QC1")][:12]:
         active = [QueryPart.of(q)]
         if engine.bounded.stuck(active) is None or not engine.bounded.breakers_first(q.kind.relevant, active):
             continue
         must = engine.bounded.proof(active).must
-        before = set(engine.pool.programs(instance))
+        before = {p: p.calls for p in engine.pool.programs(instance)}
         got, best = engine.solve(q.kind.relevant, active), reference.solve(q.kind.relevant, active)
         if not best.found:  # relaxing these does not help (the agent's start, say)
             assert got.status == best.status == "unsatisfiable", q
@@ -323,10 +347,16 @@ def test_the_agents_that_must_break_their_own_constraints_settle_the_relaxed_sea
         assert (penalty(got.violations), got.cost[:3]) == (penalty(best.violations), best.cost[:3]), q
         assert {v.agents for v in got.violations} == {(a,) for a in must}, q
         breakers = [
-            p.key
-            for p in set(engine.pool.programs(instance)) - before
-            if p.key.bounds is not None and p.key.bounds.loose and Group.COLLISION not in p.key.relaxed
+            p
+            for p in engine.pool.programs(instance)
+            if p.calls > before.get(p, 0)
+            and p.key.bounds is not None
+            and p.key.bounds.loose
+            and Group.COLLISION not in p.key.relaxed
         ]
-        assert {a for key in breakers for a, _ in key.bounds.loose} == set(must), q
+        assert {a for p in breakers for a, _ in p.key.bounds.loose} == set(must), q
+        used[frozenset(must)].update(breakers)
         settled += 1
     assert settled >= 3
+    # one warm program per set of agents that must break: the questions about them share it
+    assert all(len(programs) == 1 for programs in used.values()) and len(used) < settled, used

@@ -438,33 +438,46 @@ class BoundedSearch:
         deadline: float | None,
         budget: _Budget,
         spent: _Spent,
-        bounds: Bounds | None,
+        within: Bounds | None,
     ) -> SolveResult | None:
         """Where the fewest violations there can be is one cheapest own violation per agent in
         ``must``, a plan with that penalty breaks nothing else: no collision, every other agent
         keeps its own constraints. The program with only that freedom holds every such plan, and
         it is far easier than the one that relaxes everything (an M2-sized floor's "why does
-        agent 4 visit 29": 68 s without a proof and 4 violations, 6-9 s proven with 1). Its bounds:
-        those a plan seen with that penalty needs (and no higher sum of costs), else every agent
-        anywhere within the horizon. Its optimum is the answer when it has that penalty; None
-        when it does not (or is too large): then every plan breaks more, which the widening
-        search finds."""
-        if bounds is None:
-            horizon = self.instance.horizon
-            caps = tuple((a, 0 if a in budget.must else horizon) for a in budget.lb)
-            loose = tuple((a, horizon) for a in sorted(budget.must, key=str))
-            bounds = Bounds(caps, loose, budget.crossings)
+        agent 4 visit 29": 68 s without a proof and 4 violations, 6-9 s proven with 1). Its optimum
+        is the answer when it has that penalty; None when it does not (or is too large): then
+        every plan breaks more, which the widening search finds.
+
+        Its windows are the horizon's, and the query parts' restrictions stay out of its key, so
+        that every question whose ``must`` agents are the same asks one warm program: what it
+        learnt proving one answer proves the next in a fraction of the time (a generated floor's
+        three questions about agent 4: 7.9 + 7.9 + 8.2 s as three programs, 7.3 + 1.8 + 2.8 s as
+        one). The restrictions only pruned windows; the query parts themselves hold. The bounds a
+        plan seen with that penalty gives (``within``) are switched on per solve (``limits``)."""
+        horizon = self.instance.horizon
+        caps = tuple((a, 0 if a in budget.must else horizon) for a in budget.lb)
+        loose = tuple((a, horizon) for a in sorted(budget.must, key=str))
         own = frozenset(g for g in relaxed if GROUP[g].own)
-        key = self._key(own, parts, bounds)
+        crossings = budget.crossings if within is None else within.crossings
+        key = replace(self.session.options.key(own), bounds=Bounds(caps, loose, crossings))
         if grounding_size(self.instance, key) > HORIZON_TRIPLES:
             return None
-        result = spent.add(self._run(key, parts, deadline, ties))
+        result = spent.add(self._run(key, [*parts, *limits(within, horizon)], deadline, ties))
         if result.found and not result.optimal:  # out of time
             spent.keep(result, budget)
             return spent.final(spent.best or result)
         if result.optimal and budget.penalty(result) == budget.lower:
             return spent.final(result)
         return None
+
+
+def limits(bounds: Bounds | None, horizon: int) -> list[QueryPart]:
+    """Bounds as solve-time constraints of a program with the horizon's windows (the encoding's
+    ``limit`` parts): the same plans, and one warm grounding for every question."""
+    if bounds is None:
+        return []
+    out = [QueryPart("limit", (a, bounds.cap(a))) for a, _ in bounds.caps if bounds.cap(a) < horizon]
+    return out + ([QueryPart("limit_soc", (bounds.soc,))] if bounds.soc is not None else [])
 
 
 class _Budget:
