@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from conftest import ROOT, example
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions
-from mmapf_ql.engine.bounded import choose, impossible, limits, restrictions
+from mmapf_ql.engine.bounded import HardProof, choose, impossible, limits, restrictions
 from mmapf_ql.formats import load_instance
 from mmapf_ql.model import STAY, AgentPlan, Plan
 from mmapf_ql.program import Bounds, ProgramKey, window_size, windows
@@ -294,6 +294,16 @@ def test_bounds_switched_on_per_solve_hold_what_their_windows_hold():
     assert horizon.solve().cost == (*plan.cost.key(Objective.SOC), 0)  # and off again
 
 
+def _no_agent_must_break():
+    """A generated floor whose relaxed programs have no agent that must break its own
+    constraints, its horizon-program reference session, an engine session, and the questions."""
+    instance = generate(FAMILIES["m1"], 4)
+    plan = Session(instance).current_plan()
+    reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
+    engine = Session(instance, plan, SessionOptions(keep=False))
+    return instance, reference, engine, [q for q in query_instances(plan) if q.type in ("QP1", "QP2", "QC1", "QC4")]
+
+
 def test_a_plan_with_the_fewest_violations_settles_the_relaxed_search():
     """A relaxed horizon program that found a plan but did not prove it hands it on: where it
     breaks as little as anything can, the bounded search starts from the bounds it needs (and no
@@ -301,12 +311,9 @@ def test_a_plan_with_the_fewest_violations_settles_the_relaxed_search():
     every such program is settled by the agents that must break their own constraints, which
     need no plan: this generated floor's "why does not agent 1 have a plan shorter than 23" has
     no such agent.)"""
-    instance = generate(FAMILIES["m1"], 4)
-    plan = Session(instance).current_plan()
-    reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
-    engine = Session(instance, plan, SessionOptions(keep=False))
+    instance, reference, engine, questions = _no_agent_must_break()
     settled = 0
-    for q in [q for q in query_instances(plan) if q.type in ("QP1", "QP2", "QC1", "QC4")]:
+    for q in questions:
         active = [QueryPart.of(q)]
         if reference.solve(frozenset(), active).status != "unsatisfiable":
             continue
@@ -320,6 +327,26 @@ def test_a_plan_with_the_fewest_violations_settles_the_relaxed_search():
         with_soc = [p for p in engine.pool.programs(instance) if p.key.bounds is not None and p.key.bounds.soc]
         settled += bool(with_soc)
     assert settled, "some relaxed search started from the plan it was given"
+
+
+def test_a_hard_program_the_horizon_program_proved_empty_is_not_proved_again():
+    """Where the horizon program proves that Π_h has no plan, the bounded search of its relaxed
+    programs starts from that proof instead of proving it again through widening bounds, and
+    still gives the horizon program's answer."""
+    instance, reference, engine, questions = _no_agent_must_break()
+    checked = 0
+    for q in questions:
+        active = [QueryPart.of(q)]
+        if engine.bounded.stuck(active) is not None or engine.solve(frozenset(), active).status != "unsatisfiable":
+            continue
+        assert engine.bounded.proof(active) == HardProof("unsatisfiable", frozenset()), q
+        before = {p: p.calls for p in engine.pool.programs(instance)}
+        got, best = engine.bounded.solve(q.kind.relevant, active), reference.solve(q.kind.relevant, active)
+        again = [p for p in engine.pool.programs(instance) if p.calls > before.get(p, 0) and not p.key.relaxed]
+        assert not again, q
+        assert got.optimal and best.optimal and got.cost[:3] == best.cost[:3], q
+        checked += 1
+    assert checked, "some hard program was proved empty by the horizon program"
 
 
 def test_the_agents_that_must_break_their_own_constraints_settle_the_relaxed_search():

@@ -242,6 +242,15 @@ class BoundedSearch:
         stuck = frozenset(a.id for a in self.instance.agents if impossible(self.instance, a, found.get(a.id, NONE)))
         return self._proved(parts, SolveResult(Status.UNSATISFIABLE), stuck) if stuck else None
 
+    def unsatisfiable(self, parts) -> None:
+        """A hard program the horizon program proved to have no plan: what its relaxed programs
+        need to know (who cannot keep its query parts even alone), so that they do not prove it
+        again through widening bounds (6 s on a generated M2-sized floor), and so that the agents
+        who must break their own constraints settle them at once (``breakers_first``)."""
+        if self.proof(parts) is None:
+            deadline = _deadline(self.session.options.time_limit)
+            self._proved(parts, SolveResult(Status.UNSATISFIABLE), self._alone(parts, deadline, _Spent()))
+
     def _stopped(self, parts, spent: _Spent, floor: int) -> SolveResult:
         """What is proven without a search: impossible query parts, or only the floor."""
         stuck = self.stuck(parts)

@@ -237,7 +237,8 @@ class Session:
         # auto, small floor: a relaxed program gets a fixed effort in the horizon program; one that
         # does not prove within it goes to the bounded search, which proves it in seconds (at once
         # where the agents that must break their own constraints are known to settle it)
-        capped = self.options.strategy == Strategy.AUTO and bool(relaxed) and fixed is None
+        auto = self.options.strategy == Strategy.AUTO
+        capped = auto and bool(relaxed) and fixed is None
         if strategy == Strategy.BOUNDED or (capped and self.bounded.breakers_first(relaxed, active)):
             result = self._solve_bounded(relaxed, active, fixed, ties, near, seen)
         else:
@@ -247,6 +248,8 @@ class Session:
             result = stuck or self._horizon(
                 relaxed, active, fixed, ties, near, HORIZON_CONFLICTS if capped else None, floor
             )
+            if auto and stuck is None and not relaxed and fixed is None and result.status == Status.UNSATISFIABLE:
+                self.bounded.unsatisfiable(active)  # what its relaxed programs start from
             if capped and not result.proven and not self._cancelled and result.status != Status.INTERRUPTED:
                 result = self._solve_bounded(relaxed, active, fixed, ties, near, _better(result, seen))
         if self._cancelled or result.status == Status.INTERRUPTED:
