@@ -242,14 +242,15 @@ class Session:
         if strategy == Strategy.BOUNDED or (capped and self.bounded.breakers_first(relaxed, active)):
             result = self._solve_bounded(relaxed, active, fixed, ties, near, seen)
         else:
+            hard = not relaxed and fixed is None
             # a hard Π_h costs at least Π's optimum: once that is known, a plan reaching it is optimal
-            floor = self._floor() if not relaxed and fixed is None and active != self.kept_parts() else None
-            stuck = self.bounded.stuck(active) if not relaxed and fixed is None else None
+            floor = self._floor() if hard and active != self.kept_parts() else None
+            stuck = self.bounded.stuck(active) if hard else None
             result = stuck or self._horizon(
                 relaxed, active, fixed, ties, near, HORIZON_CONFLICTS if capped else None, floor
             )
-            if auto and stuck is None and not relaxed and fixed is None and result.status == Status.UNSATISFIABLE:
-                self.bounded.unsatisfiable(active)  # what its relaxed programs start from
+            if auto and hard and result.status == Status.UNSATISFIABLE:
+                self.bounded.unsatisfiable(active)  # what its relaxed programs start from (once)
             if capped and not result.proven and not self._cancelled and result.status != Status.INTERRUPTED:
                 result = self._solve_bounded(relaxed, active, fixed, ties, near, _better(result, seen))
         if self._cancelled or result.status == Status.INTERRUPTED:
