@@ -14,6 +14,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from conftest import DATA, ROOT, example
+from mmapf_ql.check import check_plan
 from mmapf_ql.formats import load_instance
 from mmapf_ql.program import ProgramKey
 from mmapf_ql.query import parse_script
@@ -174,6 +175,39 @@ def test_battery_bounds_agree_with_the_plain_encoding(spec, seed, pick):
                     penalty[v.agents[0]] += 1
             for p in got.plan:
                 assert p.length >= g.breaking_tour(instance.agent(p.agent), every, penalty[p.agent])
+
+
+@settings(max_examples=int(os.environ.get("BATTERY_EXAMPLES", 25)), deadline=None)
+@given(
+    spec=battery_floors,
+    seed=st.integers(0, 10_000),
+    charges=st.integers(0, 1),
+    empty=st.booleans(),
+    relaxed=st.sampled_from([frozenset({Group.BATTERY}), ALL_RELEVANT]),
+)
+def test_battery_levels_are_the_checkers(spec, seed, charges, empty, relaxed):
+    """The encoding counts the battery as "at least K at T" (an order encoding); the checker
+    replays SEMANTICS.md's levels step by step. With an agent allowed ``charges`` charges at most
+    (QC4's Π_h), and its battery empty at the start if ``empty``, a program that relaxes the
+    battery reports exactly the moments the checker finds the answer's plan running out, and a
+    hard program's plan runs out nowhere."""
+    try:
+        instance = generate(spec, seed)
+    except ValueError:
+        assume(False)
+    first = instance.agents[0]
+    if empty:
+        instance = replace(instance, agents=(replace(first, battery=0), *instance.agents[1:]))
+    count = charges + 1
+    active = [query_part(f"why does not agent {first.id} charge less than {count} {'time' if count == 1 else 'times'}")]
+    for program in (ProgramKey(), ProgramKey(relaxed)):
+        result = GroundedProgram(instance, program).solve(active)
+        if not result.found:
+            assert program.relaxed != relaxed or Group.GOAL not in relaxed  # a missed goal always helps
+            continue
+        checked = [(v.agents, v.time) for v in check_plan(instance, result.plan) if v.constraint == "min_battery"]
+        reported = sorted((v.agents, v.time) for v in result.violations if v.constraint == "min_battery")
+        assert reported == sorted(checked), program.relaxed
 
 
 def test_a_tour_that_must_charge_on_the_way():
