@@ -203,7 +203,7 @@ def test_battery_levels_are_the_checkers(spec, seed, charges, empty, relaxed):
     for program in (ProgramKey(), ProgramKey(relaxed)):
         result = GroundedProgram(instance, program).solve(active)
         if not result.found:
-            assert program.relaxed != relaxed or Group.GOAL not in relaxed  # a missed goal always helps
+            assert Group.GOAL not in program.relaxed  # a missed goal always leaves a plan
             continue
         checked = [(v.agents, v.time) for v in check_plan(instance, result.plan) if v.constraint == "min_battery"]
         reported = sorted((v.agents, v.time) for v in result.violations if v.constraint == "min_battery")
