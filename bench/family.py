@@ -9,11 +9,17 @@ the same questions. Per lever: the median, the 90th percentile and the maximum t
 how many answers are not proven (the time limit cut them), and how many disagree with the first
 lever's outcome and optimal costs (where both are proven). Instances without a plan have no plan
 to ask about; they get the question QU, reported on its own line.
+
+The plan asked about is the engine's own optimum, so a change to the encoding can change it (among
+equally good plans) and with it the questions. ``--plans DIR`` keeps each seed's plan in DIR
+(``FAMILY-SEED.json``, written on the first run, read on later ones): two versions of the engine
+then answer the same questions.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import random
 import statistics
 import sys
@@ -26,7 +32,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from baseline import BaselineSession
 from generate import FAMILIES, generate
 from mmapf_ql import solver
+from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions
+from mmapf_ql.formats.plans import plan_from_json, plan_to_json
+from mmapf_ql.model import Instance, Plan
 from mmapf_ql.query import parse_script, print_query
 from mmapf_ql.query.generate import query_instances
 
@@ -82,12 +91,35 @@ def questions(instance, plan, sample: int, seed: int) -> list:
     return [q for t in TYPES for q in rng.sample(by_type[t], min(sample, len(by_type[t])))]
 
 
+def plan_asked_about(instance: Instance, limit: float | None, kept: Path | None) -> Plan | None:
+    """The plan asked about: read from ``kept`` if it is there, else solved (with ten times the
+    questions' limit, so that it does not depend on the lever measured) and written there."""
+    if kept is not None and kept.exists():
+        plan = plan_from_json(json.loads(kept.read_text()), str(kept))
+        if broken := check_plan(instance, plan):
+            raise SystemExit(f"{kept}: not a plan of this instance ({broken[0].constraint}); delete it to solve again")
+        return plan
+    optimum = Session(instance, options=SessionOptions(time_limit=limit and REFERENCE * limit)).current_plan()
+    if kept is not None and optimum is not None:
+        kept.parent.mkdir(parents=True, exist_ok=True)
+        kept.write_text(json.dumps(plan_to_json(optimum)) + "\n")
+    return optimum
+
+
 def quantile(values: list[float], q: float) -> float:
     ordered = sorted(values)
     return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
 
 
-def run(family: str, seeds: range, sample: int, levers: list[str], limit: float | None, verbose: bool) -> bool:
+def run(
+    family: str,
+    seeds: range,
+    sample: int,
+    levers: list[str],
+    limit: float | None,
+    verbose: bool,
+    plans: Path | None = None,
+) -> bool:
     spec = FAMILIES[family]
     times: dict[str, list[float]] = defaultdict(list)
     by_type: dict[tuple[str, str], list[float]] = defaultdict(list)
@@ -100,8 +132,7 @@ def run(family: str, seeds: range, sample: int, levers: list[str], limit: float 
         except ValueError:
             continue
         made += 1
-        # the plan asked about must not depend on the lever measured: ten times the questions' limit
-        optimum = Session(instance, options=SessionOptions(time_limit=limit and REFERENCE * limit)).current_plan()
+        optimum = plan_asked_about(instance, limit, plans / f"{family}-{seed}.json" if plans else None)
         solvable += optimum is not None
         asked = questions(instance, optimum, sample, seed)
         reference: dict[int, tuple] = {}
@@ -169,6 +200,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--levers", nargs="*", default=["auto", "horizon", "bounded"], choices=sorted(LEVERS))
     parser.add_argument("--time-limit", type=float, default=60.0, help="seconds per program (0: none)")
     parser.add_argument("--verbose", "-v", action="store_true", help="one line per question")
+    parser.add_argument("--plans", type=Path, help="keep the plans asked about here (read them if they are there)")
     args = parser.parse_args(argv)
     ok = run(
         args.family,
@@ -177,6 +209,7 @@ def main(argv: list[str] | None = None) -> int:
         args.levers,
         args.time_limit or None,
         args.verbose,
+        args.plans,
     )
     return 0 if ok else 1
 
