@@ -77,17 +77,21 @@ stays(A,T+1,G)  :- stays(A,T,G), busy(T+1).
 
 % ----------------------------------------------------------------------------------
 %  Battery: one unit per step off a charging station (intransit is off); on a station
-%  the agent may charge to b. charged(A,T,K): at T the battery of A holds at least K
-%  (K = 1..b), an order encoding: "empty" (not charged(A,T,1)) and "at least M" (the need
-%  constraints below) are one literal each, where levels as values need one per value
-%  (docs/decisions.md: the solver proves hard floors faster). With the battery group
-%  relaxed an empty battery stays empty (SEMANTICS.md lets it go below 0; only the moment
-%  it reaches 0 counts).
+%  the agent may charge to b. charged(A,T,K): at T the battery of A holds at least K, an
+%  order encoding: "empty" (not charged(A,T,1)) and "at least M" (the need constraints
+%  below) are one literal each, where levels as values need one per value (docs/decisions.md:
+%  the solver proves hard floors faster). Levels above t-T+1 at T are all "enough for the
+%  rest of the horizon", so K stops there (the need levels never exceed it: they are ways
+%  still to go), and an agent whose battery outlasts the horizon (drains/1 false: real
+%  floors' batteries) has no levels at all. With the battery group relaxed an empty battery
+%  stays empty (SEMANTICS.md lets it go below 0; only the moment it reaches 0 counts).
 % ----------------------------------------------------------------------------------
 { charge(A,T) } :- plan(A,T,X), charging(X), active(A,T).
-charged(A,0,1..B)   :- init_battery(A,B).
-charged(A,T+1,1..b) :- charge(A,T).
-charged(A,T+1,K-1)  :- charged(A,T,K), active(A,T), K > 1.
+drains(A) :- init_battery(A,B), B <= t.
+charged(A,0,1..B)     :- init_battery(A,B), drains(A).
+charged(A,T+1,1..b)   :- charge(A,T), drains(A), b <= t-T.
+charged(A,T+1,1..t-T) :- charge(A,T), drains(A), b > t-T.
+charged(A,T+1,K-1)    :- charged(A,T,K), active(A,T), K > 1.
 
 % ==================================================================================
 %  Constraint group: collision (vertex collisions, swaps, slow-edge conflicts)
@@ -139,7 +143,7 @@ violate_obstacle(A,T,X) :- plan(A,T,X), obstacle(X), not firm(A,obstacle).
 %  Constraint group: battery (the level stays above 0 before the end of the plan;
 %  violate_min_battery marks the moment it runs out, not the steps it stays empty)
 % ==================================================================================
-:- active(A,T), not charged(A,T,1), firm(A,battery).
+:- active(A,T), drains(A), not charged(A,T,1), firm(A,battery).
 % it ran out at T: empty now, not at T-1 (or empty from the start)
 violate_min_battery(A,T,X) :- plan(A,T,X), active(A,T), not charged(A,T,1), not firm(A,battery),
                               charged(A,T-1,1).
@@ -210,7 +214,7 @@ unless(A,goal) :- missesGoal(A).
 % before the battery is empty, or the goal (through the waypoints left) before it runs out
 % (without these the solver finds out only when it gets there: Π's first plan 73 s -> 23 s on a
 % generated M2-sized floor whose agents must charge on the way).
-:- plan(A,T,X), need(A,X,M), not charged(A,T,M),
+:- plan(A,T,X), need(A,X,M), drains(A), not charged(A,T,M),
    not ranOut(A), not missesGoal(A), not hitsObstacle(A).
-:- plan(A,T,X), needVia(A,X,W,M), not charged(A,T,M), not seen(A,W,T),
+:- plan(A,T,X), needVia(A,X,W,M), drains(A), not charged(A,T,M), not seen(A,W,T),
    not ranOut(A), not missesGoal(A), not violate_waypoint(A,W), not hitsObstacle(A).
