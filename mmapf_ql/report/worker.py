@@ -81,6 +81,8 @@ class Answerer:
                 os.close(read)
                 with os.fdopen(write, "wb") as out:
                     out.write(pickle.dumps(self._answer(index)))
+            except KeyboardInterrupt:  # Ctrl-C reaches the whole process group: the parent reports it
+                code = 130
             except BaseException:  # a bug: its traceback on stderr, an error record for the question
                 traceback.print_exc()
                 code = 1
