@@ -19,7 +19,6 @@ then answer the same questions.
 from __future__ import annotations
 
 import argparse
-import json
 import random
 import statistics
 import sys
@@ -34,7 +33,8 @@ from generate import FAMILIES, generate
 from mmapf_ql import solver
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions
-from mmapf_ql.formats.plans import plan_from_json, plan_to_json
+from mmapf_ql.errors import InputError
+from mmapf_ql.formats.plans import load_plan, write_plan
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.query import parse_script, print_query
 from mmapf_ql.query.generate import query_instances
@@ -95,14 +95,17 @@ def plan_asked_about(instance: Instance, limit: float | None, kept: Path | None)
     """The plan asked about: read from ``kept`` if it is there, else solved (with ten times the
     questions' limit, so that it does not depend on the lever measured) and written there."""
     if kept is not None and kept.exists():
-        plan = plan_from_json(json.loads(kept.read_text()), str(kept))
+        try:
+            plan = load_plan(kept)
+        except InputError as exc:
+            raise SystemExit(str(exc)) from None
         if broken := check_plan(instance, plan):
             raise SystemExit(f"{kept}: not a plan of this instance ({broken[0].constraint}); delete it to solve again")
         return plan
     optimum = Session(instance, options=SessionOptions(time_limit=limit and REFERENCE * limit)).current_plan()
     if kept is not None and optimum is not None:
         kept.parent.mkdir(parents=True, exist_ok=True)
-        kept.write_text(json.dumps(plan_to_json(optimum)) + "\n")
+        write_plan(optimum, kept)
     return optimum
 
 

@@ -89,8 +89,7 @@ stays(A,T+1,G)  :- stays(A,T,G), busy(T+1).
 { charge(A,T) } :- plan(A,T,X), charging(X), active(A,T).
 drains(A) :- init_battery(A,B), B <= t.
 charged(A,0,1..B)     :- init_battery(A,B), drains(A).
-charged(A,T+1,1..b)   :- charge(A,T), drains(A), b <= t-T.
-charged(A,T+1,1..t-T) :- charge(A,T), drains(A), b > t-T.
+charged(A,T+1,K)      :- charge(A,T), drains(A), K = 1..b, K <= t-T.
 charged(A,T+1,K-1)    :- charged(A,T,K), active(A,T), K > 1.
 
 % ==================================================================================
