@@ -32,6 +32,10 @@ CLOSENESS_CONFLICTS = 5_000
 """The effort the closeness preference gets once the objective is proven (under a second on a
 real floor; the paper's floors finish long before)."""
 
+FLOOR_CONFLICTS = 500
+"""The effort a guided search for a plan at a proven floor gets (``at_floor``): where the floor is
+the optimum, such a plan lies a few steps from the current one; where it is not, little is lost."""
+
 Progress = Callable[[int, Sequence[int], float], None]
 """Called on every model: models found so far, the cost vector, seconds elapsed."""
 
@@ -49,11 +53,14 @@ def _section(config: clingo.Configuration, name: str) -> clingo.Configuration:
     return section
 
 
-def new_control(threads: int = 1) -> clingo.Control:
-    """A Control with clingo's warnings on, sent to ``clingo_log``."""
+def new_control(threads: int = 1, guide: bool = False) -> clingo.Control:
+    """A Control with clingo's warnings on, sent to ``clingo_log``. A guide program (``at_floor``)
+    uses the domain heuristic: the default's search until its ``follows`` atoms are set."""
     args = ["--opt-mode=opt"]
     if threads > 1:
         args.append(f"--parallel-mode={threads}")
+    if guide:
+        args.append("--heuristic=Domain")
     return clingo.Control(args, logger=_clingo_log, message_limit=100)
 
 
@@ -135,17 +142,18 @@ class _Best:
 class GroundedProgram:
     def __init__(self, instance: Instance, key: ProgramKey, threads: int = 1):
         self.instance, self.key = instance, key
-        self.ctl = new_control(threads)
+        self.ctl = new_control(threads, key.guide)
         load_encodings(self.ctl, key.objective)
         # the facts are generated from a validated Instance (program.py), never read from a file
         self.ctl.add("facts", [], program_facts(instance, key))
         self.ctl.add("base", [], f"#const t={instance.horizon}. #const b={instance.max_battery}.")
         started = time.perf_counter()
-        self.ctl.ground([("base", []), ("facts", [])])
+        self.ctl.ground([("base", []), ("facts", []), *([("guide", [])] if key.guide else [])])
         self.ground_seconds = time.perf_counter() - started
         self.triples = grounding_size(instance, key)
         self._grounded: set[QueryPart] = set()
         self._was: set[tuple[Name, Name]] = set()  # the was/2 externals currently true
+        self._follows: set[tuple[Name, int, Name]] = set()  # the follows/3 externals currently true
         self._active: set[QueryPart] = set()  # the query externals currently true
         self._lock = threading.Lock()  # guards the running handle, for interrupt()
         self._solving = threading.Lock()  # one solve at a time: a Control is not thread-safe
@@ -180,6 +188,7 @@ class GroundedProgram:
         owner: object = None,
         conflicts: int | None = None,
         floor: Sequence[int] | None = None,
+        along: Callable[[], SolveResult | None] | None = None,
     ) -> SolveResult:
         """Solve with the given query parts on. ``fixed`` pins a plan (assumptions); ``ties`` > 1
         also collects that many equally good answers with different violations (optN, projected
@@ -189,21 +198,69 @@ class GroundedProgram:
         interrupt this solve (the session that asked; programs are shared). ``conflicts`` caps the
         search (a count, so the same call stops at the same point on any machine). ``floor``: a
         proven lower bound on the cost vector (a program with more constraints costs at least
-        what the one without them does); a plan that reaches it is optimal at once."""
+        what the one without them does); a plan that reaches it is optimal at once. ``along``: a search
+        for a plan at the floor along ``near`` in another program (``at_floor``), tried when the
+        closest plan is not proven at once, before the proof search."""
         with self._solving:
             self._prove, self._owner = prove, owner
             try:
-                return self._solve(set(active), fixed, ties, time_limit, progress, near, decide, conflicts, floor)
+                return self._solve(
+                    set(active), fixed, ties, time_limit, progress, near, decide, conflicts, floor, along
+                )
             finally:
                 self._owner = None
 
-    def _solve(
-        self, active, fixed, ties, time_limit, progress, near, decide=False, conflicts=None, floor=None
-    ) -> SolveResult:
+    def at_floor(
+        self,
+        active: Iterable[QueryPart],
+        floor: Sequence[int],
+        near: Plan,
+        time_limit: float | None = None,
+        progress: Progress | None = None,
+        owner: object = None,
+    ) -> SolveResult | None:
+        """A plan that costs ``floor`` (a proven lower bound), so optimal without a proof search,
+        looked for with the solver trying ``near``'s steps first (encodings/closeness.lp's guide,
+        in a program whose key has ``guide``), under the floor's first level: a plan that reaches
+        the floor is optimal, and exhausting the search proves the levels below too. None where
+        neither happens within FLOOR_CONFLICTS (or no plan reaches the first level: then the
+        optimum costs more). Where the optimum is the floor, such a plan is a few steps from
+        ``near``: a generated M2-sized floor's "why does agent 4 wait at 18" 0.09 s, against
+        13-17 s for branch-and-bound under the same bound without the guide."""
+        with self._solving:
+            self._owner = owner
+            try:
+                started = time.perf_counter()
+                self._switch(set(active))
+                self._near(None)
+                self._follow(near)
+                bound = ",".join(str(c) for c in (floor[0], *[1 << 30] * (len(floor) - 1)))
+                result = self._search([], 1, time_limit, progress, False, f"opt,{bound}", FLOOR_CONFLICTS, floor)
+                if not result.optimal:
+                    return None
+                return replace(self._closest([], result, near, progress), seconds=time.perf_counter() - started)
+            finally:
+                self._follow(None)
+                self._owner = None
+
+    def _follow(self, plan: Plan | None) -> None:
+        steps = {(p.agent, t, x) for p in plan for t, x in enumerate(p.path) if x != INTRANSIT} if plan else set()
+        for agent, t, x in steps ^ self._follows:  # externals start false; only changes are assigned
+            symbol = clingo.Function("follows", [to_symbol(agent), clingo.Number(t), to_symbol(x)])
+            self.ctl.assign_external(symbol, (agent, t, x) in steps)
+        self._follows = steps
+
+    def _switch(self, active: set[QueryPart]) -> None:
+        """The query parts on (grounded where new), the others off: only the changes are assigned."""
         self.ensure(active)
-        for part in active ^ self._active:  # query externals: only the changes are assigned
+        for part in active ^ self._active:
             self.ctl.assign_external(part.external, part in active)
         self._active = active
+
+    def _solve(
+        self, active, fixed, ties, time_limit, progress, near, decide=False, conflicts=None, floor=None, along=None
+    ) -> SolveResult:
+        self._switch(active)
         assumptions = self._assumptions(fixed) if fixed is not None else []
         started = time.perf_counter()
         self.calls += 1
@@ -214,6 +271,8 @@ class GroundedProgram:
             self._near(near)
             result = self._search(assumptions, ties, time_limit, progress, decide, conflicts=CLOSENESS_CONFLICTS)
             result = result if result.optimal or result.status == Status.UNSATISFIABLE else None  # both proven
+        if result is None and along is not None:
+            result = along()
         if result is None:
             self._near(None)
             result = self._search(
@@ -237,7 +296,10 @@ class GroundedProgram:
         optimal either way. (Where the whole search fits that cap it runs as one: ``_solve``.)"""
         self._near(near)
         bound = ",".join(str(c) for c in (*optimum.cost[:-1], 1 << 30))
-        closer = self._search(assumptions, 1, None, progress, False, f"opt,{bound}", CLOSENESS_CONFLICTS)
+        # a plan through no new cell is as close as there is: without this floor, branch-and-bound
+        # would go on to prove that no plan beats the optimum's levels above (0.5 s a question)
+        nothing_new = (*optimum.cost[:-1], 0)
+        closer = self._search(assumptions, 1, None, progress, False, f"opt,{bound}", CLOSENESS_CONFLICTS, nothing_new)
         self._near(None)
         if not closer.found:
             return optimum

@@ -23,7 +23,7 @@ from mmapf_ql.program import Bounds, ProgramKey, window_size, windows
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.generate import query_instances
 from mmapf_ql.solver import QueryPart
-from mmapf_ql.vocabulary import Group, Objective
+from mmapf_ql.vocabulary import Group, Objective, Strategy
 from mmapf_ql.windows import Restriction, geometry
 
 sys.path.insert(0, str(ROOT / "bench"))
@@ -264,7 +264,7 @@ def test_a_known_optimum_bounds_the_questions_about_it():
     assert anything.models == 1 and anything.optimal
     engine = Session(instance, options=SessionOptions(keep=False))  # its current plan is Π's optimum: known
     plan = engine.current_plan()
-    reference = Session(instance, plan, SessionOptions(keep=False))  # a given plan: no floor
+    reference = Session(instance, plan, SessionOptions(keep=False, strategy=Strategy.HORIZON))  # no floor
     for q in [q for q in query_instances(plan) if q.type in ("QW1", "QP3", "QP5", "QC2")][:8]:
         got, want = engine.explain(q), reference.explain(q)
         assert (got.outcome, got.optimal, got.alternative and got.alternative.cost) == (
@@ -272,6 +272,56 @@ def test_a_known_optimum_bounds_the_questions_about_it():
             want.optimal,
             want.alternative and want.alternative.cost,
         ), q
+
+
+def test_a_given_plans_optimum_is_proven_once_and_guides_the_questions(monkeypatch):
+    """With a plan given, Π's optimum is unknown: under ``auto`` it is solved once, at the first
+    Π_h, and where the closest plan is not proven at once (here never: one conflict), a plan at
+    that floor is looked for along the current plan, in a program of its own
+    (``GroundedProgram.at_floor``). The answers are those of a session without a floor."""
+    from mmapf_ql import solver
+    from mmapf_ql.solver import GroundedProgram
+
+    monkeypatch.setattr(solver, "CLOSENESS_CONFLICTS", 1)
+    found = []
+    at_floor = GroundedProgram.at_floor
+    monkeypatch.setattr(
+        GroundedProgram, "at_floor", lambda self, *args, **kw: found.append(at_floor(self, *args, **kw)) or found[-1]
+    )
+    instance = load_instance(example("m2.toml"))
+    plan = Session(instance, options=SessionOptions(keep=False)).current_plan()
+    assert plan is not None
+    engine = Session(instance, plan, SessionOptions(keep=False))
+    reference = Session(instance, plan, SessionOptions(keep=False, strategy=Strategy.HORIZON))
+    for q in [q for q in query_instances(plan) if q.type in ("QW1", "QP3", "QP4")][:8]:
+        got = engine.explain(q)
+        calls = len(found)
+        want = reference.explain(q)
+        assert len(found) == calls  # the reference never has a floor
+        assert (got.outcome, got.optimal, got.alternative and got.alternative.cost.key(Objective.SOC)) == (
+            want.outcome,
+            want.optimal,
+            want.alternative and want.alternative.cost.key(Objective.SOC),
+        ), q  # equally good plans may differ in their makespan
+    optimum = engine._floor()
+    assert optimum is not None and optimum[0] == plan.cost.sum_of_costs  # proven: the given plan is optimal
+    assert any(r is not None for r in found)  # some alternatives cost what Π does: found along the plan
+    assert sorted(p.key.guide for p in engine.pool.programs(instance)) == [False, True]  # shared, and the guide
+
+
+def test_a_floor_below_the_optimum_is_not_an_answer():
+    """A guided search under a floor that no plan reaches (the floor is below the optimum) finds
+    nothing and says so: the proof search answers, never its "no plan under this bound"."""
+    from mmapf_ql.solver import GroundedProgram
+
+    instance = load_instance(example("m1.toml"))
+    program = GroundedProgram(instance, ProgramKey(guide=True))
+    optimum = program.solve()
+    below = (optimum.cost[0] - 1, *optimum.cost[1:])
+    assert program.at_floor([], below, optimum.found_plan) is None
+    assert program.at_floor([], optimum.cost, optimum.found_plan).optimal
+    got = program.solve(near=optimum.found_plan, floor=below)
+    assert got.optimal and got.cost[:-1] == optimum.cost[:-1]
 
 
 def test_bounds_switched_on_per_solve_hold_what_their_windows_hold():

@@ -7,7 +7,7 @@ so the second question about a warehouse is answered without grounding again.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine.answer import Answer
@@ -243,11 +243,13 @@ class Session:
             result = self._solve_bounded(relaxed, active, fixed, ties, near, seen)
         else:
             hard = not relaxed and fixed is None
+            question = hard and active != self.kept_parts()
             # a hard Π_h costs at least Π's optimum: once that is known, a plan reaching it is optimal
-            floor = self._floor() if hard and active != self.kept_parts() else None
             stuck = self.bounded.stuck(active) if hard else None
+            floor = self._floor(prove=auto) if question and not stuck else None
+            along = (lambda: self._guided(active, near, floor)) if auto and ties == 1 and floor is not None else None
             result = stuck or self._horizon(
-                relaxed, active, fixed, ties, near, HORIZON_CONFLICTS if capped else None, floor
+                relaxed, active, fixed, ties, near, HORIZON_CONFLICTS if capped else None, floor, along
             )
             if auto and hard and result.status == Status.UNSATISFIABLE:
                 self.bounded.unsatisfiable(active)  # what its relaxed programs start from (once)
@@ -257,7 +259,7 @@ class Session:
             raise Cancelled()
         return result
 
-    def _horizon(self, relaxed, active, fixed, ties, near, conflicts=None, floor=None) -> SolveResult:
+    def _horizon(self, relaxed, active, fixed, ties, near, conflicts=None, floor=None, along=None) -> SolveResult:
         return self.program(relaxed).solve(
             active,
             fixed=fixed,
@@ -268,7 +270,20 @@ class Session:
             owner=self,
             conflicts=conflicts,
             floor=floor,
+            along=along,
         )
+
+    def _guided(self, active, near: Plan | None, floor) -> SolveResult | None:
+        """A Π_h plan at Π's optimum, searched for along the current plan, where both are known."""
+        if floor is None or near is None or self._cancelled:
+            return None
+        return self.guide_program().at_floor(active, floor, near, self.options.time_limit, self.progress, owner=self)
+
+    def guide_program(self) -> GroundedProgram:
+        """A copy of the hard horizon program for the searches along a plan: their heuristic would
+        perturb the shared program that every later question asks (a generated floor's 26
+        questions 36 -> 62 s when it did)."""
+        return self.pool.get(self.instance, replace(self.options.key(), guide=True), self.options.threads)
 
     def _base(self) -> SolveResult:
         """Π's optimum, solved once per kept constraints and options (and shared through the pool)."""
@@ -277,9 +292,11 @@ class Session:
             self._optimum[key] = self.solve(frozenset(), self.kept_parts())
         return self._optimum[key]
 
-    def _floor(self) -> tuple[int, ...] | None:
-        """Π's proven optimal cost vector, where it is known already (no solve for it): a lower
-        bound for every Π_h."""
+    def _floor(self, prove: bool = False) -> tuple[int, ...] | None:
+        """Π's proven optimal cost vector, a lower bound for every Π_h: where it is known already,
+        or (``prove``) solved once."""
+        if prove:
+            self._base()
         base = self._optimum.get((self.kept, self.options))
         return base.cost if base is not None and base.optimal else None
 

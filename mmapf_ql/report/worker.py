@@ -61,14 +61,16 @@ class Answerer:
         self.job = job
         pool = ProgramPool()
         # Π's optimum, once: every Π_h costs at least that much (the engine's floor), and the pool
-        # shares it with the session below. Then the relaxed programs the questions need, where
-        # the horizon program answers (the optimum grounded it): bounded programs are per question.
+        # shares it with the session below. Then the programs the questions need where the
+        # horizon program answers (the optimum grounded it): the relaxed ones, and the one that
+        # looks for plans at the floor. Bounded programs are per question.
         Session(job.instance, options=job.options, pool=pool).current_plan()
         self.session = Session(job.instance, job.plan, job.options, pool=pool)
         hard = job.options.key()
         if any(program.key == hard for program in pool.programs(job.instance)):
             for relevant in sorted({tuple(sorted(q.kind.relevant)) for q in job.questions}):
                 self.session.program(frozenset(relevant))
+            self.session.guide_program()
 
     def answer(self, index: int) -> Result:
         """The question's answer, from a child forked off the warm session."""
