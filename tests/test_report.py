@@ -229,9 +229,11 @@ def test_a_killed_worker_is_replaced_and_every_question_answered_once(sequential
 
 def test_ctrl_c_stops_every_worker_and_keeps_what_is_done(tmp_path):
     proc, answers, workers = started(tmp_path, "1")  # one worker: the rest takes long enough to interrupt
+    before = complete_lines(answers)
     os.killpg(proc.pid, signal.SIGINT)  # what the terminal sends the foreground group
     _, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 130, stderr
+    # the count tells a lost signal (fewer than all answered at the signal) from a lost race
+    assert proc.returncode == 130, f"{before} of {len(texts(M2, M2_PLAN))} answered at the signal\n{stderr}"
     assert "Traceback" not in stderr
     assert f"--resume {answers} continues" in stderr
     assert not any(alive(w) for w in workers)
