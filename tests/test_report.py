@@ -132,7 +132,10 @@ def test_a_local_ray_cluster_answers_as_one_worker(sequential, tmp_path):
 
 
 def start(args: list[str]) -> subprocess.Popen:
-    """The command in a session of its own, as a terminal runs it: its process group is its own."""
+    """The command in a session of its own, as a terminal runs it: its process group is its own,
+    and Ctrl-C is not ignored. (A suite started in the background by a shell without job control
+    ignores SIGINT, and an ignored signal is inherited: Python then never raises
+    KeyboardInterrupt.)"""
     return subprocess.Popen(
         [sys.executable, "-m", "mmapf_ql", *args],
         cwd=ROOT,
@@ -140,6 +143,7 @@ def start(args: list[str]) -> subprocess.Popen:
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
 
 
@@ -229,11 +233,9 @@ def test_a_killed_worker_is_replaced_and_every_question_answered_once(sequential
 
 def test_ctrl_c_stops_every_worker_and_keeps_what_is_done(tmp_path):
     proc, answers, workers = started(tmp_path, "1")  # one worker: the rest takes long enough to interrupt
-    before = complete_lines(answers)
     os.killpg(proc.pid, signal.SIGINT)  # what the terminal sends the foreground group
     _, stderr = proc.communicate(timeout=60)
-    # the count tells a lost signal (fewer than all answered at the signal) from a lost race
-    assert proc.returncode == 130, f"{before} of {len(texts(M2, M2_PLAN))} answered at the signal\n{stderr}"
+    assert proc.returncode == 130, stderr
     assert "Traceback" not in stderr
     assert f"--resume {answers} continues" in stderr
     assert not any(alive(w) for w in workers)
