@@ -244,7 +244,8 @@ class Session:
         else:
             hard = not relaxed and fixed is None
             question = hard and active != self.kept_parts()
-            # a hard Π_h costs at least Π's optimum: once that is known, a plan reaching it is optimal
+            # a hard Π_h costs at least Π's optimum: once that is known, a plan reaching it is optimal.
+            # With a plan given, auto proves Π once here, instead of every Π_h proving it again
             stuck = self.bounded.stuck(active) if hard else None
             floor = self._floor(prove=auto) if question and not stuck else None
             along = (lambda: self._guided(active, near, floor)) if auto and ties == 1 and floor is not None else None
