@@ -234,8 +234,8 @@ class GroundedProgram:
                 self._switch(set(active))
                 self._near(None)
                 self._follow(near)
-                bound = ",".join(str(c) for c in (floor[0], *[1 << 30] * (len(floor) - 1)))
-                result = self._search([], 1, time_limit, progress, False, f"opt,{bound}", FLOOR_CONFLICTS, floor)
+                bound = _bound(floor[:1], len(floor))
+                result = self._search([], 1, time_limit, progress, False, bound, FLOOR_CONFLICTS, floor)
                 if not result.optimal:
                     return None
                 return replace(self._closest([], result, near, progress), seconds=time.perf_counter() - started)
@@ -243,19 +243,24 @@ class GroundedProgram:
                 self._follow(None)
                 self._owner = None
 
+    def _flip(self, now: set, wanted: set, symbol: Callable) -> set:
+        """Externals ``now`` true become ``wanted``: only the changes are assigned (all start false)."""
+        for item in now ^ wanted:
+            self.ctl.assign_external(symbol(item), item in wanted)
+        return wanted
+
     def _follow(self, plan: Plan | None) -> None:
         steps = {(p.agent, t, x) for p in plan for t, x in enumerate(p.path) if x != INTRANSIT} if plan else set()
-        for agent, t, x in steps ^ self._follows:  # externals start false; only changes are assigned
-            symbol = clingo.Function("follows", [to_symbol(agent), clingo.Number(t), to_symbol(x)])
-            self.ctl.assign_external(symbol, (agent, t, x) in steps)
-        self._follows = steps
+        self._follows = self._flip(
+            self._follows,
+            steps,
+            lambda s: clingo.Function("follows", [to_symbol(s[0]), clingo.Number(s[1]), to_symbol(s[2])]),
+        )
 
     def _switch(self, active: set[QueryPart]) -> None:
-        """The query parts on (grounded where new), the others off: only the changes are assigned."""
+        """The query parts on (grounded where new), the others off."""
         self.ensure(active)
-        for part in active ^ self._active:
-            self.ctl.assign_external(part.external, part in active)
-        self._active = active
+        self._active = self._flip(self._active, active, lambda part: part.external)
 
     def _solve(
         self, active, fixed, ties, time_limit, progress, near, decide=False, conflicts=None, floor=None, along=None
@@ -295,11 +300,11 @@ class GroundedProgram:
         time: the same question gets the same plan on any machine); the plan it reports is
         optimal either way. (Where the whole search fits that cap it runs as one: ``_solve``.)"""
         self._near(near)
-        bound = ",".join(str(c) for c in (*optimum.cost[:-1], 1 << 30))
+        bound = _bound(optimum.cost[:-1], len(optimum.cost))
         # a plan through no new cell is as close as there is: without this floor, branch-and-bound
         # would go on to prove that no plan beats the optimum's levels above (0.5 s a question)
         nothing_new = (*optimum.cost[:-1], 0)
-        closer = self._search(assumptions, 1, None, progress, False, f"opt,{bound}", CLOSENESS_CONFLICTS, nothing_new)
+        closer = self._search(assumptions, 1, None, progress, False, bound, CLOSENESS_CONFLICTS, nothing_new)
         self._near(None)
         if not closer.found:
             return optimum
@@ -308,9 +313,7 @@ class GroundedProgram:
     def _near(self, near: Plan | None) -> None:
         visited = {(p.agent, x) for p in near for x in p.path if x != INTRANSIT} if near is not None else set()
         self.ctl.assign_external(clingo.Function("near"), near is not None)
-        for agent, v in visited ^ self._was:  # externals start false; only changes are assigned
-            self.ctl.assign_external(clingo.Function("was", [to_symbol(agent), to_symbol(v)]), (agent, v) in visited)
-        self._was = visited
+        self._was = self._flip(self._was, visited, lambda v: clingo.Function("was", [to_symbol(v[0]), to_symbol(v[1])]))
 
     def _search(
         self,
@@ -472,6 +475,11 @@ def _phases(bounded: bool, anytime: bool) -> tuple[tuple[str, float], ...]:
     if anytime:
         return (("usc", PROOF_SHARE), ("bb,lin", 1.0))
     return (("usc", 1.0),)
+
+
+def _bound(levels: Sequence[int], width: int) -> str:
+    """clingo's ``opt`` mode with these levels as its initial bound, the rest of ``width`` unbounded."""
+    return "opt," + ",".join(str(c) for c in (*levels, *[1 << 30] * (width - len(levels))))
 
 
 def _wait(handle: clingo.SolveHandle, time_limit: float | None) -> bool:

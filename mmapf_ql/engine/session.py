@@ -274,9 +274,9 @@ class Session:
             along=along,
         )
 
-    def _guided(self, active, near: Plan | None, floor) -> SolveResult | None:
-        """A Π_h plan at Π's optimum, searched for along the current plan, where both are known."""
-        if floor is None or near is None or self._cancelled:
+    def _guided(self, active, near: Plan | None, floor: tuple[int, ...]) -> SolveResult | None:
+        """A Π_h plan at Π's optimum, searched for along the current plan, where there is one."""
+        if near is None or self._cancelled:
             return None
         return self.guide_program().at_floor(active, floor, near, self.options.time_limit, self.progress, owner=self)
 
