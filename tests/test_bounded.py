@@ -309,6 +309,29 @@ def test_a_given_plans_optimum_is_proven_once_and_guides_the_questions(monkeypat
     assert sorted(p.key.guide for p in engine.pool.programs(instance)) == [False, True]  # shared, and the guide
 
 
+def test_with_a_plan_given_the_whole_time_limit_goes_to_the_proof_of_the_floor(monkeypatch):
+    """With a plan given, that plan is the anytime answer, and Π's optimum is of use only proven
+    (a floor): its search gets the whole limit for the proof, not half of it before
+    branch-and-bound. Without a plan, Π's best plan is the answer, so it keeps its anytime search."""
+    from mmapf_ql.solver import GroundedProgram
+
+    proofs = []
+    solve = GroundedProgram.solve
+    monkeypatch.setattr(
+        GroundedProgram,
+        "solve",
+        lambda self, active=(), **kw: proofs.append((list(active), kw.get("prove"))) or solve(self, active, **kw),
+    )
+    instance = load_instance(example("m2.toml"))
+    plan = Session(instance, options=SessionOptions(keep=False, time_limit=30)).current_plan()
+    assert proofs == [([], False)]
+    engine = Session(instance, plan, SessionOptions(keep=False, time_limit=30))
+    q = next(q for q in query_instances(plan) if q.type == "QW1")
+    proofs.clear()
+    engine.explain(q)
+    assert ([], True) in proofs, proofs
+
+
 def test_a_floor_below_the_optimum_is_not_an_answer():
     """A guided search under a floor that no plan reaches (the floor is below the optimum) finds
     nothing and says so: the proof search answers, never its "no plan under this bound"."""
@@ -432,8 +455,67 @@ def test_the_agents_that_must_break_their_own_constraints_settle_the_relaxed_sea
             and Group.COLLISION not in p.key.relaxed
         ]
         assert {a for p in breakers for a, _ in p.key.bounds.loose} == set(must), q
-        used[frozenset(must)].update(breakers)
+        for program in breakers:
+            used[frozenset(must), program.key.relaxed].add(program)
         settled += 1
     assert settled >= 3
-    # one warm program per set of agents that must break: the questions about them share it
+    # one warm program per set of agents that must break (and groups they can break): the
+    # questions about them share it
     assert all(len(programs) == 1 for programs in used.values()) and len(used) < settled, used
+
+
+def test_the_breakers_program_relaxes_only_what_one_violation_can_break():
+    """An agent that must break its own constraints breaks one cheapest violation in a plan with
+    the fewest violations, so a group whose one violation leaves it no tour, alone, stays hard in
+    the breakers program (where none is left, there is no such plan, and the widening search
+    answers): the answers are the horizon program's."""
+    instance = generate(FAMILIES["m1"], 1)
+    plan = Session(instance).current_plan()
+    reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
+    engine = Session(instance, plan, SessionOptions(keep=False))
+    pruned = set()
+    for q in [q for q in query_instances(plan) if q.type in ("QC4", "QP2")]:
+        active = [QueryPart.of(q)]
+        if engine.bounded.stuck(active) is None or not engine.bounded.breakers_first(q.kind.relevant, active):
+            continue
+        breakable = engine.bounded.budget(q.kind.relevant, active).breakable()
+        own = {g for g in q.kind.relevant if g != Group.COLLISION}
+        if breakable == own:
+            continue
+        before = {p: p.calls for p in engine.pool.programs(instance)}
+        got, best = engine.solve(q.kind.relevant, active), reference.solve(q.kind.relevant, active)
+        penalty = engine.options.penalty
+        assert got.optimal and best.optimal, q
+        assert (penalty(got.violations), got.cost[:3]) == (penalty(best.violations), best.cost[:3]), q
+        relaxed = {p.key.relaxed for p in engine.pool.programs(instance) if p.calls > before.get(p, 0)}
+        assert breakable in relaxed if breakable else frozenset() not in relaxed, q  # the widening relaxes all
+        pruned.add(breakable)
+    assert len(pruned) >= 3, pruned  # the battery, the goal, a waypoint, ... alone
+
+
+def test_an_agent_that_one_violation_cannot_free_raises_the_fewest_violations():
+    """An agent that must break its own constraints, and whose breaking tour for one cheapest
+    violation does not fit the horizon, pays more: the lower bound on the penalty says so (so the
+    relaxed search stops at a plan that meets it), and it never exceeds the horizon program's
+    fewest violations."""
+    instance = generate(FAMILIES["m1"], 3)  # four "visit" questions whose agent pays 2 or 3
+    plan = Session(instance).current_plan()
+    reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
+    engine = Session(instance, plan, SessionOptions(keep=False))
+    raised = 0
+    for q in [q for q in query_instances(plan) if q.type in ("QP1", "QP2", "QP4")]:
+        active = [QueryPart.of(q)]
+        if engine.bounded.stuck(active) is None:
+            continue
+        budget = engine.bounded.budget(q.kind.relevant, active)
+        if budget.lower <= budget.own_min * len(budget.must):
+            continue
+        got, best = engine.solve(q.kind.relevant, active), reference.solve(q.kind.relevant, active)
+        penalty = engine.options.penalty
+        assert got.optimal and best.optimal, q
+        assert penalty(best.violations) >= (budget.lower,), q  # one priority level
+        assert (penalty(got.violations), got.cost[:3]) == (penalty(best.violations), best.cost[:3]), q
+        raised += 1
+        if raised == 2:
+            break
+    assert raised >= 1

@@ -17,8 +17,9 @@ grows until there is one. It starts at the optimum of the program without the qu
 constraint, a lower bound known once per session. Makespan: the same with one cap for all.
 
 Relaxed programs (Π_w). The violations come first, then the cost. The penalty is at least the
-smallest weight once Π_h is proven to have no plan, and at least one own violation per agent that
-cannot keep its own constraints even alone on the floor (``must``). A bounded program whose
+smallest weight once Π_h is proven to have no plan, and at least what each agent that cannot keep
+its own constraints even alone on the floor (``must``) pays alone: the smallest budget of own
+violations whose breaking tour fits the horizon. A bounded program whose
 optimum meets that lower bound is exact if it also holds every plan with that penalty and no
 higher cost. How long such a plan can let each agent be follows from the cost found, the others'
 tours, and what the penalty left over lets them save by breaking their own constraints
@@ -28,7 +29,8 @@ program. A plan with that lower bound's penalty known already (the horizon progr
 effort ran out, the revised current plan) skips the widening: the bounds it needs, and no higher
 sum of costs, come at once. Where that lower bound is one cheapest own violation per agent in
 ``must``, a plan that meets it breaks nothing else, so the program that relaxes only those
-agents' own constraints (``_breakers``: no collisions, everyone else strict) is searched first.
+agents' own constraints (``_breakers``: no collisions, everyone else strict, and only the groups
+whose one violation leaves such an agent a tour at all) is searched first.
 """
 
 from __future__ import annotations
@@ -57,6 +59,8 @@ On M1-M3 every relaxed program proves within it (nothing changes there); on gene
 floors the ones that do not took 60 s and more, and the bounded search proves them in 1-6 s."""
 REPAIR_NEIGHBOURS = 6
 """How many agents whose paths cross the asking agent's a repair may move as well."""
+LEAST_TRIES = 8
+"""How many budgets, from the cheapest violation up, ``_Budget._least`` tries for an agent."""
 ALONE_TRIPLES = 60_000
 """The largest one-agent program asked whether an agent alone can keep its query parts."""
 
@@ -381,12 +385,18 @@ class BoundedSearch:
         that must break their own constraints (``_breakers``): then an effort in the horizon
         program that relaxes everything is wasted."""
         proof = self.proof(parts)
-        table = self._table()
         return (
             proof is not None
-            and self._one_level(relaxed, table)
-            and _Budget(self, relaxed, parts, proof, table).breakers_only()
+            and self._one_level(relaxed, self._table())
+            and self.budget(relaxed, parts).breakers_only()
         )
+
+    def budget(self, relaxed: frozenset[Group], parts) -> _Budget:
+        """The bounds of a relaxed program whose hard program is solved (``proof``)."""
+        proof = self.proof(parts)
+        if proof is None:
+            raise ValueError("the hard program of these query parts is not solved yet")
+        return _Budget(self, relaxed, parts, proof, self._table())
 
     def relaxed(
         self, relaxed: frozenset[Group], parts, ties: int, deadline: float | None, seen: SolveResult | None = None
@@ -397,11 +407,11 @@ class BoundedSearch:
         table = self._table()
         if not self._one_level(relaxed, table):
             return self._run(self._key(relaxed, parts), parts, deadline, ties)
-        proof = self.proof(parts)
-        if proof is None:
+        if self.proof(parts) is None:
             self.hard(parts, deadline)
-            proof = self.proofs[self._proof_key(parts)]
-        budget = _Budget(self, relaxed, parts, proof, table)
+            if self.proof(parts) is None:  # the time limit or the memory budget stopped it
+                return SolveResult(Status.UNKNOWN)
+        budget = self.budget(relaxed, parts)
         found = restrictions(parts)
         if budget.lower is None or any(
             impossible(self.instance, a, found.get(a.id, NONE), relaxed) for a in self.instance.agents
@@ -466,11 +476,19 @@ class BoundedSearch:
         horizon = self.instance.horizon
         caps = tuple((a, 0 if a in budget.must else horizon) for a in budget.lb)
         loose = tuple((a, horizon) for a in sorted(budget.must, key=str))
-        own = frozenset(g for g in relaxed if GROUP[g].own)
         crossings = budget.crossings if within is None else within.crossings
-        key = replace(self.session.options.key(own), bounds=Bounds(caps, loose, crossings))
-        if grounding_size(self.instance, key) > HORIZON_TRIPLES:
+        bounds = Bounds(caps, loose, crossings)
+        # sized with every own group first: fewer groups ground no more, and a large floor is
+        # spared the breaking searches that would find which
+        if (
+            grounding_size(self.instance, replace(self.session.options.key(frozenset(budget.own_costs)), bounds=bounds))
+            > HORIZON_TRIPLES
+        ):
             return None
+        own = budget.breakable()
+        if not own:
+            return None
+        key = replace(self.session.options.key(own), bounds=bounds)
         result = spent.add(self._run(key, [*parts, *limits(within, horizon)], deadline, ties))
         if result.found and not result.optimal:  # out of time
             spent.keep(result, budget)
@@ -513,18 +531,50 @@ class _Budget:
             g.group: min(table[c.name][0] for c in g.constraints) for g in GROUPS if g.own and g.group in relaxed
         }
         broken = [table[c.name][0] for c in broken_by(relaxed)]
+        self.least: dict[Name, int] = {}
         if self.must and self.own_min is None:
             self.lower = None
         else:
-            self.lower = max(
-                min(broken) if proof.status == Status.UNSATISFIABLE else 0, (self.own_min or 0) * len(self.must)
-            )
+            self.least = {a: self._least(a) for a in self.must}
+            self.lower = max(min(broken) if proof.status == Status.UNSATISFIABLE else 0, sum(self.least.values()))
         self.crossings = self._crossings(self.lower or 0)
+
+    def _least(self, agent: Name) -> int:
+        """The least an agent in ``must`` pays for its own violations: the smallest budget whose
+        breaking tour fits the horizon (and a length the query parts allow). Where one cheapest
+        violation cannot do, the relaxed search knows its answer when it sees it, instead of
+        widening to the horizon program to prove that nothing breaks less (a generated floor's
+        "why does agent 3 visit 19", two violations)."""
+        restriction = self.found.get(agent, NONE)
+        fits = min(self.instance.horizon, restriction.longest if restriction.longest is not None else 1 << 30)
+        own = self.own_min or 0
+        for _ in range(LEAST_TRIES):
+            if self.g.breaking_tour(self.instance.agent(agent), self.own_costs, own, restriction) <= fits:
+                break
+            own += 1
+        return own
 
     def breakers_only(self) -> bool:
         """Whether the fewest violations there can be are the agents in ``must`` breaking one
         cheapest own constraint each (and so nothing else is broken)."""
         return bool(self.must) and self.lower == (self.own_min or 0) * len(self.must)
+
+    def breakable(self) -> frozenset[Group]:
+        """The own groups a plan with the fewest violations can break (``breakers_only``): each
+        agent in ``must`` breaks one cheapest violation, so a group whose one violation leaves no
+        agent in ``must`` a tour within the horizon, alone, is broken by none of those plans. A
+        program that relaxes fewer groups is far easier: a generated floor's "why does agent 2
+        charge at 29", where only the battery can give, 1.5 s proven against 60 s unproven."""
+        horizon = self.instance.horizon
+        return frozenset(
+            g
+            for g, weight in self.own_costs.items()
+            if any(
+                self.g.breaking_tour(self.instance.agent(a), {g: weight}, self.own_min or 0, self.found.get(a, NONE))
+                <= horizon
+                for a in self.must
+            )
+        )
 
     def penalty(self, result: SolveResult) -> int:
         return sum(self.table[v.constraint][0] for v in result.violations)
@@ -545,9 +595,9 @@ class _Budget:
 
     def breaking(self, agent: Name, penalty: int) -> int:
         """The shortest plan an agent in ``must`` can have when its own violations cost at most
-        what ``penalty`` leaves it (every other agent in ``must`` pays at least the cheapest
-        one): far tighter than ``floor`` where a missed goal alone would allow nothing at all."""
-        own = penalty - (self.own_min or 0) * (len(self.must) - 1)
+        what ``penalty`` leaves it (every other agent in ``must`` pays at least its ``least``):
+        far tighter than ``floor`` where a missed goal alone would allow nothing at all."""
+        own = penalty - sum(least for a, least in self.least.items() if a != agent)
         found = self.g.breaking_tour(self.instance.agent(agent), self.own_costs, own, self.found.get(agent, NONE))
         return min(found, self.instance.horizon)
 
@@ -573,8 +623,8 @@ class _Budget:
         """Bounds that hold every plan with this result's penalty and no higher cost."""
         penalty = self.penalty(result)
         crossings = self._crossings(penalty)
-        # each agent in ``must`` breaks one of its own; what is left may let ``extra`` others break theirs
-        extra = (penalty - self.own_min * len(self.must)) // self.own_min if self.own_min else 0
+        # each agent in ``must`` pays at least its ``least``; what is left may let ``extra`` others break theirs
+        extra = (penalty - sum(self.least.values())) // self.own_min if self.own_min else 0
         floor = {a: self.breaking(a, penalty) if a in self.must else self.lb[a] for a in self.lb}
         saving = {a: 0 if a in self.must else self.lb[a] - self.floor(a, crossings) for a in self.lb}
         cost = result.found_plan.cost

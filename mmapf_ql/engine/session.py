@@ -228,9 +228,10 @@ class Session:
         ties: int = 1,
         near: Plan | None = None,
         seen: SolveResult | None = None,
+        prove: bool = False,
     ) -> SolveResult:
         """``seen``: a plan of this (relaxed) program found already, which a bounded search can
-        start from."""
+        start from; ``prove``: only a proven optimum is of use (no anytime plan within the limit)."""
         if self._cancelled:
             raise Cancelled()
         strategy = self.options.strategy if self.options.strategy != Strategy.AUTO else self.strategy
@@ -250,7 +251,7 @@ class Session:
             floor = self._floor(prove=auto) if question and not stuck else None
             along = (lambda: self._guided(active, near, floor)) if auto and ties == 1 and floor is not None else None
             result = stuck or self._horizon(
-                relaxed, active, fixed, ties, near, HORIZON_CONFLICTS if capped else None, floor, along
+                relaxed, active, fixed, ties, near, HORIZON_CONFLICTS if capped else None, floor, along, prove
             )
             if auto and hard and result.status == Status.UNSATISFIABLE:
                 self.bounded.unsatisfiable(active)  # what its relaxed programs start from (once)
@@ -260,7 +261,9 @@ class Session:
             raise Cancelled()
         return result
 
-    def _horizon(self, relaxed, active, fixed, ties, near, conflicts=None, floor=None, along=None) -> SolveResult:
+    def _horizon(
+        self, relaxed, active, fixed, ties, near, conflicts=None, floor=None, along=None, prove=False
+    ) -> SolveResult:
         return self.program(relaxed).solve(
             active,
             fixed=fixed,
@@ -272,6 +275,7 @@ class Session:
             conflicts=conflicts,
             floor=floor,
             along=along,
+            prove=prove,
         )
 
     def _guided(self, active, near: Plan | None, floor: tuple[int, ...]) -> SolveResult | None:
@@ -287,10 +291,13 @@ class Session:
         return self.pool.get(self.instance, replace(self.options.key(), guide=True), self.options.threads)
 
     def _base(self) -> SolveResult:
-        """Π's optimum, solved once per kept constraints and options (and shared through the pool)."""
+        """Π's optimum, solved once per kept constraints and options (and shared through the pool).
+        With a plan given, that plan is the anytime answer, and Π's optimum is of use only as a
+        proven floor: the whole time limit goes to the proof (a generated floor's Π proves in
+        28-35 s; with half the 60 s limit before branch-and-bound, it did or did not by the noise)."""
         key = (self.kept, self.options)
         if key not in self._optimum:
-            self._optimum[key] = self.solve(frozenset(), self.kept_parts())
+            self._optimum[key] = self.solve(frozenset(), self.kept_parts(), prove=self.given_plan is not None)
         return self._optimum[key]
 
     def _floor(self, prove: bool = False) -> tuple[int, ...] | None:
