@@ -52,6 +52,16 @@ busy(T+1) :- active(_,T).                          % some plan lasts until T+1 o
 #program limit_soc(s).
 #external query(limit_soc,s).
 :- query(limit_soc,s), #sum { L,A : planLength(A,L) } > s.
+
+% A relaxed own group held to its constraint per solve (mmapf_ql.engine.bounded, ``_breakers``):
+% one warm program that relaxes every own group serves each question whose fewest violations
+% can break only some of them, as the program relaxing those alone would, without a new grounding.
+#program hold(g).
+#external query(hold,g).
+:- query(hold,g), g = goal,     violate_goal(_,_).
+:- query(hold,g), g = waypoint, violate_waypoint(_,_).
+:- query(hold,g), g = obstacle, violate_obstacle(_,_,_).
+:- query(hold,g), g = battery,  violate_min_battery(_,_,_).
 #program base.
 
 % ----------------------------------------------------------------------------------

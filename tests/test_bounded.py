@@ -455,20 +455,33 @@ def test_the_agents_that_must_break_their_own_constraints_settle_the_relaxed_sea
             and Group.COLLISION not in p.key.relaxed
         ]
         assert {a for p in breakers for a, _ in p.key.bounds.loose} == set(must), q
-        for program in breakers:
-            used[frozenset(must), program.key.relaxed].add(program)
+        used[frozenset(must)].update(breakers)
         settled += 1
     assert settled >= 3
-    # one warm program per set of agents that must break (and groups they can break): the
-    # questions about them share it
+    # one warm program per set of agents that must break: the questions about them share it
     assert all(len(programs) == 1 for programs in used.values()) and len(used) < settled, used
 
 
-def test_the_breakers_program_relaxes_only_what_one_violation_can_break():
+def test_the_breakers_program_holds_what_one_violation_cannot_break(monkeypatch):
     """An agent that must break its own constraints breaks one cheapest violation in a plan with
-    the fewest violations, so a group whose one violation leaves it no tour, alone, stays hard in
-    the breakers program (where none is left, there is no such plan, and the widening search
-    answers): the answers are the horizon program's."""
+    the fewest violations, so a group whose one violation leaves it no tour, alone, is held to its
+    constraint in a breakers program that the first effort did not prove (the ``hold`` part of
+    its one warm grounding; where no group is left, there is no such plan, and the widening
+    search answers): the answers are the horizon program's."""
+    from mmapf_ql.engine import bounded
+    from mmapf_ql.solver import GroundedProgram
+
+    monkeypatch.setattr(bounded, "BREAKERS_CONFLICTS", 1)  # every first effort falls short
+
+    held: list[frozenset[str]] = []
+    solve = GroundedProgram.solve
+    monkeypatch.setattr(
+        GroundedProgram,
+        "solve",
+        lambda self, active=(), **kw: (
+            held.append(frozenset(p.args[0] for p in active if p.part == "hold")) or solve(self, active, **kw)
+        ),
+    )
     instance = generate(FAMILIES["m1"], 1)
     plan = Session(instance).current_plan()
     reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
@@ -482,15 +495,43 @@ def test_the_breakers_program_relaxes_only_what_one_violation_can_break():
         own = {g for g in q.kind.relevant if g != Group.COLLISION}
         if breakable == own:
             continue
-        before = {p: p.calls for p in engine.pool.programs(instance)}
-        got, best = engine.solve(q.kind.relevant, active), reference.solve(q.kind.relevant, active)
+        held.clear()
+        got = engine.solve(q.kind.relevant, active)
+        asked = list(held)
+        best = reference.solve(q.kind.relevant, active)
         penalty = engine.options.penalty
         assert got.optimal and best.optimal, q
         assert (penalty(got.violations), got.cost[:3]) == (penalty(best.violations), best.cost[:3]), q
-        relaxed = {p.key.relaxed for p in engine.pool.programs(instance) if p.calls > before.get(p, 0)}
-        assert breakable in relaxed if breakable else frozenset() not in relaxed, q  # the widening relaxes all
-        pruned.add(breakable)
+        if any(asked):
+            assert breakable and all(h == own - breakable for h in asked if h), (q, asked)
+            pruned.add(breakable)
     assert len(pruned) >= 3, pruned  # the battery, the goal, a waypoint, ... alone
+
+
+def test_a_held_group_is_kept_as_if_it_were_not_relaxed():
+    """The ``hold`` part holds a relaxed group to its constraint for one solve: the same optimum
+    as the program that does not relax it, and released again at the next solve."""
+    from mmapf_ql.constraints import GROUP_OF
+    from mmapf_ql.solver import GroundedProgram
+
+    instance = load_instance(example("m1.toml"))
+    plan = Session(instance).current_plan()
+    own = frozenset(g for g in Group if g != Group.COLLISION)
+    program = GroundedProgram(instance, ProgramKey(relaxed=own))
+    checked = 0
+    for q in [q for q in query_instances(plan) if q.type in ("QP1", "QP2")]:
+        active = [QueryPart.of(q)]
+        free = program.solve(active)
+        for g in sorted({GROUP_OF[v.constraint] for v in free.violations}):
+            held = program.solve([*active, QueryPart("hold", (g,))])
+            kept = GroundedProgram(instance, ProgramKey(relaxed=own - {g})).solve(active)
+            assert (held.status, held.cost) == (kept.status, kept.cost), (q, g)
+            assert g not in {GROUP_OF[v.constraint] for v in held.violations}, (q, g)
+            assert program.solve(active).cost == free.cost, (q, g)  # released
+            checked += 1
+        if checked >= 2:
+            break
+    assert checked >= 2
 
 
 def test_an_agent_that_one_violation_cannot_free_raises_the_fewest_violations():

@@ -29,8 +29,8 @@ program. A plan with that lower bound's penalty known already (the horizon progr
 effort ran out, the revised current plan) skips the widening: the bounds it needs, and no higher
 sum of costs, come at once. Where that lower bound is one cheapest own violation per agent in
 ``must``, a plan that meets it breaks nothing else, so the program that relaxes only those
-agents' own constraints (``_breakers``: no collisions, everyone else strict, and only the groups
-whose one violation leaves such an agent a tour at all) is searched first.
+agents' own constraints (``_breakers``: no collisions, everyone else strict, and past a first
+effort the groups whose one violation leaves no such agent a tour held) is searched first.
 """
 
 from __future__ import annotations
@@ -59,6 +59,11 @@ On M1-M3 every relaxed program proves within it (nothing changes there); on gene
 floors the ones that do not took 60 s and more, and the bounded search proves them in 1-6 s."""
 REPAIR_NEIGHBOURS = 6
 """How many agents whose paths cross the asking agent's a repair may move as well."""
+BREAKERS_CONFLICTS = 5_000
+"""The effort the breakers program gets with every own group free. Past it, the groups that one
+violation cannot break are held (``_Budget.breakable``): finding which costs 0.2 s (M2) to 0.9 s
+(M3) of Python in a run of questions whose breakers programs all but one prove within this effort
+(at 2,000 M3's do not), and holding them turns a generated floor's 60 s unproven into 1.3 s."""
 LEAST_TRIES = 8
 """How many budgets, from the cheapest violation up, ``_Budget._least`` tries for an agent."""
 ALONE_TRIPLES = 60_000
@@ -179,6 +184,7 @@ class BoundedSearch:
         near: Plan | None = None,
         decide: bool = False,
         instance: Instance | None = None,
+        conflicts: int | None = None,
     ) -> SolveResult:
         instance = instance or self.instance
         size = grounding_size(instance, key)
@@ -197,6 +203,7 @@ class BoundedSearch:
             decide=decide,
             prove=True,
             owner=self.session,
+            conflicts=conflicts,
         )
 
     def tours(self, parts) -> dict[Name, int]:
@@ -465,7 +472,8 @@ class BoundedSearch:
         it is far easier than the one that relaxes everything (an M2-sized floor's "why does
         agent 4 visit 29": 68 s without a proof and 4 violations, 6-9 s proven with 1). Its optimum
         is the answer when it has that penalty; None when it does not (or is too large): then
-        every plan breaks more, which the widening search finds.
+        every plan breaks more, which the widening search finds. Past ``BREAKERS_CONFLICTS``, the
+        groups that one violation cannot break are held (the ``hold`` part), in the same program.
 
         Its windows are the horizon's, and the query parts' restrictions stay out of its key, so
         that every question whose ``must`` agents are the same asks one warm program: what it
@@ -477,19 +485,19 @@ class BoundedSearch:
         caps = tuple((a, 0 if a in budget.must else horizon) for a in budget.lb)
         loose = tuple((a, horizon) for a in sorted(budget.must, key=str))
         crossings = budget.crossings if within is None else within.crossings
-        bounds = Bounds(caps, loose, crossings)
-        # sized with every own group first: fewer groups ground no more, and a large floor is
-        # spared the breaking searches that would find which
-        if (
-            grounding_size(self.instance, replace(self.session.options.key(frozenset(budget.own_costs)), bounds=bounds))
-            > HORIZON_TRIPLES
-        ):
+        own = frozenset(budget.own_costs)
+        key = replace(self.session.options.key(own), bounds=Bounds(caps, loose, crossings))
+        if grounding_size(self.instance, key) > HORIZON_TRIPLES:
             return None
-        own = budget.breakable()
-        if not own:
-            return None
-        key = replace(self.session.options.key(own), bounds=bounds)
-        result = spent.add(self._run(key, [*parts, *limits(within, horizon)], deadline, ties))
+        parts = [*parts, *limits(within, horizon)]
+        result = spent.add(self._run(key, parts, deadline, ties, conflicts=BREAKERS_CONFLICTS))
+        if not result.proven and not _passed(deadline):  # hard: hold what one violation cannot break
+            spent.keep(result, budget)
+            breakable = budget.breakable()
+            if not breakable:
+                return None
+            held = [QueryPart("hold", (g,)) for g in sorted(own - breakable)]
+            result = spent.add(self._run(key, [*parts, *held], deadline, ties))
         if result.found and not result.optimal:  # out of time
             spent.keep(result, budget)
             return spent.final(spent.best or result)
