@@ -132,6 +132,7 @@ SLIPS = [  # text, message fragment, column
     ("set weight bogus 2", "set weight needs a constraint", 12),
     ("set objective fastest", "set objective takes one of: soc, makespan", 15),
     ("load m1.toml", "expected a quoted path", 6),
+    ('plan "m1-plan.json"(', "unexpected '('; expected the end of the line", 20),  # found by test_fuzz
 ]
 
 

@@ -281,6 +281,7 @@ _WORDS = {  # terminal → how the error message names it
     "OPTION": "an option",
     "DECIMAL": "a number",
     "$END": "the end of the line",
+    "<END-OF-FILE>": "the end of the line",  # the same end, as lark's contextual lexer names it
     "QMARK": "'?'",
 }
 
