@@ -570,9 +570,9 @@ class _Budget:
     def breakable(self) -> frozenset[Group]:
         """The own groups a plan with the fewest violations can break (``breakers_only``): each
         agent in ``must`` breaks one cheapest violation, so a group whose one violation leaves no
-        agent in ``must`` a tour within the horizon, alone, is broken by none of those plans. A
-        program that relaxes fewer groups is far easier: a generated floor's "why does agent 2
-        charge at 29", where only the battery can give, 1.5 s proven against 60 s unproven."""
+        agent in ``must`` a tour within the horizon, alone, is broken by none of those plans.
+        Holding the others makes the breakers program far easier: a generated floor's "why does
+        agent 2 charge at 29", where only the battery can give, 1.3 s proven against 60 s unproven."""
         horizon = self.instance.horizon
         return frozenset(
             g
