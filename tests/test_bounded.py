@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 from conftest import ROOT, example
 from mmapf_ql.check import check_plan
+from mmapf_ql.constraints import broken_alone
 from mmapf_ql.engine import Session, SessionOptions
 from mmapf_ql.engine.bounded import HardProof, choose, impossible, limits, restrictions
 from mmapf_ql.formats import load_instance
@@ -156,6 +157,20 @@ def test_what_queries_rule_out():
         assert impossible(battery, agent, never) == (g.tour(agent, 0, True) > agent.battery), agent.id
     assert [impossible(battery, a, once) for a in battery.agents] == [True] * 4  # each charges twice or more
     assert [impossible(battery, a, Restriction(charges=2)) for a in battery.agents] == [False, True, False, False]
+
+
+def test_an_agent_in_the_middle_of_a_slow_edge_is_not_on_a_cell():
+    """Found by the property test above: agent 1 (battery 4, horizon 4) goes 9, 5, a slow edge,
+    1. Told not to be at 1 at time 3, where its window has no other cell, it waits once and is in
+    transit then: the question has an alternative, not a proof without a search that none exists."""
+    spec = FamilySpec(rows=3, cols=4, agents=2, obstacles=2, stations=1, slow_edges=2, waypoints=0, battery=5, slack=1)
+    instance = generate(spec, 1)
+    agent = instance.agent(1)
+    assert (agent.start, agent.goal, agent.battery, instance.horizon) == (9, 1, 4, 4)
+    assert not impossible(instance, agent, Restriction(absent=frozenset({(3, 1)})))
+    assert impossible(instance, agent, Restriction(absent=frozenset({(0, 9)})))  # it starts there
+    answer = Session(instance).explain(parse_script("why does agent 1 visit 1 at 3")[0].statement)
+    assert answer.outcome == "alternative" and answer.alternative.plan.of(1).path == (9, 9, 5, "intransit", 1)
 
 
 def test_caps_shape_the_windows():
@@ -400,6 +415,31 @@ def test_a_plan_with_the_fewest_violations_settles_the_relaxed_search():
         with_soc = [p for p in engine.pool.programs(instance) if p.key.bounds is not None and p.key.bounds.soc]
         settled += bool(with_soc)
     assert settled, "some relaxed search started from the plan it was given"
+
+
+def test_an_agent_that_breaks_its_own_constraints_saves_no_more_than_its_breaking_tour():
+    """With the goal relaxed, a missed goal alone would allow a plan of no length at all, which
+    left every agent the horizon in the bounds for a plan with the fewest violations. An agent
+    with waypoints still to visit is no shorter than its breaking tour for what the penalty leaves
+    it, and the one that breaks leaves the others none to break: the bounds stay below the
+    horizon, hold the horizon program's optimum, and the bounded search proves it."""
+    instance, reference, engine, questions = _no_agent_must_break()
+    q = next(q for q in questions if q.type == "QP1")  # "shorter than 23": no agent must break
+    active = [QueryPart.of(q)]
+    assert reference.solve(frozenset(), active).status == "unsatisfiable"
+    best = reference.solve(q.kind.relevant, active)
+    assert best.optimal and Group.GOAL in q.kind.relevant
+    engine.bounded.unsatisfiable(active)
+    budget = engine.bounded.budget(q.kind.relevant, active)
+    assert not budget.must and budget.lower == 1
+    needed = budget.required(best)
+    assert all(needed.cap(a.id) < instance.horizon for a in instance.agents), needed
+    own = {c.name for c in broken_alone(q.kind.relevant)}
+    breakers = {a for v in best.violations if v.constraint in own for a in v.agents}
+    for p in best.plan:  # the optimum lies within: each agent as long as what it breaks allows
+        assert p.length <= dict(needed.loose if p.agent in breakers else needed.caps)[p.agent], (p, needed)
+    got = engine.bounded.solve(q.kind.relevant, active)
+    assert got.optimal and got.cost[:3] == best.cost[:3]
 
 
 def test_a_hard_program_the_horizon_program_proved_empty_is_not_proved_again():

@@ -236,7 +236,7 @@ def test_ctrl_c_stops_every_worker_and_keeps_what_is_done(tmp_path):
     os.killpg(proc.pid, signal.SIGINT)  # what the terminal sends the foreground group
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
-    assert "Traceback" not in stderr
+    assert "Traceback" not in stderr, stderr
     assert f"--resume {answers} continues" in stderr
     assert not any(alive(w) for w in workers)
     kept = [r["query"] for r in records(answers)]

@@ -23,9 +23,9 @@ violations whose breaking tour fits the horizon. A bounded program whose
 optimum meets that lower bound is exact if it also holds every plan with that penalty and no
 higher cost. How long such a plan can let each agent be follows from the cost found, the others'
 tours, and what the penalty left over lets them save by breaking their own constraints
-(``_Budget.required``; an agent that must break its own constraints is no shorter than its
-breaking tour for the penalty it can pay). Otherwise the bounds widen, up to the horizon
-program. A plan with that lower bound's penalty known already (the horizon program's before its
+(``_Budget.required``; an agent that breaks its own constraints is no shorter than its
+breaking tour for the penalty it can pay, and leaves the others that much less to break).
+Otherwise the bounds widen, up to the horizon program. A plan with that lower bound's penalty known already (the horizon program's before its
 effort ran out, the revised current plan) skips the widening: the bounds it needs, and no higher
 sum of costs, come at once. Where that lower bound is one cheapest own violation per agent in
 ``must``, a plan that meets it breaks nothing else, so the program that relaxes only those
@@ -91,7 +91,7 @@ def restrictions(parts: list[QueryPart]) -> dict[Name, Restriction]:
 def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozenset[Group] = frozenset()) -> bool:
     """The agent cannot keep its query parts at all, even alone, as the relaxation allows: no
     tour within the horizon (charging where it may), or it cannot be anywhere but x at a time s
-    it must not be at x."""
+    it must not be at x (nor in the middle of a slow edge then)."""
     g = geometry(instance)
     crossings = None if Group.OBSTACLE in relaxed else 0
     free_goal = Group.GOAL in relaxed
@@ -109,7 +109,11 @@ def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozen
         if free_goal or tour < s:  # it can stop, or end its plan, before s
             continue
         window = g.window(agent, instance.horizon, crossings, True, r)
-        if all(v == x for v, (lo, hi) in window.items() if lo <= s <= hi):
+        at = {v for v, (lo, hi) in window.items() if lo <= s <= hi}
+        before = {v for v, (lo, hi) in window.items() if lo <= s - 1 <= hi}
+        after = {v for v, (lo, hi) in window.items() if lo <= s + 1 <= hi}
+        in_transit = any(y in after for v in before for y, steps in g.forward[v] if steps == 2)
+        if at <= {x} and not in_transit:
             return True
     return False
 
@@ -427,13 +431,17 @@ class BoundedSearch:
         spent = _Spent()
         d = 0
         bounds = budget.first()
-        settled = seen is not None and seen.found and budget.penalty(seen) == budget.lower
+        within = None  # the bounds a plan seen with the fewest violations needs
         if seen is not None and seen.found:
             spent.keep(seen, budget)
-            if settled:
-                bounds = budget.within(bounds, seen)
+            if budget.penalty(seen) == budget.lower:
+                within = budget.within(bounds, seen)
+        # a plan seen far above the optimum may leave every agent the horizon: then the widening
+        # search finds a cheaper one first, whose bounds are tight
+        if within is not None and not all(within.cap(a) >= self.instance.horizon for a in budget.lb):
+            bounds = within
         if budget.breakers_only():
-            result = self._breakers(relaxed, parts, ties, deadline, budget, spent, bounds if settled else None)
+            result = self._breakers(relaxed, parts, ties, deadline, budget, spent, within)
             if result is not None:
                 return result
         while True:
@@ -602,11 +610,19 @@ class _Budget:
         )
 
     def breaking(self, agent: Name, penalty: int) -> int:
-        """The shortest plan an agent in ``must`` can have when its own violations cost at most
-        what ``penalty`` leaves it (every other agent in ``must`` pays at least its ``least``):
-        far tighter than ``floor`` where a missed goal alone would allow nothing at all."""
+        """The shortest plan an agent can have when its own violations cost at most what
+        ``penalty`` leaves it (every other agent in ``must`` pays at least its ``least``): its
+        breaking tour, far tighter than ``floor`` where a missed goal alone would allow nothing
+        at all but the agent still has waypoints to visit (a generated floor's "why does not
+        agent 2 charge less than 5 times": every window the horizon, against tour + 4). An agent
+        outside ``must`` with neither waypoints nor a battery to mind gets ``floor``, a looser
+        bound that needs no search over time (on a real floor, seconds per agent)."""
         own = penalty - sum(least for a, least in self.least.items() if a != agent)
-        found = self.g.breaking_tour(self.instance.agent(agent), self.own_costs, own, self.found.get(agent, NONE))
+        a = self.instance.agent(agent)
+        if agent in self.must or a.waypoints or a.battery < self.instance.horizon:
+            found = self.g.breaking_tour(a, self.own_costs, own, self.found.get(agent, NONE))
+        else:
+            found = self.floor(agent, self._crossings(own))
         return min(found, self.instance.horizon)
 
     def _capped(self, caps: dict[Name, int]) -> tuple[tuple[Name, int], ...]:
@@ -624,7 +640,7 @@ class _Budget:
         caps = {a: max(c, self.lb[a] + d if self.lb[a] < UNREACHABLE else 0) for a, c in bounds.caps}
         loose = dict(bounds.loose)
         if self.own_min is not None:
-            loose = {a: max(loose.get(a, -1), self.floor(a, self.crossings) + d) for a in self.lb}
+            loose = {a: max(loose.get(a, -1), self.breaking(a, self.lower or 0) + d) for a in self.lb}
         return Bounds(self._capped(caps), self._capped(loose), bounds.crossings)
 
     def required(self, result: SolveResult) -> Bounds:
@@ -634,17 +650,21 @@ class _Budget:
         # each agent in ``must`` pays at least its ``least``; what is left may let ``extra`` others break theirs
         extra = (penalty - sum(self.least.values())) // self.own_min if self.own_min else 0
         floor = {a: self.breaking(a, penalty) if a in self.must else self.lb[a] for a in self.lb}
-        saving = {a: 0 if a in self.must else self.lb[a] - self.floor(a, crossings) for a in self.lb}
+        saving = {a: 0 if a in self.must or not extra else self.lb[a] - self.breaking(a, penalty) for a in self.lb}
         cost = result.found_plan.cost
-        need = {}
+        # per agent, the longest plan it can have while it keeps its own constraints (``keeps``)
+        # and while it breaks them (``breaks``: then one fewer of the others can, if it is not in ``must``)
+        keeps, breaks = {}, {}
         for a in self.lb:
             if self.objective == Objective.MAKESPAN:
-                need[a] = cost.makespan
-            else:
-                others = sorted((saving[b] for b in self.lb if b != a), reverse=True)[:extra]
-                need[a] = cost.sum_of_costs - (sum(floor.values()) - floor[a]) + sum(others)
-        caps = {a: need[a] if a not in self.must else 0 for a in self.lb}
-        loose = {a: need[a] for a in self.lb if a in self.must or extra > 0}
+                keeps[a] = breaks[a] = cost.makespan
+                continue
+            others = sorted((saving[b] for b in self.lb if b != a), reverse=True)
+            rest = cost.sum_of_costs - (sum(floor.values()) - floor[a])
+            keeps[a] = rest + sum(others[:extra])
+            breaks[a] = rest + sum(others[: extra if a in self.must else extra - 1])
+        caps = {a: keeps[a] if a not in self.must else 0 for a in self.lb}
+        loose = {a: breaks[a] for a in self.lb if a in self.must or extra > 0}
         return Bounds(self._capped(caps), self._capped(loose), crossings)
 
     @staticmethod
