@@ -109,13 +109,16 @@ def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozen
         if free_goal or tour < s:  # it can stop, or end its plan, before s
             continue
         window = g.window(agent, instance.horizon, crossings, True, r)
-        at = {v for v, (lo, hi) in window.items() if lo <= s <= hi}
-        before = {v for v, (lo, hi) in window.items() if lo <= s - 1 <= hi}
-        after = {v for v, (lo, hi) in window.items() if lo <= s + 1 <= hi}
-        in_transit = any(y in after for v in before for y, steps in g.forward[v] if steps == 2)
-        if at <= {x} and not in_transit:
+        after = _standing(window, s + 1)
+        in_transit = any(y in after for v in _standing(window, s - 1) for y, steps in g.forward[v] if steps == 2)
+        if _standing(window, s) <= {x} and not in_transit:
             return True
     return False
+
+
+def _standing(window: dict[Name, tuple[int, int]], t: int) -> set[Name]:
+    """The cells of a window an agent may stand on at time t."""
+    return {v for v, (lo, hi) in window.items() if lo <= t <= hi}
 
 
 def choose(instance: Instance) -> Strategy:
