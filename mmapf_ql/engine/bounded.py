@@ -618,11 +618,12 @@ class _Budget:
         breaking tour, far tighter than ``floor`` where a missed goal alone would allow nothing
         at all but the agent still has waypoints to visit (a generated floor's "why does not
         agent 2 charge less than 5 times": every window the horizon, against tour + 4). An agent
-        outside ``must`` with neither waypoints nor a battery to mind gets ``floor``, a looser
-        bound that needs no search over time (on a real floor, seconds per agent)."""
+        outside ``must`` with no waypoints, whose battery lasts its tour, gets ``floor``: no
+        looser at the default weights, and it needs no search over time (the warehouse's with
+        a battery of 120: 1 s per agent)."""
         own = penalty - sum(least for a, least in self.least.items() if a != agent)
         a = self.instance.agent(agent)
-        if agent in self.must or a.waypoints or a.battery < self.instance.horizon:
+        if agent in self.must or a.waypoints or self.lb[agent] > a.battery:
             found = self.g.breaking_tour(a, self.own_costs, own, self.found.get(agent, NONE))
         else:
             found = self.floor(agent, self._crossings(own))
