@@ -168,6 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--time-limit", type=float, default=60.0, help="seconds per program (0: none)")
     parser.add_argument("--case-timeout", type=float, default=1800.0, help="seconds per case")
     parser.add_argument("--exact", action="store_true", help="compare with the unbounded program where it fits")
+    parser.add_argument("--records", help="also write each case's record (its answers) as a JSON line to this file")
     parser.add_argument("--case", nargs=7, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.case:  # in the child: one case, one JSON line
@@ -208,6 +209,8 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"!! {line}", file=sys.stderr)
                 ok &= not differ
     print("\n" + table(records))
+    if args.records:  # to compare two versions' answers (``agree``) after the fact
+        Path(args.records).write_text("".join(json.dumps(r) + "\n" for r in records))
     return 0 if ok else 1
 
 
