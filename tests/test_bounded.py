@@ -146,6 +146,8 @@ def test_what_queries_rule_out():
     assert impossible(instance, instance.agent(1), found[1])  # 7 is its waypoint
     assert impossible(instance, instance.agent(1), Restriction(vertices=frozenset({6})))  # the detour is too long
     assert not impossible(instance, instance.agent(1), Restriction(vertices=frozenset({12})))
+    start = frozenset({instance.agent(1).start})  # every plan starts there, whatever is relaxed
+    assert impossible(instance, instance.agent(1), Restriction(vertices=start), frozenset(Group))
     never, once = (
         restrictions([QueryPart.of(parse_script(f"why does not agent 1 charge less than {n} {t}")[0].statement)])[1]
         for n, t in ((1, "time"), (2, "times"))
@@ -600,3 +602,43 @@ def test_an_agent_that_one_violation_cannot_free_raises_the_fewest_violations():
         if raised == 2:
             break
     assert raised >= 1
+
+
+def test_questions_share_the_warm_program_that_holds_their_plans(monkeypatch):
+    """On a real floor every question's hard program was a grounding of its own (its restrictions
+    pruned its windows a little, or not at all). The warm program whose windows hold its plans
+    answers it now, as a program of its own would; and where the exact search proves its answer,
+    no repair of the current plan is searched (with a time limit it was, first)."""
+    from mmapf_ql.engine.bounded import BoundedSearch
+    from mmapf_ql.formats.movingai import load_movingai
+    from mmapf_ql.formats.plans import load_plan
+    from mmapf_ql.solver import GroundedProgram
+
+    floor = load_movingai(
+        REAL / "random-32-32-10.map", scen=REAL / "random-32-32-10-random-1.scen", agents=10, horizon=60
+    )
+    plan = load_plan(REAL / "plans" / "lacam-random-32-32-10-random-1-N10.txt", floor)
+    by_type = defaultdict(list)
+    for q in query_instances(plan):
+        by_type[q.type].append(q)
+    questions = [q for t in ("QW2", "QP2", "QP3", "QP4", "QP5") for q in by_type[t][:2]]
+    grounded = []
+    ground = GroundedProgram.__init__
+
+    def counted(self, instance, key, threads=1):
+        grounded.append(key)
+        ground(self, instance, key, threads)
+
+    monkeypatch.setattr(GroundedProgram, "__init__", counted)
+    engine = Session(floor, plan, SessionOptions(keep=False, time_limit=60))
+    engine.solve(frozenset(), [])
+    grounded.clear()
+    answers = [engine.explain(q) for q in questions]
+    assert all(a.optimal for a in answers)
+    hard = [k for k in grounded if not k.relaxed]
+    assert not any(k.fixed is not None for k in hard)  # no repair
+    assert len(hard) <= 2, hard  # each grounded its own before (the questions: 10)
+    monkeypatch.setattr(BoundedSearch, "_holding", lambda self, key, parts: (key, parts))
+    alone = Session(floor, plan, SessionOptions(keep=False, time_limit=60))
+    for q, got in zip(questions, answers, strict=True):
+        assert summary(engine, got) == summary(alone, alone.explain(q)), q

@@ -91,7 +91,11 @@ def restrictions(parts: list[QueryPart]) -> dict[Name, Restriction]:
 def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozenset[Group] = frozenset()) -> bool:
     """The agent cannot keep its query parts at all, even alone, as the relaxation allows: no
     tour within the horizon (charging where it may), or it cannot be anywhere but x at a time s
-    it must not be at x (nor in the middle of a slow edge then)."""
+    it must not be at x (nor in the middle of a slow edge then). Every plan starts on the start:
+    "never visits its start" is never kept, whatever is relaxed (on a real floor the program that
+    relaxes everything did not fit the memory budget, and that answer was not proven)."""
+    if agent.start in r.vertices:
+        return True
     g = geometry(instance)
     crossings = None if Group.OBSTACLE in relaxed else 0
     free_goal = Group.GOAL in relaxed
@@ -138,6 +142,7 @@ class Searched(Protocol):
     options: SessionOptions
     pool: ProgramPool
     progress: Progress | None
+    strategy: Strategy  # what ``choose`` chose for the instance
 
 
 class BoundedSearch:
@@ -194,6 +199,9 @@ class BoundedSearch:
         conflicts: int | None = None,
     ) -> SolveResult:
         instance = instance or self.instance
+        shared = key.bounds is not None and key.fixed is None and instance is self.instance
+        if shared and self.session.strategy == Strategy.BOUNDED:
+            key, parts = self._holding(key, parts)
         size = grounding_size(instance, key)
         if size > triples_within(self.session.options.memory_mb):
             raise TooLarge()
@@ -232,21 +240,22 @@ class BoundedSearch:
     ) -> SolveResult:
         """The optimum of a hard program. When the exact search stops (time limit, memory
         budget), the answer is the better of its best plan and a repair of ``near`` (the current
-        plan) that moves only the agents the query parts name: a plan, not proven optimal."""
+        plan) that moves only the agents the query parts name: a plan, not proven optimal.
+        With a time limit the exact search leaves the repair a quarter of it. The repair comes
+        second, only where it is needed: first, it took half of a wait question's time on the
+        warehouse with 20 agents, whose exact searches prove in a fraction of a second."""
         spent = _Spent()
         limit = self.session.options.time_limit
-        early = near is not None and limit is not None and exact  # with a time limit, have an answer first
-        repaired = None
-        if near is not None and limit is not None and exact:
-            repaired = self._repair(parts, near, _deadline(limit / 4), spent)
         if exact or near is None:
-            result = self._exact(parts, deadline, near, floor, spent)
+            own = deadline
+            if near is not None and deadline is not None and limit is not None:
+                own = deadline - limit / 4  # the repair's quarter
+            result = self._exact(parts, own, near, floor, spent)
         else:
             result = self._stopped(parts, spent, floor)
         if result.proven or near is None:
             return result
-        if not early:
-            repaired = self._repair(parts, near, deadline if not exact else None, spent)
+        repaired = self._repair(parts, near, deadline, spent)
         found = [r for r in (result, repaired) if r is not None and r.found]
         if not found:
             return result
@@ -315,6 +324,54 @@ class BoundedSearch:
                 if alone:
                     return self._proved(parts, spent.final(SolveResult(Status.UNSATISFIABLE)), alone)
             d = _widen(d)
+
+    @property
+    def _unrestricted(self) -> dict[ProgramKey, None]:
+        """The bounded programs without restrictions this instance's sessions ran, in order."""
+        return self.session.pool.memo(self.instance, "unrestricted")
+
+    def _holding(self, key: ProgramKey, parts) -> tuple[ProgramKey, list[QueryPart]]:
+        """The bounded program to run for ``key``, and its parts: one that no query's
+        restrictions pruned (they prune only what the query parts rule out), so that the next
+        question can run it too, whose bounds are ``key``'s or, for a hard program, hold them
+        (``limits`` then cut it down): most questions' bounds are Π's, since a question that
+        lengthens its agent's tour leaves the others less room, not more. Warm first, then the
+        smallest, never far larger than ``key``'s own; an evicted one is grounded again. On the
+        warehouse with 20 agents a question's own program took 0.9 s to ground and 0.4 s to
+        solve. A relaxed program's bounds also say who may break what, so they must be the same;
+        where none is grounded its restrictions stay, since they prune large windows (100,000
+        triples on random-32-32-10 with 20 agents). Only on floors whose horizon program is too
+        large (``choose``): on small ones a grounding costs little, and the restrictions' pruning
+        is worth more to the search (on the M2-sized family shared programs made the p90 go
+        from 5.8 s to 6.6 s, "why does not agent 4 have a plan shorter than 18" 1.5 s to 9.9 s)."""
+        wanted = key.bounds
+        assert wanted is not None
+        plain = replace(key, restrictions=())
+        room = triples_within(self.session.options.memory_mb)
+
+        def holds(other: ProgramKey) -> bool:
+            bounds = other.bounds
+            if bounds is None or replace(other, bounds=None) != replace(plain, bounds=None):
+                return False
+            if bounds == wanted:
+                return True
+            if key.relaxed or wanted.loose or bounds.loose:
+                return False
+            wider = all(bounds.cap(a) >= c for a, c in wanted.caps) and (
+                bounds.soc is None or (wanted.soc is not None and bounds.soc >= wanted.soc)
+            )
+            return wider and grounding_size(self.instance, other) <= min(room, 2 * grounding_size(self.instance, plain))
+
+        warm = {p.key for p in self.session.pool.programs(self.instance)}
+        found = [k for k in list(self._unrestricted) if holds(k)]  # a copy: other sessions add to it
+        if found:
+            chosen = min(found, key=lambda k: (k not in warm, grounding_size(self.instance, k)))
+        elif key.relaxed and key != plain:
+            return key, parts
+        else:
+            chosen = plain
+        self._unrestricted[chosen] = None
+        return chosen, [*parts, *limits(wanted, self.instance.horizon, chosen.bounds)]
 
     def _repair(self, parts, plan: Plan, deadline: float | None, spent: _Spent) -> SolveResult | None:
         """A good plan that changes only a few agents of ``plan``: first those the query parts
@@ -517,13 +574,18 @@ class BoundedSearch:
         return None
 
 
-def limits(bounds: Bounds | None, horizon: int) -> list[QueryPart]:
-    """Bounds as solve-time constraints of a program with the horizon's windows (the encoding's
-    ``limit`` parts): the same plans, and one warm grounding for every question."""
+def limits(bounds: Bounds | None, horizon: int, window: Bounds | None = None) -> list[QueryPart]:
+    """Bounds as solve-time constraints of a program with the horizon's windows, or with the
+    wider ``window`` (the encoding's ``limit`` parts): the same plans, and one warm grounding for
+    every question. Only what the windows do not bound already."""
     if bounds is None:
         return []
-    out = [QueryPart("limit", (a, bounds.cap(a))) for a, _ in bounds.caps if bounds.cap(a) < horizon]
-    return out + ([QueryPart("limit_soc", (bounds.soc,))] if bounds.soc is not None else [])
+    room = {a: min(horizon, window.cap(a)) if window is not None else horizon for a, _ in bounds.caps}
+    out = [QueryPart("limit", (a, bounds.cap(a))) for a, _ in bounds.caps if bounds.cap(a) < room[a]]
+    wider = window.soc if window is not None else None
+    if bounds.soc is not None and (wider is None or bounds.soc < wider):
+        out.append(QueryPart("limit_soc", (bounds.soc,)))
+    return out
 
 
 class _Budget:
