@@ -92,9 +92,10 @@ def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozen
     """The agent cannot keep its query parts at all, even alone, as the relaxation allows: no
     tour within the horizon (charging where it may), or it cannot be anywhere but x at a time s
     it must not be at x (nor in the middle of a slow edge then). Every plan starts on the start:
-    "never visits its start" is never kept, whatever is relaxed (on a real floor the program that
-    relaxes everything did not fit the memory budget, and that answer was not proven)."""
-    if agent.start in r.vertices:
+    "never visits its start" and "not at its start at 0" are never kept, whatever is relaxed (on a
+    real floor the program that relaxes everything did not fit the memory budget, and that
+    answer was not proven)."""
+    if agent.start in r.vertices or (0, agent.start) in r.absent:
         return True
     g = geometry(instance)
     crossings = None if Group.OBSTACLE in relaxed else 0
@@ -108,8 +109,6 @@ def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozen
     if tour > instance.horizon:
         return True
     for s, x in r.absent:
-        if s == 0 and x == agent.start:
-            return True
         if free_goal or tour < s:  # it can stop, or end its plan, before s
             continue
         window = g.window(agent, instance.horizon, crossings, True, r)
