@@ -642,3 +642,23 @@ def test_questions_share_the_warm_program_that_holds_their_plans(monkeypatch):
     alone = Session(floor, plan, SessionOptions(keep=False, time_limit=60))
     for q, got in zip(questions, answers, strict=True):
         assert summary(engine, got) == summary(alone, alone.explain(q)), q
+
+
+def test_the_programs_questions_share_are_remembered_as_the_pool_holds_programs():
+    """A daemon answers thousands of questions about one floor: the sets of bounds its sessions
+    ran are remembered only as far as the pool holds programs, the most recent kept, and a
+    question finds the same answer whether or not an older one was forgotten."""
+    from mmapf_ql.solver import ProgramPool
+
+    instance = load_instance(example("scenario1.toml"))
+    plan = Session(instance).current_plan()
+    questions = list(query_instances(plan))
+    remembered, answers = {}, {}
+    for capacity in (2, 24):
+        pool = ProgramPool(capacity=capacity)
+        engine = Session(instance, plan, SessionOptions(keep=False, strategy="bounded"), pool=pool)
+        answers[capacity] = [summary(engine, engine.explain(q)) for q in questions]
+        remembered[capacity] = list(pool.memo(instance, "unrestricted"))
+    assert len(remembered[24]) > 2  # the questions ran more sets of bounds than the small pool holds
+    assert remembered[2] == remembered[24][-2:]
+    assert answers[2] == answers[24]

@@ -141,7 +141,11 @@ class Searched(Protocol):
     options: SessionOptions
     pool: ProgramPool
     progress: Progress | None
-    strategy: Strategy  # what ``choose`` chose for the instance
+
+    @property
+    def strategy(self) -> Strategy:
+        """In effect: the option's, or under auto what ``choose`` chose."""
+        ...
 
 
 class BoundedSearch:
@@ -326,8 +330,17 @@ class BoundedSearch:
 
     @property
     def _unrestricted(self) -> dict[ProgramKey, None]:
-        """The bounded programs without restrictions this instance's sessions ran, in order."""
+        """The bounded programs without restrictions this instance's sessions ran, the most
+        recent last: as many as the pool holds programs, so that a daemon's thousandth question
+        does not scan every set of bounds its predecessors asked for."""
         return self.session.pool.memo(self.instance, "unrestricted")
+
+    def _ran(self, key: ProgramKey) -> None:
+        memo = self._unrestricted
+        memo.pop(key, None)
+        memo[key] = None
+        while len(memo) > self.session.pool.capacity:
+            memo.pop(next(iter(memo), key), None)
 
     def _holding(self, key: ProgramKey, parts) -> tuple[ProgramKey, list[QueryPart]]:
         """The bounded program to run for ``key``, and its parts: one that no query's
@@ -339,10 +352,12 @@ class BoundedSearch:
         warehouse with 20 agents a question's own program took 0.9 s to ground and 0.4 s to
         solve. A relaxed program's bounds also say who may break what, so they must be the same;
         where none is grounded its restrictions stay, since they prune large windows (100,000
-        triples on random-32-32-10 with 20 agents). Only on floors whose horizon program is too
-        large (``choose``): on small ones a grounding costs little, and the restrictions' pruning
-        is worth more to the search (on the M2-sized family shared programs made the p90 go
-        from 5.8 s to 6.6 s, "why does not agent 4 have a plan shorter than 18" 1.5 s to 9.9 s)."""
+        triples on random-32-32-10 with 20 agents). Only where bounded programs are the strategy
+        in effect (``choose``'s on large floors, or ``set strategy bounded``), not for the small
+        floors' stubborn relaxed programs under auto: there a grounding costs little, and the
+        restrictions' pruning is worth more to the search (on the M2-sized family shared
+        programs made the p90 go from 5.8 s to 6.6 s, "why does not agent 4 have a plan shorter
+        than 18" 1.5 s to 9.9 s)."""
         wanted = key.bounds
         assert wanted is not None
         plain = replace(key, restrictions=())
@@ -369,7 +384,7 @@ class BoundedSearch:
             return key, parts
         else:
             chosen = plain
-        self._unrestricted[chosen] = None
+        self._ran(chosen)
         return chosen, [*parts, *limits(wanted, self.instance.horizon, chosen.bounds)]
 
     def _repair(self, parts, plan: Plan, deadline: float | None, spent: _Spent) -> SolveResult | None:

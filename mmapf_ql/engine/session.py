@@ -54,7 +54,7 @@ class Session:
         self._optimum: dict[tuple, SolveResult] = self.pool.memo(instance, "optima")
         self._cancelled = False
         self.bounded = BoundedSearch(self)
-        self.strategy = choose(instance)  # the horizon program, or bounded programs (large floors)
+        self.chosen = choose(instance)  # the horizon program, or bounded programs (large floors)
         self.steps: list[Step] = []
         self.last_alternative: tuple[Query, Plan] | None = None
         self.given_plan: Plan | None = None
@@ -65,6 +65,11 @@ class Session:
             self.use_plan(plan)
 
     # ---- state ---------------------------------------------------------------------------
+    @property
+    def strategy(self) -> Strategy:
+        """The programs in effect: the option's (``set strategy``), or under auto ``choose``'s."""
+        return self.options.strategy if self.options.strategy != Strategy.AUTO else self.chosen
+
     @property
     def kept(self) -> tuple[Query, ...]:
         return tuple(step.query for step in self.steps)
@@ -234,7 +239,7 @@ class Session:
         start from; ``prove``: only a proven optimum is of use (no anytime plan within the limit)."""
         if self._cancelled:
             raise Cancelled()
-        strategy = self.options.strategy if self.options.strategy != Strategy.AUTO else self.strategy
+        strategy = self.strategy
         # auto, small floor: a relaxed program gets a fixed effort in the horizon program; one that
         # does not prove within it goes to the bounded search, which proves it in seconds (at once
         # where the agents that must break their own constraints are known to settle it)
