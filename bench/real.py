@@ -45,6 +45,7 @@ def cases(maps: list[str] | None, agents: list[int] | None) -> list[tuple[str, i
 def run_case(name: str, n: int, rule: str, sample: int, seed: int, limit: float | None, strategy: str) -> dict:
     """One case in this process: the numbers as a JSON-able record."""
     from mmapf_ql.engine import Session, SessionOptions
+    from mmapf_ql.errors import InputError
     from mmapf_ql.formats.movingai import load_movingai
     from mmapf_ql.formats.plans import load_plan
     from mmapf_ql.query import print_query
@@ -74,12 +75,16 @@ def run_case(name: str, n: int, rule: str, sample: int, seed: int, limit: float 
     answers = []
     for q in questions:
         started = time.perf_counter()
-        answer = session.explain(q)
+        asked = {"query": print_query(q), "type": q.type}
+        try:
+            answer = session.explain(q)
+        except InputError as refused:  # the unbounded reference: a program over its memory limit
+            answers.append({**asked, "seconds": 0.0, "outcome": "refused", "optimal": False, "key": str(refused)})
+            continue
         alt = answer.alternative
         answers.append(
             {
-                "query": print_query(q),
-                "type": q.type,
+                **asked,
                 "seconds": time.perf_counter() - started,
                 "outcome": answer.outcome,
                 "optimal": answer.optimal,
@@ -198,10 +203,12 @@ def main(argv: list[str] | None = None) -> int:
                 compared = sum(
                     a["optimal"] and b["optimal"] for a, b in zip(record["answers"], reference["answers"], strict=False)
                 )
+                ran = [b["seconds"] for b in reference["answers"] if b["outcome"] != "refused"]
+                refused = len(reference["answers"]) - len(ran)
                 print(
                     f"   exactness {name} N{n} {rule}: {compared} questions proven by both, "
-                    f"{len(differ)} differ; unbounded median "
-                    f"{statistics.median(a['seconds'] for a in reference['answers']):.2f} s, "
+                    f"{len(differ)} differ, {refused} too large for the unbounded program; unbounded median "
+                    f"{statistics.median(ran or [0.0]):.2f} s, "
                     f"peak {reference['rss_mb']} MB",
                     flush=True,
                 )
