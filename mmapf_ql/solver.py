@@ -31,6 +31,12 @@ encodings produce none, so any one is news."""
 CLOSENESS_CONFLICTS = 5_000
 """The effort the closeness preference gets once the objective is proven (under a second on a
 real floor; the paper's floors finish long before)."""
+CLOSENESS_TRIPLES = 20_000
+"""Programs larger than this give the closeness preference a tenth of that effort. With 50 agents
+on random-32-32-10 under stay (26,589 triples) a conflict there took 4 ms: a wait question took
+44 s against 4 s with a tenth, and the median question 12.9 s against 4.1 s. (The warehouse with
+50 agents under leave loses by it: its first search would have proven the closest plan at once,
+median 2.0 s against 3.9 s.)"""
 
 FLOOR_CONFLICTS = 500
 """The effort a guided search for a plan at a proven floor gets (``at_floor``): where the floor is
@@ -274,7 +280,7 @@ class GroundedProgram:
         result = None
         if near is not None and not decide:  # small programs prove the closest plan at once
             self._near(near)
-            result = self._search(assumptions, ties, time_limit, progress, decide, conflicts=CLOSENESS_CONFLICTS)
+            result = self._search(assumptions, ties, time_limit, progress, decide, conflicts=self._closeness())
             result = result if result.optimal or result.status == Status.UNSATISFIABLE else None  # both proven
         if result is None and along is not None:
             result = along()
@@ -304,11 +310,14 @@ class GroundedProgram:
         # a plan through no new cell is as close as there is: without this floor, branch-and-bound
         # would go on to prove that no plan beats the optimum's levels above (0.5 s a question)
         nothing_new = (*optimum.cost[:-1], 0)
-        closer = self._search(assumptions, 1, None, progress, False, bound, CLOSENESS_CONFLICTS, nothing_new)
+        closer = self._search(assumptions, 1, None, progress, False, bound, self._closeness(), nothing_new)
         self._near(None)
         if not closer.found:
             return optimum
         return replace(closer, status=Status.OPTIMAL, models=optimum.models + closer.models)
+
+    def _closeness(self) -> int:
+        return CLOSENESS_CONFLICTS if self.triples <= CLOSENESS_TRIPLES else max(1, CLOSENESS_CONFLICTS // 10)
 
     def _near(self, near: Plan | None) -> None:
         visited = {(p.agent, x) for p in near for x in p.path if x != INTRANSIT} if near is not None else set()
@@ -347,7 +356,8 @@ class GroundedProgram:
             if best.symbols and list(model.cost) >= best.cost:  # a later phase's first plans
                 return True
             best.symbols, best.cost = model.symbols(shown=True), list(model.cost)
-            if floor is not None and best.cost <= list(floor):
+            # the levels the floor leaves out are at least 0 (no weight is negative)
+            if floor is not None and best.cost <= (list(floor) + [0] * len(best.cost))[: len(best.cost)]:
                 best.floored = True
                 return False
             if progress:

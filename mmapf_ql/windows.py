@@ -15,10 +15,12 @@ cells, tens of agents) every program of a session asks for them again.
 from __future__ import annotations
 
 import bisect
+import copy
 import itertools
+import threading
+from collections import OrderedDict
 from collections.abc import Iterable
-from dataclasses import dataclass
-from functools import lru_cache
+from dataclasses import dataclass, replace
 
 from mmapf_ql.model import Agent, Instance, Name
 from mmapf_ql.vocabulary import Group
@@ -417,9 +419,38 @@ def _dial(source: Name, adjacency: dict[Name, list[tuple[Name, int]]], walls, cu
     return dist
 
 
-@lru_cache(maxsize=16)
+GEOMETRIES = 16
+"""Instances whose geometry is kept (the least recently used dropped)."""
+_geometries: OrderedDict[Instance, Geometry] = OrderedDict()
+_lock = threading.Lock()
+
+
 def geometry(instance: Instance) -> Geometry:
-    return Geometry(instance)
+    with _lock:
+        found = _geometries.get(instance)
+    return _keep(instance, found or Geometry(instance))
+
+
+def _keep(instance: Instance, g: Geometry) -> Geometry:
+    with _lock:
+        _geometries[instance] = g
+        _geometries.move_to_end(instance)
+        while len(_geometries) > GEOMETRIES:
+            _geometries.popitem(last=False)
+    return g
+
+
+def among(instance: Instance, agents: tuple[Agent, ...]) -> Instance:
+    """The instance with only these agents. Its distances are the whole floor's, so it shares
+    them (the warehouse floor's would take 80 ms to compute again, per pair of agents)."""
+    sub = replace(instance, agents=agents)
+    shared = copy.copy(geometry(instance))  # the same caches: they depend on the graph, not on who is on it
+    shared.instance = sub
+    with _lock:
+        known = sub in _geometries
+    if not known:
+        _keep(sub, shared)
+    return sub
 
 
 def tour_lengths(instance: Instance, relaxed: frozenset[Group], waypoints: bool = True) -> dict[Name, int]:

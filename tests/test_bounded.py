@@ -662,3 +662,93 @@ def test_the_programs_questions_share_are_remembered_as_the_pool_holds_programs(
     assert len(remembered[24]) > 2  # the questions ran more sets of bounds than the small pool holds
     assert remembered[2] == remembered[24][-2:]
     assert answers[2] == answers[24]
+
+
+@settings(
+    max_examples=int(os.environ.get("BOUNDED_EXAMPLES", 40)),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    spec=small_floors.filter(lambda s: s.agents > 2) | st.builds(FamilySpec, rows=st.just(3), cols=st.integers(4, 6)),
+    seed=st.integers(0, 10_000),
+    rule=st.sampled_from(["leave", "stay"]),
+    pick=st.integers(0, 10_000),
+)
+def test_what_pairs_of_agents_lose_keeps_the_optimum(spec, seed, rule, pick):
+    """With every bound stubborn at once, each bounded hard program starts from what disjoint
+    pairs of agents lose alone and caps each agent by the others' losses: the same optima and
+    answers as the horizon program."""
+    from unittest import mock
+
+    from mmapf_ql.engine import bounded as bounded_module
+
+    try:
+        instance = generate(spec, seed).with_at_goal(rule)
+    except ValueError:
+        assume(False)
+    horizon = Session(instance, options=SessionOptions(keep=False, strategy="horizon"))
+    optimum = horizon.solve(frozenset(), [])
+    assume(optimum.found)
+    plan = optimum.plan
+    query = list(query_instances(plan))[pick % len(list(query_instances(plan)))]
+    with mock.patch.object(bounded_module, "PAIRS_AFTER", 1):
+        engine = Session(instance, options=SessionOptions(keep=False, strategy="bounded"))
+        got = engine.solve(frozenset(), [])
+        assert got.status == optimum.status
+        assert got.plan.cost.key("soc") == plan.cost.key("soc")
+        engine.use_plan(plan)
+        answer = summary(engine, engine.explain(query))
+    horizon.use_plan(plan)
+    assert answer == summary(horizon, horizon.explain(query)), query
+
+
+def test_pairs_that_lose_steps_raise_the_lower_bound():
+    """A generated 3 x 5 floor whose agents 2 and 4 lose two steps between them alone: the sum of
+    costs is at least the tours' sum and those two, and the optimum the bounded search proves
+    from there is the horizon program's."""
+    from unittest import mock
+
+    from mmapf_ql.engine import bounded as bounded_module
+    from mmapf_ql.engine.pairs import losses
+
+    spec = FamilySpec(rows=3, cols=5, agents=4, obstacles=1, stations=0, slow_edges=1, waypoints=0, battery=20, slack=3)
+    instance = generate(spec, 10)
+    engine = Session(instance, options=SessionOptions(keep=False, strategy="bounded"))
+    tours = engine.bounded.tours([])
+    lost = losses(instance, engine.options.key(frozenset()), tours, [], {}, lambda: False)
+    assert lost.pairs == ((2, 4, 2),)
+    assert (lost.others(1), lost.others(2)) == (2, 0)
+    optimum = Session(instance, options=SessionOptions(keep=False, strategy="horizon")).solve(frozenset(), [])
+    assert optimum.plan.cost.sum_of_costs >= sum(tours.values()) + lost.total
+    with mock.patch.object(bounded_module, "PAIRS_AFTER", 1):
+        got = engine.solve(frozenset(), [])
+    assert got.optimal and got.plan.cost.key("soc") == optimum.plan.cost.key("soc")
+    assert engine.pool.memo(instance, "losses")  # the pairs were asked
+
+
+def test_a_pair_of_agents_shares_the_floors_distances():
+    """The pairs' programs are many and small: their instances reuse the floor's distances
+    instead of searching the floor again for each pair."""
+    from mmapf_ql.windows import among
+
+    instance = load_instance(example("m2.toml"))
+    floor = geometry(instance)
+    floor.distances(instance.agents[0].start)
+    pair = among(instance, instance.agents[:2])
+    assert pair.agents == instance.agents[:2]
+    shared = geometry(pair)
+    assert shared.instance is pair and shared._distances is floor._distances
+    assert geometry(among(instance, instance.agents[:2])) is shared
+
+
+def test_closeness_gets_a_tenth_of_its_effort_in_large_programs(monkeypatch):
+    """Closeness is a courtesy among equally good plans; in a large program its conflicts are
+    slow (4 ms each with 50 agents on random-32-32-10), so there it gets a tenth."""
+    from mmapf_ql import solver
+    from mmapf_ql.solver import GroundedProgram
+
+    program = GroundedProgram(load_instance(example("m2.toml")), ProgramKey())
+    assert program._closeness() == solver.CLOSENESS_CONFLICTS
+    monkeypatch.setattr(solver, "CLOSENESS_TRIPLES", program.triples - 1)
+    assert program._closeness() == solver.CLOSENESS_CONFLICTS // 10

@@ -14,7 +14,11 @@ from below. The program with the sum bound LB + D
 (each agent capped at its tour + D) holds every plan that costs at most LB + D, so if it has a
 plan, its optimum is the optimum, ties and the lower levels (charges, closeness) included. D
 grows until there is one. It starts at the optimum of the program without the question's
-constraint, a lower bound known once per session. Makespan: the same with one cap for all.
+constraint, a lower bound known once per session. A plan that costs the proven lower bound is
+optimal without a proof inside the program. On a real floor, a bound the solver does not decide
+within a first effort (or one past the memory budget) asks what disjoint pairs of agents lose
+alone (pairs.py): the lower bound rises by their sum, and each agent's cap falls by what the other
+pairs lose. Makespan: the same with one cap for all.
 
 Relaxed programs (Π_w). The violations come first, then the cost. The penalty is at least the
 smallest weight once Π_h is proven to have no plan, and at least what each agent that cannot keep
@@ -42,6 +46,7 @@ from typing import Protocol
 
 from mmapf_ql.constraints import GROUP, GROUPS, broken_alone, broken_by
 from mmapf_ql.engine.options import SessionOptions
+from mmapf_ql.engine.pairs import Losses, losses
 from mmapf_ql.model import Agent, Instance, Name, Plan
 from mmapf_ql.program import Bounds, ProgramKey, grounding_size, triples_within, window_size, windows
 from mmapf_ql.query.types import BY_TEMPLATE
@@ -66,6 +71,9 @@ violation cannot break are held (``_Budget.breakable``): finding which costs 0.2
 (at 2,000 M3's do not), and holding them turns a generated floor's 60 s unproven into 1.3 s."""
 LEAST_TRIES = 8
 """How many budgets, from the cheapest violation up, ``_Budget._least`` tries for an agent."""
+PAIRS_AFTER = 20_000
+"""The effort a real floor's bound gets before the pairs of agents are asked what they lose
+(``pairs.losses``): random-32-32-10 with 50 agents did not decide its second bound in 120 s."""
 ALONE_TRIPLES = 60_000
 """The largest one-agent program asked whether an agent alone can keep its query parts."""
 
@@ -200,6 +208,7 @@ class BoundedSearch:
         decide: bool = False,
         instance: Instance | None = None,
         conflicts: int | None = None,
+        floor: tuple[int, ...] | None = None,
     ) -> SolveResult:
         instance = instance or self.instance
         shared = key.bounds is not None and key.fixed is None and instance is self.instance
@@ -222,6 +231,7 @@ class BoundedSearch:
             prove=True,
             owner=self.session,
             conflicts=conflicts,
+            floor=floor,
         )
 
     def tours(self, parts) -> dict[Name, int]:
@@ -302,20 +312,32 @@ class BoundedSearch:
         d = max(0, floor - base)
         known = base + d  # nothing costs less: a proven lower bound
         tries = 0
+        # on a real floor, once a bound is stubborn: what pairs of agents lose (pairs.py), asked once;
+        # at once where they were asked on this floor before (most pairs' losses are known then)
+        lost, ask = Losses(), not makespan and len(lb) > 2 and self.session.strategy == Strategy.BOUNDED
+        if ask and self.session.pool.memo(self.instance, "losses"):
+            ask, lost = False, self._losses(parts, lb, deadline)
+            d, known = max(d, lost.total), max(known, base + lost.total)
         while True:
             if _passed(deadline):
                 return spent.final(SolveResult(Status.UNKNOWN, bound=known))
-            caps = {a: min(horizon, (longest if makespan else lb[a]) + d) for a in lb}
+            caps = {a: min(horizon, (longest if makespan else lb[a]) + d - lost.others(a)) for a in lb}
             full = all(c == horizon for c in caps.values())
             soc = None if makespan or full else total + d
+            key = self._key(frozenset(), parts, Bounds(tuple(caps.items()), soc=soc))
+            effort = PAIRS_AFTER if ask and not full else None
             try:
-                result = spent.add(
-                    self._run(
-                        self._key(frozenset(), parts, Bounds(tuple(caps.items()), soc=soc)), parts, deadline, near=near
-                    )
-                )
+                # a plan that costs the proven lower bound is optimal: no proof inside the program
+                found = spent.add(self._run(key, parts, deadline, near=near, conflicts=effort, floor=(known,)))
             except TooLarge:
+                found = None
+            if ask and (found is None or not found.proven) and not _passed(deadline):  # stubborn, or too large
+                ask, lost = False, self._losses(parts, lb, deadline)
+                d, known = max(d, lost.total), max(known, base + lost.total)
+                continue  # with no losses, the same program again, without the cap
+            if found is None:
                 return spent.final(SolveResult(Status.UNKNOWN, stopped=Stop.MEMORY, bound=known))
+            result = found
             if result.optimal:
                 result = replace(result, bound=result.found_plan.cost.key(self.session.options.objective)[0])
             if result.status != Status.UNSATISFIABLE or full:
@@ -327,6 +349,11 @@ class BoundedSearch:
                 if alone:
                     return self._proved(parts, spent.final(SolveResult(Status.UNSATISFIABLE)), alone)
             d = _widen(d)
+
+    def _losses(self, parts, tours: dict[Name, int], deadline: float | None) -> Losses:
+        """What disjoint pairs of agents lose, alone on the floor (remembered per instance)."""
+        known = self.session.pool.memo(self.instance, "losses")
+        return losses(self.instance, self._key(frozenset(), parts), tours, parts, known, lambda: _passed(deadline))
 
     @property
     def _unrestricted(self) -> dict[ProgramKey, None]:
