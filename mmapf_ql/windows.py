@@ -444,11 +444,11 @@ def among(instance: Instance, agents: tuple[Agent, ...]) -> Instance:
     """The instance with only these agents. Its distances are the whole floor's, so it shares
     them (the warehouse floor's would take 80 ms to compute again, per pair of agents)."""
     sub = replace(instance, agents=agents)
-    shared = copy.copy(geometry(instance))  # the same caches: they depend on the graph, not on who is on it
-    shared.instance = sub
     with _lock:
         known = sub in _geometries
     if not known:
+        shared = copy.copy(geometry(instance))  # the same caches: they depend on the graph, not on who is on it
+        shared.instance = sub
         _keep(sub, shared)
     return sub
 

@@ -315,10 +315,11 @@ class BoundedSearch:
         # on a real floor, once a bound is stubborn: what pairs of agents lose (pairs.py), asked once;
         # at once where they were asked on this floor before (most pairs' losses are known then)
         lost, ask = Losses(), not makespan and len(lb) > 2 and self.session.strategy == Strategy.BOUNDED
-        if ask and self.session.pool.memo(self.instance, "losses"):
-            ask, lost = False, self._losses(parts, lb, deadline)
-            d, known = max(d, lost.total), max(known, base + lost.total)
+        stubborn = ask and bool(self.session.pool.memo(self.instance, "losses"))
         while True:
+            if stubborn:
+                ask, stubborn, lost = False, False, self._losses(parts, lb, deadline)
+                d, known = max(d, lost.total), max(known, base + lost.total)
             if _passed(deadline):
                 return spent.final(SolveResult(Status.UNKNOWN, bound=known))
             caps = {a: min(horizon, (longest if makespan else lb[a]) + d - lost.others(a)) for a in lb}
@@ -332,8 +333,7 @@ class BoundedSearch:
             except TooLarge:
                 found = None
             if ask and (found is None or not found.proven) and not _passed(deadline):  # stubborn, or too large
-                ask, lost = False, self._losses(parts, lb, deadline)
-                d, known = max(d, lost.total), max(known, base + lost.total)
+                stubborn = True
                 continue  # with no losses, the same program again, without the cap
             if found is None:
                 return spent.final(SolveResult(Status.UNKNOWN, stopped=Stop.MEMORY, bound=known))

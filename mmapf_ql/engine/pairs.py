@@ -15,7 +15,7 @@ import itertools
 from dataclasses import dataclass, replace
 
 from mmapf_ql.check import check_plan
-from mmapf_ql.model import Agent, AgentPlan, Instance, Name, Plan
+from mmapf_ql.model import STAY, Agent, AgentPlan, Instance, Name, Plan
 from mmapf_ql.program import Bounds, ProgramKey, windows
 from mmapf_ql.solver import GroundedProgram, QueryPart
 from mmapf_ql.vocabulary import Status
@@ -82,7 +82,7 @@ def _meeting(instance: Instance, spans: dict[Name, list[tuple[Name, int, int]]],
     slow edge), or, where arrived agents stay, one's goal after it arrives."""
     cells = {a: {v: (lo, hi) for v, lo, hi in s} for a, s in spans.items()}
     goals = {a.id: a.goal for a in instance.agents}
-    stay = instance.at_goal == "stay"
+    stay = instance.at_goal == STAY
     for a, b in itertools.combinations(sorted(spans, key=str), 2):
         small, large = sorted((cells[a], cells[b]), key=len)
         meet = any(v in large and max(lo, large[v][0]) <= min(hi, large[v][1]) + 1 for v, (lo, hi) in small.items())
@@ -112,11 +112,10 @@ def _shortest(
     instance: Instance, base: ProgramKey, tours: dict[Name, int], parts: list[QueryPart], a: Name, known: dict
 ) -> AgentPlan | None:
     """One shortest plan of the agent alone (with its query parts); None if none within its effort."""
-    memo = ("alone", a, _own(parts, (a,)))
+    own = _own(parts, (a,))
+    memo = ("alone", a, own)
     if memo not in known:
-        result = _program(instance, base, tours, (a,), 0).solve(
-            _own(parts, (a,)), decide=True, conflicts=PAIR_CONFLICTS
-        )
+        result = _program(instance, base, tours, (a,), 0).solve(own, decide=True, conflicts=PAIR_CONFLICTS)
         known[memo] = result.plan.of(a) if result.found else None
     return known[memo]
 
