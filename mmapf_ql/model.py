@@ -99,20 +99,18 @@ class Instance:
     def _hash(self) -> int:
         """Instances key every grounding and memo; a real floor has tens of thousands of edges,
         so the hash is computed once."""
-        return hash(
-            (
-                self.vertices,
-                self.edges,
-                self.obstacles,
-                self.charging,
-                self.agents,
-                self.horizon,
-                self.max_battery,
-                self.grid,
-                self.name,
-                self.at_goal,
-            )
-        )
+        return hash((self._floor_hash, self.agents, self.horizon, self.at_goal))
+
+    @cached_property
+    def _floor_hash(self) -> int:
+        return hash((self.vertices, self.edges, self.obstacles, self.charging, self.max_battery, self.grid, self.name))
+
+    def with_agents(self, agents: tuple[Agent, ...]) -> Instance:
+        """The same floor with only these agents. It keeps the floor's hash: the warehouse's
+        edges take 40 ms to hash, once per pair of agents asked (engine/pairs.py)."""
+        sub = replace(self, agents=agents)
+        sub.__dict__["_floor_hash"] = self._floor_hash
+        return sub
 
     @cached_property
     def edge_modes(self) -> dict[tuple[Name, Name], str]:

@@ -20,7 +20,7 @@ import itertools
 import threading
 from collections import OrderedDict
 from collections.abc import Iterable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from mmapf_ql.model import Agent, Instance, Name
 from mmapf_ql.vocabulary import Group
@@ -443,7 +443,7 @@ def _keep(instance: Instance, g: Geometry) -> Geometry:
 def among(instance: Instance, agents: tuple[Agent, ...]) -> Instance:
     """The instance with only these agents. Its distances are the whole floor's, so it shares
     them (the warehouse floor's would take 80 ms to compute again, per pair of agents)."""
-    sub = replace(instance, agents=agents)
+    sub = instance.with_agents(agents)
     with _lock:
         known = sub in _geometries
     if not known:

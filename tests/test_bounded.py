@@ -742,6 +742,21 @@ def test_a_pair_of_agents_shares_the_floors_distances():
     assert geometry(among(instance, instance.agents[:2])) is shared
 
 
+def test_an_instance_with_other_agents_keys_as_one_built_anew():
+    """``with_agents`` keeps the floor's hash, not the instance's: the sub-instance must key the
+    pool and the memos exactly as the same instance built from scratch, and apart from the floor's."""
+    from dataclasses import replace
+
+    instance = load_instance(example("m2.toml"))
+    for agents in (instance.agents[:1], instance.agents[1:3], instance.agents):
+        sub = instance.with_agents(agents)
+        fresh = replace(instance, agents=agents)
+        assert sub == fresh and hash(sub) == hash(fresh)
+    assert hash(instance.with_agents(instance.agents[:2])) != hash(instance)
+    moved = replace(instance, agents=(replace(instance.agents[0], start=instance.agents[1].start),))
+    assert hash(instance.with_agents(moved.agents)) == hash(moved)
+
+
 def test_closeness_gets_a_tenth_of_its_effort_in_large_programs(monkeypatch):
     """Closeness is a courtesy among equally good plans; in a large program its conflicts are
     slow (4 ms each with 50 agents on random-32-32-10), so there it gets a tenth."""

@@ -468,7 +468,7 @@ class BoundedSearch:
         out = set()
         for agent in dict.fromkeys(p.args[0] for p in parts if p.args):
             own = [p for p in parts if p.args and p.args[0] == agent]
-            solo = replace(self.instance, agents=(self.instance.agent(agent),))
+            solo = self.instance.with_agents((self.instance.agent(agent),))
             if window_size(windows(solo, self._key(frozenset(), own))) > ALONE_TRIPLES:
                 continue
             try:
