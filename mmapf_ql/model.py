@@ -107,7 +107,7 @@ class Instance:
 
     def with_agents(self, agents: tuple[Agent, ...]) -> Instance:
         """The same floor with only these agents. It keeps the floor's hash: the warehouse's
-        edges take 40 ms to hash, once per pair of agents asked (engine/pairs.py)."""
+        edges take 14 ms to hash, once per pair of agents asked (engine/pairs.py)."""
         sub = replace(self, agents=agents)
         sub.__dict__["_floor_hash"] = self._floor_hash
         return sub
