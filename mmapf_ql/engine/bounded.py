@@ -52,7 +52,7 @@ from mmapf_ql.program import Bounds, ProgramKey, grounding_size, triples_within,
 from mmapf_ql.query.types import BY_TEMPLATE
 from mmapf_ql.solver import ProgramPool, Progress, QueryPart, SolveResult
 from mmapf_ql.vocabulary import Group, Objective, Status, Stop, Strategy
-from mmapf_ql.windows import NONE, UNREACHABLE, Restriction, geometry
+from mmapf_ql.windows import NONE, UNREACHABLE, Restriction, among, geometry
 
 log = logging.getLogger("mmapf_ql.bounded")
 
@@ -468,7 +468,7 @@ class BoundedSearch:
         out = set()
         for agent in dict.fromkeys(p.args[0] for p in parts if p.args):
             own = [p for p in parts if p.args and p.args[0] == agent]
-            solo = self.instance.with_agents((self.instance.agent(agent),))
+            solo = among(self.instance, (self.instance.agent(agent),))
             if window_size(windows(solo, self._key(frozenset(), own))) > ALONE_TRIPLES:
                 continue
             try:
