@@ -2,6 +2,7 @@
 
     python bench/family.py                                  # M2-sized family, seeds 0-9
     python bench/family.py --family m2 --seeds 20 --sample 2 --levers auto horizon bounded baseline
+    python bench/family.py --at-goal stay                   # the same floors, arrived agents stay
 
 For every seed, bench/generate.py makes an instance; the ones with a plan get the paper's
 question set about their optimal plan (``--sample`` questions per type), and every lever answers
@@ -13,7 +14,8 @@ to ask about; they get the question QU, reported on its own line.
 The plan asked about is the engine's own optimum, so a change to the encoding can change it (among
 equally good plans) and with it the questions. ``--plans DIR`` keeps each seed's plan in DIR
 (``FAMILY-SEED.json``, written on the first run, read on later ones): two versions of the engine
-then answer the same questions.
+then answer the same questions. ``--at-goal stay`` asks about the same floors with arrived agents
+kept on their goals (the Moving AI rule); its plans are kept as ``FAMILY-SEED-stay.json``.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats.plans import load_plan, write_plan
-from mmapf_ql.model import Instance, Plan
+from mmapf_ql.model import GOAL_RULES, LEAVE, Instance, Plan
 from mmapf_ql.query import parse_script, print_query
 from mmapf_ql.query.generate import query_instances
 
@@ -122,6 +124,7 @@ def run(
     limit: float | None,
     verbose: bool,
     plans: Path | None = None,
+    at_goal: str = LEAVE,
 ) -> bool:
     spec = FAMILIES[family]
     times: dict[str, list[float]] = defaultdict(list)
@@ -129,13 +132,16 @@ def run(
     unproven: dict[str, int] = defaultdict(int)
     differ: dict[str, int] = defaultdict(int)
     made = solvable = 0
+    rules = set()  # the goal rules of the instances asked about, as they are
     for seed in seeds:
         try:
-            instance = generate(spec, seed)
+            instance = generate(spec, seed).with_at_goal(at_goal)
         except ValueError:
             continue
         made += 1
-        optimum = plan_asked_about(instance, limit, plans / f"{family}-{seed}.json" if plans else None)
+        rules.add(instance.at_goal)
+        name = f"{family}-{seed}" if at_goal == LEAVE else f"{family}-{seed}-{at_goal}"
+        optimum = plan_asked_about(instance, limit, plans / f"{name}.json" if plans else None)
         solvable += optimum is not None
         asked = questions(instance, optimum, sample, seed)
         reference: dict[int, tuple] = {}
@@ -168,7 +174,7 @@ def run(
             if lever == "closeness":
                 solver.CLOSENESS_CONFLICTS = saved
     print(
-        f"== family {family}: {made} instances from seeds {seeds.start}-{seeds.stop - 1}, {solvable} with a plan; "
+        f"== family {family} (at goal: {', '.join(sorted(rules))}): {made} instances from seeds {seeds.start}-{seeds.stop - 1}, {solvable} with a plan; "
         f"{sample} questions per type; time limit {limit or 'none'} s per program"
     )
     print(f"{'lever':13} {'#q':>5} {'median s':>9} {'p90 s':>8} {'max s':>8} {'unproven':>9} {'differ':>7}  what")
@@ -204,6 +210,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--time-limit", type=float, default=60.0, help="seconds per program (0: none)")
     parser.add_argument("--verbose", "-v", action="store_true", help="one line per question")
     parser.add_argument("--plans", type=Path, help="keep the plans asked about here (read them if they are there)")
+    parser.add_argument("--at-goal", choices=GOAL_RULES, default=LEAVE, help="what an agent does once it arrives")
     args = parser.parse_args(argv)
     ok = run(
         args.family,
@@ -213,6 +220,7 @@ def main(argv: list[str] | None = None) -> int:
         args.time_limit or None,
         args.verbose,
         args.plans,
+        args.at_goal,
     )
     return 0 if ok else 1
 

@@ -41,3 +41,15 @@ def test_a_kept_file_that_is_not_a_plan_of_the_instance(tmp_path):
     kept.write_text(json.dumps({"plan": {"1": [1, 2], "2": [3]}}))
     with pytest.raises(SystemExit, match=r"m1-0\.json: not a plan of this instance"):
         family.plan_asked_about(generate(FAMILIES["m1"], 0), 60.0, kept)
+
+
+def test_the_stay_rule_asks_about_its_own_plans(tmp_path, capsys):
+    """Under ``--at-goal stay`` the floors are asked about as the stay rule has them, and their plans
+    are kept apart from the leave rule's (where an arrived agent blocks its goal, they differ)."""
+    argv = ["--family", "m1", "--seeds", "1", "--sample", "1", "--levers", "auto", "--plans", str(tmp_path)]
+    assert family.main([*argv, "--at-goal", "stay"]) == 0
+    assert "(at goal: stay)" in capsys.readouterr().out
+    assert [p.name for p in tmp_path.iterdir()] == ["m1-0-stay.json"]
+    instance = generate(FAMILIES["m1"], 0).with_at_goal("stay")
+    kept = plan_from_json(json.loads((tmp_path / "m1-0-stay.json").read_text()))
+    assert check_plan(instance, kept) == []
