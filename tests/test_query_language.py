@@ -64,6 +64,16 @@ TABLE = [
     ("why does agent 1 charge at step 5", Q("QC2", 1, time=5)),
     ("why does robot 1 move from cell 4 to location 14 at time step 5", Q("QP5", 1, 4, 14, time=5)),
     ("why does agent 1 visit vertex 55 at step 7 ?", Q("QP3", 1, 55, time=7)),
+    # the negation after the agent, "fewer", a station, "plan" for "solution"
+    ("why does agent 2 not wait at 8 at 3 for fewer than 2 steps", Q("QW4", 2, 8, time=3, count=2)),
+    ("why does robot 2 not charge fewer than 2 times?", Q("QC4", 2, count=2)),
+    ("why does agent 1 not have a plan shorter than 22", Q("QP1", 1, count=22)),
+    ("why does agent 1 not follow a plan whose length is less than 22", Q("QP1", 1, count=22)),
+    ("why does agent 1 charge at station 14 at time 5", Q("QC3", 1, 14, time=5)),
+    ("why does the instance not have a solution", Q("QU")),
+    ("why is there no plan", Q("QU")),
+    ("why does agent 2 wait at 8 at timestep 3 for 2 time steps", Q("QW3", 2, 8, time=3, count=2)),
+    ("why does the instance have no plan?", Q("QU")),
     # the paper's own phrasing
     ("Why does Robot 2 wait at Cell 8 (at any time)?", Q("QW1", 2, 8)),
     ("why does robot 1 move from cell 4 to cell 14 at any time", Q("QP4", 1, 4, 14)),

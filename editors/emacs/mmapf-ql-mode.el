@@ -35,7 +35,7 @@
 
 (defconst mmapf-ql--words
   '("the" "instance" "have" "follow" "a" "no" "solution" "from" "to" "at" "for" "less"
-    "smaller" "shorter" "than" "whose" "length" "plan" "time" "times" "step" "steps" "any")
+    "fewer" "smaller" "shorter" "than" "whose" "length" "plan" "time" "times" "step" "steps" "timestep" "any")
   "The other words of questions.")
 
 (defconst mmapf-ql--actions '("wait" "charge" "visit" "move")
@@ -50,7 +50,7 @@
     ("^[ \t]*\\<set[ \t]+\\([A-Za-z][A-Za-z0-9_-]*\\)" 1 font-lock-variable-name-face)
     (,(regexp-opt mmapf-ql--keywords 'words) . font-lock-keyword-face)
     (,(regexp-opt mmapf-ql--actions 'words) . font-lock-builtin-face)
-    ("\\<\\(agent\\|robot\\|cell\\|location\\|vertex\\)[ \t]+\\([A-Za-z0-9_]+\\)"
+    ("\\<\\(agent\\|robot\\|cell\\|location\\|vertex\\|station\\)[ \t]+\\([A-Za-z0-9_]+\\)"
      (1 font-lock-type-face) (2 font-lock-constant-face))
     (,(regexp-opt mmapf-ql--words 'words) . font-lock-keyword-face)
     ("\\<[0-9]+\\(?:\\.[0-9]+\\)?\\>" . font-lock-constant-face))

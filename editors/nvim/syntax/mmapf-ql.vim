@@ -6,8 +6,8 @@ syntax case ignore
 syntax keyword mmqQuestion why does doesnt not is there
 syntax match mmqQuestion "\<doesn['’]t\>"
 syntax keyword mmqAction wait charge visit move have follow
-syntax keyword mmqWord the instance a no solution from to at for less smaller shorter than whose length time times step steps any
-syntax keyword mmqName agent robot cell location vertex nextgroup=mmqId skipwhite
+syntax keyword mmqWord the instance a no solution from to at for less fewer smaller shorter than whose length time times step steps timestep any
+syntax keyword mmqName agent robot cell location vertex station nextgroup=mmqId skipwhite
 syntax match mmqId "\<[A-Za-z0-9_]\+\>" contained
 syntax match mmqCommand "^\s*\<\(load\|plan\|assume\|accept\|undo\|reset\|show\|set\)\>"
 syntax match mmqNumber "\<\d\+\(\.\d\+\)\=\>"
