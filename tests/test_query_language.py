@@ -72,6 +72,9 @@ TABLE = [
     ("why does agent 1 charge at station 14 at time 5", Q("QC3", 1, 14, time=5)),
     ("why does the instance not have a solution", Q("QU")),
     ("why is there no plan", Q("QU")),
+    ("why did robot 2 wait at cell 8?", Q("QW1", 2, 8)),
+    ("why didn't agent 2 charge less than 2 times", Q("QC4", 2, count=2)),
+    ("why did agent 1 not have a plan shorter than 22", Q("QP1", 1, count=22)),
     ("why does agent 2 wait at 8 at timestep 3 for 2 time steps", Q("QW3", 2, 8, time=3, count=2)),
     ("why does the instance have no plan?", Q("QU")),
     # the paper's own phrasing

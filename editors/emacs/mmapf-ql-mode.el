@@ -30,7 +30,7 @@
   :type 'boolean)
 
 (defconst mmapf-ql--keywords
-  '("why" "does" "doesnt" "doesn't" "not" "is" "there")
+  '("why" "does" "doesnt" "doesn't" "did" "didnt" "didn't" "not" "is" "there")
   "The words that open a question.")
 
 (defconst mmapf-ql--words

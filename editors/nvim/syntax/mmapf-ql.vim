@@ -3,8 +3,8 @@ if exists('b:current_syntax')
   finish
 endif
 syntax case ignore
-syntax keyword mmqQuestion why does doesnt not is there
-syntax match mmqQuestion "\<doesn['’]t\>"
+syntax keyword mmqQuestion why does doesnt did didnt not is there
+syntax match mmqQuestion "\<\(does\|did\)n['’]t\>"
 syntax keyword mmqAction wait charge visit move have follow
 syntax keyword mmqWord the instance a no solution from to at for less fewer smaller shorter than whose length time times step steps timestep any
 syntax keyword mmqName agent robot cell location vertex station nextgroup=mmqId skipwhite
