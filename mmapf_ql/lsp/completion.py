@@ -15,12 +15,13 @@ from mmapf_ql.query.ast import CONSTRAINT_NAMES, OPTIONS
 from mmapf_ql.query.parser import expected_after, line_parser
 
 _AFTER_AGENT = {"agent", "robot"}
-_AFTER_PLACE = {"at", "visit", "from", "to", "cell", "location", "vertex"}
+_AFTER_PLACE = {"at", "visit", "from", "to", "cell", "location", "vertex", "station"}
 _REGEX_WORDS = {
     "AGENT_WORD": ["agent", "robot"],
-    "PLACE_WORD": ["cell", "location", "vertex"],
+    "PLACE_WORD": ["cell", "location", "vertex", "station"],
     "STEP_WORD": ["steps", "step"],
     "TIMES_WORD": ["times", "time"],
+    "DOES": ["does"],  # the canonical word; "did" parses too
     "DOESNT": ["doesn't"],
 }
 MAX_PLACES = 500
