@@ -77,6 +77,14 @@ TABLE = [
     ("why did agent 1 not have a plan shorter than 22", Q("QP1", 1, count=22)),
     ("why does agent 2 wait at 8 at timestep 3 for 2 time steps", Q("QW3", 2, 8, time=3, count=2)),
     ("why does the instance have no plan?", Q("QU")),
+    # verbs: "have to", "need to", "stay", "go", "travel", "pass through", "go through"
+    ("why does robot 2 have to wait at cell 8?", Q("QW1", 2, 8)),
+    ("why did agent 2 stay at 8 at 3 for 2 steps", Q("QW3", 2, 8, time=3, count=2)),
+    ("why does agent 1 need to charge at 14 at 5", Q("QC3", 1, 14, time=5)),
+    ("why does agent 1 go from 4 to 14", Q("QP4", 1, 4, 14)),
+    ("why does robot 1 have to travel from 4 to 14 at time 5", Q("QP5", 1, 4, 14, time=5)),
+    ("why does agent 1 pass through cell 55", Q("QP2", 1, 55)),
+    ("why does agent 1 go through 55 at step 7", Q("QP3", 1, 55, time=7)),
     # the paper's own phrasing
     ("Why does Robot 2 wait at Cell 8 (at any time)?", Q("QW1", 2, 8)),
     ("why does robot 1 move from cell 4 to cell 14 at any time", Q("QP4", 1, 4, 14)),

@@ -38,7 +38,7 @@
     "fewer" "smaller" "shorter" "than" "whose" "length" "plan" "time" "times" "step" "steps" "timestep" "any")
   "The other words of questions.")
 
-(defconst mmapf-ql--actions '("wait" "charge" "visit" "move")
+(defconst mmapf-ql--actions '("wait" "stay" "charge" "visit" "pass" "through" "move" "go" "travel")
   "What a question asks about.")
 
 (defconst mmapf-ql--commands

@@ -12,26 +12,18 @@ from lsprotocol import types
 from mmapf_ql.lsp.documents import Document
 from mmapf_ql.lsp.server import MmqServer
 from mmapf_ql.query.ast import CONSTRAINT_NAMES, OPTIONS
-from mmapf_ql.query.parser import expected_after, line_parser
+from mmapf_ql.query.parser import PATTERN_WORDS, expected_after, line_parser
 
 _AFTER_AGENT = {"agent", "robot"}
-_AFTER_PLACE = {"at", "visit", "from", "to", "cell", "location", "vertex", "station"}
-_REGEX_WORDS = {
-    "AGENT_WORD": ["agent", "robot"],
-    "PLACE_WORD": ["cell", "location", "vertex", "station"],
-    "STEP_WORD": ["steps", "step"],
-    "TIMES_WORD": ["times", "time"],
-    "DOES": ["does"],  # the canonical word; "did" parses too
-    "DOESNT": ["doesn't"],
-}
+_AFTER_PLACE = {"at", "visit", "through", "from", "to", "cell", "location", "vertex", "station"}
 MAX_PLACES = 500
 
 
 def keywords(terminals: Iterable[str]) -> list[str]:
-    words = []
+    words: list[str] = []
     for name in terminals:
-        if name in _REGEX_WORDS:
-            words += _REGEX_WORDS[name]
+        if name in PATTERN_WORDS:
+            words += PATTERN_WORDS[name]
             continue
         if name.startswith("__ANON") or name == "$END":
             words += ["?"] if name != "$END" else []

@@ -269,15 +269,23 @@ NUMBER_WORDS = {
 }
 """Spelled-out numbers the spelled-number slip can replace with digits."""
 
-_WORDS = {  # terminal → how the error message names it
+# The words a pattern terminal stands for, the canonical spelling first (completion offers them;
+# an error names the first): the other spellings parse too.
+PATTERN_WORDS = {
+    "AGENT_WORD": ("agent", "robot"),
+    "PLACE_WORD": ("cell", "location", "vertex", "station"),
+    "STEP_WORD": ("steps", "step"),
+    "TIMES_WORD": ("times", "time"),
+    "DOES": ("does",),  # "did" parses too
+    "DOESNT": ("doesn't",),
+    "WAIT": ("wait",),  # "stay"
+    "VISIT": ("visit",),  # "pass through"
+    "MOVE": ("move",),  # "go", "travel"
+}
+_WORDS = {  # terminal → how the error message names it, where that is not a word of it
     "INT": "a number",
     "CONST": "a name",
     "STRING": 'a quoted path ("...")',
-    "AGENT_WORD": "'agent'",
-    "PLACE_WORD": "'cell'",
-    "STEP_WORD": "'steps'",
-    "TIMES_WORD": "'times'",
-    "DOESNT": "'doesn't'",
     "OPTION": "an option",
     "DECIMAL": "a number",
     "$END": "the end of the line",
@@ -289,6 +297,8 @@ _WORDS = {  # terminal → how the error message names it
 def _describe(terminal: str) -> str:
     if terminal in _WORDS:
         return _WORDS[terminal]
+    if terminal in PATTERN_WORDS:
+        return f"'{PATTERN_WORDS[terminal][0]}'"
     pattern = line_parser().get_terminal(terminal).pattern
     return f"'{pattern.value}'" if pattern.type == "str" else terminal.lower()
 

@@ -102,8 +102,8 @@ test("every keyword of the query language (grammar/mmq.lark) is highlighted", as
   const lark = fs.readFileSync(path.join(root, "..", "..", "grammar", "mmq.lark"), "utf8");
   const words = [...lark.matchAll(/^[A-Z_]+: "([a-z]+)"i$/gm)].map((m) => m[1]);
   // word classes such as /agent|robot/i and /steps?/i
-  for (const [, alternatives] of lark.matchAll(/^[A-Z_]+: \/([a-z|?]+)\/i$/gm)) {
-    for (const word of alternatives.split("|")) {
+  for (const [, alternatives] of lark.matchAll(/^[A-Z_]+: \/([a-z|? +]+)\/i$/gm)) {
+    for (const word of alternatives.split(/[| +]+/)) {
       words.push(...(word.endsWith("s?") ? [word.slice(0, -2), word.slice(0, -1)] : [word]));
     }
   }
