@@ -51,7 +51,7 @@ LEVERS = {
     "bounded": "always cost-bounded programs with their certificates",
     "closeness": "as auto, but the closeness preference proven optimal (no effort cap)",
     "baseline": "the seed-style baseline: a fresh plain program per call",
-    "known": "as auto, in a session that has solved Π itself (as a script without a plan line does)",
+    "known": "as auto, in a session that solved Π before its first question (Session.prepare: the language server, idle)",
 }
 
 
@@ -61,11 +61,9 @@ def session(lever: str, instance, plan, limit: float | None) -> Session:
     )
     if lever == "baseline":
         return BaselineSession(instance, plan, options)
-    if lever == "known":  # Π's optimum known to the session: it bounds every question (untimed, as Π is)
-        engine = Session(instance, options=options)
-        engine.current_plan()
-        if plan is not None:
-            engine.use_plan(plan)
+    if lever == "known":  # Π's optimum known to the session, as the language server prepares it (untimed)
+        engine = Session(instance, plan, options)
+        engine.prepare()
         return engine
     return Session(instance, plan, options)
 

@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -7,8 +8,16 @@ import time
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from browser import Chromium
+
+# The property tests draw the same examples on every run, so a run takes the time measured: drawn
+# at random, a fresh clone once gave test_what_pairs_of_agents_lose_keeps_the_optimum a floor whose
+# proofs took over ten minutes. HYPOTHESIS_PROFILE=explore draws new examples (and keeps failures).
+settings.register_profile("repeatable", derandomize=True, database=None)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"

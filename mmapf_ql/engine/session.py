@@ -116,6 +116,13 @@ class Session:
             self.current_status = result.status
         return self._current
 
+    def prepare(self) -> SolveResult:
+        """Π's optimum in the current state, solved ahead of the questions: each question's search
+        starts from it, and the first one asked otherwise pays its proof (a generated M2-sized
+        floor's 9.4 s of a 9.9 s answer). The language server calls this while the editor is idle."""
+        self.current_plan()  # without a plan given, that is Π's optimum
+        return self._base()
+
     def require_plan(self) -> Plan:
         """The current plan, or an error that says why there is none."""
         plan = self.current_plan()

@@ -176,6 +176,7 @@ class Diagnostics:
             return
         if hints and self.server.documents.get(uri) is doc and doc.text == text:  # not edited meanwhile
             self._send(doc, found + hints)
+        self.server.prepare(doc)
 
     async def publish_all(self) -> None:
         """Every open script again: a file one of them reads has changed."""

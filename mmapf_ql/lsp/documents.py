@@ -22,7 +22,7 @@ from mmapf_ql.formats.definitions import InstanceSource
 from mmapf_ql.model import Instance
 from mmapf_ql.query import Assume, Load, Query, Show, parse_script
 from mmapf_ql.query.parser import ScriptLine
-from mmapf_ql.solver import ProgramPool, Progress
+from mmapf_ql.solver import ProgramPool, Progress, SolveResult
 
 MAX_DOCUMENT_CHARS = 1 << 20
 """Scripts are questions, one per line: a megabyte is tens of thousands of them. A larger
@@ -51,6 +51,7 @@ class Document:
         self._instances: dict[Path, tuple[tuple[float, ...], InstanceSource]] = {}  # with its files' mtimes
         self._sessions: dict[Path, Session] = {}
         self.progress: Progress | None = None
+        self.preparing = False  # the lock is held by a background preparation, which gives way
         self.update(text, version)
 
     def update(self, text: str, version: int | None = None) -> None:
@@ -129,6 +130,20 @@ class Document:
         for step in self.replay(line, solve):
             last = step
         return last if last is not None and last.entry.line == line else None
+
+    def prepare(self) -> SolveResult | None:
+        """Π's optimum for the first question not answered yet (``Session.prepare``), solved while
+        the editor is idle; None where there is nothing to solve. Its errors are the question's to
+        report; a request that needs the document stops it (Cancelled, ``MmqServer.in_solver``)."""
+        last = None
+        for step in self.replay(solve=False):
+            last = step
+        if last is None or last.output is not None or last.session is None:
+            return None
+        try:
+            return last.session.prepare()
+        except InputError:
+            return None
 
     def known_answers(self) -> dict[int, Answer]:
         """The answers already known, by line, without solving (lenses and inlay hints show them)."""

@@ -10,6 +10,7 @@ Session.interrupt().
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import logging
 import threading
 import time
@@ -37,6 +38,7 @@ LANGUAGE_ID = "mmapf-ql"
 EXPLAIN_COMMAND = "mmapf-ql.explain"
 SHOW_PLAN_COMMAND = "mmapf-ql.showPlan"
 T = TypeVar("T")
+YIELD_SECONDS = 0.05  # how often a request waiting for a document stops its background preparation
 SOLVER_THREADS = 4  # one document at a time each; a grounding abandoned by a cancel keeps its thread a while
 
 
@@ -70,6 +72,7 @@ class MmqServer(LanguageServer):
         self.documents: dict[str, Document] = {}
         self.solver = ThreadPoolExecutor(max_workers=SOLVER_THREADS, thread_name_prefix="solver")
         self._debounce: dict[str, asyncio.TimerHandle] = {}
+        self._background: set[asyncio.Future] = set()
         self.on_close: list[Callable[[], None]] = []  # features' clean-ups (a picture folder)
 
     # ---- documents -------------------------------------------------------------------------
@@ -130,12 +133,15 @@ class MmqServer(LanguageServer):
         reporter = await self._progress(title, token) if title else None
 
         def locked() -> Any:
-            with doc.lock:
-                doc.progress = reporter.threadsafe(loop) if reporter else None
-                try:
-                    return work()
-                finally:
-                    doc.progress = None
+            while not doc.lock.acquire(timeout=YIELD_SECONDS):
+                if doc.preparing:  # a request goes first (its question needs Π's optimum anyway)
+                    doc.interrupt()
+            doc.progress = reporter.threadsafe(loop) if reporter else None
+            try:
+                return work()
+            finally:
+                doc.progress = None
+                doc.lock.release()
 
         try:
             return await loop.run_in_executor(self.solver, locked)
@@ -147,6 +153,38 @@ class MmqServer(LanguageServer):
         finally:
             if reporter:
                 reporter.end()
+
+    def prepare(self, doc: Document) -> None:
+        """Π's optimum for the document's first open question, solved in the background while no
+        request holds the document (``Document.prepare``), and logged."""
+        loop = asyncio.get_running_loop()
+
+        def tell(message: str) -> None:
+            params = types.LogMessageParams(type=types.MessageType.Log, message=f"{message}: {doc.uri}")
+            with contextlib.suppress(RuntimeError):  # the server has shut down meanwhile: nobody to tell
+                loop.call_soon_threadsafe(self.window_log_message, params)
+
+        def preparing() -> None:
+            doc.preparing = True
+            tell("preparing")
+            try:
+                result = doc.prepare()
+            except Cancelled:
+                tell("preparing gave way to a request")
+                return
+            finally:
+                doc.preparing = False
+            if result is not None:
+                tell(f"prepared, Π {result.status} (cost {', '.join(map(str, result.cost)) or 'none'})")
+
+        def done(task: asyncio.Future) -> None:
+            self._background.discard(task)
+            if not task.cancelled() and (error := task.exception()) is not None:
+                log.error("preparing %s failed", doc.uri, exc_info=error)
+
+        task = asyncio.ensure_future(self.if_idle(doc, preparing, None))
+        self._background.add(task)  # a task nobody holds may be collected before it ends
+        task.add_done_callback(done)
 
     async def _progress(self, title: str, token: types.ProgressToken | None) -> _Reporter | None:
         caps = self.client_capabilities.window
