@@ -215,6 +215,24 @@ async def test_assume_this_and_accept_the_alternative_insert_their_lines(client:
 # ---- inlay hints ----------------------------------------------------------------------------
 
 
+def _refreshes(client: LanguageClient):
+    async def asked() -> list[str]:
+        return client.refreshes
+
+    return asked
+
+
+@pytest.mark.asyncio
+async def test_views_refresh_after_the_background_preparation(client: LanguageClient):
+    """Lenses and hints asked for while the server prepares are answered as busy: once it is done,
+    the client is asked to refresh them (nothing else here answers a question or refreshes)."""
+    uri = open_doc(client, SCENARIO, "prepared.mmq")
+
+    await eventually(_refreshes(client), lambda r: "lens" in r and "inlay" in r, what="refreshes")
+    messages = [m.message for m in client.log_messages]
+    assert any(m.startswith("prepared, Π optimal") and m.endswith(uri) for m in messages)
+
+
 @pytest.mark.asyncio
 async def test_inlay_hints_show_known_outcomes_and_never_solve(client: LanguageClient):
     uri = open_doc(client, SCENARIO, "hints.mmq")
@@ -229,6 +247,8 @@ async def test_inlay_hints_show_known_outcomes_and_never_solve(client: LanguageC
     assert await hints() == []  # nothing answered, nothing solved
     reports = sum(len(r) for r in client.progress_reports.values())
     assert reports == 0
+    await eventually(_refreshes(client), lambda r: "lens" in r, what="the preparation's refresh")
+    client.refreshes.clear()  # so the next ones are the hover's
     await hover(client, uri, 3)
     assert "inlay" in client.refreshes and "lens" in client.refreshes
     assert await eventually(hints, lambda h: h == [(3, "→ alternative, same")])

@@ -72,7 +72,7 @@ class MmqServer(LanguageServer):
         self.documents: dict[str, Document] = {}
         self.solver = ThreadPoolExecutor(max_workers=SOLVER_THREADS, thread_name_prefix="solver")
         self._debounce: dict[str, asyncio.TimerHandle] = {}
-        self._background: set[asyncio.Future] = set()
+        self._preparing: dict[str, asyncio.Future] = {}  # by document: held, so not collected before it ends
         self.on_close: list[Callable[[], None]] = []  # features' clean-ups (a picture folder)
 
     # ---- documents -------------------------------------------------------------------------
@@ -155,8 +155,15 @@ class MmqServer(LanguageServer):
                 reporter.end()
 
     def prepare(self, doc: Document) -> None:
-        """Π's optimum for the document's first open question, solved in the background while no
-        request holds the document (``Document.prepare``), and logged."""
+        """Π's optimum for the document's first open question, solved in the background once the work
+        before it on the document is done (``Document.prepare``), and logged; a request after it
+        stops it (``in_solver``). Lenses and inlay hints asked for meanwhile were answered as busy
+        (``if_idle``): they are asked to refresh after it. One waiting per document: it prepares
+        the text as it is when it runs, and a burst of edits must not fill the solver threads with
+        preparations waiting for the same document."""
+        pending = self._preparing.get(doc.uri)
+        if pending is not None and not pending.done() and not doc.preparing:
+            return
         loop = asyncio.get_running_loop()
 
         def tell(message: str) -> None:
@@ -165,25 +172,30 @@ class MmqServer(LanguageServer):
                 loop.call_soon_threadsafe(self.window_log_message, params)
 
         def preparing() -> None:
-            doc.preparing = True
-            tell("preparing")
-            try:
-                result = doc.prepare()
-            except Cancelled:
-                tell("preparing gave way to a request")
-                return
-            finally:
-                doc.preparing = False
+            with doc.lock:  # after the work that holds the document
+                doc.preparing = True
+                tell("preparing")
+                try:
+                    result = doc.prepare()
+                except Cancelled:
+                    tell("preparing gave way to a request")
+                    return
+                finally:
+                    doc.preparing = False
             if result is not None:
                 tell(f"prepared, Π {result.status} (cost {', '.join(map(str, result.cost)) or 'none'})")
 
         def done(task: asyncio.Future) -> None:
-            self._background.discard(task)
-            if not task.cancelled() and (error := task.exception()) is not None:
+            if self._preparing.get(doc.uri) is task:
+                del self._preparing[doc.uri]
+            if task.cancelled():
+                return
+            if (error := task.exception()) is not None:
                 log.error("preparing %s failed", doc.uri, exc_info=error)
+            else:  # it held the document: views that asked meanwhile were told "busy"
+                self.answered()
 
-        task = asyncio.ensure_future(self.if_idle(doc, preparing, None))
-        self._background.add(task)  # a task nobody holds may be collected before it ends
+        task = self._preparing[doc.uri] = asyncio.ensure_future(loop.run_in_executor(self.solver, preparing))
         task.add_done_callback(done)
 
     async def _progress(self, title: str, token: types.ProgressToken | None) -> _Reporter | None:
