@@ -30,7 +30,7 @@
   :type 'boolean)
 
 (defconst mmapf-ql--keywords
-  '("why" "does" "doesnt" "doesn't" "did" "didnt" "didn't" "not" "is" "there")
+  '("why" "does" "doesnt" "doesn't" "did" "didnt" "didn't" "must" "not" "is" "was" "there")
   "The words that open a question.")
 
 (defconst mmapf-ql--words
@@ -38,7 +38,9 @@
     "fewer" "smaller" "shorter" "than" "whose" "length" "plan" "time" "times" "step" "steps" "timestep" "any")
   "The other words of questions.")
 
-(defconst mmapf-ql--actions '("wait" "stay" "charge" "visit" "pass" "through" "move" "go" "travel")
+(defconst mmapf-ql--actions
+  '("wait" "stay" "charge" "visit" "pass" "through" "move" "go" "travel"
+    "waiting" "staying" "charging" "visiting" "passing" "moving" "going" "travelling" "traveling")
   "What a question asks about.")
 
 (defconst mmapf-ql--commands

@@ -15,7 +15,7 @@ from mmapf_ql.query.ast import CONSTRAINT_NAMES, OPTIONS
 from mmapf_ql.query.parser import PATTERN_WORDS, expected_after, line_parser
 
 _AFTER_AGENT = {"agent", "robot"}
-_AFTER_PLACE = {"at", "visit", "through", "from", "to", "cell", "location", "vertex", "station"}
+_AFTER_PLACE = {"at", "visit", "visiting", "through", "from", "to", "cell", "location", "vertex", "station"}
 MAX_PLACES = 500
 
 

@@ -214,18 +214,8 @@ _SLIPS = {
         "why does agent move from 4 to 5",
         "why doesn't agent charge less than 2 times",
         "why doesn't robot have a plan shorter than 5",
-    ],
-    "wait-in": [
-        "why does agent 2 wait in 8",
-        "why does agent 2 wait on 8",
-        "why does agent 2 charge in 8",
-        "why does agent 2 wait in cell 8",
-    ],
-    "spelled-number": [
-        "why does agent 2 wait at 8 at 3 for two steps",
-        "why doesn't agent 2 charge less than two times",
-        "why doesn't agent 2 wait at 8 at 3 for less than two steps",
-        "why doesn't agent 1 have a plan shorter than twenty",
+        "why does the robot wait at 8",
+        "why is agent waiting at 8",
     ],
     "trailing-word": [
         "why does agent 2 wait at 8 please",
@@ -267,7 +257,7 @@ NUMBER_WORDS = {
         ]
     )
 }
-"""Spelled-out numbers the spelled-number slip can replace with digits."""
+"""Spelled-out numbers a quick fix can replace with digits where only a number fits."""
 
 # The words a pattern terminal stands for, the canonical spelling first (completion offers them;
 # an error names the first): the other spellings parse too.
@@ -281,6 +271,10 @@ PATTERN_WORDS = {
     "WAIT": ("wait",),  # "stay"
     "VISIT": ("visit",),  # "pass through"
     "MOVE": ("move",),  # "go", "travel"
+    "IS": ("is",),  # "was"
+    "WAITING": ("waiting",),  # "staying"
+    "VISITING": ("visiting",),  # "passing through"
+    "MOVING": ("moving",),  # "going", "travelling"
 }
 _WORDS = {  # terminal → how the error message names it, where that is not a word of it
     "INT": "a number",
@@ -342,13 +336,12 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
     fix = None
     if label == "missing-agent" and last in ("agent", "robot"):
         message = f"expected an agent id after '{before[-1]}' (a number or a name)"
-    elif label == "wait-in":
-        message = f"say 'at', not '{word}': for example 'wait at 8'"
+    elif word.lower() in ("in", "on") and "'at'" in expected:
+        message = f"say 'at', not '{word}'"
         fix = Suggestion(column, end, "at")
-    elif label == "spelled-number" and word and not word[0].isdigit():
-        message = f"write numbers as digits: '{word}' should be a number such as 2"
-        if word.lower() in NUMBER_WORDS:
-            fix = Suggestion(column, end, str(NUMBER_WORDS[word.lower()]))
+    elif word.lower() in NUMBER_WORDS and "a number" in expected and "a name" not in expected:
+        message = f"write numbers as digits: '{word}' should be {NUMBER_WORDS[word.lower()]}"
+        fix = Suggestion(column, end, str(NUMBER_WORDS[word.lower()]))
     elif label == "trailing-word" and word:
         message = f"unexpected '{word}' after a complete question"
         fix = Suggestion(len(text[: column - 1].rstrip()) + 1, end, "")
