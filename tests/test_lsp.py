@@ -128,7 +128,7 @@ async def test_completion_offers_keywords_agents_and_places(client: LanguageClie
             text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=7, character=4)
         )
     )
-    assert {i.label for i in result.items} == {"does", "doesn't", "is"}
+    assert {i.label for i in result.items} == {"does", "doesn't", "is", "must"}
 
 
 @pytest.mark.asyncio
