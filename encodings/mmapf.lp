@@ -192,12 +192,19 @@ violate_min_battery(A,0,X) :- plan(A,0,X), active(A,0), init_battery(A,0), not f
 %    need(A,X,M), needVia(A,X,W,M): on X (with waypoint W still to visit) A's battery must be
 %                           at least M, or it runs out before a station or the end of its tour,
 %    beyond(A,S,X,K)        without charging at S, A's battery runs out before it gets to X,
-%                           even standing on up to K obstacle cells (K=1 only if relaxed).
+%                           even standing on up to K obstacle cells (K=1 only if relaxed),
+%    toGo(A,X,S,K,D,R), unvisited(A,S,W): on X, with no waypoint seen but those of the set S
+%                           (W is not among them) and a charge of at most K (K=b: any), A
+%                           needs at least D more steps to finish its tour, relying on what R
+%                           says: its battery lasts and it stands on no obstacle (R=kept), only
+%                           the latter (R=empty: its battery may run out), only the former
+%                           (R=across: it may cross obstacles) or neither (R=both).
 %  An agent that reaches its goal and stands on no obstacle stays inside its hard window and
 %  is no shorter than its hard bounds; with obstacles relaxed the soft bounds hold for all.
 % ==================================================================================
 #defined windowed/0. #defined window/3. #defined goalDistance/3. #defined tourLength/3.
 #defined ahead/5.    #defined behind/4.     #defined need/3.      #defined needVia/4.
+#defined toGo/6.     #defined unvisited/3.
 
 missesGoal(A)     :- violate_goal(A,_).
 missesWaypoint(A) :- violate_waypoint(A,_).
@@ -227,3 +234,21 @@ unless(A,goal) :- missesGoal(A).
    not ranOut(A), not missesGoal(A), not hitsObstacle(A).
 :- plan(A,T,X), needVia(A,X,W,M), drains(A), not charged(A,T,M), not seen(A,W,T),
    not ranOut(A), not missesGoal(A), not violate_waypoint(A,W), not hitsObstacle(A).
+
+% Where an agent stands, what it has seen and what it carries bound its plan length: its own
+% shortest way from there (the waypoints left, the stations it must stop at, the slow edges)
+% still lies ahead (without these the solver learns each dead end of the charging schedule one
+% by one: Π on a generated M2-sized floor 30 s -> 0.9 s, any plan at all there 9 s -> 0.5 s).
+% The bound holds for an agent that reaches its goal, visits the waypoints outside S and breaks
+% none of what the bound relies on; one that skips a waypoint has the bound of a larger S, and a
+% weaker bound (one that spares a group) is for an agent that does break that group.
+relies(kept,battery). relies(kept,obstacle). relies(empty,obstacle). relies(across,battery).
+spares(empty,battery). spares(across,obstacle). spares(both,battery). spares(both,obstacle).
+breaks(A,battery)  :- ranOut(A).
+breaks(A,obstacle) :- hitsObstacle(A).
+:- toGo(A,X,S,K,D,R), K < b, plan(A,T,X), drains(A), T <= t-K, not charged(A,T,K+1), not active(A,T+D-1),
+   not seen(A,W,T) : unvisited(A,S,W); not breaks(A,G) : relies(R,G); breaks(A,G) : spares(R,G);
+   not violate_waypoint(A,W) : unvisited(A,S,W); not missesGoal(A).
+:- toGo(A,X,S,b,D,R), plan(A,T,X), not active(A,T+D-1),
+   not seen(A,W,T) : unvisited(A,S,W); not breaks(A,G) : relies(R,G); breaks(A,G) : spares(R,G);
+   not violate_waypoint(A,W) : unvisited(A,S,W); not missesGoal(A).

@@ -160,9 +160,15 @@ def _fixed_windows(plan: Plan) -> list[str]:
     return [f"poss({p.agent},{t},{x})." for p in plan for t, x in enumerate(p.path) if x != INTRANSIT]
 
 
+TO_GO_KINDS = (("kept", True, False), ("empty", False, False), ("across", True, True), ("both", False, True))
+"""The agent's ways still to go (mmapf.lp's toGo/6): with the battery counted or not (it may run
+out where the battery is relaxed), obstacles impassable or not (where they are relaxed)."""
+
+
 def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Name, int, int]]]) -> list[str]:
     """Facts for the encoding's redundant constraints: hard windows, plan-length bounds, waypoint
-    legs, the charge each vertex needs and how far the battery goes without each station."""
+    legs, the charge each vertex needs, the way still to go from each state and how far the
+    battery goes without each station."""
     g = geometry(instance)
     relaxed = key.relaxed
     out = []
@@ -189,6 +195,18 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
             )
         for v, via, level in g.battery_need(a, vertices):
             out.append(f"need({a.id},{v},{level})." if via is None else f"needVia({a.id},{v},{via},{level}).")
+        ways = []
+        for kind, battery, across in TO_GO_KINDS if g.batteries_bind() else ():
+            if (battery or Group.BATTERY in relaxed) and (not across or Group.OBSTACLE in relaxed):
+                stops, found = g.still_to_go(a, vertices, battery, across)
+                ways += [f"toGo({a.id},{v},{seen},{level},{steps},{kind})." for v, seen, level, steps in found]
+        if ways:
+            out += ways + [
+                f"unvisited({a.id},{seen},{w})."
+                for seen in range(1 << len(stops))
+                for i, w in enumerate(stops)
+                if not seen >> i & 1
+            ]
         for s in sorted(instance.charging, key=str):  # for "never charges at s" (queries.lp, QC1)
             for crossings in (0, 1) if Group.OBSTACLE in relaxed else (0,):
                 reach = g.battery_reach(a, instance.charging - {s}, crossings)

@@ -26,6 +26,9 @@ from mmapf_ql.model import Agent, Instance, Name
 from mmapf_ql.vocabulary import Group
 
 UNREACHABLE = 1 << 30
+TO_GO_STATES = 40_000
+"""The most (vertex, waypoints seen, level) states an agent's way still to go is searched over
+(``Geometry.still_to_go``): an M2-sized floor's agents have about 2,500."""
 
 
 @dataclass(frozen=True)
@@ -80,6 +83,8 @@ class Geometry:
         self._orders: dict[tuple, list] = {}
         self._charged: dict[tuple, int] = {}
         self._breaking: dict[tuple, int] = {}
+        self._to_go: dict[tuple[Agent, int, bool], dict[tuple, int]] = {}
+        self._binds: bool | None = None
 
     def distances(
         self, source: Name, reverse: bool = False, crossings: int | None = 0, restriction: Restriction = NONE
@@ -373,6 +378,97 @@ class Geometry:
                 if finish < level < UNREACHABLE and finish < never:
                     out.append((v, w, min(level, never)))
         return out
+
+    def batteries_bind(self) -> bool:
+        """Whether some agent's battery forces a detour to a station (its charged tour is longer
+        than its tour). Only then do the ways still to go pay for their grounding: M3's Π grounds
+        in 0.40 s with them and 0.15 s without, and solves no faster, where every agent charges
+        on its way; on a generated floor whose agents must detour they take it from 28 s to 0.9 s."""
+        if self._binds is None:
+            self._binds = any(self.charged_tour(a) > self.tour(a, 0, True) for a in self.instance.agents)
+        return self._binds
+
+    def still_to_go(
+        self, agent: Agent, among: Iterable[Name], battery: bool = True, across: bool = False
+    ) -> tuple[list[Name], list[tuple[Name, int, int, int]]]:
+        """The agent's own shortest way to its goal from every state it can be in: its waypoints
+        in the order of ``stops`` (the first returned), and (vertex v in ``among``, seen, level,
+        steps) where standing on v having seen no waypoint outside the set ``seen`` (a bit per
+        stop) and with at most ``level`` charge (``max_battery``: any charge), it needs at least
+        ``steps`` more (horizon + 1: it cannot finish). The other agents are ignored; obstacles
+        are impassable unless ``across``; without ``battery`` the charge is not counted (the way
+        of an agent whose battery has run out, where that is allowed) and every level is
+        ``max_battery``. Only where a state says more than a larger set or a higher level does,
+        and more than one step; none for an agent with neither waypoints nor a battery that can
+        run out (nor without ``battery`` for one whose battery cannot: the search with it is
+        that search), nor where the states outnumber ``TO_GO_STATES``."""
+        instance = self.instance
+        stops = list(dict.fromkeys(agent.waypoints))
+        drains = agent.battery <= instance.horizon  # as the encoding's drains/1
+        top = instance.max_battery if drains and battery else 0
+        if not (stops or drains) or not (drains or battery):
+            return stops, []
+        cells = [v for v in instance.vertices if across or v not in instance.obstacles]
+        if (len(cells) << len(stops)) * (top + 1) > TO_GO_STATES:
+            return stops, []
+        if (agent, top, across) not in self._to_go:
+            self._to_go[agent, top, across] = self._to_go_search(agent, stops, top, cells)
+        steps = self._to_go[agent, top, across]
+        bit = {w: 1 << i for i, w in enumerate(stops)}
+        never = instance.horizon + 1
+        out = []
+        for v in among:
+            for seen in range(1 << len(stops)):
+                if v in bit and not seen & bit[v]:
+                    continue  # standing on a waypoint, it has seen it
+                for level in range(top + 1):
+                    d = min(steps.get((v, seen, level), never), never)
+                    weaker = [steps.get((v, seen | b, level), never) for b in bit.values() if not seen & b]
+                    if level < top:
+                        weaker.append(steps.get((v, seen, level + 1), never))
+                    if d > 1 and all(min(w, never) < d for w in weaker):
+                        out.append((v, seen, instance.max_battery if level == top else level, d))
+        return stops, out
+
+    def _to_go_search(self, agent: Agent, stops: list[Name], top: int, cells: list[Name]) -> dict[tuple, int]:
+        """Backwards from the goal with every stop seen, over (vertex, seen, level) for the vertices
+        ``cells`` and level 0 to ``top`` (0 alone: the battery is not tracked); Dial's buckets,
+        as ``distances``."""
+        instance = self.instance
+        bit = {w: 1 << i for i, w in enumerate(stops)}
+        done = (1 << len(stops)) - 1
+        walls = set(instance.vertices) - set(cells)
+        before: dict[tuple, list[tuple[tuple, int]]] = {}
+        for x in cells:
+            station = x in instance.charging
+            for seen in range(done + 1):
+                if x == agent.goal and seen == done:
+                    continue  # its plan may end here
+                for level in range(1, top + 1) if top else (0,):
+                    state = (x, seen, level)
+                    for after in {level - 1, top} if top and station else {max(level - 1, 0)}:
+                        if top:  # waiting changes only the level
+                            before.setdefault((x, seen, after), []).append((state, 1))
+                        for y, duration in self.forward[x]:
+                            if y in walls:
+                                continue
+                            there = (y, seen | bit.get(y, 0), after if duration == 1 or not top else after - 1)
+                            if duration == 1 or not top or after >= 1:  # not empty in transit
+                                before.setdefault(there, []).append((state, duration))
+        steps = {(agent.goal, done, level): 0 for level in range(top + 1)}
+        buckets: list[list[tuple]] = [list(steps)]
+        d = 0
+        while d < len(buckets):
+            for state in buckets[d]:
+                if steps[state] != d:
+                    continue
+                for earlier, duration in before.get(state, ()):
+                    if d + duration < steps.get(earlier, UNREACHABLE):
+                        steps[earlier] = d + duration
+                        buckets.extend([] for _ in range(d + duration + 1 - len(buckets)))
+                        buckets[d + duration].append(earlier)
+            d += 1
+        return steps
 
     def battery_reach(self, agent: Agent, stations: frozenset[Name], crossings: int = 0) -> set[Name]:
         """The vertices ``agent`` can stand on before its battery runs out when it may charge only

@@ -172,7 +172,9 @@ def test_an_agent_in_the_middle_of_a_slow_edge_is_not_on_a_cell():
     assert not impossible(instance, agent, Restriction(absent=frozenset({(3, 1)})))
     assert impossible(instance, agent, Restriction(absent=frozenset({(0, 9)})))  # it starts there
     answer = Session(instance).explain(parse_script("why does agent 1 visit 1 at 3")[0].statement)
-    assert answer.outcome == "alternative" and answer.alternative.plan.of(1).path == (9, 9, 5, "intransit", 1)
+    path = answer.alternative.plan.of(1).path  # (9, 9, 5, ...) or (9, 5, 5, ...): the wait is anywhere
+    assert answer.outcome == "alternative" and path[0] == 9 and path[3:] == ("intransit", 1)
+    assert check_plan(instance, answer.alternative.plan) == []
 
 
 def test_caps_shape_the_windows():

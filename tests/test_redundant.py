@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from conftest import DATA, ROOT, example
 from mmapf_ql.check import check_plan
 from mmapf_ql.formats import load_instance
-from mmapf_ql.program import ProgramKey
+from mmapf_ql.program import ProgramKey, program_facts
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.generate import query_instances
 from mmapf_ql.query.types import ALL_RELEVANT
@@ -130,6 +130,20 @@ battery_floors = st.builds(
 )
 
 
+def to_go(g, agent, vertex, seen: set, level: int) -> int | None:
+    """The strongest of the agent's ``toGo`` bounds that holds on ``vertex`` having seen the
+    waypoints ``seen`` with charge ``level``: a fact whose set holds them and whose level is at
+    least as high (None: none, one step or less to go)."""
+    stops, ways = g.still_to_go(agent, [vertex])
+    mask = sum(1 << stops.index(w) for w in seen | ({vertex} & set(stops)))
+    fits = [d for _, s, k, d in ways if s & mask == mask and k >= min(level, g.instance.max_battery)]
+    return max(fits) if fits else None
+
+
+def to_go_from_start(g, agent) -> int | None:
+    return to_go(g, agent, agent.start, set(), agent.battery)
+
+
 @settings(max_examples=int(os.environ.get("BATTERY_EXAMPLES", 25)), deadline=None)
 @given(spec=battery_floors, seed=st.integers(0, 10_000), pick=st.integers(0, 10_000))
 def test_battery_bounds_agree_with_the_plain_encoding(spec, seed, pick):
@@ -152,6 +166,7 @@ def test_battery_bounds_agree_with_the_plain_encoding(spec, seed, pick):
             limited = GroundedProgram(solo, ProgramKey(pruning=False)).solve([asked])
             tour = g.charged_tour(agent, Restriction(charges=fewer - 1))
             assert (tour if tour < UNREACHABLE else None) == (limited.cost[0] if limited.found else None), fewer
+        assert to_go_from_start(g, agent) in (g.charged_tour(agent), None)  # None: one step or none
         every = {group: 1 for group in (Group.GOAL, Group.WAYPOINT, Group.OBSTACLE, Group.BATTERY)}
         lengths = [g.breaking_tour(agent, every, budget) for budget in range(4)]
         assert lengths[0] == g.charged_tour(agent) and lengths == sorted(lengths, reverse=True)
@@ -225,6 +240,31 @@ def test_a_tour_that_must_charge_on_the_way():
     second, nowhere = instance.agents[1], Restriction(uncharged=instance.charging)
     assert g.breaking_tour(second, {}, 0) == 33  # remembered per restriction, stations included:
     assert g.breaking_tour(second, {}, 0, nowhere) == g.charged_tour(second, nowhere) == UNREACHABLE
+    # the way still to go, searched backwards over (vertex, waypoints seen, level), is the
+    # charged tour from where each agent starts; with every waypoint seen, the way to the goal
+    assert [to_go_from_start(g, a) for a in instance.agents] == [17, 33, 24, 20]
+    assert (
+        to_go(g, first, first.start, {18, 11, 21}, first.battery) == g.distances(first.goal, reverse=True)[first.start]
+    )
+    assert to_go(g, first, first.start, {18, 11, 21}, 1) == instance.horizon + 1  # stuck: it cannot be there
     need = {(v, w): level for v, w, level in g.battery_need(first, instance.vertices)}
     assert all(v not in instance.charging for v, _ in need)
     assert need[first.start, None] <= first.battery  # it can start
+
+
+def test_the_way_still_to_go_settles_the_charging_schedule():
+    """Seed 3's agents must charge five times between them more than alone (its optimum is 110
+    against 94 for their charged tours). Bounding each agent's plan length by its own way still
+    to go from every state (``toGo``) proves that optimum within 5,000 conflicts; without those
+    facts the proof took 57,000 (a count, the same on every machine)."""
+    instance = generate(FamilySpec(), 3)
+    result = GroundedProgram(instance, ProgramKey()).solve(conflicts=5_000)
+    assert (result.status, result.cost) == ("optimal", (110, 12, 0))
+
+
+def test_the_ways_still_to_go_only_where_a_battery_forces_a_detour(m1):
+    """M1's agents charge on their way, so its programs get no ``toGo`` facts (they would double
+    M3's grounding time and save nothing); seed 3's agents must detour to a station."""
+    assert not geometry(m1).batteries_bind() and "toGo(" not in program_facts(m1, ProgramKey())
+    detour = generate(FamilySpec(), 3)
+    assert geometry(detour).batteries_bind() and "toGo(" in program_facts(detour, ProgramKey())
