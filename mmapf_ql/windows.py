@@ -83,7 +83,7 @@ class Geometry:
         self._orders: dict[tuple, list] = {}
         self._charged: dict[tuple, int] = {}
         self._breaking: dict[tuple, int] = {}
-        self._to_go: dict[tuple[Agent, int, bool], dict[tuple, int]] = {}
+        self._to_go: dict[tuple[Agent, int, bool], tuple[dict[tuple, int], dict[Name, list]]] = {}
         self._binds: bool | None = None
 
     def distances(
@@ -411,23 +411,28 @@ class Geometry:
         cells = [v for v in instance.vertices if across or v not in instance.obstacles]
         if (len(cells) << len(stops)) * (top + 1) > TO_GO_STATES:
             return stops, []
-        if (agent, top, across) not in self._to_go:
-            self._to_go[agent, top, across] = self._to_go_search(agent, stops, top, cells)
-        steps = self._to_go[agent, top, across]
+        key = (agent, top, across)
+        if key not in self._to_go:
+            self._to_go[key] = (self._to_go_search(agent, stops, top, cells), {})
+        steps, by_vertex = self._to_go[key]  # the facts of each vertex, found once for every program
         bit = {w: 1 << i for i, w in enumerate(stops)}
         never = instance.horizon + 1
         out = []
         for v in among:
-            for seen in range(1 << len(stops)):
-                if v in bit and not seen & bit[v]:
-                    continue  # standing on a waypoint, it has seen it
-                for level in range(top + 1):
-                    d = min(steps.get((v, seen, level), never), never)
-                    weaker = [steps.get((v, seen | b, level), never) for b in bit.values() if not seen & b]
-                    if level < top:
-                        weaker.append(steps.get((v, seen, level + 1), never))
-                    if d > 1 and all(min(w, never) < d for w in weaker):
-                        out.append((v, seen, instance.max_battery if level == top else level, d))
+            if v not in by_vertex:
+                facts = []
+                for seen in range(1 << len(stops)):
+                    if v in bit and not seen & bit[v]:
+                        continue  # standing on a waypoint, it has seen it
+                    for level in range(top + 1):
+                        d = min(steps.get((v, seen, level), never), never)
+                        weaker = [steps.get((v, seen | b, level), never) for b in bit.values() if not seen & b]
+                        if level < top:
+                            weaker.append(steps.get((v, seen, level + 1), never))
+                        if d > 1 and all(min(w, never) < d for w in weaker):
+                            facts.append((v, seen, instance.max_battery if level == top else level, d))
+                by_vertex[v] = facts
+            out += by_vertex[v]
         return stops, out
 
     def _to_go_search(self, agent: Agent, stops: list[Name], top: int, cells: list[Name]) -> dict[tuple, int]:
