@@ -21,9 +21,9 @@ from pathlib import Path
 
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.formats.validate import validate
+from mmapf_ql.geometry import UNREACHABLE, tour_lengths
 from mmapf_ql.model import SLOW, Agent, Edge, Instance
 from mmapf_ql.solver import solve_instance
-from mmapf_ql.windows import UNREACHABLE, tour_lengths
 
 
 @dataclass(frozen=True)

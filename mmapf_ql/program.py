@@ -11,9 +11,10 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from mmapf_ql.constraints import CONSTRAINTS
+from mmapf_ql.geometry import geometry
 from mmapf_ql.model import INTRANSIT, STAY, Instance, Name, Plan
+from mmapf_ql.restriction import NONE, Restriction
 from mmapf_ql.vocabulary import Group, Objective
-from mmapf_ql.windows import NONE, Restriction, geometry
 
 DEFAULT_PRIORITY = 7
 OBJECTIVES = tuple(Objective)
@@ -107,13 +108,13 @@ def windows(instance: Instance, key: ProgramKey) -> dict[Name, list[tuple[Name, 
     for a in key.free(instance):
         r = key.restriction(a.id)
         if key.bounds is None:  # the horizon program: every agent as the relaxation allows
-            spans = [g.window(a, instance.horizon, relaxed_crossings, to_goal, r)]
+            spans = [g.windows.of(a, instance.horizon, relaxed_crossings, to_goal, r)]
         else:
-            spans = [g.window(a, dict(key.bounds.caps)[a.id], 0, True, r)]
+            spans = [g.windows.of(a, dict(key.bounds.caps)[a.id], 0, True, r)]
             loose = dict(key.bounds.loose).get(a.id)
             if loose is not None:
                 crossings = key.bounds.crossings if relaxed_crossings is None else 0
-                spans.append(g.window(a, loose, crossings, to_goal, r))
+                spans.append(g.windows.of(a, loose, crossings, to_goal, r))
         out[a.id] = _union(spans)
     return out
 
@@ -178,27 +179,27 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
         out += [f"window({p.agent},{t},{x})." for p in key.fixed or () for t, x in enumerate(p.path) if x != INTRANSIT]
         for a in agents:
             cap = instance.horizon if key.bounds is None else key.bounds.cap(a.id)
-            hard = g.window(a, cap, restriction=key.restriction(a.id))
+            hard = g.windows.of(a, cap, restriction=key.restriction(a.id))
             out += [f"window({a.id},{lo}..{hi},{v})." for v, (lo, hi) in hard.items()]
     kinds = [("hard", 0)] + ([("soft", None)] if Group.OBSTACLE in relaxed else [])
     for kind, crossings in kinds:
         for a in agents:
             r = key.restriction(a.id)
-            out.append(f"goalDistance({a.id},{g.tour(a, crossings, False, r)},{kind}).")
-            out.append(f"tourLength({a.id},{g.tour(a, crossings, True, r)},{kind}).")
+            out.append(f"goalDistance({a.id},{g.tours.shortest(a, crossings, False, r)},{kind}).")
+            out.append(f"tourLength({a.id},{g.tours.shortest(a, crossings, True, r)},{kind}).")
     for a in agents:
         vertices = list(dict.fromkeys(v for v, _, _ in spans[a.id]))
-        for v, w, there, ahead, behind in g.waypoint_legs(a, vertices):
+        for v, w, there, ahead, behind in g.facts.waypoint_legs(a, vertices):
             out.append(
                 f"ahead({a.id},{v},{w},{there},waypoint). ahead({a.id},{v},{w},{ahead},goal). "
                 f"behind({a.id},{w},{v},{behind})."
             )
-        for v, via, level in g.battery_need(a, vertices):
+        for v, via, level in g.facts.battery_need(a, vertices):
             out.append(f"need({a.id},{v},{level})." if via is None else f"needVia({a.id},{v},{via},{level}).")
         ways = []
-        for kind, battery, across in TO_GO_KINDS if g.batteries_bind() else ():
+        for kind, battery, across in TO_GO_KINDS if g.facts.batteries_bind(instance.agents) else ():
             if (battery or Group.BATTERY in relaxed) and (not across or Group.OBSTACLE in relaxed):
-                stops, found = g.still_to_go(a, vertices, battery, across)
+                stops, found = g.facts.still_to_go(a, vertices, battery, across)
                 ways += [f"toGo({a.id},{v},{seen},{level},{steps},{kind})." for v, seen, level, steps in found]
         if ways:
             out += ways + [
@@ -209,7 +210,7 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
             ]
         for s in sorted(instance.charging, key=str):  # for "never charges at s" (queries.lp, QC1)
             for crossings in (0, 1) if Group.OBSTACLE in relaxed else (0,):
-                reach = g.battery_reach(a, instance.charging - {s}, crossings)
+                reach = g.facts.battery_reach(a, instance.charging - {s}, crossings)
                 out += [f"beyond({a.id},{s},{v},{crossings})." for v in vertices if v not in reach]
     return out
 

@@ -19,13 +19,14 @@ from mmapf_ql.constraints import broken_alone
 from mmapf_ql.engine import Session, SessionOptions
 from mmapf_ql.engine.bounded import HardProof, choose, impossible, limits, restrictions
 from mmapf_ql.formats import load_instance
+from mmapf_ql.geometry import geometry
 from mmapf_ql.model import STAY, AgentPlan, Plan
 from mmapf_ql.program import Bounds, ProgramKey, window_size, windows
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.generate import query_instances
+from mmapf_ql.restriction import Restriction
 from mmapf_ql.solver import QueryPart
 from mmapf_ql.vocabulary import Group, Objective, Strategy
-from mmapf_ql.windows import Restriction, geometry
 
 sys.path.insert(0, str(ROOT / "bench"))
 from generate import FAMILIES, FamilySpec, generate
@@ -156,7 +157,7 @@ def test_what_queries_rule_out():
     battery = generate(FAMILIES["m2"], 3)  # its agents' batteries do not last their tours
     g = geometry(battery)
     for agent in battery.agents:
-        assert impossible(battery, agent, never) == (g.tour(agent, 0, True) > agent.battery), agent.id
+        assert impossible(battery, agent, never) == (g.tours.shortest(agent, 0, True) > agent.battery), agent.id
     assert [impossible(battery, a, once) for a in battery.agents] == [True] * 4  # each charges twice or more
     assert [impossible(battery, a, Restriction(charges=2)) for a in battery.agents] == [False, True, False, False]
 
@@ -732,16 +733,15 @@ def test_pairs_that_lose_steps_raise_the_lower_bound():
 def test_a_pair_of_agents_shares_the_floors_distances():
     """The pairs' programs are many and small: their instances reuse the floor's distances
     instead of searching the floor again for each pair."""
-    from mmapf_ql.windows import among
+    from mmapf_ql.geometry import among
 
     instance = load_instance(example("m2.toml"))
     floor = geometry(instance)
-    floor.distances(instance.agents[0].start)
+    floor.graph.distances(instance.agents[0].start)
     pair = among(instance, instance.agents[:2])
     assert pair.agents == instance.agents[:2]
-    shared = geometry(pair)
-    assert shared.instance is pair and shared._distances is floor._distances
-    assert geometry(among(instance, instance.agents[:2])) is shared
+    assert geometry(pair) is floor
+    assert geometry(among(instance, instance.agents[:2])) is floor
 
 
 def test_an_instance_with_other_agents_keys_as_one_built_anew():

@@ -16,13 +16,14 @@ from hypothesis import strategies as st
 from conftest import DATA, ROOT, example
 from mmapf_ql.check import check_plan
 from mmapf_ql.formats import load_instance
+from mmapf_ql.geometry import UNREACHABLE, geometry
 from mmapf_ql.program import ProgramKey, program_facts
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.generate import query_instances
 from mmapf_ql.query.types import ALL_RELEVANT
+from mmapf_ql.restriction import Restriction
 from mmapf_ql.solver import GroundedProgram, QueryPart, solve_instance
 from mmapf_ql.vocabulary import Group
-from mmapf_ql.windows import UNREACHABLE, Restriction, battery_reach, geometry
 
 sys.path.insert(0, str(ROOT / "bench"))
 from generate import FamilySpec, generate
@@ -92,15 +93,17 @@ def corridor():
 
 def test_battery_reach_without_a_station(corridor):
     robot = corridor.agents[0]
-    assert battery_reach(corridor, robot, corridor.charging) == set(corridor.vertices)
-    assert battery_reach(corridor, robot, corridor.charging - {5}) == set(range(1, 7))  # 6 with 0 left
+    assert geometry(corridor).facts.battery_reach(robot, corridor.charging) == set(corridor.vertices)
+    assert geometry(corridor).facts.battery_reach(robot, corridor.charging - {5}) == set(range(1, 7))  # 6 with 0 left
 
 
 def test_battery_reach_across_obstacles():
     m3 = load_instance(example("m3.toml"))
     robot, stations = m3.agents[1], m3.charging - {27}  # from the east half to its goal 1
-    assert 1 not in battery_reach(m3, robot, stations) | battery_reach(m3, robot, stations, crossings=1)
-    assert 1 in battery_reach(m3, robot, stations, crossings=2)  # straight through 26 and 25
+    assert 1 not in geometry(m3).facts.battery_reach(robot, stations) | geometry(m3).facts.battery_reach(
+        robot, stations, crossings=1
+    )
+    assert 1 in geometry(m3).facts.battery_reach(robot, stations, crossings=2)  # straight through 26 and 25
 
 
 @pytest.mark.parametrize(
@@ -134,9 +137,9 @@ def to_go(g, agent, vertex, seen: set, level: int) -> int | None:
     """The strongest of the agent's ``toGo`` bounds that holds on ``vertex`` having seen the
     waypoints ``seen`` with charge ``level``: a fact whose set holds them and whose level is at
     least as high (None: none, one step or less to go)."""
-    stops, ways = g.still_to_go(agent, [vertex])
+    stops, ways = g.facts.still_to_go(agent, [vertex])
     mask = sum(1 << stops.index(w) for w in seen | ({vertex} & set(stops)))
-    fits = [d for _, s, k, d in ways if s & mask == mask and k >= min(level, g.instance.max_battery)]
+    fits = [d for _, s, k, d in ways if s & mask == mask and k >= min(level, g.graph.instance.max_battery)]
     return max(fits) if fits else None
 
 
@@ -158,18 +161,18 @@ def test_battery_bounds_agree_with_the_plain_encoding(spec, seed, pick):
     for agent in instance.agents:
         solo = replace(instance, agents=(agent,))
         alone = solve_instance(solo)
-        assert g.charged_tour(agent) == alone.plan.cost.sum_of_costs
+        assert g.tours.charged(agent) == alone.plan.cost.sum_of_costs
         for fewer in (1, 2):  # QC4's Π_h: it charges at most fewer - 1 times
             asked = query_part(
                 f"why does not agent {agent.id} charge less than {fewer} {'time' if fewer == 1 else 'times'}"
             )
             limited = GroundedProgram(solo, ProgramKey(pruning=False)).solve([asked])
-            tour = g.charged_tour(agent, Restriction(charges=fewer - 1))
+            tour = g.tours.charged(agent, Restriction(charges=fewer - 1))
             assert (tour if tour < UNREACHABLE else None) == (limited.cost[0] if limited.found else None), fewer
-        assert to_go_from_start(g, agent) in (g.charged_tour(agent), None)  # None: one step or none
+        assert to_go_from_start(g, agent) in (g.tours.charged(agent), None)  # None: one step or none
         every = {group: 1 for group in (Group.GOAL, Group.WAYPOINT, Group.OBSTACLE, Group.BATTERY)}
-        lengths = [g.breaking_tour(agent, every, budget) for budget in range(4)]
-        assert lengths[0] == g.charged_tour(agent) and lengths == sorted(lengths, reverse=True)
+        lengths = [g.tours.breaking(agent, every, budget) for budget in range(4)]
+        assert lengths[0] == g.tours.charged(agent) and lengths == sorted(lengths, reverse=True)
     fast = GroundedProgram(instance, ProgramKey())
     optimum = fast.solve()
     plain = GroundedProgram(instance, ProgramKey(pruning=False)).solve()
@@ -189,7 +192,7 @@ def test_battery_bounds_agree_with_the_plain_encoding(spec, seed, pick):
                 if len(v.agents) == 1:
                     penalty[v.agents[0]] += 1
             for p in got.plan:
-                assert p.length >= g.breaking_tour(instance.agent(p.agent), every, penalty[p.agent])
+                assert p.length >= g.tours.breaking(instance.agent(p.agent), every, penalty[p.agent])
 
 
 @settings(max_examples=int(os.environ.get("BATTERY_EXAMPLES", 25)), deadline=None)
@@ -230,24 +233,25 @@ def test_a_tour_that_must_charge_on_the_way():
     a station are what their plans' lower bounds (and so the bounded programs' caps) start from."""
     instance = generate(FamilySpec(), 3)
     g = geometry(instance)
-    assert [g.tour(a) for a in instance.agents] == [16, 28, 21, 14]
-    assert [g.charged_tour(a) for a in instance.agents] == [17, 33, 24, 20]
+    assert [g.tours.shortest(a) for a in instance.agents] == [16, 28, 21, 14]
+    assert [g.tours.charged(a) for a in instance.agents] == [17, 33, 24, 20]
     twice = Restriction(charges=2)  # the second agent charges more than twice on its tour
-    assert [g.charged_tour(a, twice) for a in instance.agents] == [17, UNREACHABLE, 24, 20]
+    assert [g.tours.charged(a, twice) for a in instance.agents] == [17, UNREACHABLE, 24, 20]
     first = instance.agents[0]  # skipping its far waypoint 18 is worth one violation: 5 steps
-    assert g.breaking_tour(first, {Group.WAYPOINT: 1}, 1) == 5
-    assert g.breaking_tour(first, {Group.GOAL: 1}, 1) == 16  # stops after its last waypoint
+    assert g.tours.breaking(first, {Group.WAYPOINT: 1}, 1) == 5
+    assert g.tours.breaking(first, {Group.GOAL: 1}, 1) == 16  # stops after its last waypoint
     second, nowhere = instance.agents[1], Restriction(uncharged=instance.charging)
-    assert g.breaking_tour(second, {}, 0) == 33  # remembered per restriction, stations included:
-    assert g.breaking_tour(second, {}, 0, nowhere) == g.charged_tour(second, nowhere) == UNREACHABLE
+    assert g.tours.breaking(second, {}, 0) == 33  # remembered per restriction, stations included:
+    assert g.tours.breaking(second, {}, 0, nowhere) == g.tours.charged(second, nowhere) == UNREACHABLE
     # the way still to go, searched backwards over (vertex, waypoints seen, level), is the
     # charged tour from where each agent starts; with every waypoint seen, the way to the goal
     assert [to_go_from_start(g, a) for a in instance.agents] == [17, 33, 24, 20]
     assert (
-        to_go(g, first, first.start, {18, 11, 21}, first.battery) == g.distances(first.goal, reverse=True)[first.start]
+        to_go(g, first, first.start, {18, 11, 21}, first.battery)
+        == g.graph.distances(first.goal, reverse=True)[first.start]
     )
     assert to_go(g, first, first.start, {18, 11, 21}, 1) == instance.horizon + 1  # stuck: it cannot be there
-    need = {(v, w): level for v, w, level in g.battery_need(first, instance.vertices)}
+    need = {(v, w): level for v, w, level in g.facts.battery_need(first, instance.vertices)}
     assert all(v not in instance.charging for v, _ in need)
     assert need[first.start, None] <= first.battery  # it can start
 
@@ -265,6 +269,6 @@ def test_the_way_still_to_go_settles_the_charging_schedule():
 def test_the_ways_still_to_go_only_where_a_battery_forces_a_detour(m1):
     """M1's agents charge on their way, so its programs get no ``toGo`` facts (they would double
     M3's grounding time and save nothing); seed 3's agents must detour to a station."""
-    assert not geometry(m1).batteries_bind() and "toGo(" not in program_facts(m1, ProgramKey())
+    assert not geometry(m1).facts.batteries_bind(m1.agents) and "toGo(" not in program_facts(m1, ProgramKey())
     detour = generate(FamilySpec(), 3)
-    assert geometry(detour).batteries_bind() and "toGo(" in program_facts(detour, ProgramKey())
+    assert geometry(detour).facts.batteries_bind(detour.agents) and "toGo(" in program_facts(detour, ProgramKey())

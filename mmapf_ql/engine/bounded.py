@@ -47,12 +47,13 @@ from typing import Protocol
 from mmapf_ql.constraints import GROUP, GROUPS, broken_alone, broken_by
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.engine.pairs import Losses, losses
+from mmapf_ql.geometry import UNREACHABLE, among, geometry
 from mmapf_ql.model import Agent, Instance, Name, Plan
 from mmapf_ql.program import Bounds, ProgramKey, grounding_size, triples_within, window_size, windows
 from mmapf_ql.query.types import BY_TEMPLATE
+from mmapf_ql.restriction import NONE, Restriction
 from mmapf_ql.solver import ProgramPool, Progress, QueryPart, SolveResult
 from mmapf_ql.vocabulary import Group, Objective, Status, Stop, Strategy
-from mmapf_ql.windows import NONE, UNREACHABLE, Restriction, among, geometry
 
 log = logging.getLogger("mmapf_ql.bounded")
 
@@ -111,17 +112,17 @@ def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozen
     if free_goal:
         tour = 0
     elif relaxed & {Group.OBSTACLE, Group.WAYPOINT, Group.BATTERY}:
-        tour = g.tour(agent, crossings, Group.WAYPOINT not in relaxed, r)
+        tour = g.tours.shortest(agent, crossings, Group.WAYPOINT not in relaxed, r)
     else:  # it keeps its battery too: no station it must not charge at can help it
-        tour = g.charged_tour(agent, r)
+        tour = g.tours.charged(agent, r)
     if tour > instance.horizon:
         return True
     for s, x in r.absent:
         if free_goal or tour < s:  # it can stop, or end its plan, before s
             continue
-        window = g.window(agent, instance.horizon, crossings, True, r)
+        window = g.windows.of(agent, instance.horizon, crossings, True, r)
         after = _standing(window, s + 1)
-        in_transit = any(y in after for v in _standing(window, s - 1) for y, steps in g.forward[v] if steps == 2)
+        in_transit = any(y in after for v in _standing(window, s - 1) for y, steps in g.graph.forward[v] if steps == 2)
         if _standing(window, s) <= {x} and not in_transit:
             return True
     return False
@@ -238,7 +239,7 @@ class BoundedSearch:
         """Per agent, its shortest tour that keeps its own constraints (its battery included)
         and the query parts."""
         g, found = geometry(self.instance), restrictions(parts)
-        return {a.id: g.charged_tour(a, found.get(a.id, NONE)) for a in self.instance.agents}
+        return {a.id: g.tours.charged(a, found.get(a.id, NONE)) for a in self.instance.agents}
 
     def proof(self, parts) -> HardProof | None:
         """What solving the hard program of these query parts proved, if it was solved."""
@@ -671,7 +672,7 @@ class _Budget:
         fits = min(self.instance.horizon, restriction.longest if restriction.longest is not None else 1 << 30)
         own = self.own_min or 0
         for _ in range(LEAST_TRIES):
-            if self.g.breaking_tour(self.instance.agent(agent), self.own_costs, own, restriction) <= fits:
+            if self.g.tours.breaking(self.instance.agent(agent), self.own_costs, own, restriction) <= fits:
                 break
             own += 1
         return own
@@ -692,7 +693,7 @@ class _Budget:
             g
             for g, weight in self.own_costs.items()
             if any(
-                self.g.breaking_tour(self.instance.agent(a), {g: weight}, self.own_min or 0, self.found.get(a, NONE))
+                self.g.tours.breaking(self.instance.agent(a), {g: weight}, self.own_min or 0, self.found.get(a, NONE))
                 <= horizon
                 for a in self.must
             )
@@ -711,7 +712,7 @@ class _Budget:
         """The shortest plan an agent can have while it breaks its own relaxed constraints."""
         if Group.GOAL in self.relaxed:
             return 0
-        return self.g.tour(
+        return self.g.tours.shortest(
             self.instance.agent(agent), crossings, Group.WAYPOINT not in self.relaxed, self.found.get(agent, NONE)
         )
 
@@ -727,7 +728,7 @@ class _Budget:
         own = penalty - sum(least for a, least in self.least.items() if a != agent)
         a = self.instance.agent(agent)
         if agent in self.must or a.waypoints or self.lb[agent] > a.battery:
-            found = self.g.breaking_tour(a, self.own_costs, own, self.found.get(agent, NONE))
+            found = self.g.tours.breaking(a, self.own_costs, own, self.found.get(agent, NONE))
         else:
             found = self.floor(agent, self._crossings(own))
         return min(found, self.instance.horizon)

@@ -15,11 +15,11 @@ import itertools
 from dataclasses import dataclass, replace
 
 from mmapf_ql.check import check_plan
+from mmapf_ql.geometry import among
 from mmapf_ql.model import STAY, Agent, AgentPlan, Instance, Name, Plan
 from mmapf_ql.program import Bounds, ProgramKey, windows
 from mmapf_ql.solver import GroundedProgram, QueryPart
 from mmapf_ql.vocabulary import Status
-from mmapf_ql.windows import among
 
 PAIR_CONFLICTS = 2_000
 """The effort one pair's program gets per bound (pairs are small: most decide in a few hundred)."""

@@ -9,8 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mmapf_ql.constraints import relevant
+from mmapf_ql.restriction import Restriction
 from mmapf_ql.vocabulary import Family, Group, QueryId
-from mmapf_ql.windows import Restriction
 
 ALL_RELEVANT = relevant(Family.UNSAT)
 """Every group: QU's programs relax them all (obstacles apart from the rest)."""

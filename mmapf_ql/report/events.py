@@ -2,7 +2,7 @@
 
 Every wait is a QW2, a run of two or more waits at one place also a QW3 for the whole run; every
 charge a QC3, an agent that charges more than once also a QC4 at its number of charges; an agent
-whose plan is longer than its shortest tour (``windows.tour_lengths``) a QP1 at its length.
+whose plan is longer than its shortest tour (``geometry.tour_lengths``) a QP1 at its length.
 """
 
 from __future__ import annotations
@@ -10,11 +10,11 @@ from __future__ import annotations
 from collections.abc import Collection
 from dataclasses import dataclass
 
+from mmapf_ql.geometry import tour_lengths
 from mmapf_ql.model import Instance, Name, Plan
 from mmapf_ql.query.ast import Query
 from mmapf_ql.query.printer import print_query
 from mmapf_ql.vocabulary import QueryId
-from mmapf_ql.windows import tour_lengths
 
 WAIT, WAITS, CHARGE, CHARGES, DETOUR = QueryId.QW2, QueryId.QW3, QueryId.QC3, QueryId.QC4, QueryId.QP1
 """The query type each event is asked as."""
