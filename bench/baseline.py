@@ -4,23 +4,35 @@ encoding, options and algorithm as mmapf-ql, so outcomes and optimal costs must 
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from mmapf_ql.engine.session import Session
-from mmapf_ql.solver import GroundedProgram
+from mmapf_ql.solver import GroundedProgram, ProgramKey, ProgramPool
+
+
+class FreshPool(ProgramPool):
+    """Every horizon program grounded anew, without windows, for each solve."""
+
+    def __init__(self):
+        super().__init__()
+        self.last: dict[frozenset[str], GroundedProgram] = {}  # kept only so ground_sizes() can report them
+
+    def get(self, instance, key: ProgramKey, threads: int = 1) -> GroundedProgram:
+        if key.bounds is not None or key.fixed is not None or key.restrictions or key.guide:
+            return super().get(instance, key, threads)
+        program = GroundedProgram(instance, replace(key, pruning=False), threads)
+        self.last[key.relaxed] = program
+        return program
 
 
 class BaselineSession(Session):
     def __init__(self, *args, **kwargs):
-        self._last: dict[frozenset[str], GroundedProgram] = {}
-        super().__init__(*args, **kwargs)
-
-    def program(self, relaxed: frozenset[str]) -> GroundedProgram:
-        program = GroundedProgram(self.instance, self.options.key(relaxed, pruning=False), self.options.threads)
-        self._last[relaxed] = program  # kept only so ground_sizes() can report it
-        return program
+        super().__init__(*args, pool=FreshPool(), **kwargs)
 
     def ground_sizes(self) -> dict[str, dict[str, int]]:
-        return {",".join(sorted(r)) or "hard": p.size() for r, p in self._last.items()}
+        assert isinstance(self.pool, FreshPool)
+        return {",".join(sorted(r)) or "hard": p.size() for r, p in self.pool.last.items()}
 
     def explain(self, query):
-        self._cache.clear()
+        self.shared.answers.clear()
         return super().explain(query)

@@ -32,7 +32,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from baseline import BaselineSession
 from generate import FAMILIES, generate
-from mmapf_ql import solver
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions
 from mmapf_ql.errors import InputError
@@ -40,6 +39,7 @@ from mmapf_ql.formats.plans import load_plan, write_plan
 from mmapf_ql.model import GOAL_RULES, LEAVE, Instance, Plan
 from mmapf_ql.query import parse_script, print_query
 from mmapf_ql.query.generate import query_instances
+from mmapf_ql.solver import program as solver
 
 REFERENCE = 10
 """How much longer than a question the reference plan (the plan asked about) may take to solve."""

@@ -45,6 +45,7 @@ def cases(maps: list[str] | None, agents: list[int] | None) -> list[tuple[str, i
 def run_case(name: str, n: int, rule: str, sample: int, seed: int, limit: float | None, strategy: str) -> dict:
     """One case in this process: the numbers as a JSON-able record."""
     from mmapf_ql.engine import Session, SessionOptions
+    from mmapf_ql.engine.request import SolveRequest
     from mmapf_ql.errors import InputError
     from mmapf_ql.formats.movingai import load_movingai
     from mmapf_ql.formats.plans import load_plan
@@ -60,7 +61,7 @@ def run_case(name: str, n: int, rule: str, sample: int, seed: int, limit: float 
     options = SessionOptions(keep=False, time_limit=limit, strategy=strategy, memory_limit=memory)
     session = Session(instance, options=options)
     started = time.perf_counter()
-    optimum = session.solve(frozenset(), [])
+    optimum = session.solve(SolveRequest())
     solve = {
         "seconds": time.perf_counter() - started,
         "status": optimum.status,

@@ -8,7 +8,7 @@ import statistics
 import time
 from pathlib import Path
 
-from mmapf_ql.engine import Session, SessionOptions
+from mmapf_ql.engine import Session, SessionOptions, strategy
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.model import Agent, Instance
 from mmapf_ql.query.generate import query_instances
@@ -46,7 +46,7 @@ def measure(instance: Instance, queries: int, seed: int) -> tuple[float, float, 
         started = time.perf_counter()
         session.explain(q)
         times.append(time.perf_counter() - started)
-    return solve, statistics.mean(times), session.program(frozenset()).size()["atoms"]
+    return solve, statistics.mean(times), strategy.horizon_program(session.context()).size()["atoms"]
 
 
 def svg_plot(series: dict[str, list[tuple[int, float]]], xlabel: str) -> str:

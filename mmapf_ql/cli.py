@@ -145,13 +145,14 @@ def cmd_render(args: argparse.Namespace) -> int:
 def _solve(instance, objective: str, time_limit: float | None, threads: int, memory_limit: float | None = None):
     """The instance's optimal plan, solved as a session solves it (same program, progress)."""
     from mmapf_ql.engine import Session, SessionOptions
+    from mmapf_ql.engine.request import SolveRequest
     from mmapf_ql.progress import StderrProgress
 
     progress = StderrProgress(f"solving {instance.name}")
     options = SessionOptions(
         objective=Objective(objective), time_limit=time_limit or None, threads=threads, memory_limit=memory_limit
     )
-    result = Session(instance, options=options, progress=progress).solve(frozenset(), [])
+    result = Session(instance, options=options, progress=progress).solve(SolveRequest())
     progress.done()
     return result
 

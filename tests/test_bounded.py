@@ -17,21 +17,33 @@ from conftest import ROOT, example
 from mmapf_ql.check import check_plan
 from mmapf_ql.constraints import broken_alone
 from mmapf_ql.engine import Session, SessionOptions
-from mmapf_ql.engine.bounded import HardProof, choose, impossible, limits, restrictions
+from mmapf_ql.engine.bounded import hard
+from mmapf_ql.engine.bounded import relaxed as relaxed_search
+from mmapf_ql.engine.bounded.hard import impossible
+from mmapf_ql.engine.bounded.programs import deadline, limits, restrictions
+from mmapf_ql.engine.memo import HardProof, Shared
+from mmapf_ql.engine.request import SolveRequest, part
+from mmapf_ql.engine.strategy import choose
 from mmapf_ql.formats import load_instance
 from mmapf_ql.geometry import geometry
 from mmapf_ql.model import STAY, AgentPlan, Plan
-from mmapf_ql.program import Bounds, ProgramKey, window_size, windows
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.generate import query_instances
 from mmapf_ql.restriction import Restriction
-from mmapf_ql.solver import QueryPart
+from mmapf_ql.solver import Bounds, ProgramKey, QueryPart
+from mmapf_ql.solver.facts import window_size, windows
 from mmapf_ql.vocabulary import Group, Objective, Strategy
 
 sys.path.insert(0, str(ROOT / "bench"))
 from generate import FAMILIES, FamilySpec, generate
 
 REAL = ROOT / "bench" / "real"
+
+
+def bounded_relaxed(engine: Session, relaxed, active, seen=None):
+    """The bounded search of a relaxed program, as the strategy runs it."""
+    ctx = engine.context()
+    return relaxed_search.solve(ctx, relaxed, tuple(active), 1, deadline(ctx.options.time_limit), seen)
 
 
 def summary(session: Session, answer) -> tuple:
@@ -87,7 +99,7 @@ def test_bounded_programs_answer_as_the_horizon_program(spec, seed, rule, pick, 
         s: Session(instance, options=SessionOptions(keep=False, objective=objective, strategy=s))
         for s in ("horizon", "bounded")
     }
-    optimum = {s: e.solve(frozenset(), []) for s, e in engines.items()}
+    optimum = {s: e.solve(SolveRequest()) for s, e in engines.items()}
     assert optimum["horizon"].status == optimum["bounded"].status
     if not optimum["horizon"].found:  # no plan: both explain why
         qu = parse_script("why does the instance have no solution")[0].statement
@@ -131,7 +143,7 @@ def test_scenario1_questions(text, rule):
 
 def test_what_queries_rule_out():
     parts = [
-        QueryPart.of(parse_script(t)[0].statement)
+        part(parse_script(t)[0].statement)
         for t in (
             "why does agent 1 visit 7",
             "why does agent 1 move from 11 to 7",
@@ -150,7 +162,7 @@ def test_what_queries_rule_out():
     start = frozenset({instance.agent(1).start})  # every plan starts there, whatever is relaxed
     assert impossible(instance, instance.agent(1), Restriction(vertices=start), frozenset(Group))
     never, once = (
-        restrictions([QueryPart.of(parse_script(f"why does not agent 1 charge less than {n} {t}")[0].statement)])[1]
+        restrictions([part(parse_script(f"why does not agent 1 charge less than {n} {t}")[0].statement)])[1]
         for n, t in ((1, "time"), (2, "times"))
     )
     assert (never, once) == (Restriction(charges=0), Restriction(charges=1))
@@ -204,7 +216,7 @@ def test_anytime_answers_say_what_is_not_proven():
     instance = load_instance(ROOT / "tests" / "data" / "bottleneck.toml")
     for strategy in ("horizon", "bounded"):
         engine = Session(instance, options=SessionOptions(keep=False, time_limit=2, strategy=strategy))
-        result = engine.solve(frozenset(), [])
+        result = engine.solve(SolveRequest())
         assert not result.proven
         plan = result.plan if result.found else None
         if plan is None:
@@ -224,7 +236,7 @@ def test_stay_blocks_a_goal():
     for rule in ("leave", STAY):
         for strategy in ("horizon", "bounded"):
             engine = Session(replace(instance, at_goal=rule), options=SessionOptions(strategy=strategy))
-            costs[rule, strategy] = engine.solve(frozenset(), []).plan.cost.sum_of_costs
+            costs[rule, strategy] = engine.solve(SolveRequest()).plan.cost.sum_of_costs
     assert costs["leave", "horizon"] == costs["leave", "bounded"]
     assert costs[STAY, "horizon"] == costs[STAY, "bounded"] >= costs["leave", "horizon"]
 
@@ -248,7 +260,7 @@ def test_over_the_memory_budget_a_repair_answers():
 def test_a_relaxed_program_that_does_not_prove_in_its_effort_goes_to_the_bounded_search(monkeypatch):
     """Small floors answer with the horizon program; a relaxed program that does not prove its
     optimum within HORIZON_CONFLICTS is answered by the bounded search, with the same answer."""
-    from mmapf_ql.engine import session as session_module
+    from mmapf_ql.engine import strategy as strategy_module
 
     instance = load_instance(example("m1.toml"))
     plan = Session(instance).current_plan()
@@ -256,7 +268,7 @@ def test_a_relaxed_program_that_does_not_prove_in_its_effort_goes_to_the_bounded
     reference = Session(instance, plan, SessionOptions(keep=False, strategy="horizon"))
     expected = [reference.explain(q) for q in necessary]
     assert any(a.outcome == "necessary" for a in expected)
-    monkeypatch.setattr(session_module, "HORIZON_CONFLICTS", 1)  # no relaxed program proves in one conflict
+    monkeypatch.setattr(strategy_module, "HORIZON_CONFLICTS", 1)  # no relaxed program proves in one conflict
     engine = Session(instance, plan, SessionOptions(keep=False))
     assert engine.strategy == "horizon"
     for q, want in zip(necessary, expected, strict=True):
@@ -273,14 +285,14 @@ def test_a_relaxed_program_that_does_not_prove_in_its_effort_goes_to_the_bounded
 def test_a_known_optimum_bounds_the_questions_about_it():
     """Π_h has Π's plans and fewer, so it costs at least Π's optimum: once that is known, the
     first Π_h plan that reaches it is optimal without a proof search. Same answers as without."""
-    from mmapf_ql.program import ProgramKey
-    from mmapf_ql.solver import GroundedProgram
+    from mmapf_ql.solver import GroundedProgram, ProgramKey, Search
 
     instance = load_instance(example("m1.toml"))
     program = GroundedProgram(instance, ProgramKey())
     optimum = program.solve()
-    assert program.solve(floor=optimum.cost).optimal
-    anything = program.solve(floor=[10**6] * len(optimum.cost))  # a floor is trusted: the first plan stops it
+    assert program.solve(search=Search(lower_bound=optimum.cost)).optimal
+    # a lower bound is trusted: the first plan stops it
+    anything = program.solve(search=Search(lower_bound=[10**6] * len(optimum.cost)))
     assert anything.models == 1 and anything.optimal
     engine = Session(instance, options=SessionOptions(keep=False))  # its current plan is Π's optimum: known
     plan = engine.current_plan()
@@ -297,16 +309,19 @@ def test_a_known_optimum_bounds_the_questions_about_it():
 def test_a_given_plans_optimum_is_proven_once_and_guides_the_questions(monkeypatch):
     """With a plan given, Π's optimum is unknown: under ``auto`` it is solved once, at the first
     Π_h, and where the closest plan is not proven at once (here never: one conflict), a plan at
-    that floor is looked for along the current plan, in a program of its own
-    (``GroundedProgram.at_floor``). The answers are those of a session without a floor."""
-    from mmapf_ql import solver
+    that lower bound is looked for along the current plan, in a program of its own
+    (``GroundedProgram.at_lower_bound``). The answers are those of a session without one."""
+    from mmapf_ql.engine import strategy
     from mmapf_ql.solver import GroundedProgram
+    from mmapf_ql.solver import program as solver_program
 
-    monkeypatch.setattr(solver, "CLOSENESS_CONFLICTS", 1)
+    monkeypatch.setattr(solver_program, "CLOSENESS_CONFLICTS", 1)
     found = []
-    at_floor = GroundedProgram.at_floor
+    at_lower_bound = GroundedProgram.at_lower_bound
     monkeypatch.setattr(
-        GroundedProgram, "at_floor", lambda self, *args, **kw: found.append(at_floor(self, *args, **kw)) or found[-1]
+        GroundedProgram,
+        "at_lower_bound",
+        lambda self, *args, **kw: found.append(at_lower_bound(self, *args, **kw)) or found[-1],
     )
     instance = load_instance(example("m2.toml"))
     plan = Session(instance, options=SessionOptions(keep=False)).current_plan()
@@ -317,21 +332,21 @@ def test_a_given_plans_optimum_is_proven_once_and_guides_the_questions(monkeypat
         got = engine.explain(q)
         calls = len(found)
         want = reference.explain(q)
-        assert len(found) == calls  # the reference never has a floor
+        assert len(found) == calls  # the reference never has a lower bound
         assert (got.outcome, got.optimal, got.alternative and got.alternative.cost.key(Objective.SOC)) == (
             want.outcome,
             want.optimal,
             want.alternative and want.alternative.cost.key(Objective.SOC),
         ), q  # equally good plans may differ in their makespan
-    optimum = engine._floor()
+    optimum = strategy.lower_bound(engine.context())
     assert optimum is not None and optimum[0] == plan.cost.sum_of_costs  # proven: the given plan is optimal
     assert any(r is not None for r in found)  # some alternatives cost what Π does: found along the plan
     assert sorted(p.key.guide for p in engine.pool.programs(instance)) == [False, True]  # shared, and the guide
 
 
-def test_with_a_plan_given_the_whole_time_limit_goes_to_the_proof_of_the_floor(monkeypatch):
+def test_with_a_plan_given_the_whole_time_limit_goes_to_the_proof_of_the_lower_bound(monkeypatch):
     """With a plan given, that plan is the anytime answer, and Π's optimum is of use only proven
-    (a floor): its search gets the whole limit for the proof, not half of it before
+    (a lower bound): its search gets the whole limit for the proof, not half of it before
     branch-and-bound. Without a plan, Π's best plan is the answer, so it keeps its anytime search."""
     from mmapf_ql.solver import GroundedProgram
 
@@ -340,7 +355,7 @@ def test_with_a_plan_given_the_whole_time_limit_goes_to_the_proof_of_the_floor(m
     monkeypatch.setattr(
         GroundedProgram,
         "solve",
-        lambda self, active=(), **kw: proofs.append((list(active), kw.get("prove"))) or solve(self, active, **kw),
+        lambda self, active=(), *args: proofs.append((list(active), args[0].prove)) or solve(self, active, *args),
     )
     instance = load_instance(example("m2.toml"))
     plan = Session(instance, options=SessionOptions(keep=False, time_limit=30)).current_plan()
@@ -352,18 +367,18 @@ def test_with_a_plan_given_the_whole_time_limit_goes_to_the_proof_of_the_floor(m
     assert ([], True) in proofs, proofs
 
 
-def test_a_floor_below_the_optimum_is_not_an_answer():
-    """A guided search under a floor that no plan reaches (the floor is below the optimum) finds
+def test_a_lower_bound_below_the_optimum_is_not_an_answer():
+    """A guided search under a lower bound that no plan reaches (it is below the optimum) finds
     nothing and says so: the proof search answers, never its "no plan under this bound"."""
-    from mmapf_ql.solver import GroundedProgram
+    from mmapf_ql.solver import GroundedProgram, Search
 
     instance = load_instance(example("m1.toml"))
     program = GroundedProgram(instance, ProgramKey(guide=True))
     optimum = program.solve()
     below = (optimum.cost[0] - 1, *optimum.cost[1:])
-    assert program.at_floor([], below, optimum.found_plan) is None
-    assert program.at_floor([], optimum.cost, optimum.found_plan).optimal
-    got = program.solve(near=optimum.found_plan, floor=below)
+    assert program.at_lower_bound([], below, optimum.found_plan) is None
+    assert program.at_lower_bound([], optimum.cost, optimum.found_plan).optimal
+    got = program.solve(search=Search(near=optimum.found_plan, lower_bound=below))
     assert got.optimal and got.cost[:-1] == optimum.cost[:-1]
 
 
@@ -407,15 +422,15 @@ def test_a_plan_with_the_fewest_violations_settles_the_relaxed_search():
     instance, reference, engine, questions = _no_agent_must_break()
     settled = 0
     for q in questions:
-        active = [QueryPart.of(q)]
-        if reference.solve(frozenset(), active).status != "unsatisfiable":
+        active = [part(q)]
+        if reference.solve(SolveRequest(parts=tuple(active))).status != "unsatisfiable":
             continue
-        best = reference.solve(q.kind.relevant, active)
+        best = reference.solve(SolveRequest(q.kind.relevant, tuple(active)))
         if not best.found:  # relaxing these does not help
             continue
         assert best.optimal
         seen = replace(best, status="feasible")  # as if the effort had run out before the proof
-        got = engine.bounded.solve(q.kind.relevant, active, seen=seen)
+        got = bounded_relaxed(engine, q.kind.relevant, active, seen)
         assert got.optimal and got.cost[:3] == best.cost[:3], q
         with_soc = [p for p in engine.pool.programs(instance) if p.key.bounds is not None and p.key.bounds.soc]
         settled += bool(with_soc)
@@ -430,12 +445,12 @@ def test_an_agent_that_breaks_its_own_constraints_saves_no_more_than_its_breakin
     horizon, hold the horizon program's optimum, and the bounded search proves it."""
     instance, reference, engine, questions = _no_agent_must_break()
     q = next(q for q in questions if q.type == "QP1")  # "shorter than 23": no agent must break
-    active = [QueryPart.of(q)]
-    assert reference.solve(frozenset(), active).status == "unsatisfiable"
-    best = reference.solve(q.kind.relevant, active)
+    active = [part(q)]
+    assert reference.solve(SolveRequest(parts=tuple(active))).status == "unsatisfiable"
+    best = reference.solve(SolveRequest(q.kind.relevant, tuple(active)))
     assert best.optimal and Group.GOAL in q.kind.relevant
-    engine.bounded.unsatisfiable(active)
-    budget = engine.bounded.budget(q.kind.relevant, active)
+    hard.unsatisfiable(engine.context(), active)
+    budget = relaxed_search.budget_of(engine.context(), q.kind.relevant, active)
     assert not budget.must and budget.lower == 1
     needed = budget.required(best)
     assert all(needed.cap(a.id) < instance.horizon for a in instance.agents), needed
@@ -443,7 +458,7 @@ def test_an_agent_that_breaks_its_own_constraints_saves_no_more_than_its_breakin
     breakers = {a for v in best.violations if v.constraint in own for a in v.agents}
     for p in best.plan:  # the optimum lies within: each agent as long as what it breaks allows
         assert p.length <= dict(needed.loose if p.agent in breakers else needed.caps)[p.agent], (p, needed)
-    got = engine.bounded.solve(q.kind.relevant, active)
+    got = bounded_relaxed(engine, q.kind.relevant, active)
     assert got.optimal and got.cost[:3] == best.cost[:3]
 
 
@@ -454,12 +469,18 @@ def test_a_hard_program_the_horizon_program_proved_empty_is_not_proved_again():
     instance, reference, engine, questions = _no_agent_must_break()
     checked = 0
     for q in questions:
-        active = [QueryPart.of(q)]
-        if engine.bounded.stuck(active) is not None or engine.solve(frozenset(), active).status != "unsatisfiable":
+        active = [part(q)]
+        if (
+            hard.stuck(engine.context(), active) is not None
+            or engine.solve(SolveRequest(parts=tuple(active))).status != "unsatisfiable"
+        ):
             continue
-        assert engine.bounded.proof(active) == HardProof("unsatisfiable", frozenset()), q
+        assert hard.proof(engine.context(), active) == HardProof("unsatisfiable", frozenset()), q
         before = {p: p.calls for p in engine.pool.programs(instance)}
-        got, best = engine.bounded.solve(q.kind.relevant, active), reference.solve(q.kind.relevant, active)
+        got, best = (
+            bounded_relaxed(engine, q.kind.relevant, active),
+            reference.solve(SolveRequest(q.kind.relevant, tuple(active))),
+        )
         again = [p for p in engine.pool.programs(instance) if p.calls > before.get(p, 0) and not p.key.relaxed]
         assert not again, q
         assert got.optimal and best.optimal and got.cost[:3] == best.cost[:3], q
@@ -478,12 +499,17 @@ def test_the_agents_that_must_break_their_own_constraints_settle_the_relaxed_sea
     engine = Session(instance, plan, SessionOptions(keep=False))
     settled, used = 0, defaultdict(set)
     for q in [q for q in query_instances(plan) if q.type in ("QP1", "QP2", "QC1")][:12]:
-        active = [QueryPart.of(q)]
-        if engine.bounded.stuck(active) is None or not engine.bounded.breakers_first(q.kind.relevant, active):
+        active = [part(q)]
+        if hard.stuck(engine.context(), active) is None or not relaxed_search.breakers_first(
+            engine.context(), q.kind.relevant, active
+        ):
             continue
-        must = engine.bounded.proof(active).must
+        must = hard.proof(engine.context(), active).must
         before = {p: p.calls for p in engine.pool.programs(instance)}
-        got, best = engine.solve(q.kind.relevant, active), reference.solve(q.kind.relevant, active)
+        got, best = (
+            engine.solve(SolveRequest(q.kind.relevant, tuple(active))),
+            reference.solve(SolveRequest(q.kind.relevant, tuple(active))),
+        )
         if not best.found:  # relaxing these does not help (the agent's start, say)
             assert got.status == best.status == "unsatisfiable", q
             continue
@@ -513,18 +539,17 @@ def test_the_breakers_program_holds_what_one_violation_cannot_break(monkeypatch)
     constraint in a breakers program that the first effort did not prove (the ``hold`` part of
     its one warm grounding; where no group is left, there is no such plan, and the widening
     search answers): the answers are the horizon program's."""
-    from mmapf_ql.engine import bounded
     from mmapf_ql.solver import GroundedProgram
 
-    monkeypatch.setattr(bounded, "BREAKERS_CONFLICTS", 1)  # every first effort falls short
+    monkeypatch.setattr(relaxed_search, "BREAKERS_CONFLICTS", 1)  # every first effort falls short
 
     held: list[frozenset[str]] = []
     solve = GroundedProgram.solve
     monkeypatch.setattr(
         GroundedProgram,
         "solve",
-        lambda self, active=(), **kw: (
-            held.append(frozenset(p.args[0] for p in active if p.part == "hold")) or solve(self, active, **kw)
+        lambda self, active=(), *args: (
+            held.append(frozenset(p.args[0] for p in active if p.part == "hold")) or solve(self, active, *args)
         ),
     )
     instance = generate(FAMILIES["m1"], 1)
@@ -533,17 +558,19 @@ def test_the_breakers_program_holds_what_one_violation_cannot_break(monkeypatch)
     engine = Session(instance, plan, SessionOptions(keep=False))
     pruned = set()
     for q in [q for q in query_instances(plan) if q.type in ("QC4", "QP2")]:
-        active = [QueryPart.of(q)]
-        if engine.bounded.stuck(active) is None or not engine.bounded.breakers_first(q.kind.relevant, active):
+        active = [part(q)]
+        if hard.stuck(engine.context(), active) is None or not relaxed_search.breakers_first(
+            engine.context(), q.kind.relevant, active
+        ):
             continue
-        breakable = engine.bounded.budget(q.kind.relevant, active).breakable()
+        breakable = relaxed_search.budget_of(engine.context(), q.kind.relevant, active).breakable()
         own = {g for g in q.kind.relevant if g != Group.COLLISION}
         if breakable == own:
             continue
         held.clear()
-        got = engine.solve(q.kind.relevant, active)
+        got = engine.solve(SolveRequest(q.kind.relevant, tuple(active)))
         asked = list(held)
-        best = reference.solve(q.kind.relevant, active)
+        best = reference.solve(SolveRequest(q.kind.relevant, tuple(active)))
         penalty = engine.options.penalty
         assert got.optimal and best.optimal, q
         assert (penalty(got.violations), got.cost[:3]) == (penalty(best.violations), best.cost[:3]), q
@@ -565,7 +592,7 @@ def test_a_held_group_is_kept_as_if_it_were_not_relaxed():
     program = GroundedProgram(instance, ProgramKey(relaxed=own))
     checked = 0
     for q in [q for q in query_instances(plan) if q.type in ("QP1", "QP2")]:
-        active = [QueryPart.of(q)]
+        active = [part(q)]
         free = program.solve(active)
         for g in sorted({GROUP_OF[v.constraint] for v in free.violations}):
             held = program.solve([*active, QueryPart("hold", (g,))])
@@ -590,13 +617,16 @@ def test_an_agent_that_one_violation_cannot_free_raises_the_fewest_violations():
     engine = Session(instance, plan, SessionOptions(keep=False))
     raised = 0
     for q in [q for q in query_instances(plan) if q.type in ("QP1", "QP2", "QP4")]:
-        active = [QueryPart.of(q)]
-        if engine.bounded.stuck(active) is None:
+        active = [part(q)]
+        if hard.stuck(engine.context(), active) is None:
             continue
-        budget = engine.bounded.budget(q.kind.relevant, active)
+        budget = relaxed_search.budget_of(engine.context(), q.kind.relevant, active)
         if budget.lower <= budget.own_min * len(budget.must):
             continue
-        got, best = engine.solve(q.kind.relevant, active), reference.solve(q.kind.relevant, active)
+        got, best = (
+            engine.solve(SolveRequest(q.kind.relevant, tuple(active))),
+            reference.solve(SolveRequest(q.kind.relevant, tuple(active))),
+        )
         penalty = engine.options.penalty
         assert got.optimal and best.optimal, q
         assert penalty(best.violations) >= (budget.lower,), q  # one priority level
@@ -612,7 +642,7 @@ def test_questions_share_the_warm_program_that_holds_their_plans(monkeypatch):
     pruned its windows a little, or not at all). The warm program whose windows hold its plans
     answers it now, as a program of its own would; and where the exact search proves its answer,
     no repair of the current plan is searched (with a time limit it was, first)."""
-    from mmapf_ql.engine.bounded import BoundedSearch
+    from mmapf_ql.engine.bounded import programs
     from mmapf_ql.formats.movingai import load_movingai
     from mmapf_ql.formats.plans import load_plan
     from mmapf_ql.solver import GroundedProgram
@@ -634,14 +664,14 @@ def test_questions_share_the_warm_program_that_holds_their_plans(monkeypatch):
 
     monkeypatch.setattr(GroundedProgram, "__init__", counted)
     engine = Session(floor, plan, SessionOptions(keep=False, time_limit=60))
-    engine.solve(frozenset(), [])
+    engine.solve(SolveRequest())
     grounded.clear()
     answers = [engine.explain(q) for q in questions]
     assert all(a.optimal for a in answers)
     hard = [k for k in grounded if not k.relaxed]
     assert not any(k.fixed is not None for k in hard)  # no repair
     assert len(hard) <= 2, hard  # each grounded its own before (the questions: 10)
-    monkeypatch.setattr(BoundedSearch, "_holding", lambda self, key, parts: (key, parts))
+    monkeypatch.setattr(programs, "_holding", lambda ctx, key, parts: (key, parts))
     alone = Session(floor, plan, SessionOptions(keep=False, time_limit=60))
     for q, got in zip(questions, answers, strict=True):
         assert summary(engine, got) == summary(alone, alone.explain(q)), q
@@ -661,7 +691,7 @@ def test_the_programs_questions_share_are_remembered_as_the_pool_holds_programs(
         pool = ProgramPool(capacity=capacity)
         engine = Session(instance, plan, SessionOptions(keep=False, strategy="bounded"), pool=pool)
         answers[capacity] = [summary(engine, engine.explain(q)) for q in questions]
-        remembered[capacity] = list(pool.memo(instance, "unrestricted"))
+        remembered[capacity] = list(pool.shared(instance, Shared).unrestricted)
     assert len(remembered[24]) > 2  # the questions ran more sets of bounds than the small pool holds
     assert remembered[2] == remembered[24][-2:]
     assert answers[2] == answers[24]
@@ -684,20 +714,18 @@ def test_what_pairs_of_agents_lose_keeps_the_optimum(spec, seed, rule, pick):
     answers as the horizon program."""
     from unittest import mock
 
-    from mmapf_ql.engine import bounded as bounded_module
-
     try:
         instance = generate(spec, seed).with_at_goal(rule)
     except ValueError:
         assume(False)
     horizon = Session(instance, options=SessionOptions(keep=False, strategy="horizon"))
-    optimum = horizon.solve(frozenset(), [])
+    optimum = horizon.solve(SolveRequest())
     assume(optimum.found)
     plan = optimum.plan
     query = list(query_instances(plan))[pick % len(list(query_instances(plan)))]
-    with mock.patch.object(bounded_module, "PAIRS_AFTER", 1):
+    with mock.patch.object(hard, "PAIRS_AFTER", 1):
         engine = Session(instance, options=SessionOptions(keep=False, strategy="bounded"))
-        got = engine.solve(frozenset(), [])
+        got = engine.solve(SolveRequest())
         assert got.status == optimum.status
         assert got.plan.cost.key("soc") == plan.cost.key("soc")
         engine.use_plan(plan)
@@ -712,22 +740,21 @@ def test_pairs_that_lose_steps_raise_the_lower_bound():
     from there is the horizon program's."""
     from unittest import mock
 
-    from mmapf_ql.engine import bounded as bounded_module
     from mmapf_ql.engine.pairs import losses
 
     spec = FamilySpec(rows=3, cols=5, agents=4, obstacles=1, stations=0, slow_edges=1, waypoints=0, battery=20, slack=3)
     instance = generate(spec, 10)
     engine = Session(instance, options=SessionOptions(keep=False, strategy="bounded"))
-    tours = engine.bounded.tours([])
-    lost = losses(instance, engine.options.key(frozenset()), tours, [], {}, lambda: False)
+    tours = hard.tours(engine.context(), [])
+    lost = losses(instance, engine.options.key(frozenset()), tours, [], Shared(), lambda: False)
     assert lost.pairs == ((2, 4, 2),)
     assert (lost.others(1), lost.others(2)) == (2, 0)
-    optimum = Session(instance, options=SessionOptions(keep=False, strategy="horizon")).solve(frozenset(), [])
+    optimum = Session(instance, options=SessionOptions(keep=False, strategy="horizon")).solve(SolveRequest())
     assert optimum.plan.cost.sum_of_costs >= sum(tours.values()) + lost.total
-    with mock.patch.object(bounded_module, "PAIRS_AFTER", 1):
-        got = engine.solve(frozenset(), [])
+    with mock.patch.object(hard, "PAIRS_AFTER", 1):
+        got = engine.solve(SolveRequest())
     assert got.optimal and got.plan.cost.key("soc") == optimum.plan.cost.key("soc")
-    assert engine.pool.memo(instance, "losses")  # the pairs were asked
+    assert engine.shared.losses  # the pairs were asked
 
 
 def test_a_pair_of_agents_shares_the_floors_distances():
@@ -762,8 +789,8 @@ def test_an_instance_with_other_agents_keys_as_one_built_anew():
 def test_closeness_gets_a_tenth_of_its_effort_in_large_programs(monkeypatch):
     """Closeness is a courtesy among equally good plans; in a large program its conflicts are
     slow (4 ms each with 50 agents on random-32-32-10), so there it gets a tenth."""
-    from mmapf_ql import solver
     from mmapf_ql.solver import GroundedProgram
+    from mmapf_ql.solver import program as solver
 
     program = GroundedProgram(load_instance(example("m2.toml")), ProgramKey())
     assert program._closeness() == solver.CLOSENESS_CONFLICTS

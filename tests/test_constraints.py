@@ -14,14 +14,14 @@ from clingo.ast import ASTType, Transformer, parse_files
 from conftest import example
 from mmapf_ql.constraints import CONSTRAINTS, GROUPS
 from mmapf_ql.engine import Session, SessionOptions
+from mmapf_ql.engine.request import part
 from mmapf_ql.formats import load_instance
 from mmapf_ql.formats.plans import load_plan
-from mmapf_ql.program import ProgramKey
 from mmapf_ql.query import parse_query
 from mmapf_ql.query.parser import line_parser
 from mmapf_ql.query.types import QUERY_TYPES
 from mmapf_ql.resources import encoding
-from mmapf_ql.solver import GroundedProgram, QueryPart
+from mmapf_ql.solver import GroundedProgram, ProgramKey, Search
 from mmapf_ql.vocabulary import Family, Group, Outcome, Strategy
 
 ENCODINGS = ("mmapf.lp", "queries.lp", "closeness.lp", "objective_soc.lp", "objective_makespan.lp")
@@ -174,10 +174,10 @@ def test_the_shipped_encodings_warn_about_nothing(name, caplog):
     with caplog.at_level(logging.WARNING, logger=CLINGO):
         hard = GroundedProgram(instance, ProgramKey())
         assert hard.solve().optimal
-        hard.ensure([QueryPart.of(parse_query(q)) for q in QUESTIONS])
+        hard.ensure([part(parse_query(q)) for q in QUESTIONS])
         relaxed = GroundedProgram(instance, ProgramKey(frozenset(Group)))
-        relaxed.ensure([QueryPart.of(parse_query(QUESTIONS[0]))])
-        assert relaxed.solve(conflicts=20_000).optimal
+        relaxed.ensure([part(parse_query(QUESTIONS[0]))])
+        assert relaxed.solve((), Search(conflicts=20_000)).optimal
         GroundedProgram(instance.with_at_goal("stay"), ProgramKey(frozenset({Group.COLLISION})))
     assert clingo_warnings(caplog) == []
 

@@ -15,14 +15,15 @@ from hypothesis import strategies as st
 
 from conftest import DATA, ROOT, example
 from mmapf_ql.check import check_plan
+from mmapf_ql.engine.request import part
 from mmapf_ql.formats import load_instance
 from mmapf_ql.geometry import UNREACHABLE, geometry
-from mmapf_ql.program import ProgramKey, program_facts
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.generate import query_instances
 from mmapf_ql.query.types import ALL_RELEVANT
 from mmapf_ql.restriction import Restriction
-from mmapf_ql.solver import GroundedProgram, QueryPart, solve_instance
+from mmapf_ql.solver import GroundedProgram, ProgramKey, Search, solve_instance
+from mmapf_ql.solver.facts import program_facts
 from mmapf_ql.vocabulary import Group
 
 sys.path.insert(0, str(ROOT / "bench"))
@@ -49,7 +50,7 @@ def m1():
 
 
 def query_part(text: str):
-    return QueryPart.of(parse_script(text)[0].statement)
+    return part(parse_script(text)[0].statement)
 
 
 @pytest.mark.parametrize("text,relaxed", NECESSARY)
@@ -180,7 +181,7 @@ def test_battery_bounds_agree_with_the_plain_encoding(spec, seed, pick):
     if not optimum.found:
         return
     questions = list(query_instances(optimum.plan))
-    active = [QueryPart.of(questions[pick % len(questions)])]
+    active = [part(questions[pick % len(questions)])]
     for relaxed in (frozenset(), ALL_RELEVANT):
         got = GroundedProgram(instance, ProgramKey(relaxed)).solve(active)
         want = GroundedProgram(instance, ProgramKey(relaxed, pruning=False)).solve(active)
@@ -262,7 +263,7 @@ def test_the_way_still_to_go_settles_the_charging_schedule():
     to go from every state (``toGo``) proves that optimum within 5,000 conflicts; without those
     facts the proof took 57,000 (a count, the same on every machine)."""
     instance = generate(FamilySpec(), 3)
-    result = GroundedProgram(instance, ProgramKey()).solve(conflicts=5_000)
+    result = GroundedProgram(instance, ProgramKey()).solve((), Search(conflicts=5_000))
     assert (result.status, result.cost) == ("optimal", (110, 12, 0))
 
 

@@ -19,7 +19,8 @@ import pytest
 
 from conftest import LONG_SOLVE, example, run_cli
 from mmapf_ql import cli
-from mmapf_ql.engine import Session, SessionOptions, snapshot
+from mmapf_ql.engine import Session, SessionOptions, snapshot, strategy
+from mmapf_ql.engine.request import SolveRequest
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import write_atomic
 from mmapf_ql.formats import load_instance
@@ -185,7 +186,7 @@ def test_one_sessions_interrupt_does_not_stop_another_sessions_solve():
     b = Session(instance, options=SessionOptions(time_limit=3, strategy="horizon"), pool=pool)
     a.current_plan()  # grounds the shared program
     results = {}
-    runner = threading.Thread(target=lambda: results.setdefault("b", b.solve(frozenset(), [])))
+    runner = threading.Thread(target=lambda: results.setdefault("b", b.solve(SolveRequest())))
     runner.start()
     time.sleep(0.5)
     a.interrupt()  # A's cancel: B's solve goes on to its own time limit
@@ -198,7 +199,8 @@ def test_grounding_does_not_hold_the_pool_lock():
     pool = ProgramPool()
     instance = load_instance(example("m3.toml")).with_horizon(200)
     session = Session(instance, options=SessionOptions(strategy="horizon"), pool=pool)
-    grounding = threading.Thread(target=lambda: session.program(frozenset()))
+    grounded = []
+    grounding = threading.Thread(target=lambda: grounded.append(strategy.horizon_program(session.context())))
     grounding.start()
     time.sleep(0.3)
     started = time.monotonic()
@@ -206,6 +208,7 @@ def test_grounding_does_not_hold_the_pool_lock():
     waited = time.monotonic() - started
     still_grounding = grounding.is_alive()
     grounding.join()
+    assert grounded, "the grounding finished"
     assert waited < 0.5 or not still_grounding
 
 

@@ -9,8 +9,7 @@ import pytest
 from conftest import LONG_SOLVE, example, run_cli
 from mmapf_ql.check import check_plan
 from mmapf_ql.formats import load_instance
-from mmapf_ql.program import ProgramKey
-from mmapf_ql.solver import GroundedProgram, solve_instance
+from mmapf_ql.solver import GroundedProgram, ProgramKey, solve_instance
 from mmapf_ql.vocabulary import Group
 
 

@@ -14,6 +14,7 @@ from mmapf_ql.constraints import CONSTRAINT, CONSTRAINTS
 from mmapf_ql.engine.answer import Alternative, Answer, Counterfactual, Stats
 from mmapf_ql.engine.narrate import narrate
 from mmapf_ql.engine.options import SessionOptions
+from mmapf_ql.engine.request import SolveRequest, part
 from mmapf_ql.engine.revise import revise
 from mmapf_ql.model import Cost, Instance, Plan, Violation
 from mmapf_ql.query.ast import Query
@@ -34,15 +35,7 @@ class Asked(Protocol):
 
     def kept_parts(self) -> list[QueryPart]: ...
 
-    def solve(
-        self,
-        relaxed: frozenset[Group],
-        active: list[QueryPart],
-        fixed: Plan | None = None,
-        ties: int = 1,
-        near: Plan | None = None,
-        seen: SolveResult | None = None,
-    ) -> SolveResult: ...
+    def solve(self, request: SolveRequest) -> SolveResult: ...
 
 
 def compare(new: Cost, old: Cost, objective: Objective) -> Comparison:
@@ -60,8 +53,8 @@ def explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
         return answer, None
     current = session.require_plan()
     answer.current = current
-    active = [*session.kept_parts(), QueryPart.of(query)]
-    hard = session.solve(frozenset(), active, near=current)
+    active = (*session.kept_parts(), part(query))
+    hard = session.solve(SolveRequest(parts=active, near=current))
     stats.add(hard)
     alternative = None
     if hard.plan is not None:
@@ -77,7 +70,7 @@ def explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
         if query.kind.family in (Family.WAIT, Family.CHARGE):
             revised = revise(current, query)
             if revised is not None:
-                fixed = session.solve(relevant, active, fixed=revised)
+                fixed = session.solve(SolveRequest(relevant, active, fixed=revised))
                 stats.add(fixed)
                 answer.counterfactuals.append(
                     Counterfactual(ProgramKind.CURRENT_PLAN, fixed.violations, fixed.plan, fixed.proven)
@@ -89,8 +82,8 @@ def explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
 
 
 def _explain_unsat(session: Asked, answer: Answer, stats: Stats) -> None:
-    active = session.kept_parts()
-    hard = session.solve(frozenset(), active)
+    active = tuple(session.kept_parts())
+    hard = session.solve(SolveRequest(parts=active))
     stats.add(hard)
     if hard.found:
         answer.outcome, answer.solution = Outcome.SOLVABLE, hard.plan
@@ -107,7 +100,7 @@ def _explain_unsat(session: Asked, answer: Answer, stats: Stats) -> None:
 def _minimal_sets(
     session: Asked,
     relaxed: frozenset[Group],
-    active: list[QueryPart],
+    active: tuple[QueryPart, ...],
     program: ProgramKind,
     stats: Stats,
     query: Query | None,
@@ -115,7 +108,7 @@ def _minimal_sets(
 ) -> list[Counterfactual]:
     """Up to ``ties`` distinct violation sets of the optimal answers (equal penalty and plan
     cost), most informative first; one solver call. ``seen``: a plan of the program known already."""
-    result = session.solve(relaxed, active, ties=session.options.ties, seen=seen)
+    result = session.solve(SolveRequest(relaxed, active, ties=session.options.ties, seen=seen))
     stats.add(result)
     if not result.found:
         return [Counterfactual(program, (), None, result.proven)]

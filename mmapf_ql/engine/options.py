@@ -9,8 +9,9 @@ from mmapf_ql.constraints import CONSTRAINT
 from mmapf_ql.errors import InputError
 from mmapf_ql.limits import is_whole
 from mmapf_ql.model import GOAL_RULES
-from mmapf_ql.program import DEFAULT_MEMORY_MB, OBJECTIVES, RAM_MB, ProgramKey, default_weights
 from mmapf_ql.query.ast import SetOption
+from mmapf_ql.solver.key import OBJECTIVES, ProgramKey, default_weights
+from mmapf_ql.solver.memory import DEFAULT_MEMORY_MB, RAM_MB
 from mmapf_ql.vocabulary import Group, Objective, Strategy
 
 

@@ -15,14 +15,17 @@ import itertools
 from dataclasses import dataclass, replace
 
 from mmapf_ql.check import check_plan
+from mmapf_ql.engine.memo import Shared
 from mmapf_ql.geometry import among
 from mmapf_ql.model import STAY, Agent, AgentPlan, Instance, Name, Plan
-from mmapf_ql.program import Bounds, ProgramKey, windows
-from mmapf_ql.solver import GroundedProgram, QueryPart
+from mmapf_ql.solver import Bounds, GroundedProgram, ProgramKey, QueryPart, Search
+from mmapf_ql.solver.facts import windows
 from mmapf_ql.vocabulary import Status
 
 PAIR_CONFLICTS = 2_000
 """The effort one pair's program gets per bound (pairs are small: most decide in a few hundred)."""
+DECIDE = Search(decide=True, conflicts=PAIR_CONFLICTS)
+"""A pair's question: is there a plan at all within the bound, within the effort?"""
 MOST_LOSS = 4
 """The largest loss asked of a pair: past it, that it loses at least this much is what counts."""
 
@@ -46,12 +49,12 @@ def losses(
     instance: Instance,
     base: ProgramKey,
     tours: dict[Name, int],
-    parts: list[QueryPart],
-    known: dict[tuple, int],
+    parts,
+    shared: Shared,
     stop,
 ) -> Losses:
     """The losses of the pairs whose shortest-tour windows meet, matched greedily, largest first.
-    ``base``: the key the hard programs have (objective, restrictions); ``known``: losses found
+    ``base``: the key the hard programs have (objective, restrictions); ``shared``: losses found
     before, by pair and what the query parts restrict for it (shared by the instance's
     sessions); ``stop``: whether to give up (the deadline), with the losses found so far."""
     spans = windows(instance, replace(base, bounds=Bounds(tuple(tours.items()))))
@@ -60,9 +63,10 @@ def losses(
         if stop():
             break
         memo = (a, b, _own(parts, (a, b)))  # what the query parts ask of them changes what they lose
+        known = shared.losses
         if memo not in known:
             # most pairs whose windows meet lose nothing: each one's own shortest plan misses the other's
-            alone = [p for x in (a, b) if (p := _shortest(instance, base, tours, parts, x, known)) is not None]
+            alone = [p for x in (a, b) if (p := _shortest(instance, base, tours, parts, x, shared)) is not None]
             pair = among(instance, _agents(instance, a, b))
             apart = len(alone) == 2 and not check_plan(pair, Plan(tuple(alone)))
             known[memo] = 0 if apart else _loss(instance, base, tours, parts, a, b)
@@ -104,29 +108,27 @@ def _program(instance: Instance, base: ProgramKey, tours: dict[Name, int], names
     return GroundedProgram(among(instance, _agents(instance, *names)), key)
 
 
-def _own(parts: list[QueryPart], names: tuple[Name, ...]) -> tuple[QueryPart, ...]:
+def _own(parts, names: tuple[Name, ...]) -> tuple[QueryPart, ...]:
     return tuple(sorted((p for p in parts if p.args and p.args[0] in names), key=repr))
 
 
 def _shortest(
-    instance: Instance, base: ProgramKey, tours: dict[Name, int], parts: list[QueryPart], a: Name, known: dict
+    instance: Instance, base: ProgramKey, tours: dict[Name, int], parts, a: Name, shared: Shared
 ) -> AgentPlan | None:
     """One shortest plan of the agent alone (with its query parts); None if none within its effort."""
     own = _own(parts, (a,))
-    memo = ("alone", a, own)
-    if memo not in known:
-        result = _program(instance, base, tours, (a,), 0).solve(own, decide=True, conflicts=PAIR_CONFLICTS)
-        known[memo] = result.plan.of(a) if result.found else None
-    return known[memo]
+    known = shared.alone
+    if (a, own) not in known:
+        result = _program(instance, base, tours, (a,), 0).solve(own, DECIDE)
+        known[a, own] = result.plan.of(a) if result.found else None
+    return known[a, own]
 
 
-def _loss(
-    instance: Instance, base: ProgramKey, tours: dict[Name, int], parts: list[QueryPart], a: Name, b: Name
-) -> int:
+def _loss(instance: Instance, base: ProgramKey, tours: dict[Name, int], parts, a: Name, b: Name) -> int:
     """How many steps over their tours the two agents need alone on the floor (with their query
     parts), up to MOST_LOSS; a bound its effort does not decide ends the count there."""
     for loss in range(MOST_LOSS):
         program = _program(instance, base, tours, (a, b), loss)
-        if program.solve(_own(parts, (a, b)), decide=True, conflicts=PAIR_CONFLICTS).status != Status.UNSATISFIABLE:
+        if program.solve(_own(parts, (a, b)), DECIDE).status != Status.UNSATISFIABLE:
             return loss
     return MOST_LOSS

@@ -27,7 +27,7 @@ from pygls.lsp.server import LanguageServer
 from pygls.protocol import LanguageServerProtocol
 
 from mmapf_ql import __version__
-from mmapf_ql.engine.session import Cancelled
+from mmapf_ql.engine.context import Cancelled
 from mmapf_ql.lsp.documents import Document
 from mmapf_ql.lsp.params import CUSTOM_PARAMS, Request
 from mmapf_ql.solver import ProgramPool, Progress

@@ -68,9 +68,8 @@ class Answerer:
         self.session = Session(job.instance, job.plan, job.options, pool=pool)
         hard = job.options.key()
         if any(program.key == hard for program in pool.programs(job.instance)):
-            for relevant in sorted({tuple(sorted(q.kind.relevant)) for q in job.questions}):
-                self.session.program(frozenset(relevant))
-            self.session.guide_program()
+            relevant = sorted({tuple(sorted(q.kind.relevant)) for q in job.questions})
+            self.session.ground([frozenset(r) for r in relevant])
 
     def answer(self, index: int) -> Result:
         """The question's answer, from a child forked off the warm session."""

@@ -1,4 +1,5 @@
-"""The facts an mMAPF program is grounded with: the instance, the windows, the relaxation set.
+"""The facts an mMAPF program is grounded with: the instance, the windows, the relaxation set,
+the bounds and the redundant constraints' facts.
 
 Every name written here comes from a validated Instance (numbers and lower-case constants),
 never from query text, so nothing a user types can become ASP.
@@ -6,77 +7,12 @@ never from query text, so nothing a user types can become ASP.
 
 from __future__ import annotations
 
-import os
-from dataclasses import dataclass
 from functools import lru_cache
 
-from mmapf_ql.constraints import CONSTRAINTS
 from mmapf_ql.geometry import geometry
 from mmapf_ql.model import INTRANSIT, STAY, Instance, Name, Plan
-from mmapf_ql.restriction import NONE, Restriction
-from mmapf_ql.vocabulary import Group, Objective
-
-DEFAULT_PRIORITY = 7
-OBJECTIVES = tuple(Objective)
-TRIPLE_BYTES = 11_000
-"""clingo's memory per window triple (agent, time, vertex), grounded and solved: measured on the
-warehouse floor with 50 agents (93,000 triples, 1.0 GB)."""
-RAM_MB = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") // 1_000_000
-DEFAULT_MEMORY_MB = min(1650, RAM_MB // 2)
-"""What one program may take by default (``--memory-limit``, ``set memory-limit``): with Python's
-share, under the 2 GB a real floor's answers are promised in, and never over half the machine."""
-
-
-def triples_within(memory_mb: float) -> int:
-    """The largest program (window triples) that fits ``memory_mb`` megabytes: 150,000 by default."""
-    return int(memory_mb * 1_000_000) // TRIPLE_BYTES
-
-
-POOL_TRIPLES = triples_within(DEFAULT_MEMORY_MB)
-"""The warm groundings a process keeps, together: no more than one large program's memory."""
-
-
-@dataclass(frozen=True)
-class Bounds:
-    """A cost-bounded program. ``caps``: per agent, the longest plan it may have while it keeps
-    its own constraints (its hard window). ``loose``: per exempt agent, the longest plan it may
-    have while it breaks them as the relaxation allows, standing on at most ``crossings`` obstacle
-    cells (None: any number); agents without an entry break none of theirs. ``soc``: a bound on
-    the sum of plan lengths."""
-
-    caps: tuple[tuple[Name, int], ...]
-    loose: tuple[tuple[Name, int], ...] = ()
-    crossings: int | None = None
-    soc: int | None = None
-
-    def cap(self, agent: Name) -> int:
-        return max(dict(self.caps)[agent], dict(self.loose).get(agent, -1))
-
-
-@dataclass(frozen=True)
-class ProgramKey:
-    """What a grounding depends on besides the instance: one Control per distinct key."""
-
-    relaxed: frozenset[Group] = frozenset()
-    objective: Objective = Objective.SOC
-    weights: tuple[tuple[str, int, int], ...] = ()  # (constraint, weight, priority)
-    pruning: bool = True  # reachability windows on (off for the seed-style baseline)
-    bounds: Bounds | None = None  # None: the horizon program, where every agent is exempt
-    restrictions: tuple[tuple[Name, Restriction], ...] = ()  # known from the program's query parts
-    fixed: Plan | None = None  # these agents' windows are exactly their plans (the paper's Π_c)
-    guide: bool = False  # a copy searched along a plan (solver.GroundedProgram.at_floor), apart from the shared one
-
-    def restriction(self, agent: Name) -> Restriction:
-        return dict(self.restrictions).get(agent, NONE)
-
-    def free(self, instance: Instance) -> list:
-        """The agents the program plans (the others follow ``fixed``)."""
-        pinned = {p.agent for p in self.fixed} if self.fixed is not None else set()
-        return [a for a in instance.agents if a.id not in pinned]
-
-
-def default_weights() -> tuple[tuple[str, int, int], ...]:
-    return tuple((c.name, 1, DEFAULT_PRIORITY) for c in CONSTRAINTS)
+from mmapf_ql.solver.key import ProgramKey, default_weights
+from mmapf_ql.vocabulary import Group
 
 
 def instance_facts(instance: Instance, within: set[Name] | None = None) -> list[str]:

@@ -1,0 +1,40 @@
+"""The session state a solve reads, as one value handed downhill: the strategy, the bounded
+searches and the programs see what the session holds, and never call back into it."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from mmapf_ql.engine.memo import Shared
+from mmapf_ql.engine.options import SessionOptions
+from mmapf_ql.model import Instance
+from mmapf_ql.solver import ProgramPool, Progress, QueryPart
+from mmapf_ql.vocabulary import Strategy
+
+
+class Cancelled(Exception):
+    """The session was interrupted (LSP $/cancelRequest, Ctrl-C) while solving."""
+
+
+@dataclass(frozen=True)
+class Context:
+    instance: Instance
+    options: SessionOptions
+    pool: ProgramPool
+    shared: Shared
+    strategy: Strategy
+    """In effect: the option's, or under auto the one chosen for the floor's size."""
+    kept: tuple[QueryPart, ...]
+    """The constraints kept from earlier questions: Π's own."""
+    plan_given: bool
+    """A plan was given: Π's optimum is of use only as a proven lower bound."""
+    progress: Progress | None
+    owner: object
+    """Who may interrupt the solves (the session): programs are shared."""
+    cancelled: Callable[[], bool]
+
+    def check(self) -> None:
+        """Stop here if the session was interrupted: between solves, not only inside one."""
+        if self.cancelled():
+            raise Cancelled()

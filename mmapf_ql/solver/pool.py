@@ -1,0 +1,78 @@
+"""The grounded programs of a process (the daemons' warm state) and what the sessions of one
+instance share, the least recently used program dropped beyond a count or a memory budget."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from concurrent.futures import Future
+from typing import Any, TypeVar
+
+from mmapf_ql.model import Instance
+from mmapf_ql.solver.facts import grounding_size
+from mmapf_ql.solver.key import ProgramKey
+from mmapf_ql.solver.memory import POOL_TRIPLES
+from mmapf_ql.solver.program import GroundedProgram
+
+T = TypeVar("T")
+
+
+class ProgramPool:
+    """Grounded programs shared by every session of a process (the daemons' warm state), the
+    least recently used dropped beyond ``capacity`` programs or ``budget`` window triples
+    (what clingo's memory grows with: memory.TRIPLE_BYTES)."""
+
+    def __init__(self, capacity: int = 24, budget: int = POOL_TRIPLES):
+        self.capacity, self.budget = capacity, budget
+        self._programs: dict[tuple, GroundedProgram] = {}
+        self._memos: dict[tuple, Any] = {}
+        self._grounding: dict[tuple, Future] = {}
+        self._lock = threading.Lock()
+
+    def shared(self, instance: Instance, kind: Callable[[], T]) -> T:
+        """What every session of ``instance`` shares (answers, optima, proofs: the engine's
+        ``Shared``), made by ``kind`` on first use: a second client of a daemon gets the answers
+        the first one got."""
+        with self._lock:
+            found = self._memos.get((instance, kind))
+            if found is None:
+                found = self._memos[instance, kind] = kind()
+            return found
+
+    def get(self, instance: Instance, key: ProgramKey, threads: int = 1) -> GroundedProgram:
+        """The warm program for ``key``, grounded once even when several sessions ask at the same
+        time. Grounding happens outside the pool's lock, so that interrupts and other programs'
+        lookups never wait for it."""
+        pool_key = (instance, key, threads)
+        with self._lock:
+            program = self._programs.pop(pool_key, None)
+            if program is not None:
+                self._programs[pool_key] = program
+                return program
+            pending, mine = self._grounding.get(pool_key), False
+            if pending is None:
+                pending, mine = self._grounding.setdefault(pool_key, Future()), True
+                size = grounding_size(instance, key)
+                while self._programs and (
+                    len(self._programs) >= self.capacity
+                    or sum(p.triples for p in self._programs.values()) + size > self.budget
+                ):
+                    self._programs.pop(next(iter(self._programs)))
+        if not mine:
+            return pending.result()  # another thread grounds it (and raises what it raised)
+        try:
+            program = GroundedProgram(instance, key, threads)
+        except BaseException as exc:
+            with self._lock:
+                del self._grounding[pool_key]
+            pending.set_exception(exc)
+            raise
+        with self._lock:
+            self._programs[pool_key] = program
+            del self._grounding[pool_key]
+        pending.set_result(program)
+        return program
+
+    def programs(self, instance: Instance) -> list[GroundedProgram]:
+        with self._lock:
+            return [p for (i, _, _), p in self._programs.items() if i == instance]
