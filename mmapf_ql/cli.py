@@ -403,37 +403,11 @@ def cmd_report(args: argparse.Namespace) -> int:
     return run(args, load_instance_from(args))
 
 
-def _tcp_token(path: str | None) -> tuple[str, str]:
-    """The TCP server's token and where a client finds it: $MMAPF_QL_TOKEN, else the file
-    (made owner-only, with a new token, when it does not exist yet)."""
-    import secrets
-
-    if os.environ.get("MMAPF_QL_TOKEN"):
-        return os.environ["MMAPF_QL_TOKEN"], "in $MMAPF_QL_TOKEN"
-    file = (
-        Path(path)
-        if path
-        else Path(os.environ.get("XDG_RUNTIME_DIR") or Path.home() / ".cache") / "mmapf-ql" / "lsp-token"
-    )
-    if file.is_file():
-        if file.stat().st_mode & 0o077:
-            raise InputError(f"the token file {file} is readable by others: chmod 600 it, or remove it")
-        token = read_text(file, "token file").strip()
-        if token:
-            return token, f"in {file}"
-    file.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
-    token = secrets.token_urlsafe(32)
-    descriptor = os.open(file, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
-    with os.fdopen(descriptor, "w") as stream:
-        stream.write(token + "\n")
-    os.chmod(file, 0o600)
-    return token, f"in {file}"
-
-
 def cmd_serve(args: argparse.Namespace) -> int:
     import logging
 
     from mmapf_ql.lsp.app import build_server
+    from mmapf_ql.lsp.token import tcp_token
     from mmapf_ql.lsp.transport import serve_stdio, serve_tcp
 
     # stdout carries protocol messages only: anything printed by mistake goes to stderr
@@ -448,7 +422,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
         host, _, port = args.tcp.rpartition(":")
         if not (port.isascii() and port.isdigit() and len(port) <= 5):
             raise InputError(f"--tcp takes HOST:PORT with a port from 1 to 65535, not {args.tcp!r}")
-        token, where = _tcp_token(args.token_file)
+        token, where = tcp_token(args.token_file)
         try:
             serve_tcp(
                 build_server(),
