@@ -1,0 +1,124 @@
+"""The commands on an instance and its plans: ``solve``, ``check``, ``convert`` and ``render``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from mmapf_ql.cli.common import EXIT_FAIL, EXIT_OK, load_instance_from
+from mmapf_ql.errors import InputError
+from mmapf_ql.files import write_atomic
+from mmapf_ql.model import Plan, Violation
+from mmapf_ql.vocabulary import Objective, Status
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    from mmapf_ql.formats.plans import plan_table, plan_to_json, write_plan
+
+    instance = load_instance_from(args)
+    result = _solve(instance, args.objective, args.time_limit, args.threads, args.memory_limit)
+    if not result.found:
+        if result.status == Status.UNKNOWN:
+            print(f"no plan found within the time limit of {args.time_limit}s", file=sys.stderr)
+        else:
+            print(
+                f"no plan exists for {instance.name} within the horizon {instance.horizon}; "
+                "ask `why does the instance have no solution` (mmapf-ql explain) for the reason",
+                file=sys.stderr,
+            )
+        return EXIT_FAIL
+    cost = result.plan.cost
+    if args.output:
+        write_plan(result.plan, Path(args.output))
+    if args.json:
+        print(json.dumps({**plan_to_json(result.plan), "cost": cost.to_json(), "optimal": result.optimal}))
+    else:
+        print(plan_table(result.plan))
+        note = "optimal" if result.optimal else "not proven optimal (time limit)"
+        print(f"sum of costs {cost.sum_of_costs}, makespan {cost.makespan}, charges {cost.charges} ({note})")
+    return EXIT_OK
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from mmapf_ql.check import check_plan
+    from mmapf_ql.formats.plans import load_plan
+
+    instance = load_instance_from(args)
+    violations = check_plan(instance, load_plan(args.plan, instance))
+    if args.json:
+        print(json.dumps({"valid": not violations, "violations": [v.to_json() for v in violations]}))
+    else:
+        from mmapf_ql.wording import describe_violation
+
+        for v in violations:
+            print(describe_violation(v))
+        if not violations:
+            print("the plan is valid")
+    return EXIT_FAIL if violations else EXIT_OK
+
+
+def cmd_convert(args: argparse.Namespace) -> int:
+    from mmapf_ql.formats.asp_facts import write_facts
+
+    text = write_facts(load_instance_from(args))
+    if args.output:
+        write_atomic(args.output, text)
+    else:
+        sys.stdout.write(text)
+    return EXIT_OK
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from mmapf_ql.check import check_plan
+    from mmapf_ql.formats.plans import load_plan
+    from mmapf_ql.picture import animation_html, plan_svg
+    from mmapf_ql.picture.draw import DRAWN
+    from mmapf_ql.wording import describe_violation
+
+    instance = load_instance_from(args)
+    plan: Plan | None = None
+    broken: tuple[Violation, ...] = ()
+    if args.plan:
+        plan = load_plan(args.plan, instance)
+        found = check_plan(instance, plan)
+        unknown = [v for v in found if v.constraint in ("unknown_vertex", "unknown_agent")]
+        if unknown:
+            raise InputError(f"cannot draw the plan: {describe_violation(unknown[0])}", file=args.plan)
+        broken = tuple(v for v in found if v.constraint in DRAWN)
+        for v in found:
+            print(f"mmapf-ql: note: {describe_violation(v)}", file=sys.stderr)
+    elif args.animate:
+        plan = _optimal_plan(instance)
+    suffix = ".html" if args.animate else ".svg"
+    out = Path(args.output) if args.output else Path(Path(args.instance).stem + suffix)
+    if args.animate:
+        assert plan is not None  # --animate without --plan solved for one
+        text = animation_html(instance, plan)
+    else:
+        text = plan_svg(instance, plan, violations=broken).svg
+    write_atomic(out, text)
+    print(f"wrote {out}", file=sys.stderr)
+    return EXIT_OK
+
+
+def _solve(instance, objective: str, time_limit: float | None, threads: int, memory_limit: float | None = None):
+    """The instance's optimal plan, solved as a session solves it (same program, progress)."""
+    from mmapf_ql.engine import Session, SessionOptions
+    from mmapf_ql.progress import StderrProgress
+
+    progress = StderrProgress(f"solving {instance.name}")
+    options = SessionOptions(
+        objective=Objective(objective), time_limit=time_limit or None, threads=threads, memory_limit=memory_limit
+    )
+    result = Session(instance, options=options, progress=progress).solve(frozenset(), [])
+    progress.done()
+    return result
+
+
+def _optimal_plan(instance):
+    result = _solve(instance, Objective.SOC, None, 1)
+    if not result.found:
+        raise InputError(f"{instance.name} has no plan within the horizon {instance.horizon}: give one with --plan")
+    return result.plan

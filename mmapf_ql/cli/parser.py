@@ -1,0 +1,161 @@
+"""Every command, its flags and their help; the flag groups several commands share."""
+
+from __future__ import annotations
+
+import argparse
+
+from mmapf_ql.cli.instances import cmd_check, cmd_convert, cmd_render, cmd_solve
+from mmapf_ql.cli.scripts import cmd_explain, cmd_fmt, cmd_parse, cmd_report, cmd_run
+from mmapf_ql.cli.servers import cmd_daemon, cmd_serve
+from mmapf_ql.model import GOAL_RULES
+from mmapf_ql.vocabulary import Objective
+
+DESCRIPTION = "The ``mmapf-ql`` command line: one subcommand per job, bad input → message + exit 2."
+
+
+def _instance_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("instance", help="warehouse .toml, ASP facts .lp, or Moving AI .map")
+    p.add_argument("--scen", help="Moving AI scenario file (default: beside the .map)")
+    p.add_argument("--agents", type=int, default=2, help="Moving AI: the first N agents of the scenario")
+    p.add_argument("--horizon", type=int, help="override the instance's horizon")
+    p.add_argument("--max-battery", type=int, help="Moving AI: the battery capacity")
+    p.add_argument("--charging", default="", help="Moving AI: charging cells, comma separated")
+    p.add_argument(
+        "--at-goal",
+        choices=GOAL_RULES,
+        help="after its plan an agent leaves the floor or stays on its goal until every plan "
+        "has ended (default: the instance's rule; Moving AI: stay)",
+    )
+
+
+def _memory_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--memory-limit",
+        type=float,
+        metavar="MB",
+        help="megabytes one program may take "
+        "(default: 1650, at most half the machine's); larger programs are refused before grounding",
+    )
+
+
+def _engine_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="one answer record (JSON) per line")
+    p.add_argument("--objective", choices=[str(o) for o in Objective], default=str(Objective.SOC))
+    p.add_argument("--time-limit", type=float, help="seconds per solver call (anytime search)")
+    p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
+    p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
+    _memory_arg(p)
+    p.add_argument(
+        "--no-keep", action="store_true", help="do not keep an alternative's constraint nor make it the current plan"
+    )
+    p.add_argument("--svg", metavar="DIR", help="also draw each answer as DIR/<line>-<type>.svg")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="mmapf-ql", description=DESCRIPTION)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("solve", help="compute an optimal plan")
+    _instance_args(p)
+    p.add_argument("--objective", choices=[str(o) for o in Objective], default=str(Objective.SOC))
+    p.add_argument("--time-limit", type=float, help="seconds; report the best plan found so far")
+    p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
+    _memory_arg(p)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--output", "-o", help="write the plan to FILE (.json, .lp or .txt table)")
+    p.set_defaults(run=cmd_solve)
+
+    p = sub.add_parser("check", help="validate a plan against an instance")
+    _instance_args(p)
+    p.add_argument("plan", help="plan file (.json, .lp, a table, or a LaCAM result)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(run=cmd_check)
+
+    p = sub.add_parser("explain", help="answer questions about a plan")
+    _instance_args(p)
+    p.add_argument("--plan", help="the plan asked about (default: an optimal plan)")
+    p.add_argument("--query", "-q", action="append", required=True, help="a question; repeat for a chain")
+    _engine_args(p)
+    p.set_defaults(run=cmd_explain)
+
+    p = sub.add_parser("run", help="run a query script (.mmq)")
+    p.add_argument("script", help="a .mmq script, or - for standard input")
+    p.add_argument("--save", help="write the session to a msgpack snapshot at the end")
+    p.add_argument("--restore", help="start from a msgpack snapshot")
+    p.add_argument("--connect", metavar="SOCKET", help="run through a daemon (mmapf-ql daemon) at SOCKET")
+    _engine_args(p)
+    p.set_defaults(run=cmd_run)
+
+    from mmapf_ql.report.events import EVENTS
+
+    p = sub.add_parser("report", help="explain every wait, charge and detour of a plan: JSON lines and an HTML page")
+    _instance_args(p)
+    p.add_argument("--plan", required=True, help="the plan to report on (.json, .lp, a table or a LaCAM result)")
+    p.add_argument("--output", "-o", help="the HTML page (default: <instance>-report.html)")
+    p.add_argument("--json", metavar="FILE", help="the answer records, one a line (default: the page's name, .jsonl)")
+    p.add_argument("--resume", metavar="FILE", help="continue a stopped report from its JSON lines")
+    p.add_argument("--agent", action="append", default=[], help="only this agent's events; repeat for more")
+    p.add_argument(
+        "--type",
+        action="append",
+        default=[],
+        choices=tuple(EVENTS),
+        help="only events asked as this query type; repeat for more",
+    )
+    p.add_argument(
+        "--workers", type=int, help="worker processes, or Ray actors (default: the cores, the cluster's CPUs)"
+    )
+    p.add_argument(
+        "--ray", metavar="ADDRESS", help="answer on a Ray cluster: auto, HOST:PORT, or local (a private one)"
+    )
+    p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
+    p.add_argument("--time-limit", type=float, help="seconds per solver call (anytime search)")
+    p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
+    _memory_arg(p)
+    p.add_argument("--no-pictures", action="store_true", help="leave the answers' pictures out of the page")
+    p.set_defaults(run=cmd_report)
+
+    p = sub.add_parser("daemon", help="serve scripts over msgpack-RPC on a Unix socket, with warm groundings")
+    p.add_argument("--socket", required=True, help="the socket file to create (owner-only)")
+    p.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"))
+    p.set_defaults(run=cmd_daemon)
+
+    p = sub.add_parser("serve", help="the language server for .mmq scripts (LSP over stdio)")
+    p.add_argument(
+        "--tcp",
+        metavar="HOST:PORT",
+        help="listen on a loopback TCP port instead of stdio (clients send a token: initializationOptions.token)",
+    )
+    p.add_argument(
+        "--token-file",
+        help="where the TCP token is kept (default $XDG_RUNTIME_DIR/mmapf-ql/lsp-token; $MMAPF_QL_TOKEN overrides it)",
+    )
+    p.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"))
+    p.set_defaults(run=cmd_serve)
+
+    p = sub.add_parser("parse", help="check a query script without solving; print canonical forms")
+    p.add_argument("script", help="a .mmq script, or - for standard input")
+    p.add_argument("--json", action="store_true", help="one JSON object per statement")
+    p.set_defaults(run=cmd_parse)
+
+    p = sub.add_parser("fmt", help="rewrite scripts in canonical form (comments and blank lines kept)")
+    p.add_argument("scripts", nargs="+", metavar="SCRIPT", help=".mmq scripts, or - (standard input to output)")
+    p.add_argument("--check", action="store_true", help="change nothing; exit 1 if a script would change")
+    p.set_defaults(run=cmd_fmt)
+
+    p = sub.add_parser("render", help="draw an instance and a plan as SVG, or animate a plan as HTML")
+    _instance_args(p)
+    p.add_argument(
+        "--plan", help="the plan to draw (.json, .lp, a table or a LaCAM result); --animate solves one if absent"
+    )
+    p.add_argument(
+        "--animate", action="store_true", help="write a self-contained HTML page with a time slider instead of an SVG"
+    )
+    p.add_argument("--output", "-o", help="the file to write (default: the instance's name, .svg or .html)")
+    p.set_defaults(run=cmd_render)
+
+    p = sub.add_parser("convert", help="write an instance as ASP facts")
+    _instance_args(p)
+    p.add_argument("--output", "-o")
+    p.set_defaults(run=cmd_convert)
+    return parser
