@@ -82,6 +82,7 @@ def cmd_fmt(args: argparse.Namespace) -> int:
 
 
 def _session_options(args: argparse.Namespace):
+    """The session's options from the flags: for a session in this process, or (as JSON) a daemon's."""
     from mmapf_ql.engine.options import SessionOptions
 
     return SessionOptions(
@@ -148,16 +149,9 @@ def _run_connected(args: argparse.Namespace, text: str, name: str, base: Path) -
     pictures = _Pictures(args.svg)
     progress = StderrProgress("solving")
     client = DaemonClient(args.connect, progress)
-    options = {
-        "objective": args.objective,
-        "time_limit": args.time_limit or None,
-        "ties": args.ties,
-        "threads": args.threads,
-        "keep": not args.no_keep,
-        "memory_limit": args.memory_limit,
-    }
     ok = True
     try:
+        options = _session_options(args).to_json()
         client.call("open", {"base": str(base), "file": name, "options": options})
         for number, raw in enumerate(text.splitlines(), 1):
             result = client.call("line", {"line": number, "text": raw, "svg": pictures.directory is not None})
