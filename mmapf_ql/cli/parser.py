@@ -28,7 +28,21 @@ def _instance_args(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _memory_arg(p: argparse.ArgumentParser) -> None:
+def _solver_args(
+    p: argparse.ArgumentParser,
+    *,
+    time_limit: str = "seconds per solver call (anytime search)",
+    ties: bool = True,
+    threads: bool = True,
+) -> None:
+    """The solver's flags, in the order every solving command lists them: solve has no ties, report
+    no threads."""
+    p.add_argument("--objective", choices=[str(o) for o in Objective], default=str(Objective.SOC))
+    p.add_argument("--time-limit", type=float, help=time_limit)
+    if ties:
+        p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
+    if threads:
+        p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
     p.add_argument(
         "--memory-limit",
         type=float,
@@ -40,15 +54,15 @@ def _memory_arg(p: argparse.ArgumentParser) -> None:
 
 def _engine_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="one answer record (JSON) per line")
-    p.add_argument("--objective", choices=[str(o) for o in Objective], default=str(Objective.SOC))
-    p.add_argument("--time-limit", type=float, help="seconds per solver call (anytime search)")
-    p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
-    p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
-    _memory_arg(p)
+    _solver_args(p)
     p.add_argument(
         "--no-keep", action="store_true", help="do not keep an alternative's constraint nor make it the current plan"
     )
     p.add_argument("--svg", metavar="DIR", help="also draw each answer as DIR/<line>-<type>.svg")
+
+
+def _log_level_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -57,10 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("solve", help="compute an optimal plan")
     _instance_args(p)
-    p.add_argument("--objective", choices=[str(o) for o in Objective], default=str(Objective.SOC))
-    p.add_argument("--time-limit", type=float, help="seconds; report the best plan found so far")
-    p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
-    _memory_arg(p)
+    _solver_args(p, time_limit="seconds; report the best plan found so far", ties=False)
     p.add_argument("--json", action="store_true")
     p.add_argument("--output", "-o", help="write the plan to FILE (.json, .lp or .txt table)")
     p.set_defaults(run=cmd_solve)
@@ -108,16 +119,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--ray", metavar="ADDRESS", help="answer on a Ray cluster: auto, HOST:PORT, or local (a private one)"
     )
-    p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
-    p.add_argument("--time-limit", type=float, help="seconds per solver call (anytime search)")
-    p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
-    _memory_arg(p)
+    _solver_args(p, threads=False)
     p.add_argument("--no-pictures", action="store_true", help="leave the answers' pictures out of the page")
     p.set_defaults(run=cmd_report)
 
     p = sub.add_parser("daemon", help="serve scripts over msgpack-RPC on a Unix socket, with warm groundings")
     p.add_argument("--socket", required=True, help="the socket file to create (owner-only)")
-    p.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"))
+    _log_level_arg(p)
     p.set_defaults(run=cmd_daemon)
 
     p = sub.add_parser("serve", help="the language server for .mmq scripts (LSP over stdio)")
@@ -130,7 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--token-file",
         help="where the TCP token is kept (default $XDG_RUNTIME_DIR/mmapf-ql/lsp-token; $MMAPF_QL_TOKEN overrides it)",
     )
-    p.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"))
+    _log_level_arg(p)
     p.set_defaults(run=cmd_serve)
 
     p = sub.add_parser("parse", help="check a query script without solving; print canonical forms")

@@ -13,15 +13,10 @@ from mmapf_ql.errors import InputError
 
 def cmd_daemon(args: argparse.Namespace) -> int:
     import asyncio
-    import logging
 
     from mmapf_ql.pipe.daemon import serve
 
-    logging.basicConfig(
-        stream=sys.stderr,
-        level=getattr(logging, args.log_level.upper()),
-        format="%(asctime)s %(name)s %(levelname)s %(message)s",
-    )
+    _log_to_stderr(args.log_level)
     try:
         asyncio.run(
             serve(
@@ -37,8 +32,6 @@ def cmd_daemon(args: argparse.Namespace) -> int:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
-    import logging
-
     from mmapf_ql.lsp.app import build_server
     from mmapf_ql.lsp.token import tcp_token
     from mmapf_ql.lsp.transport import serve_stdio, serve_tcp
@@ -46,25 +39,21 @@ def cmd_serve(args: argparse.Namespace) -> int:
     # stdout carries protocol messages only: anything printed by mistake goes to stderr
     protocol_out = sys.stdout.buffer
     sys.stdout = sys.stderr
-    logging.basicConfig(
-        stream=sys.stderr,
-        level=getattr(logging, args.log_level.upper()),
-        format="%(asctime)s %(name)s %(levelname)s %(message)s",
-    )
+    _log_to_stderr(args.log_level)
     if args.tcp:
         host, _, port = args.tcp.rpartition(":")
+        host = host or "127.0.0.1"
         if not (port.isascii() and port.isdigit() and len(port) <= 5):
             raise InputError(f"--tcp takes HOST:PORT with a port from 1 to 65535, not {args.tcp!r}")
         token, where = tcp_token(args.token_file)
         try:
             serve_tcp(
                 build_server(),
-                host or "127.0.0.1",
+                host,
                 int(port),
                 token,
                 ready=lambda bound: print(
-                    f"mmapf-ql: listening on {host or '127.0.0.1'}:{bound}; "
-                    f"clients authenticate with the token {where}",
+                    f"mmapf-ql: listening on {host}:{bound}; clients authenticate with the token {where}",
                     file=sys.stderr,
                     flush=True,
                 ),
@@ -75,3 +64,14 @@ def cmd_serve(args: argparse.Namespace) -> int:
         server = build_server()
         serve_stdio(server, sys.stdin.buffer, protocol_out)
     return EXIT_OK
+
+
+def _log_to_stderr(level: str) -> None:
+    """Both servers log to stderr (the language server's stdout is the protocol's) at --log-level."""
+    import logging
+
+    logging.basicConfig(
+        stream=sys.stderr,
+        level=getattr(logging, level.upper()),
+        format="%(asctime)s %(name)s %(levelname)s %(message)s",
+    )
