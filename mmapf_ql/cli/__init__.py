@@ -13,6 +13,7 @@ from mmapf_ql.errors import InputError
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command the arguments name; a bad input is one line on stderr, not a traceback."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -6,10 +6,12 @@ import argparse
 
 from mmapf_ql.errors import InputError
 
-EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2  # done; a question or a check failed; bad input (a message, no traceback)
 
 
 def load_instance_from(args: argparse.Namespace):
+    """The instance named by the instance flags: a Moving AI map is built from them, and
+    --horizon and --at-goal override what any other file says."""
     from mmapf_ql.formats import load_instance
 
     options = {}

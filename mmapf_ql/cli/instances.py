@@ -118,6 +118,7 @@ def _solve(instance, objective: str, time_limit: float | None, threads: int, mem
 
 
 def _optimal_plan(instance):
+    """The plan ``render --animate`` draws when it is given none."""
     result = _solve(instance, Objective.SOC, None, 1)
     if not result.found:
         raise InputError(f"{instance.name} has no plan within the horizon {instance.horizon}: give one with --plan")

@@ -141,6 +141,8 @@ class _Pictures:
 
 
 def _run_connected(args: argparse.Namespace, text: str, name: str, base: Path) -> int:
+    """``run --connect``: the daemon runs each line in its warm session and this prints what an
+    in-process run prints; the session stays in the daemon, so there is nothing to save here."""
     from mmapf_ql.pipe.client import DaemonClient
     from mmapf_ql.progress import StderrProgress
 
