@@ -5,28 +5,32 @@ from __future__ import annotations
 from mmapf_ql.lsp import (
     actions,
     completion,
-    diagnostics,
     formatting,
     hover,
     inlay,
-    instance_files,
     lenses,
     navigation,
-    pictures,
     requests,
     show_plan,
     symbols,
+    sync,
 )
+from mmapf_ql.lsp.diagnostics import Diagnostics
+from mmapf_ql.lsp.instance_files import InstanceFiles
+from mmapf_ql.lsp.pictures import Pictures
+from mmapf_ql.lsp.preparation import Preparation
 from mmapf_ql.lsp.server import MmqServer
 
 
 def build_server() -> MmqServer:
     server = MmqServer()
-    shown = pictures.register(server)
-    checked = instance_files.register(server)
-    diagnostics.register(server, checked)
-    hover.register(server, shown)
-    show_plan.register(server, shown)
+    pictures = Pictures()
+    server.on_close.append(pictures.close)
+    files = InstanceFiles(server)
+    # in this order: a closed script's own diagnostics are cleared before its files' are
+    sync.register(server, [pictures, Diagnostics(server, files, Preparation(server)), files])
+    hover.register(server, pictures)
+    show_plan.register(server, pictures)
     for feature in (completion, lenses, requests, formatting, actions, inlay, navigation, symbols):
         feature.register(server)
     return server

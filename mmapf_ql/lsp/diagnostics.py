@@ -1,4 +1,4 @@
-"""textDocument/didOpen, didChange, didClose → textDocument/publishDiagnostics.
+"""textDocument/publishDiagnostics for the scripts, as they are opened, edited and saved.
 
 Syntax errors and names the loaded instance lacks are published at once, with the document's
 version and, where one is known, a quick fix in their ``data``; hints that a question does not
@@ -8,6 +8,7 @@ instance and plan files a script reads go to those files (instance_files).
 
 from __future__ import annotations
 
+import asyncio
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,8 +21,10 @@ from mmapf_ql.formats.plans import load_plan
 from mmapf_ql.lsp.documents import MAX_DOCUMENT_CHARS, Document
 from mmapf_ql.lsp.fixes import Fix, as_data, name_fixes, syntax_fix
 from mmapf_ql.lsp.instance_files import InstanceFiles
+from mmapf_ql.lsp.preparation import Preparation
 from mmapf_ql.lsp.ranges import line_range, span_range
 from mmapf_ql.lsp.server import MmqServer
+from mmapf_ql.lsp.sync import Feature
 from mmapf_ql.model import Instance
 from mmapf_ql.query import Assume, Load, Query, UsePlan
 from mmapf_ql.query.names import names_in
@@ -147,11 +150,14 @@ def plan_hints(doc: Document) -> list[types.Diagnostic]:
     return hints
 
 
-class Diagnostics:
-    """Publishes a script's diagnostics, and hands the files it reads to the instance-file checks."""
+class Diagnostics(Feature):
+    """Publishes a script's diagnostics when it is opened, saved, or has not changed for
+    ``DEBOUNCE_SECONDS``, hands the files it reads to the instance-file checks, and after a pass
+    without errors has the document prepared."""
 
-    def __init__(self, server: MmqServer, files: InstanceFiles):
-        self.server, self.files = server, files
+    def __init__(self, server: MmqServer, files: InstanceFiles, preparation: Preparation):
+        self.server, self.files, self.preparation = server, files, preparation
+        self._debounce: dict[str, asyncio.TimerHandle] = {}
 
     def _send(self, doc: Document, diagnostics: list[types.Diagnostic]) -> None:
         self.server.text_document_publish_diagnostics(
@@ -176,55 +182,26 @@ class Diagnostics:
             return
         if hints and self.server.documents.get(uri) is doc and doc.text == text:  # not edited meanwhile
             self._send(doc, found + hints)
-        self.server.prepare(doc)
+        self.preparation.prepare(doc)
 
-    async def publish_all(self) -> None:
-        """Every open script again: a file one of them reads has changed."""
+    async def on_open(self, uri: str) -> None:
+        await self.publish(uri)
+
+    def on_change(self, uri: str) -> None:
+        """One pass, ``DEBOUNCE_SECONDS`` after the last change."""
+        loop = asyncio.get_running_loop()
+        if (pending := self._debounce.pop(uri, None)) is not None:
+            pending.cancel()
+        self._debounce[uri] = loop.call_later(DEBOUNCE_SECONDS, lambda: asyncio.ensure_future(self.publish(uri)))
+
+    async def on_save(self, uri: str) -> None:
+        await self.publish(uri)
+
+    async def on_files_changed(self) -> None:
+        """Every open script again: a file one of them reads may have changed."""
         for uri in list(self.server.documents):
             if not uri.startswith("mmapf-scratch:"):
                 await self.publish(uri)
 
-
-def register(server: MmqServer, files: InstanceFiles) -> None:
-    diagnostics = Diagnostics(server, files)
-
-    @server.feature(types.TEXT_DOCUMENT_DID_OPEN)
-    async def did_open(ls: MmqServer, params: types.DidOpenTextDocumentParams) -> None:
-        uri = params.text_document.uri
-        if not ls.is_script(uri):
-            return
-        ls.documents.pop(uri, None)
-        ls.document(uri)
-        await diagnostics.publish(uri)
-
-    @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
-    def did_change(ls: MmqServer, params: types.DidChangeTextDocumentParams) -> None:
-        uri = params.text_document.uri
-        if not ls.is_script(uri):
-            return
-        # no lock: a replay on the solver thread keeps the lines it started with
-        opened = ls.workspace.get_text_document(uri)
-        ls.document(uri).update(opened.source, opened.version)
-        ls.schedule(uri, DEBOUNCE_SECONDS, lambda: diagnostics.publish(uri))
-
-    @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
-    async def did_save(ls: MmqServer, params: types.DidSaveTextDocumentParams) -> None:
-        """A saved script is checked again; a saved instance or plan file, every script."""
-        if ls.is_script(params.text_document.uri):
-            await diagnostics.publish(params.text_document.uri)
-        else:
-            await diagnostics.publish_all()
-
-    @server.feature(types.WORKSPACE_DID_CHANGE_WATCHED_FILES)
-    async def did_change_watched_files(ls: MmqServer, params: types.DidChangeWatchedFilesParams) -> None:
-        await diagnostics.publish_all()
-
-    @server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
-    def did_close(ls: MmqServer, params: types.DidCloseTextDocumentParams) -> None:
-        uri = params.text_document.uri
-        doc = ls.documents.pop(uri, None)
-        if doc is None:
-            return
-        doc.interrupt()
-        ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
-        files.publish(uri, {})
+    def on_close(self, uri: str) -> None:
+        self.server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))

@@ -1,7 +1,7 @@
 """Errors in the instance and plan files a script reads, published on those files' URIs with
 their line and column, and cleared once the file is fixed. Files are checked again when they
 change: workspace/didChangeWatchedFiles (watchers are registered where the client allows it)
-or a save through the editor (textDocument/didSave, in diagnostics)."""
+or a save through the editor (textDocument/didSave), which lsp/sync.py hands to diagnostics."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from lsprotocol import types
 from mmapf_ql.errors import InputError
 from mmapf_ql.lsp.ranges import line_range
 from mmapf_ql.lsp.server import MmqServer
+from mmapf_ql.lsp.sync import Feature
 
 WATCHED = "**/*.{toml,lp,map,scen,json,txt}"
 """Instance files (TOML, facts, Moving AI maps and scenarios) and plans (JSON, facts, tables and
@@ -25,7 +26,7 @@ def file_diagnostic(error: InputError) -> types.Diagnostic:
     )
 
 
-class InstanceFiles:
+class InstanceFiles(Feature):
     def __init__(self, server: MmqServer):
         self.server = server
         self.reported: dict[str, set[str]] = {}  # file URI → the scripts that found an error in it
@@ -44,19 +45,12 @@ class InstanceFiles:
                 self.reported.setdefault(uri, set()).add(script)
                 self._send(uri, [file_diagnostic(error)])
 
-    def _send(self, uri: str, diagnostics: list[types.Diagnostic]) -> None:
-        self.server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=diagnostics))
-
-
-def register(server: MmqServer) -> InstanceFiles:
-    files = InstanceFiles(server)
-
-    @server.feature(types.INITIALIZED)
-    def initialized(ls: MmqServer, params: types.InitializedParams) -> None:
-        caps = ls.client_capabilities.workspace
+    def on_initialized(self) -> None:
+        """Watch the instance and plan files, where the client lets the server register watchers."""
+        caps = self.server.client_capabilities.workspace
         watched = caps.did_change_watched_files if caps else None
         if watched and watched.dynamic_registration:
-            ls.client_register_capability(
+            self.server.client_register_capability(
                 types.RegistrationParams(
                     registrations=[
                         types.Registration(
@@ -70,4 +64,9 @@ def register(server: MmqServer) -> InstanceFiles:
                 )
             )
 
-    return files
+    def on_close(self, uri: str) -> None:
+        """A closed script finds fault with no file."""
+        self.publish(uri, {})
+
+    def _send(self, uri: str, diagnostics: list[types.Diagnostic]) -> None:
+        self.server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=diagnostics))

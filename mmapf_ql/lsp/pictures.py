@@ -10,18 +10,20 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from lsprotocol import types
-
 from mmapf_ql.engine.answer import Answer
-from mmapf_ql.lsp.server import MmqServer
+from mmapf_ql.lsp.options import InitializationOptions
+from mmapf_ql.lsp.sync import Feature
 from mmapf_ql.model import Instance
 from mmapf_ql.picture import answer_svg
 
 
-class Pictures:
+class Pictures(Feature):
     def __init__(self) -> None:
         self.in_hovers = False
         self._folder: Path | None = None
+
+    def on_initialize(self, options: InitializationOptions) -> None:
+        self.in_hovers = options.pictures
 
     def write(self, content: str, suffix: str) -> Path:
         if self._folder is None:
@@ -38,19 +40,3 @@ class Pictures:
     def close(self) -> None:
         if self._folder is not None:
             shutil.rmtree(self._folder, ignore_errors=True)
-
-
-def wants_pictures(params: types.InitializeParams) -> bool:
-    options = params.initialization_options
-    return isinstance(options, dict) and options.get("pictures") is True
-
-
-def register(server: MmqServer) -> Pictures:
-    pictures = Pictures()
-    server.on_close.append(pictures.close)
-
-    @server.feature(types.INITIALIZE)
-    def initialize(ls: MmqServer, params: types.InitializeParams) -> None:
-        pictures.in_hovers = wants_pictures(params)
-
-    return pictures

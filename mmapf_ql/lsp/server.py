@@ -1,7 +1,8 @@
 """The mmapf-ql language server: documents, the solver thread, progress and cancellation.
 
 Features live in their own modules, one per LSP method or two (lsp/app.py lists them), and
-register themselves here; a feature's state (pictures, instance-file checks) belongs to it.
+register themselves here; a feature's state (pictures, instance-file checks, the idle
+preparation) belongs to it, and lsp/sync.py tells the features what the client says.
 Solving never runs on the event loop: it runs on a small executor of its own, so the loop (and
 the reader thread) stay free to take $/cancelRequest, which stops clingo through
 Session.interrupt().
@@ -10,8 +11,6 @@ Session.interrupt().
 from __future__ import annotations
 
 import asyncio
-import contextlib
-import logging
 import threading
 import time
 import uuid
@@ -31,8 +30,6 @@ from mmapf_ql.engine.session import Cancelled
 from mmapf_ql.lsp.documents import Document
 from mmapf_ql.lsp.params import CUSTOM_PARAMS, Request
 from mmapf_ql.solver import ProgramPool, Progress
-
-log = logging.getLogger("mmapf_ql.lsp")
 
 LANGUAGE_ID = "mmapf-ql"
 EXPLAIN_COMMAND = "mmapf-ql.explain"
@@ -71,8 +68,6 @@ class MmqServer(LanguageServer):
         self.pool = ProgramPool()
         self.documents: dict[str, Document] = {}
         self.solver = ThreadPoolExecutor(max_workers=SOLVER_THREADS, thread_name_prefix="solver")
-        self._debounce: dict[str, asyncio.TimerHandle] = {}
-        self._preparing: dict[str, asyncio.Future] = {}  # by document: held, so not collected before it ends
         self.on_close: list[Callable[[], None]] = []  # features' clean-ups (a picture folder)
 
     # ---- documents -------------------------------------------------------------------------
@@ -154,50 +149,6 @@ class MmqServer(LanguageServer):
             if reporter:
                 reporter.end()
 
-    def prepare(self, doc: Document) -> None:
-        """Π's optimum for the document's first open question, solved in the background once the work
-        before it on the document is done (``Document.prepare``), and logged; a request after it
-        stops it (``in_solver``). Lenses and inlay hints asked for meanwhile were answered as busy
-        (``if_idle``): they are asked to refresh after it. One waiting per document: it prepares
-        the text as it is when it runs, and a burst of edits must not fill the solver threads with
-        preparations waiting for the same document."""
-        pending = self._preparing.get(doc.uri)
-        if pending is not None and not pending.done() and not doc.preparing:
-            return
-        loop = asyncio.get_running_loop()
-
-        def tell(message: str) -> None:
-            params = types.LogMessageParams(type=types.MessageType.Log, message=f"{message}: {doc.uri}")
-            with contextlib.suppress(RuntimeError):  # the server has shut down meanwhile: nobody to tell
-                loop.call_soon_threadsafe(self.window_log_message, params)
-
-        def preparing() -> None:
-            with doc.lock:  # after the work that holds the document
-                doc.preparing = True
-                tell("preparing")
-                try:
-                    result = doc.prepare()
-                except Cancelled:
-                    tell("preparing gave way to a request")
-                    return
-                finally:
-                    doc.preparing = False
-            if result is not None:
-                tell(f"prepared, Π {result.status} (cost {', '.join(map(str, result.cost)) or 'none'})")
-
-        def done(task: asyncio.Future) -> None:
-            if self._preparing.get(doc.uri) is task:
-                del self._preparing[doc.uri]
-            if task.cancelled():
-                return
-            if (error := task.exception()) is not None:
-                log.error("preparing %s failed", doc.uri, exc_info=error)
-            else:  # it held the document: views that asked meanwhile were told "busy"
-                self.answered()
-
-        task = self._preparing[doc.uri] = asyncio.ensure_future(loop.run_in_executor(self.solver, preparing))
-        task.add_done_callback(done)
-
     async def _progress(self, title: str, token: types.ProgressToken | None) -> _Reporter | None:
         caps = self.client_capabilities.window
         if token is None and not (caps and caps.work_done_progress):
@@ -210,14 +161,6 @@ class MmqServer(LanguageServer):
                 return None
         self.work_done_progress.begin(token, types.WorkDoneProgressBegin(title=title, cancellable=True))
         return _Reporter(self, token)
-
-    # ---- diagnostics scheduling ------------------------------------------------------------
-    def schedule(self, uri: str, delay: float, action: Callable[[], Any]) -> None:
-        """Run ``action`` once, ``delay`` seconds after the last call for this document."""
-        loop = asyncio.get_running_loop()
-        if (pending := self._debounce.pop(uri, None)) is not None:
-            pending.cancel()
-        self._debounce[uri] = loop.call_later(delay, lambda: asyncio.ensure_future(action()))
 
 
 class _Reporter:
