@@ -8,7 +8,10 @@ import time
 from pathlib import Path
 
 import pytest
+import pytest_lsp
 from hypothesis import settings
+from lsprotocol import types
+from pytest_lsp import ClientServerConfig, LanguageClient
 
 from browser import Chromium
 
@@ -25,6 +28,16 @@ DATA = Path(__file__).resolve().parent / "data"
 LONG_SOLVE = DATA / "bottleneck.toml"  # proving its plan optimal takes a minute
 RECORD_FIELDS = ["query", "type", "outcome", "alternative", "counterfactuals", "explanation", "optimal", "stats"]
 """The answer record's fields in the order `--json` writes them (SEMANTICS.md section 5)."""
+SERVER = ClientServerConfig(server_command=[sys.executable, "-m", "mmapf_ql", "serve"])
+"""The language server as an editor starts it: `mmapf-ql serve` on stdio."""
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line(
+        "markers",
+        "capable_client: the `client` fixture's client also supports inlay-hint and code-lens refreshes "
+        "and file watchers registered by the server",
+    )
 
 
 def example(name: str) -> Path:
@@ -77,3 +90,53 @@ def chromium():
     browser = Chromium(path)
     yield browser
     browser.close()
+
+
+@pytest_lsp.fixture(config=SERVER)
+async def client(lsp_client: LanguageClient, request: pytest.FixtureRequest):
+    """The real language server and a client with work-done progress. A test marked
+    ``capable_client`` gets a client that also supports what the views use: inlay-hint and
+    code-lens refreshes, and file watchers registered by the server. That one records the
+    refreshes and registrations asked for (``client.refreshes``, ``client.registrations``) and
+    the server's capabilities (``client.server_capabilities``)."""
+    if request.node.get_closest_marker("capable_client") is None:
+        await lsp_client.initialize_session(
+            types.InitializeParams(
+                capabilities=types.ClientCapabilities(window=types.WindowClientCapabilities(work_done_progress=True))
+            )
+        )
+    else:
+        await _initialize_capable(lsp_client)
+    yield
+    await lsp_client.shutdown_session()
+
+
+async def _initialize_capable(lsp_client: LanguageClient) -> None:
+    lsp_client.refreshes = []
+    lsp_client.registrations = []
+
+    @lsp_client.feature(types.WORKSPACE_INLAY_HINT_REFRESH)
+    def inlay_refresh(params: None) -> None:
+        lsp_client.refreshes.append("inlay")
+
+    @lsp_client.feature(types.WORKSPACE_CODE_LENS_REFRESH)
+    def lens_refresh(params: None) -> None:
+        lsp_client.refreshes.append("lens")
+
+    @lsp_client.feature(types.CLIENT_REGISTER_CAPABILITY)
+    def register_capability(params: types.RegistrationParams) -> None:
+        lsp_client.registrations += params.registrations
+
+    result = await lsp_client.initialize_session(
+        types.InitializeParams(
+            capabilities=types.ClientCapabilities(
+                window=types.WindowClientCapabilities(work_done_progress=True),
+                workspace=types.WorkspaceClientCapabilities(
+                    inlay_hint=types.InlayHintWorkspaceClientCapabilities(refresh_support=True),
+                    code_lens=types.CodeLensWorkspaceClientCapabilities(refresh_support=True),
+                    did_change_watched_files=types.DidChangeWatchedFilesClientCapabilities(dynamic_registration=True),
+                ),
+            )
+        )
+    )
+    lsp_client.server_capabilities = result.capabilities

@@ -1,18 +1,44 @@
-"""What the language-server tests share: starting the real server, opening documents, waiting for
-diagnostics, applying the edits the server sends."""
+"""What the language-server tests share: the scripts they open, opening and editing documents,
+asking for hovers, waiting for diagnostics and views, applying the edits the server sends. The
+``client`` fixture (a real server and client) is in conftest.py."""
 
 from __future__ import annotations
 
 import asyncio
-import sys
 from pathlib import Path
 
 from lsprotocol import types
-from pytest_lsp import ClientServerConfig, LanguageClient
+from pytest_lsp import LanguageClient
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, LONG_SOLVE
 
-SERVER = ClientServerConfig(server_command=[sys.executable, "-m", "mmapf_ql", "serve"])
+SCENARIO = f'''# the paper's Scenarios 1 and 2
+load "{EXAMPLES / "scenario1.toml"}"
+plan "{EXAMPLES / "scenario1-plan1.json"}"
+why does robot 2 wait at cell 8?
+why does robot 1 wait at cell 11?
+why does agent 1 visit 9
+why does agent wait at 8
+'''
+"""Scenario 1's questions and Scenario 2's, then a line that does not parse."""
+
+SCENARIO1 = f'''# the paper's Scenario 1
+load "{EXAMPLES / "scenario1.toml"}"
+plan "{EXAMPLES / "scenario1-plan1.json"}"
+why does robot 2 wait at cell 8?
+why does robot 1 wait at cell 11?
+'''
+"""Scenario 1's two questions, every line good."""
+
+NAMED = """% a floor with named places
+#const t=6. #const b=10.
+vertex(dock_a). vertex(dock_b). vertex(hall).
+edge(dock_a,hall). edge(hall,dock_a). edge(hall,dock_b). edge(dock_b,hall).
+agent(r1). init(r1,dock_a). goal(r1,dock_b).
+"""
+
+# Eight robots through one door: proving their plan optimal takes a minute.
+LONG_SCRIPT = f'load "{LONG_SOLVE}"\nwhy does agent 1 visit 2\n'
 
 
 def plain(value):
@@ -22,6 +48,10 @@ def plain(value):
     if isinstance(value, (list, tuple)):
         return [plain(v) for v in value]
     return value
+
+
+def ident(uri: str) -> types.TextDocumentIdentifier:
+    return types.TextDocumentIdentifier(uri=uri)
 
 
 async def request(client: LanguageClient, method: str, params: dict):
@@ -47,6 +77,29 @@ def change_doc(client: LanguageClient, uri: str, text: str, version: int) -> Non
             content_changes=[types.TextDocumentContentChangeWholeDocument(text=text)],
         )
     )
+
+
+async def hover(client: LanguageClient, uri: str, line: int) -> str:
+    result = await client.text_document_hover_async(
+        types.HoverParams(text_document=ident(uri), position=types.Position(line=line, character=5))
+    )
+    return result.contents.value
+
+
+def send_hover(client: LanguageClient, uri: str, line: int, msg_id: str | None = None):
+    params = types.HoverParams(
+        text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=line, character=3)
+    )
+    if msg_id is None:
+        return client.text_document_hover_async(params)
+    return client.protocol.send_request_async(types.TEXT_DOCUMENT_HOVER, params, msg_id=msg_id)
+
+
+def refresh_requests(client: LanguageClient):
+    async def asked() -> list[str]:
+        return client.refreshes
+
+    return asked
 
 
 async def diagnostics_for(client: LanguageClient, uri: str, want=lambda ds: True, tries: int = 40):

@@ -5,8 +5,11 @@ exit codes as black and ruff have them."""
 from __future__ import annotations
 
 import pytest
+from lsprotocol import types
+from pytest_lsp import LanguageClient
 
 from conftest import EXAMPLES, run_cli
+from lsp_helpers import apply_edits, change_doc, ident, open_doc
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.formatting import format_script
 
@@ -82,3 +85,55 @@ def test_fmt_check_reports_rewrites_and_refuses_what_does_not_parse(tmp_path):
 def test_fmt_reads_standard_input_and_writes_standard_output():
     done = run_cli("fmt", "-", stdin="Why does Robot 2 wait at cell 8?  # q\n")
     assert done.returncode == 0 and done.stdout == "why does agent 2 wait at 8  # q\n"
+
+
+# ---- the language server's textDocument/formatting and rangeFormatting ----------------------
+
+AS_TYPED = f'''# questions, as people type them
+LOAD "{EXAMPLES / "scenario1.toml"}"   # the paper's floor
+
+Why does Robot 2 wait at cell 8?
+   why doesn't robot 1 wait at location 9 at time step 3 for less than 2 steps  # kept
+why does agent wait at 8
+'''
+
+
+@pytest.mark.capable_client
+@pytest.mark.asyncio
+async def test_formatting_writes_every_statement_canonically_and_twice_changes_nothing(client: LanguageClient):
+    uri = open_doc(client, AS_TYPED, "messy.mmq")
+    edits = await client.text_document_formatting_async(
+        types.DocumentFormattingParams(
+            text_document=ident(uri), options=types.FormattingOptions(tab_size=4, insert_spaces=True)
+        )
+    )
+    formatted = apply_edits(AS_TYPED, edits)
+    assert formatted.splitlines() == [
+        "# questions, as people type them",
+        f'load "{EXAMPLES / "scenario1.toml"}"  # the paper\'s floor',
+        "",
+        "why does agent 2 wait at 8",
+        "   why does not agent 1 wait at 9 at 3 for less than 2 steps  # kept",
+        "why does agent wait at 8",  # a line that does not parse is left alone
+    ]
+    change_doc(client, uri, formatted, 2)
+    again = await client.text_document_formatting_async(
+        types.DocumentFormattingParams(
+            text_document=ident(uri), options=types.FormattingOptions(tab_size=4, insert_spaces=True)
+        )
+    )
+    assert list(again) == []
+
+
+@pytest.mark.capable_client
+@pytest.mark.asyncio
+async def test_range_formatting_touches_only_the_lines_in_the_range(client: LanguageClient):
+    uri = open_doc(client, AS_TYPED, "messy-range.mmq")
+    edits = await client.text_document_range_formatting_async(
+        types.DocumentRangeFormattingParams(
+            text_document=ident(uri),
+            range=types.Range(types.Position(3, 0), types.Position(4, 0)),
+            options=types.FormattingOptions(tab_size=4, insert_spaces=True),
+        )
+    )
+    assert [(e.range.start.line, e.new_text) for e in edits] == [(3, "why does agent 2 wait at 8")]
