@@ -13,6 +13,8 @@ from lsp_helpers import apply_edits, change_doc, ident, open_doc
 from mmapf_ql.query import parse_script
 from mmapf_ql.query.formatting import format_script
 
+pytestmark = pytest.mark.capable_client  # the server's tests below take the client that has it
+
 MESSY = """# a comment line
 
 LOAD "scenario1.toml"   # the floor
@@ -98,7 +100,6 @@ why does agent wait at 8
 '''
 
 
-@pytest.mark.capable_client
 @pytest.mark.asyncio
 async def test_formatting_writes_every_statement_canonically_and_twice_changes_nothing(client: LanguageClient):
     uri = open_doc(client, AS_TYPED, "messy.mmq")
@@ -125,7 +126,6 @@ async def test_formatting_writes_every_statement_canonically_and_twice_changes_n
     assert list(again) == []
 
 
-@pytest.mark.capable_client
 @pytest.mark.asyncio
 async def test_range_formatting_touches_only_the_lines_in_the_range(client: LanguageClient):
     uri = open_doc(client, AS_TYPED, "messy-range.mmq")
