@@ -38,6 +38,9 @@ def pytest_configure(config: pytest.Config) -> None:
         "capable_client: the `client` fixture's client also supports inlay-hint and code-lens refreshes "
         "and file watchers registered by the server",
     )
+    config.addinivalue_line(
+        "markers", "initialization_options(options): what the `client` fixture's client sends in initialize"
+    )
 
 
 def example(name: str) -> Path:
@@ -94,15 +97,18 @@ def chromium():
 
 @pytest_lsp.fixture(config=SERVER)
 async def client(lsp_client: LanguageClient, request: pytest.FixtureRequest):
-    """The real language server and a client with work-done progress. A test marked
+    """The real language server and a client with work-done progress, which sends the options
+    of the test's ``initialization_options`` mark (none without it). A test marked
     ``capable_client`` gets a client that also supports what the views use: inlay-hint and
     code-lens refreshes, and file watchers registered by the server. That one records the
     refreshes and registrations asked for (``client.refreshes``, ``client.registrations``) and
     the server's capabilities (``client.server_capabilities``)."""
     if request.node.get_closest_marker("capable_client") is None:
+        options = request.node.get_closest_marker("initialization_options")
         await lsp_client.initialize_session(
             types.InitializeParams(
-                capabilities=types.ClientCapabilities(window=types.WindowClientCapabilities(work_done_progress=True))
+                capabilities=types.ClientCapabilities(window=types.WindowClientCapabilities(work_done_progress=True)),
+                initialization_options=options.args[0] if options else None,
             )
         )
     else:

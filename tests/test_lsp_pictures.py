@@ -12,7 +12,7 @@ from lsprotocol import types
 from pytest_lsp import LanguageClient
 
 from conftest import SERVER
-from lsp_helpers import SCENARIO, SCENARIO1, open_doc, plain
+from lsp_helpers import SCENARIO, SCENARIO1, hover, open_doc, plain
 
 
 @pytest_lsp.fixture(config=SERVER)
@@ -74,3 +74,12 @@ async def test_show_plan_writes_the_answers_picture_and_animation(client: Langua
     with pytest.raises(Exception, match="holds no question"):
         await show_plan(client, uri, 1)
     assert "mmapf-ql.showPlan" in client.server_capabilities.execute_command_provider.commands
+
+
+@pytest.mark.initialization_options({"pictures": "yes"})
+@pytest.mark.asyncio
+async def test_a_pictures_option_that_is_not_true_asks_for_none(client: LanguageClient):
+    """An option of the wrong type is taken as not given, as it always was: no picture, no error."""
+    uri = open_doc(client, SCENARIO1, "not-true.mmq")
+    text = await hover(client, uri, 3)
+    assert text.startswith("**alternative (same)**") and "![" not in text

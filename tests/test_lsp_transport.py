@@ -215,3 +215,19 @@ def test_tcp_refuses_a_first_message_that_is_not_json(tcp_server):
     with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:  # and it serves on
         conn.sendall(frame(_initialize("s3cret-token")))
         assert read_frame(conn.makefile("rb"))["result"]["serverInfo"]["name"] == "mmapf-ql"
+
+
+def test_tcp_takes_a_token_that_is_not_a_string_for_no_token(tcp_server):
+    """initializationOptions of the wrong type are taken as not given (lsp/options.py): such a token
+    is refused, and an ill-typed option beside the right token is ignored."""
+    import socket
+
+    for token in (42, ["s3cret-token"], {"token": "s3cret-token"}):
+        with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:
+            conn.sendall(frame(_initialize(token)))
+            assert read_frame(conn.makefile("rb"))["error"]["code"] == -32001
+    message = _initialize("s3cret-token")
+    message["params"]["initializationOptions"]["pictures"] = "yes"
+    with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:
+        conn.sendall(frame(message))
+        assert read_frame(conn.makefile("rb"))["result"]["serverInfo"]["name"] == "mmapf-ql"

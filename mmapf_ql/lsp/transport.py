@@ -19,6 +19,8 @@ import threading
 from dataclasses import dataclass
 from typing import BinaryIO
 
+from mmapf_ql.lsp.options import InitializationOptions
+
 log = logging.getLogger("mmapf_ql.lsp.transport")
 
 MAX_MESSAGE_BYTES = 8 << 20
@@ -245,6 +247,12 @@ AUTH_SECONDS = 10.0
 an idle connection must not lock the editor out)."""
 
 
+def _initialization_options(message: object) -> InitializationOptions:
+    """The options of an ``initialize`` request; none for any other message."""
+    params = message.get("params") if isinstance(message, dict) and message.get("method") == "initialize" else None
+    return InitializationOptions.structure(params.get("initializationOptions") if isinstance(params, dict) else None)
+
+
 def _authenticated(frames: FrameReader, conn: socket.socket, token: str) -> bool:
     """The first message must be ``initialize`` with ``initializationOptions.token``. It is put
     back for the server to read; anything else is refused with an error and the connection closed."""
@@ -261,11 +269,8 @@ def _authenticated(frames: FrameReader, conn: socket.socket, token: str) -> bool
         message = json.loads(body)
     except (ValueError, RecursionError):
         message = None
-    try:
-        given = message["params"]["initializationOptions"]["token"] if message["method"] == "initialize" else None
-    except (KeyError, TypeError):
-        given = None
-    if not isinstance(given, str) or not hmac.compare_digest(given.encode(), token.encode()):
+    given = _initialization_options(message).token
+    if given is None or not hmac.compare_digest(given.encode(), token.encode()):
         refused = Refused(
             -32001, "authentication required: send the server's token as initializationOptions.token in initialize"
         )
