@@ -13,7 +13,7 @@ import logging
 
 from lsprotocol import types
 
-from mmapf_ql.engine.session import Cancelled
+from mmapf_ql.engine.context import Cancelled
 from mmapf_ql.lsp.documents import Document
 from mmapf_ql.lsp.server import MmqServer
 
