@@ -122,7 +122,7 @@ def _agent(base: Instance, spec: FamilySpec, number: int, others: list[Agent], r
 
 
 def to_toml(instance: Instance) -> str:
-    """The instance in the warehouse TOML format (README), slow edges as [[edge]] tables."""
+    """The instance in the warehouse TOML format (docs/formats.md), slow edges as [[edge]] tables."""
     grid = instance.grid
     rows = []
     for r in range(1, grid.rows + 1):

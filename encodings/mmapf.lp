@@ -1,10 +1,10 @@
 % =====================================================================================
 %  mMAPF: multi-modal multi-agent path finding with batteries (SEMANTICS.md sections 1-2)
 %
-%  Input facts (from mmapf_ql.program, never from user text):
+%  Input facts (from mmapf_ql.solver.facts, never from user text):
 %    vertex/1 edge/2 mode/3 obstacle/1 charging/1 agent/1 init/2 goal/2 waypoint/2
 %    init_battery/2, #const t (horizon), #const b (max battery), at_goal(stay) (the goal rule),
-%    poss(A,T,X)   agent A may stand on vertex X at time T (its window; see mmapf_ql.windows),
+%    poss(A,T,X)   agent A may stand on vertex X at time T (its window; see mmapf_ql.geometry),
 %    socBound(B)   only plans whose sum of plan lengths is at most B (cost-bounded programs),
 %    window/3, goalDistance/3, tourLength/3, ahead/5, behind/4, beyond/4: bounds for the
 %                  redundant constraints (below),
@@ -44,7 +44,7 @@ active(A,T-1) :- active(A,T), T > 0.
 busy(T+1) :- active(_,T).                          % some plan lasts until T+1 or longer
 :- socBound(B), #sum { L,A : planLength(A,L) } > B.
 
-% The same bounds, switched on per solve in a warm program (mmapf_ql.engine.bounded.limits):
+% The same bounds, switched on per solve in a warm program (mmapf_ql.engine.bounded.programs.limits):
 % no plan of agent a longer than l, no sum of plan lengths above s.
 #program limit(a,l).
 #external query(limit,a,l).
@@ -53,7 +53,7 @@ busy(T+1) :- active(_,T).                          % some plan lasts until T+1 o
 #external query(limit_soc,s).
 :- query(limit_soc,s), #sum { L,A : planLength(A,L) } > s.
 
-% A relaxed own group held to its constraint per solve (mmapf_ql.engine.bounded, ``_breakers``):
+% A relaxed own group held to its constraint per solve (mmapf_ql.engine.bounded.relaxed, ``_breakers``):
 % one warm program that relaxes every own group serves each question whose fewest violations
 % can break only some of them, as the program relaxing those alone would, without a new grounding.
 #program hold(g).
@@ -182,7 +182,7 @@ violate_min_battery(A,0,X) :- plan(A,0,X), active(A,0), init_battery(A,0), not f
 #project violate_min_battery/3.
 % ==================================================================================
 %  Redundant constraints: consequences of the rules above, stated so the solver need not
-%  rediscover them while it proves an optimum (facts from mmapf_ql.windows):
+%  rediscover them while it proves an optimum (facts from mmapf_ql.geometry):
 %    window(A,T,X)          the window with every constraint hard (given when windowed),
 %    goalDistance(A,G,K), tourLength(A,W,K): the shortest way to A's goal (through all its
 %                           waypoints), with obstacles impassable (K=hard) or passable (K=soft),

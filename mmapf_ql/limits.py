@@ -10,6 +10,24 @@ MAX_HORIZON = 100_000
 MAX_VERTICES = 4_000_000
 """Far beyond any Moving AI map (the largest are 1,024 × 1,024 cells); the bound keeps a typo
 from grounding for hours."""
+DEFAULT_BUDGET = 10.0
+"""The seconds a question may take unless told otherwise: every search in it together (the
+alternative, the counterfactuals, the current plan it needs), so that an answer always comes,
+and says what is proven."""
+MAX_TIME_LIMIT = 1e7
+
+
+def seconds(text: str) -> float | None:
+    """A time limit as a person writes it: a number of seconds, or ``none`` (0 too) for no limit."""
+    if text.strip().lower() == "none":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"a time limit is a number of seconds or none, not {text!r}") from None
+    if not 0 <= value <= MAX_TIME_LIMIT:  # also NaN
+        raise ValueError(f"a time limit is a number of seconds from 0 (none) to {MAX_TIME_LIMIT:g}, not {text!r}")
+    return value or None
 
 
 def is_whole(value, low: int = 0, high: int = MAX_INT) -> bool:

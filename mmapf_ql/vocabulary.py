@@ -111,7 +111,7 @@ class Objective(StrEnum):
 
 
 class Strategy(StrEnum):
-    """Which programs answer (engine/bounded.py): chosen by the floor's size, or forced."""
+    """Which programs answer (engine/strategy.py): chosen by the floor's size, or forced."""
 
     AUTO = "auto"
     HORIZON = "horizon"  # one program per relaxation, every agent wherever the horizon lets it be

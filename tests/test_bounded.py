@@ -20,7 +20,7 @@ from mmapf_ql.engine import Session, SessionOptions
 from mmapf_ql.engine.bounded import hard
 from mmapf_ql.engine.bounded import relaxed as relaxed_search
 from mmapf_ql.engine.bounded.hard import impossible
-from mmapf_ql.engine.bounded.programs import deadline, limits, restrictions
+from mmapf_ql.engine.bounded.programs import limits, restrictions
 from mmapf_ql.engine.memo import HardProof, Shared
 from mmapf_ql.engine.request import SolveRequest, part
 from mmapf_ql.engine.strategy import choose
@@ -43,7 +43,7 @@ REAL = ROOT / "bench" / "real"
 def bounded_relaxed(engine: Session, relaxed, active, seen=None):
     """The bounded search of a relaxed program, as the strategy runs it."""
     ctx = engine.context()
-    return relaxed_search.solve(ctx, relaxed, tuple(active), 1, deadline(ctx.options.time_limit), seen)
+    return relaxed_search.solve(ctx, relaxed, tuple(active), 1, ctx.deadline, seen)
 
 
 def summary(session: Session, answer) -> tuple:

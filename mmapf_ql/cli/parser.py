@@ -7,6 +7,7 @@ import argparse
 from mmapf_ql.cli.instances import cmd_check, cmd_convert, cmd_render, cmd_solve
 from mmapf_ql.cli.scripts import cmd_explain, cmd_fmt, cmd_parse, cmd_report, cmd_run
 from mmapf_ql.cli.servers import cmd_daemon, cmd_serve
+from mmapf_ql.limits import DEFAULT_BUDGET, seconds
 from mmapf_ql.model import GOAL_RULES
 from mmapf_ql.vocabulary import Objective
 
@@ -28,17 +29,26 @@ def _instance_args(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _seconds(text: str) -> float | None:
+    try:
+        return seconds(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def _solver_args(
     p: argparse.ArgumentParser,
     *,
-    time_limit: str = "seconds per solver call (anytime search)",
+    time_limit: str = f"seconds each question may take, every search in it together (default {DEFAULT_BUDGET:g}; "
+    "none: until proven); the answer says what is proven",
+    budget: float | None = DEFAULT_BUDGET,
     ties: bool = True,
     threads: bool = True,
 ) -> None:
     """The solver's flags, in the order every solving command lists them: solve has no ties, report
     no threads."""
     p.add_argument("--objective", choices=[str(o) for o in Objective], default=str(Objective.SOC))
-    p.add_argument("--time-limit", type=float, help=time_limit)
+    p.add_argument("--time-limit", type=_seconds, default=budget, metavar="SECONDS", help=time_limit)
     if ties:
         p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
     if threads:
@@ -71,7 +81,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("solve", help="compute an optimal plan")
     _instance_args(p)
-    _solver_args(p, time_limit="seconds; report the best plan found so far", ties=False)
+    _solver_args(
+        p,
+        time_limit="seconds (default: none, until proven); report the best plan found so far",
+        budget=None,
+        ties=False,
+    )
     p.add_argument("--json", action="store_true")
     p.add_argument("--output", "-o", help="write the plan to FILE (.json, .lp or .txt table)")
     p.set_defaults(run=cmd_solve)

@@ -87,7 +87,7 @@ def _session_options(args: argparse.Namespace):
 
     return SessionOptions(
         objective=args.objective,
-        time_limit=args.time_limit or None,
+        time_limit=args.time_limit,
         ties=args.ties,
         threads=args.threads,
         keep=not args.no_keep,

@@ -33,6 +33,27 @@ def plan_positions(plan: Plan) -> dict[str, list]:
 
 
 @dataclass(frozen=True)
+class Gap:
+    """What an unproven search proved: the first objective level it searched (the sum of costs or
+    the makespan of a plan, or the penalty of a relaxed program's violations) is at least
+    ``lower`` for every plan, and ``upper`` for the best plan found (None: none found)."""
+
+    level: str  # "sum_of_costs", "makespan" or "violations"
+    lower: int
+    upper: int | None = None
+
+    @property
+    def percent(self) -> float | None:
+        """How far the plan found may be from the best there is, in per cent of the bound."""
+        if self.upper is None or self.lower <= 0:
+            return None
+        return 100.0 * (self.upper - self.lower) / self.lower
+
+    def to_json(self) -> dict:
+        return {"lower": self.lower, "upper": self.upper, "level": self.level}
+
+
+@dataclass(frozen=True)
 class Alternative:
     comparison: Comparison
     cost: Cost
@@ -74,6 +95,12 @@ class Answer:
     current: Plan | None = None  # the plan the query was asked about (for marking differences)
     solution: Plan | None = None  # QU: the plan that shows the instance is solvable
     at_goal: str = LEAVE  # the instance's goal rule: every plan and cost above is under it
+    gap: Gap | None = None  # what the first unproven search proved (None: every search proved its answer)
+    comparison_proven: bool = True  # the alternative's comparison holds for the best plan too
+
+    @property
+    def outcome_proven(self) -> bool:
+        return self.outcome != Outcome.UNKNOWN
 
     @property
     def optimal(self) -> bool:
@@ -93,6 +120,14 @@ class Answer:
             "optimal": self.optimal,
             "stats": self.stats.to_json(),
         }
+        if not self.optimal:
+            if self.gap is not None:
+                out["bounds"] = self.gap.to_json()
+            out["proven"] = {
+                "outcome": self.outcome_proven,
+                "comparison": self.comparison_proven if self.alternative else None,
+                "optimal": False,
+            }
         if self.at_goal != LEAVE:
             out["at_goal"] = self.at_goal
         return out

@@ -3,6 +3,7 @@ searches and the programs see what the session holds, and never call back into i
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -33,6 +34,13 @@ class Context:
     owner: object
     """Who may interrupt the solves (the session): programs are shared."""
     cancelled: Callable[[], bool]
+    deadline: float | None = None
+    """When this solve must end (``time.perf_counter()``): its share of the question's budget."""
+
+    def time_left(self) -> float | None:
+        """Seconds until the deadline (None: no limit), never less than a hundredth: a search
+        asked for at the deadline still reports what it has."""
+        return None if self.deadline is None else max(0.01, self.deadline - time.perf_counter())
 
     def check(self) -> None:
         """Stop here if the session was interrupted: between solves, not only inside one."""

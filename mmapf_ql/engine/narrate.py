@@ -50,9 +50,15 @@ def narrate(answer: Answer, query: Query, options) -> str:
             )
             if answer.optimal:
                 return text
-            if alt.comparison == Comparison.WORSE:
-                return f"{text} A better one may exist: that this one is the best is not proven (the search stopped at {stopped})."
-            return f"{text} So a plan at least as good exists; that none is better is not proven (the search stopped at {stopped})."
+            if alt.comparison == Comparison.WORSE and not answer.comparison_proven:
+                found = "A better one may exist: that this one is the best is not proven"
+            elif alt.comparison == Comparison.WORSE:
+                found = (
+                    "Every plan without that is worse than the current one, but that this one is the best is not proven"
+                )
+            else:
+                found = f"So a plan {'better than' if alt.comparison == Comparison.BETTER else 'at least as good as'} the current one exists; that none is better is not proven"
+            return f"{text} {found} (the search stopped at {stopped}).{_gap(answer)}"
         case Outcome.NECESSARY:
             return _necessary(answer, query, f"{agent[0].upper()}{agent[1:]} has to {observation}", stopped)
         case Outcome.SOLVABLE:
@@ -63,14 +69,34 @@ def narrate(answer: Answer, query: Query, options) -> str:
             )
         case Outcome.NO_SOLUTION:
             return _no_solution(answer, stopped)
-    return f"No answer: the search stopped at {stopped} before it found a plan or proved there is none."
+    return f"No answer: the search stopped at {stopped} before it found a plan or proved there is none.{_gap(answer)}"
 
 
 def _stopped(answer: Answer, options) -> str:
     if answer.stats.stopped == Stop.MEMORY:
         return "the memory budget (the program it needed was too large to ground)"
     limit = options.time_limit
-    return f"the time limit of {limit:g} s" if limit else "an interruption"
+    return f"the question's budget of {limit:g} s" if limit else "an interruption"
+
+
+def _gap(answer: Answer) -> str:
+    """What the bounds of the first unproven search say, as a sentence (with a space before it)."""
+    gap = answer.gap
+    if gap is None:
+        return ""
+    if gap.level == "violations":
+        need = (
+            f"At least {gap.lower} violation{'s' if gap.lower != 1 else ''} {'are' if gap.lower != 1 else 'is'} needed"
+        )
+        return f" {need}" + (f"; the plan found has {gap.upper}." if gap.upper is not None else ".")
+    words = "sum of costs" if gap.level == "sum_of_costs" else "makespan"
+    if gap.upper is None:
+        return f" No plan has a {words} below {gap.lower}."
+    if gap.upper <= gap.lower:
+        return f" Its {words} ({gap.upper}) is proven the least possible."
+    percent = gap.percent
+    within = f"within {percent:.1f} % of the best possible: " if percent is not None else ""
+    return f" Its {words} of {gap.upper} is {within}no plan has one below {gap.lower}."
 
 
 def _necessary(answer: Answer, query: Query, subject: str, stopped: str) -> str:
@@ -111,7 +137,7 @@ def _necessary(answer: Answer, query: Query, subject: str, stopped: str) -> str:
     if not found[0].proven:
         sentences.append(
             f"These are the fewest violations found before the search stopped at {stopped}; "
-            "that fewer are impossible is not proven."
+            f"that fewer are impossible is not proven.{_gap(answer)}"
         )
     return " ".join(sentences)
 

@@ -7,7 +7,7 @@ from typing import TypeGuard
 
 from mmapf_ql.constraints import CONSTRAINT
 from mmapf_ql.errors import InputError
-from mmapf_ql.limits import is_whole
+from mmapf_ql.limits import DEFAULT_BUDGET, MAX_TIME_LIMIT, is_whole
 from mmapf_ql.model import GOAL_RULES
 from mmapf_ql.query.ast import SetOption
 from mmapf_ql.solver.key import OBJECTIVES, ProgramKey, default_weights
@@ -18,7 +18,7 @@ from mmapf_ql.vocabulary import Group, Objective, Strategy
 @dataclass(frozen=True)
 class SessionOptions:
     objective: Objective = Objective.SOC
-    time_limit: float | None = None  # seconds per solver call; None: prove optimality
+    time_limit: float | None = DEFAULT_BUDGET  # a question's budget in seconds; None: until proven
     weights: tuple[tuple[str, int, int], ...] = field(default_factory=default_weights)
     ties: int = 3  # equally minimal violation sets to report
     threads: int = 1  # more makes clingo a parallel portfolio: faster on hard programs, not deterministic
@@ -64,7 +64,7 @@ class SessionOptions:
     def apply(self, setting: SetOption) -> SessionOptions:
         value = setting.value
         match setting.option:
-            case "time-limit":
+            case "time-limit":  # "none" (or 0) lifts it
                 return replace(self, time_limit=(_number(value) and float(value)) or None)
             case "objective":
                 return replace(self, objective=Objective(str(value)))
@@ -146,7 +146,6 @@ class SessionOptions:
 
 
 MAX_TIES, MAX_THREADS, MAX_WEIGHT = 1000, 64, 1_000_000
-MAX_TIME_LIMIT = 1e7
 
 
 def _number(value: object) -> TypeGuard[float]:

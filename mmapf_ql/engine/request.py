@@ -32,6 +32,9 @@ class SolveRequest:
     """A plan of this program found already (not proven best) that a search may start from."""
     prove: bool = False
     """Only a proven optimum is of use: no anytime plan within the time limit."""
+    share: float = 1.0
+    """The share of the question's time left that this solve may take (Algorithm 1's programs
+    divide a question's budget between them: engine/explain.py)."""
 
     @property
     def hard(self) -> bool:

@@ -7,6 +7,9 @@ so the second question about a warehouse is answered without grounding again.
 
 from __future__ import annotations
 
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 from mmapf_ql.check import check_plan
@@ -51,6 +54,8 @@ class Session:
         self.pool = pool or ProgramPool()
         self.shared = self.pool.shared(instance, Shared)
         self._cancelled = False
+        self._deadline: float | None = None  # when the running operation's budget ends
+        self._depth = 0  # operations running (a question's current plan is part of the question)
         self.chosen = strategy.choose(instance)  # the horizon program, or bounded programs (large floors)
         self.steps: list[Step] = []
         self.last_alternative: tuple[Query, Plan] | None = None
@@ -108,7 +113,8 @@ class Session:
         """The plan queries are about: the given plan, else the optimum of Π (computed once per
         kept constraints and options)."""
         if not self._current_known:
-            result = self._optimum()
+            with self.budget():
+                result = self._optimum()
             self._set_current(result.plan)
             self.current_status = result.status
         return self._current
@@ -116,9 +122,11 @@ class Session:
     def prepare(self) -> SolveResult:
         """Π's optimum in the current state, solved ahead of the questions: each question's search
         starts from it, and the first one asked otherwise pays its proof (a generated M2-sized
-        floor's 9.4 s of a 9.9 s answer). The language server calls this while the editor is idle."""
-        self.current_plan()  # without a plan given, that is Π's optimum
-        return self._optimum()
+        floor's 9.4 s of a 9.9 s answer). The language server calls this while the editor is idle,
+        without a budget: a request interrupts it."""
+        with self.budget(limit=None):
+            self.current_plan()  # without a plan given, that is Π's optimum
+            return self._optimum()
 
     def require_plan(self) -> Plan:
         """The current plan, or an error that says why there is none."""
@@ -165,16 +173,17 @@ class Session:
         """Keep the query's constraint without asking. If the current plan breaks it, the optimum
         of the new Π becomes the current plan (returned), or there is none when Π has no plan;
         otherwise the plan stays."""
-        current = self.current_plan()
-        active = (*self.kept_parts(), part(query))
-        check = self.solve(SolveRequest(parts=active, fixed=current)) if current is not None else None
-        if check is not None and not check.found and check.status != Status.UNSATISFIABLE:
-            raise InputError(
-                "could not check the current plan against the assumption before the search "
-                f"stopped ({check.status}); nothing was assumed"
-            )
-        broken = check is not None and not check.found
-        result = self.solve(SolveRequest(parts=active)) if broken else None
+        with self.budget():
+            current = self.current_plan()
+            active = (*self.kept_parts(), part(query))
+            check = self.solve(SolveRequest(parts=active, fixed=current)) if current is not None else None
+            if check is not None and not check.found and check.status != Status.UNSATISFIABLE:
+                raise InputError(
+                    "could not check the current plan against the assumption before the search "
+                    f"stopped ({check.status}); nothing was assumed"
+                )
+            broken = check is not None and not check.found
+            result = self.solve(SolveRequest(parts=active)) if broken else None
         self.steps.append(Step(query, current))
         if result is not None:
             self._set_current(result.plan)
@@ -215,8 +224,27 @@ class Session:
         self.reset()
 
     # ---- solving -------------------------------------------------------------------------
-    def context(self) -> Context:
-        """What a solve reads of this session, handed downhill (engine/strategy.py)."""
+    @contextmanager
+    def budget(self, limit: float | str | None = "option") -> Iterator[None]:
+        """One operation's time: a question, an assumption, the current plan. Every search in it
+        shares its budget (``set time-limit``, or ``limit``); an operation inside another (the
+        current plan a question needs) shares the outer one's."""
+        if self._depth == 0:
+            seconds = self.options.time_limit if limit == "option" else limit
+            self._deadline = None if not isinstance(seconds, (int, float)) else time.perf_counter() + seconds
+        self._depth += 1
+        try:
+            yield
+        finally:
+            self._depth -= 1
+
+    def context(self, share: float = 1.0) -> Context:
+        """What a solve reads of this session, handed downhill (engine/strategy.py), with
+        ``share`` of the operation's time left."""
+        deadline = self._deadline
+        if deadline is not None and share < 1:
+            now = time.perf_counter()
+            deadline = now + share * max(0.0, deadline - now)
         return Context(
             self.instance,
             self.options,
@@ -228,10 +256,12 @@ class Session:
             self.progress,
             self,
             lambda: self._cancelled,
+            deadline,
         )
 
     def solve(self, request: SolveRequest) -> SolveResult:
-        return strategy.solve(self.context(), request)
+        with self.budget():
+            return strategy.solve(self.context(request.share), request)
 
     def ground(self, relaxations: list[frozenset[Group]]) -> None:
         """The horizon programs these relaxations need, and the one that searches along a plan,
@@ -267,7 +297,8 @@ class Session:
         key = (query, self.kept, current, self.options)
         answers = self.shared.answers
         if key not in answers:
-            answers[key] = explain(self, query)
+            with self.budget():
+                answers[key] = explain(self, query)
         answer, alternative = answers[key]
         if alternative is not None:
             self.last_alternative = (query, alternative)

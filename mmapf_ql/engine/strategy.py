@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from mmapf_ql.engine.bounded import hard, relaxed
-from mmapf_ql.engine.bounded.programs import HORIZON_TRIPLES, deadline, key, run
+from mmapf_ql.engine.bounded.programs import HORIZON_TRIPLES, key, run
 from mmapf_ql.engine.context import Cancelled, Context
 from mmapf_ql.engine.request import SolveRequest
 from mmapf_ql.errors import InputError
@@ -21,7 +21,7 @@ from mmapf_ql.model import Instance
 from mmapf_ql.solver import GroundedProgram, ProgramKey, Search, SolveResult
 from mmapf_ql.solver.facts import window_size, windows
 from mmapf_ql.solver.memory import TooLarge, check_fits
-from mmapf_ql.vocabulary import Group, Status, Stop, Strategy
+from mmapf_ql.vocabulary import Group, Objective, Status, Stop, Strategy
 
 HORIZON_CONFLICTS = 20_000
 """The effort a small floor's relaxed horizon program gets before the bounded search takes over.
@@ -61,13 +61,28 @@ def solve(ctx: Context, request: SolveRequest) -> SolveResult:
             result = _bounded(ctx, replace(request, seen=_better(result, request.seen)))
     if ctx.cancelled() or result.status == Status.INTERRUPTED:
         raise Cancelled()
+    if request.hard and not result.proven:
+        result = replace(result, bound=_proven_lower_bound(ctx, request, result.bound))
     return result
+
+
+def _proven_lower_bound(ctx: Context, request: SolveRequest, found: int | None) -> int:
+    """What an unproven hard search still proves about the first objective level: no plan beats
+    the agents' own shortest tours (their sum, or the longest for makespan), nor Π's proven
+    optimum where the request is Π_h (it has Π's constraints and more), nor what the search found."""
+    tours = hard.tours(ctx, request.parts).values()
+    known = [found or 0, max(tours) if ctx.options.objective == Objective.MAKESPAN else sum(tours)]
+    if request.parts != ctx.kept:
+        base = ctx.shared.optima.get((ctx.kept, ctx.options))
+        if base is not None and base.optimal:
+            known.append(base.cost[0])
+    return max(known)
 
 
 def optimum(ctx: Context) -> SolveResult:
     """Π's optimum, solved once per kept constraints and options (and shared through the pool).
     With a plan given, that plan is the anytime answer, and Π's optimum is of use only as a
-    proven lower bound: the whole time limit goes to the proof."""
+    proven lower bound: the whole time left goes to the proof."""
     memo = ctx.shared.optima
     found = (ctx.kept, ctx.options)
     if found not in memo:
@@ -112,7 +127,7 @@ def _horizon(ctx: Context, request: SolveRequest, conflicts, lower_bound, along)
         prove=request.prove,
         conflicts=conflicts,
         lower_bound=lower_bound,
-        time_limit=ctx.options.time_limit,
+        time_limit=ctx.time_left(),
     )
     return horizon_program(ctx, request.relaxed).solve(request.parts, search, ctx.progress, ctx.owner, along)
 
@@ -122,7 +137,7 @@ def _guided(ctx: Context, request: SolveRequest, lower_bound: tuple[int, ...]) -
     if request.near is None or ctx.cancelled():
         return None
     return guide_program(ctx).at_lower_bound(
-        request.parts, lower_bound, request.near, ctx.options.time_limit, ctx.progress, ctx.owner
+        request.parts, lower_bound, request.near, ctx.time_left(), ctx.progress, ctx.owner
     )
 
 
@@ -130,7 +145,7 @@ def _bounded(ctx: Context, request: SolveRequest) -> SolveResult:
     """A question's Π_h costs at least what Π costs: that optimum (once per session) is where
     the bounded search of every Π_h starts. ``request.seen``: a plan of the relaxed program found
     already (the horizon program's before its effort ran out, or the caller's)."""
-    stop = deadline(ctx.options.time_limit)
+    stop = ctx.deadline
     if request.fixed is not None:  # the plan is given: its windows are the plan itself
         program = key(ctx, request.relaxed, request.parts, fixed=request.fixed)
         return run(ctx, program, request.parts, stop, request.ties)

@@ -1,4 +1,4 @@
-"""The warehouse TOML format: the one a person writes (documented in the README)."""
+"""The warehouse TOML format: the one a person writes (documented in docs/formats.md)."""
 
 from __future__ import annotations
 

@@ -47,6 +47,8 @@ def settings(words: list[str]) -> list[types.CompletionItem]:
         return [types.CompletionItem(label=c, kind=types.CompletionItemKind.EnumMember) for c in CONSTRAINT_NAMES]
     if isinstance(kind, tuple) and len(words) == 2 + needs_target:
         return [types.CompletionItem(label=v, kind=types.CompletionItemKind.EnumMember) for v in kind]
+    if kind == "seconds" and len(words) == 2:
+        return [types.CompletionItem(label="none", kind=types.CompletionItemKind.EnumMember)]
     return []
 
 

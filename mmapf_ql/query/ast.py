@@ -127,7 +127,7 @@ class SetOption:
 Statement = Query | Load | UsePlan | Assume | Accept | Undo | Reset | Show | SetOption
 
 OPTIONS = {  # option → (needs a constraint name, value kind, description)
-    "time-limit": (False, "number", "seconds per solver call (0 for none); anytime search"),
+    "time-limit": (False, "seconds", "seconds a question may take (none: until proven); anytime search"),
     "objective": (False, tuple(Objective), "what optimal means: sum of costs or makespan"),
     "weight": (True, "int", "weight of a relaxed constraint's weak constraint"),
     "priority": (True, "int", "priority of a relaxed constraint's weak constraint"),

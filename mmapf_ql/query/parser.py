@@ -187,12 +187,14 @@ def _set_option(option_tok: Token, values: list[Token], span: Span) -> SetOption
     if len(values) != 1:
         raise _BadToken(f"set {option} takes one value", values[1] if len(values) > 1 else option_tok)
     raw = values[0]
-    if kind == "number":
+    if kind == "seconds" and str(raw).lower() == "none":
+        value: str | int | float = "none"
+    elif kind in ("number", "seconds"):
         if raw.type not in ("INT", "DECIMAL"):
-            raise _BadToken(f"set {option} takes a number of seconds", raw)
+            raise _BadToken(f"set {option} takes a number{' of seconds, or none' if kind == 'seconds' else ''}", raw)
         if len(raw) > 12:
             raise _BadToken(f"set {option}: {str(raw)[:12]}... is too large", raw)
-        value: str | int | float = float(raw)
+        value = float(raw)
     elif kind == "int":
         if raw.type != "INT":
             raise _BadToken(f"set {option} takes a whole number", raw)

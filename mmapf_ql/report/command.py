@@ -41,7 +41,7 @@ def run(args: Namespace, instance: Instance) -> int:
     plan = load_plan(args.plan, instance)
     options = SessionOptions(
         objective=args.objective,
-        time_limit=args.time_limit or None,
+        time_limit=args.time_limit,
         ties=args.ties,
         keep=False,
         memory_limit=args.memory_limit,

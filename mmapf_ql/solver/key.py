@@ -41,7 +41,7 @@ class ProgramKey:
     bounds: Bounds | None = None  # None: the horizon program, where every agent is exempt
     restrictions: tuple[tuple[Name, Restriction], ...] = ()  # known from the program's query parts
     fixed: Plan | None = None  # these agents' windows are exactly their plans (the paper's Π_c)
-    guide: bool = False  # a copy searched along a plan (solver.GroundedProgram.at_floor), apart from the shared one
+    guide: bool = False  # a copy searched along a plan (GroundedProgram.at_lower_bound), apart from the shared one
 
     def restriction(self, agent: Name) -> Restriction:
         return dict(self.restrictions).get(agent, NONE)

@@ -14,9 +14,10 @@ what the other pairs lose. Makespan: the same with one cap for all.
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
-from mmapf_ql.engine.bounded.programs import Spent, deadline, key, passed, proof_key, restrictions, run, widen
+from mmapf_ql.engine.bounded.programs import Spent, key, passed, proof_key, restrictions, run, widen
 from mmapf_ql.engine.context import Context
 from mmapf_ql.engine.memo import HardProof
 from mmapf_ql.engine.pairs import Losses, losses
@@ -103,8 +104,7 @@ def unsatisfiable(ctx: Context, parts) -> None:
     again through widening bounds, and so that the agents who must break their own constraints
     settle them at once (relaxed.breakers_first)."""
     if proof(ctx, parts) is None:
-        stop = deadline(ctx.options.time_limit)
-        _proved(ctx, parts, SolveResult(Status.UNSATISFIABLE), _alone(ctx, parts, stop, Spent()))
+        _proved(ctx, parts, SolveResult(Status.UNSATISFIABLE), _alone(ctx, parts, ctx.deadline, Spent()))
 
 
 def solve(
@@ -117,11 +117,10 @@ def solve(
     is needed (docs/decisions.md, "Repairs"). ``exact``: whether to try for the optimum at all
     (else only repair); ``stop``: the deadline."""
     spent = Spent()
-    limit = ctx.options.time_limit
     if exact or near is None:
         own = stop
-        if near is not None and stop is not None and limit is not None:
-            own = stop - limit / 4  # the repair's quarter
+        if near is not None and stop is not None:
+            own = stop - (stop - time.perf_counter()) / 4  # the repair's quarter
         result = _exact(ctx, parts, own, near, lower_bound, spent)
     else:
         result = _stopped(ctx, parts, spent, lower_bound)

@@ -163,10 +163,6 @@ class Spent:
         return replace(result, models=self.models, seconds=self.seconds)
 
 
-def deadline(limit: float | None) -> float | None:
-    return None if limit is None else time.perf_counter() + limit
-
-
 def passed(deadline: float | None) -> bool:
     return deadline is not None and time.perf_counter() >= deadline
 

@@ -101,7 +101,8 @@ def solve(
             program = key(ctx, relaxed, parts, None if budget.full(bounds) else bounds)
             result = spent.add(run(ctx, program, parts, stop, ties))
         except TooLarge:
-            return spent.final(replace(spent.best or SolveResult(Status.UNKNOWN), stopped=Stop.MEMORY))
+            best = spent.best or SolveResult(Status.UNKNOWN)
+            return spent.final(replace(best, stopped=Stop.MEMORY, bound=budget.lower))
         if program.bounds is None:  # the horizon program: its answer is final
             return spent.final(result)
         if result.status == Status.UNSATISFIABLE or (result.optimal and budget.penalty(result) > budget.lower):
@@ -110,7 +111,8 @@ def solve(
             bounds = budget.widened(bounds, d)
             continue
         if not result.optimal:  # out of time
-            return spent.final(result if result.found or spent.best is None else spent.best)
+            best = result if result.found or spent.best is None else spent.best
+            return spent.final(replace(best, bound=budget.lower))
         needed = budget.required(result)
         if budget.holds(bounds, needed):
             return spent.final(result)
@@ -160,7 +162,7 @@ def _breakers(
         result = spent.add(run(ctx, program, [*parts, *held], stop, ties))
     if result.found and not result.optimal:  # out of time
         spent.keep(result, budget.penalty(result), budget.objective)
-        return spent.final(spent.best or result)
+        return spent.final(replace(spent.best or result, bound=budget.lower))
     if result.optimal and budget.penalty(result) == budget.lower:
         return spent.final(result)
     return None
