@@ -10,10 +10,21 @@ NODE_MODULES := editors/vscode/node_modules/.package-lock.json
 
 .PHONY: demo lint test bench bench-quick soak system-deps vsix clean
 
-$(VENV)/.base: pyproject.toml
-	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
+$(VENV)/.base: pyproject.toml $(VENV)/.native
 	$(PY) -m pip install --quiet -e .
+	touch $@
+
+# The native search core (native/cbs, Rust + PyO3, built by maturin through pip). Optional: where
+# cargo is missing or the build fails, one line says so and the clingo engine answers alone.
+NATIVE_SOURCES := $(wildcard native/cbs/src/*.rs) native/cbs/Cargo.toml native/cbs/pyproject.toml
+$(VENV)/.native: $(NATIVE_SOURCES)
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	@if command -v cargo >/dev/null && CARGO_TARGET_DIR=$(CURDIR)/native/cbs/target $(PY) -m pip install --quiet ./native/cbs; then \
+	  echo "native core: mmapf_cbs installed"; \
+	else \
+	  echo "native core: not built (no cargo or the build failed); the pure fallback (the clingo engine) will answer"; \
+	fi
 	touch $@
 
 $(VENV)/.test: $(VENV)/.base
@@ -61,4 +72,4 @@ soak: $(VENV)/.test
 	$(PY) bench/soak.py
 
 clean:
-	rm -rf $(VENV) build dist *.egg-info pictures editors/vscode/node_modules editors/vscode/out editors/vscode/*.vsix
+	rm -rf $(VENV) build dist *.egg-info pictures native/cbs/target editors/vscode/node_modules editors/vscode/out editors/vscode/*.vsix

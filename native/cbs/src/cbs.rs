@@ -1,0 +1,746 @@
+//! The high level: best-first conflict-based search on (lower bound of the sum of plan lengths,
+//! then charges), exact. A node holds only its new constraints and the paths it changed; the
+//! rest it shares with its ancestors. CBSH2-RTC's improvements, each behind a flag:
+//! prioritising conflicts (cardinal, semi-cardinal, via MDDs of the lexicographic optimum),
+//! bypassing, the WDG heuristic (2-agent sub-searches, memoised, minimum weighted vertex cover)
+//! and target reasoning under `stay`.
+
+use crate::conflicts::{self, Conflict, Kind};
+use crate::control::{StopReason, Stopper};
+use crate::hash::FxMap;
+use crate::lowlevel::{Cat, CatView, Ctx, Mdd, Search, MULTI};
+use crate::problem::{AgentData, Constraint, Path, Table, INTRANSIT, NEVER};
+use std::cell::RefCell;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::rc::Rc;
+
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub prioritize: bool,
+    pub bypass: bool,
+    pub wdg: bool,
+    pub target: bool,
+    /// Node limit of each WDG sub-search (its lower bound counts when it is reached).
+    pub sub_nodes: u64,
+}
+
+impl Default for Options {
+    fn default() -> Options {
+        Options { prioritize: true, bypass: true, wdg: true, target: true, sub_nodes: 256 }
+    }
+}
+
+/// Everything the searches of one call share.
+pub struct Problem<'a> {
+    pub ctx: Ctx<'a>,
+    pub agents: Vec<AgentData>,
+    pub stop: &'a Stopper,
+    pub bytes: RefCell<usize>,
+    pub stats: RefCell<Stats>,
+}
+
+#[derive(Default, Clone, Debug)]
+pub struct Stats {
+    pub low_level: u64,
+    pub mdds: u64,
+    pub sub_searches: u64,
+    pub bypasses: u64,
+    pub cardinal: u64,
+    pub semi: u64,
+    pub non: u64,
+    pub target_splits: u64,
+}
+
+pub enum Outcome {
+    Solved { paths: Vec<Rc<Path>>, soc: u64, ch: u64 },
+    Infeasible,
+    /// Stopped (time, memory, cancel, node limit) with the proven lower bound on the sum.
+    Stopped { lb: u64, paths: Option<Vec<Rc<Path>>> },
+}
+
+struct Node {
+    parent: u32,
+    depth: u32,
+    cons: Vec<(u32, Constraint)>,
+    paths: Vec<(u32, Rc<Path>)>,
+    g: (u64, u64),
+    h: u64,
+    h_done: bool,
+    conflicts: u32,
+}
+
+impl Node {
+    fn f(&self) -> (u64, u64) {
+        (self.g.0 + self.h, if self.h > 0 { 0 } else { self.g.1 })
+    }
+}
+
+struct View {
+    paths: Vec<Rc<Path>>,
+    cons: Vec<Vec<Constraint>>,
+    owner: Vec<u32>,
+}
+
+type OpenKey = Reverse<(u64, u64, u32, u32, u32)>;
+
+pub struct Cbs<'p, 'a> {
+    pb: &'p Problem<'a>,
+    opts: Options,
+    /// local agent -> index in pb.agents
+    ids: Vec<usize>,
+    base: Vec<Vec<Constraint>>,
+    nodes: Vec<Node>,
+    open: BinaryHeap<OpenKey>,
+    upper: u64,
+    node_limit: u64,
+    pub expanded: u64,
+    pub generated: u64,
+    mdds: FxMap<(u32, u32), Rc<Mdd>>,
+    wdg_memo: FxMap<(u32, u32, u32, u32), Option<u64>>,
+    /// Set when this search is a sub-search: its node count is not the caller's.
+    sub: bool,
+}
+
+enum Step {
+    Solution,
+    Done,
+}
+
+impl<'p, 'a> Cbs<'p, 'a> {
+    pub fn new(pb: &'p Problem<'a>, ids: Vec<usize>, base: Vec<Vec<Constraint>>, opts: Options, upper: u64) -> Self {
+        Cbs {
+            pb,
+            opts,
+            ids,
+            base,
+            nodes: Vec::new(),
+            open: BinaryHeap::new(),
+            upper,
+            node_limit: u64::MAX,
+            expanded: 0,
+            generated: 0,
+            mdds: FxMap::default(),
+            wdg_memo: FxMap::default(),
+            sub: false,
+        }
+    }
+
+    pub fn set_node_limit(&mut self, n: u64) {
+        self.node_limit = n;
+    }
+
+    fn agent(&self, a: u32) -> &'p AgentData {
+        &self.pb.agents[self.ids[a as usize]]
+    }
+
+    fn stay(&self) -> bool {
+        self.pb.ctx.stay
+    }
+
+    fn view(&self, id: u32) -> View {
+        let k = self.ids.len();
+        let mut paths: Vec<Option<Rc<Path>>> = vec![None; k];
+        let mut cons = self.base.clone();
+        let mut owner = vec![u32::MAX; k];
+        let mut i = id;
+        loop {
+            let n = &self.nodes[i as usize];
+            for (a, p) in &n.paths {
+                if paths[*a as usize].is_none() {
+                    paths[*a as usize] = Some(p.clone());
+                }
+            }
+            for (a, c) in &n.cons {
+                cons[*a as usize].push(c.clone());
+                if owner[*a as usize] == u32::MAX {
+                    owner[*a as usize] = i;
+                }
+            }
+            if n.parent == u32::MAX {
+                break;
+            }
+            i = n.parent;
+        }
+        for o in owner.iter_mut() {
+            if *o == u32::MAX {
+                *o = 0;
+            }
+        }
+        View { paths: paths.into_iter().map(|p| p.expect("the root plans every agent")).collect(), cons, owner }
+    }
+
+    fn cat(&self, paths: &[Rc<Path>]) -> Cat {
+        let mut cat = Cat::default();
+        for (a, p) in paths.iter().enumerate() {
+            cat.add(a as u32, p, self.stay());
+        }
+        cat
+    }
+
+    /// The cap on agent a's length from the upper bound on the sum, given the others' lengths.
+    fn cap_for(&self, others: u64) -> u32 {
+        if self.upper == u64::MAX {
+            u32::MAX
+        } else {
+            self.upper.saturating_sub(others).min(u32::MAX as u64) as u32
+        }
+    }
+
+    fn plan(
+        &self,
+        a: u32,
+        cons: &[Constraint],
+        extra: &[Constraint],
+        cap: u32,
+        cat: Option<(&Cat, Option<&Path>)>,
+    ) -> Result<Option<Rc<Path>>, ()> {
+        let agent = self.agent(a);
+        let table = Table::build(agent, cons.iter().chain(extra.iter()), self.stay());
+        let s = Search::new(&self.pb.ctx, agent, &table, cap);
+        self.pb.stats.borrow_mut().low_level += 1;
+        let view = cat.map(|(c, old)| CatView { cat: c, me: a, old });
+        Ok(s.astar(view.as_ref(), self.pb.stop)?.map(Rc::new))
+    }
+
+    fn push(&mut self, node: Node) -> u32 {
+        let id = self.nodes.len() as u32;
+        let (fs, fc) = node.f();
+        let bytes = std::mem::size_of::<Node>()
+            + node.paths.iter().map(|(_, p)| p.bytes()).sum::<usize>()
+            + node.cons.len() * 32;
+        *self.pb.bytes.borrow_mut() += bytes;
+        self.open.push(Reverse((fs, fc, node.conflicts, u32::MAX - node.depth, id)));
+        self.nodes.push(node);
+        self.generated += 1;
+        id
+    }
+
+    /// The root: every agent's own optimum (ties towards fewer conflicts with those planned
+    /// before it). `given`: paths known optimal for the base constraints (a sub-search's).
+    fn root(&mut self, given: Option<Vec<Rc<Path>>>) -> Result<bool, ()> {
+        let k = self.ids.len();
+        let paths = match given {
+            Some(p) => p,
+            None => {
+                let lbs: Vec<u64> = (0..k as u32)
+                    .map(|a| {
+                        let ag = self.agent(a);
+                        ag.heur.get(ag.spec.start, ag.heur.bit(ag.spec.start), ag.spec.battery).0 as u64
+                    })
+                    .collect();
+                let total: u64 = lbs.iter().sum();
+                let mut cat = Cat::default();
+                let mut out = Vec::with_capacity(k);
+                for a in 0..k as u32 {
+                    let cap = self.cap_for(total - lbs[a as usize]);
+                    match self.plan(a, &self.base[a as usize], &[], cap, Some((&cat, None)))? {
+                        Some(p) => {
+                            cat.add(a, &p, self.stay());
+                            out.push(p);
+                        }
+                        None => return Ok(false),
+                    }
+                }
+                out
+            }
+        };
+        let g = paths.iter().fold((0, 0), |acc, p| (acc.0 + p.cost().0, acc.1 + p.cost().1));
+        if g.0 > self.upper {
+            return Ok(false);
+        }
+        let conflicts = conflicts::find(&paths, self.stay(), usize::MAX).len() as u32;
+        let node = Node {
+            parent: u32::MAX,
+            depth: 0,
+            cons: Vec::new(),
+            paths: paths.into_iter().enumerate().map(|(a, p)| (a as u32, p)).collect(),
+            g,
+            h: 0,
+            h_done: false,
+            conflicts,
+        };
+        self.push(node);
+        Ok(true)
+    }
+
+    fn lower_bound(&self) -> u64 {
+        self.open.peek().map_or(u64::MAX, |Reverse(k)| k.0)
+    }
+
+    pub fn run(
+        &mut self,
+        given: Option<Vec<Rc<Path>>>,
+        progress: &mut dyn FnMut(u64, u64, f64),
+    ) -> Outcome {
+        match self.root(given) {
+            Ok(true) => {}
+            Ok(false) => return Outcome::Infeasible,
+            Err(()) => return Outcome::Stopped { lb: 0, paths: None },
+        }
+        let mut last_report = self.pb.stop.seconds();
+        while let Some(Reverse(key)) = self.open.pop() {
+            let id = key.4;
+            if self.pb.stop.poll() || self.expanded >= self.node_limit || *self.pb.bytes.borrow() > self.pb.stop.memory_cap {
+                if !self.sub {
+                    if self.expanded >= self.node_limit {
+                        self.pb.stop.stop(StopReason::Nodes);
+                    } else if *self.pb.bytes.borrow() > self.pb.stop.memory_cap {
+                        self.pb.stop.stop(StopReason::Memory);
+                    }
+                }
+                self.open.push(Reverse(key));
+                return Outcome::Stopped { lb: self.lower_bound(), paths: None };
+            }
+            let now = self.pb.stop.seconds();
+            if !self.sub && now - last_report >= 0.5 {
+                last_report = now;
+                progress(key.0, self.expanded, now);
+            }
+            match self.expand(id, key) {
+                Ok(Step::Solution) => {
+                    let v = self.view(id);
+                    let n = &self.nodes[id as usize];
+                    return Outcome::Solved { paths: v.paths, soc: n.g.0, ch: n.g.1 };
+                }
+                Ok(Step::Done) => {}
+                Err(()) => {
+                    // stopped inside: the node is still open
+                    self.open.push(Reverse(key));
+                    return Outcome::Stopped { lb: self.lower_bound(), paths: None };
+                }
+            }
+        }
+        Outcome::Infeasible
+    }
+
+    fn expand(&mut self, id: u32, key: (u64, u64, u32, u32, u32)) -> Result<Step, ()> {
+        loop {
+            let view = self.view(id);
+            let found = conflicts::find(&view.paths, self.stay(), usize::MAX);
+            if found.is_empty() {
+                return Ok(Step::Solution);
+            }
+            if self.opts.wdg && !self.nodes[id as usize].h_done {
+                let h = self.wdg(&view, &found)?;
+                let node = &mut self.nodes[id as usize];
+                node.h_done = true;
+                match h {
+                    None => return Ok(Step::Done), // some pair has no plan: the subtree is empty
+                    Some(h) => node.h = node.h.max(h),
+                }
+                let f = node.f();
+                if f.0 > self.upper {
+                    return Ok(Step::Done);
+                }
+                if (f.0, f.1) > (key.0, key.1) {
+                    let k = (f.0, f.1, node.conflicts, u32::MAX - node.depth, id);
+                    if self.open.peek().is_some_and(|Reverse(top)| (top.0, top.1) < (f.0, f.1)) {
+                        self.open.push(Reverse(k));
+                        return Ok(Step::Done);
+                    }
+                }
+            }
+            self.expanded += 1;
+            let chosen = self.choose(&view, &found)?;
+            let branches = self.branches(&view, &chosen);
+            let cat = self.cat(&view.paths);
+            let parent_g = self.nodes[id as usize].g;
+            let parent_conf = self.nodes[id as usize].conflicts;
+            let mut kids: Vec<Node> = Vec::with_capacity(2);
+            let mut bypassed = false;
+            for br in branches {
+                let mut paths = view.paths.clone();
+                let mut changed: Vec<(u32, Rc<Path>)> = Vec::new();
+                let mut g = parent_g;
+                let mut ok = true;
+                let mut agents: Vec<u32> = br.iter().map(|(a, _)| *a).collect();
+                agents.dedup();
+                for &a in &agents {
+                    let extra: Vec<Constraint> = br.iter().filter(|(b, _)| *b == a).map(|(_, c)| c.clone()).collect();
+                    let old = &view.paths[a as usize];
+                    if !extra.iter().any(|c| old.violates(c, self.stay())) {
+                        continue;
+                    }
+                    let others = g.0 - old.cost().0;
+                    let cap = self.cap_for(others);
+                    match self.plan(a, &view.cons[a as usize], &extra, cap, Some((&cat, Some(old))))? {
+                        Some(p) => {
+                            g = (g.0 - old.cost().0 + p.cost().0, g.1 - old.cost().1 + p.cost().1);
+                            paths[a as usize] = p.clone();
+                            changed.push((a, p));
+                        }
+                        None => {
+                            ok = false;
+                            break;
+                        }
+                    }
+                }
+                if !ok || g.0 > self.upper {
+                    continue;
+                }
+                let conflicts = conflicts::find(&paths, self.stay(), usize::MAX).len() as u32;
+                if self.opts.bypass
+                    && g == parent_g
+                    && conflicts < parent_conf
+                    && changed.len() == 1
+                {
+                    // bypass: the parent takes the path (it obeys the parent's constraints too)
+                    let (a, p) = changed.pop().unwrap();
+                    let node = &mut self.nodes[id as usize];
+                    *self.pb.bytes.borrow_mut() += p.bytes();
+                    match node.paths.iter_mut().find(|(b, _)| *b == a) {
+                        Some(slot) => slot.1 = p,
+                        None => node.paths.push((a, p)),
+                    }
+                    node.conflicts = conflicts;
+                    self.pb.stats.borrow_mut().bypasses += 1;
+                    bypassed = true;
+                    break;
+                }
+                let parent = &self.nodes[id as usize];
+                let pf = parent.f().0;
+                kids.push(Node {
+                    parent: id,
+                    depth: parent.depth + 1,
+                    cons: br,
+                    paths: changed,
+                    g,
+                    h: pf.saturating_sub(g.0),
+                    h_done: false,
+                    conflicts,
+                });
+            }
+            if bypassed {
+                continue;
+            }
+            for k in kids {
+                self.push(k);
+            }
+            return Ok(Step::Done);
+        }
+    }
+
+    fn mdd(&mut self, view: &View, a: u32) -> Result<Rc<Mdd>, ()> {
+        let key = (a, view.owner[a as usize]);
+        if let Some(m) = self.mdds.get(&key) {
+            return Ok(m.clone());
+        }
+        let agent = self.agent(a);
+        let table = Table::build(agent, view.cons[a as usize].iter(), self.stay());
+        let s = Search::new(&self.pb.ctx, agent, &table, u32::MAX);
+        let p = &view.paths[a as usize];
+        let m = Rc::new(s.mdd(p.len(), p.charges.len() as u32, self.pb.stop).ok_or(())?);
+        self.pb.stats.borrow_mut().mdds += 1;
+        *self.pb.bytes.borrow_mut() += m.single.len() * 4 + 64;
+        self.mdds.insert(key, m.clone());
+        Ok(m)
+    }
+
+    /// Whether every optimal path of the agent meets the conflict's place (so the branch that
+    /// forbids it raises the agent's cost).
+    fn cardinal_for(&mut self, view: &View, c: &Conflict, first: bool) -> Result<bool, ()> {
+        let who = if first { c.a } else { c.b };
+        let l = view.paths[who as usize].len();
+        if let Kind::Target { .. } = c.kind {
+            if first {
+                return Ok(true); // its plan must last beyond t
+            }
+        }
+        let m = self.mdd(view, who)?;
+        Ok(match c.kind {
+            Kind::Vertex { v, t } | Kind::Target { v, t } => t <= l && m.only(t) == v,
+            Kind::Edge { u, v, t } => {
+                let (x, y) = if first { (u, v) } else { (v, u) };
+                m.only(t) == x && m.only(t + 1) == y
+            }
+            Kind::Slow { u, v, ta, tb } => {
+                let (x, y, s) = if first { (u, v, ta) } else { (v, u, tb) };
+                m.only(s) == x && m.only(s + 1) == INTRANSIT && m.only(s + 2) == y
+            }
+        })
+    }
+
+    fn choose(&mut self, view: &View, found: &[Conflict]) -> Result<Conflict, ()> {
+        if !self.opts.prioritize {
+            return Ok(*found.iter().min_by_key(|c| c.time()).unwrap());
+        }
+        let mut best: Option<((u32, u32, u32), Conflict)> = None;
+        for c in found {
+            let ca = self.cardinal_for(view, c, true)?;
+            let cb = self.cardinal_for(view, c, false)?;
+            let class = 2 - ca as u32 - cb as u32;
+            let rank = match c.kind {
+                Kind::Target { .. } => 0,
+                _ => 1,
+            };
+            let k = (class, rank, c.time());
+            if best.as_ref().is_none_or(|(bk, _)| k < *bk) {
+                best = Some((k, *c));
+            }
+            if class == 0 && rank == 0 {
+                break;
+            }
+        }
+        let (k, c) = best.unwrap();
+        let mut st = self.pb.stats.borrow_mut();
+        match k.0 {
+            0 => st.cardinal += 1,
+            1 => st.semi += 1,
+            _ => st.non += 1,
+        }
+        Ok(c)
+    }
+
+    fn branches(&self, _view: &View, c: &Conflict) -> Vec<Vec<(u32, Constraint)>> {
+        let (a, b) = (c.a, c.b);
+        match c.kind {
+            Kind::Vertex { v, t } => vec![vec![(a, Constraint::Vertex { v, t })], vec![(b, Constraint::Vertex { v, t })]],
+            Kind::Target { v, t } => {
+                if self.opts.target {
+                    // Target reasoning (sound for every agent under `stay`: after its plan an agent
+                    // stands on its goal for good, whatever its battery, waypoints or queries):
+                    // either a's plan lasts beyond t, or it ends by t and then a is on v at every
+                    // time from t on, so b may never be there from t on.
+                    self.pb.stats.borrow_mut().target_splits += 1;
+                    vec![
+                        vec![(a, Constraint::LenMin { l: t + 1 })],
+                        vec![(a, Constraint::LenMax { l: t }), (b, Constraint::Range { v, lo: t, hi: NEVER })],
+                    ]
+                } else {
+                    vec![vec![(a, Constraint::Vertex { v, t })], vec![(b, Constraint::Vertex { v, t })]]
+                }
+            }
+            Kind::Edge { u, v, t } => vec![
+                vec![(a, Constraint::EdgeStart { u, v, t })],
+                vec![(b, Constraint::EdgeStart { u: v, v: u, t })],
+            ],
+            Kind::Slow { u, v, ta, tb } => vec![
+                vec![(a, Constraint::EdgeStart { u, v, t: ta })],
+                vec![(b, Constraint::EdgeStart { u: v, v: u, t: tb })],
+            ],
+        }
+    }
+
+    /// The WDG heuristic: for each pair of agents in conflict, the extra cost their joint optimum
+    /// has over their own optima under the node's constraints (a 2-agent sub-search, memoised by
+    /// the two constraint sets); then the minimum weighted vertex cover of those edges. None: a
+    /// pair has no joint plan, so the node's subtree holds none.
+    fn wdg(&mut self, view: &View, found: &[Conflict]) -> Result<Option<u64>, ()> {
+        let mut pairs: Vec<(u32, u32)> = found.iter().map(|c| (c.a.min(c.b), c.a.max(c.b))).collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        let mut edges: Vec<(u32, u32, u64)> = Vec::new();
+        for (a, b) in pairs {
+            let key = (a, view.owner[a as usize], b, view.owner[b as usize]);
+            let w = match self.wdg_memo.get(&key) {
+                Some(&w) => w,
+                None => {
+                    let w = self.pair_weight(view, a, b)?;
+                    self.wdg_memo.insert(key, w);
+                    *self.pb.bytes.borrow_mut() += 48;
+                    w
+                }
+            };
+            match w {
+                None => return Ok(None),
+                Some(0) => {}
+                Some(w) => edges.push((a, b, w)),
+            }
+        }
+        Ok(Some(min_vertex_cover(&edges)))
+    }
+
+    fn pair_weight(&mut self, view: &View, a: u32, b: u32) -> Result<Option<u64>, ()> {
+        let (pa, pb_) = (view.paths[a as usize].clone(), view.paths[b as usize].clone());
+        let own = pa.cost().0 + pb_.cost().0;
+        let opts = Options { wdg: false, ..self.opts.clone() };
+        let upper = if self.upper == u64::MAX {
+            u64::MAX
+        } else {
+            let rest: u64 = view.paths.iter().map(|p| p.cost().0).sum::<u64>() - own;
+            self.upper.saturating_sub(rest)
+        };
+        let mut sub = Cbs::new(
+            self.pb,
+            vec![self.ids[a as usize], self.ids[b as usize]],
+            vec![view.cons[a as usize].clone(), view.cons[b as usize].clone()],
+            opts,
+            upper,
+        );
+        sub.sub = true;
+        sub.set_node_limit(self.opts.sub_nodes);
+        self.pb.stats.borrow_mut().sub_searches += 1;
+        let before = *self.pb.bytes.borrow();
+        let out = sub.run(Some(vec![pa, pb_]), &mut |_, _, _| {});
+        drop(sub);
+        *self.pb.bytes.borrow_mut() = before;
+        match out {
+            Outcome::Solved { soc, .. } => Ok(Some(soc - own)),
+            Outcome::Infeasible => Ok(None),
+            Outcome::Stopped { lb, .. } => {
+                if self.pb.stop.stopped() {
+                    Err(())
+                } else {
+                    Ok(Some(lb.saturating_sub(own)))
+                }
+            }
+        }
+    }
+}
+
+/// Minimum weighted vertex cover in the sense of WDG: integers x_v >= 0 with x_a + x_b >= w_ab
+/// for every edge, least sum; exact per connected component (branch and bound) up to 12 agents,
+/// a maximal matching's weight (a lower bound) beyond.
+pub fn min_vertex_cover(edges: &[(u32, u32, u64)]) -> u64 {
+    if edges.is_empty() {
+        return 0;
+    }
+    let mut nodes: Vec<u32> = edges.iter().flat_map(|e| [e.0, e.1]).collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    let idx = |v: u32| nodes.binary_search(&v).unwrap();
+    let n = nodes.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut Vec<usize>, x: usize) -> usize {
+        let mut r = x;
+        while p[r] != r {
+            r = p[r];
+        }
+        let mut y = x;
+        while p[y] != r {
+            let nx = p[y];
+            p[y] = r;
+            y = nx;
+        }
+        r
+    }
+    for e in edges {
+        let (a, b) = (find(&mut parent, idx(e.0)), find(&mut parent, idx(e.1)));
+        parent[a] = b;
+    }
+    let mut comps: FxMap<usize, Vec<(usize, usize, u64)>> = FxMap::default();
+    for e in edges {
+        let r = find(&mut parent, idx(e.0));
+        comps.entry(r).or_default().push((idx(e.0), idx(e.1), e.2));
+    }
+    let mut total = 0;
+    for (_, es) in comps {
+        let mut vs: Vec<usize> = es.iter().flat_map(|e| [e.0, e.1]).collect();
+        vs.sort_unstable();
+        vs.dedup();
+        if vs.len() <= 12 {
+            total += exact_cover(&vs, &es);
+        } else {
+            total += matching_bound(&es);
+        }
+    }
+    total
+}
+
+fn matching_bound(es: &[(usize, usize, u64)]) -> u64 {
+    let mut sorted = es.to_vec();
+    sorted.sort_by_key(|e| Reverse(e.2));
+    let mut used = FxMap::default();
+    let mut sum = 0;
+    for (a, b, w) in sorted {
+        if used.contains_key(&a) || used.contains_key(&b) {
+            continue;
+        }
+        used.insert(a, ());
+        used.insert(b, ());
+        sum += w;
+    }
+    sum
+}
+
+fn exact_cover(vs: &[usize], es: &[(usize, usize, u64)]) -> u64 {
+    let n = vs.len();
+    let pos = |v: usize| vs.binary_search(&v).unwrap();
+    let mut adj: Vec<Vec<(usize, u64)>> = vec![Vec::new(); n];
+    for &(a, b, w) in es {
+        let (i, j) = (pos(a), pos(b));
+        adj[i].push((j, w));
+        adj[j].push((i, w));
+    }
+    let maxw: Vec<u64> = adj.iter().map(|l| l.iter().map(|e| e.1).max().unwrap_or(0)).collect();
+    let mut best = matching_upper(&adj);
+    let mut x = vec![0u64; n];
+    fn rec(i: usize, sum: u64, x: &mut Vec<u64>, adj: &[Vec<(usize, u64)>], maxw: &[u64], best: &mut u64) {
+        if sum >= *best {
+            return;
+        }
+        if i == adj.len() {
+            *best = sum;
+            return;
+        }
+        // the least value the edges to assigned neighbours need
+        let lb = adj[i].iter().filter(|e| e.0 < i).map(|e| e.1.saturating_sub(x[e.0])).max().unwrap_or(0);
+        for v in lb..=maxw[i].max(lb) {
+            x[i] = v;
+            rec(i + 1, sum + v, x, adj, maxw, best);
+        }
+        x[i] = 0;
+    }
+    rec(0, 0, &mut x, &adj, &maxw, &mut best);
+    best
+}
+
+/// A feasible cover (x_v = the largest weight at v, greedily reduced): the search's first bound.
+fn matching_upper(adj: &[Vec<(usize, u64)>]) -> u64 {
+    adj.iter().map(|l| l.iter().map(|e| e.1).max().unwrap_or(0)).sum::<u64>() + 1
+}
+
+/// Prioritised planning (the anytime fallback): agents one after another in `order`, each
+/// avoiding the paths of those before it (and, under `stay`, their goals from their arrival on).
+/// A plan when every agent finds one; not optimal.
+pub fn prioritized(pb: &Problem, order: &[usize], upper: u64) -> Result<Option<Vec<Rc<Path>>>, ()> {
+    let stay = pb.ctx.stay;
+    let mut done: Vec<Option<Rc<Path>>> = vec![None; pb.agents.len()];
+    let mut cons: Vec<Constraint> = Vec::new();
+    let mut cat = Cat::default();
+    let mut soc = 0u64;
+    for &a in order {
+        let agent = &pb.agents[a];
+        let table = Table::build(agent, cons.iter(), stay);
+        let cap = if upper == u64::MAX { u32::MAX } else { upper.saturating_sub(soc).min(u32::MAX as u64) as u32 };
+        let s = Search::new(&pb.ctx, agent, &table, cap);
+        let view = CatView { cat: &cat, me: a as u32, old: None };
+        let Some(p) = s.astar(Some(&view), pb.stop)? else { return Ok(None) };
+        soc += p.cost().0;
+        let pos = &p.pos;
+        for (t, &v) in pos.iter().enumerate() {
+            if v != INTRANSIT {
+                cons.push(Constraint::Vertex { v, t: t as u32 });
+            }
+        }
+        let mut t = 0usize;
+        while t + 1 < pos.len() {
+            if pos[t + 1] == INTRANSIT {
+                let (x, y, tt) = (pos[t], pos[t + 2], t as u32);
+                for s in [tt.wrapping_sub(1), tt, tt + 1] {
+                    if s != u32::MAX {
+                        cons.push(Constraint::EdgeStart { u: y, v: x, t: s });
+                    }
+                }
+                t += 2;
+            } else {
+                if pos[t + 1] != pos[t] {
+                    cons.push(Constraint::EdgeStart { u: pos[t + 1], v: pos[t], t: t as u32 });
+                }
+                t += 1;
+            }
+        }
+        if stay {
+            cons.push(Constraint::Range { v: *pos.last().unwrap(), lo: p.len(), hi: NEVER });
+        }
+        cat.add(a as u32, &p, stay);
+        done[a] = Some(Rc::new(p));
+    }
+    Ok(Some(done.into_iter().map(|p| p.unwrap()).collect()))
+}
+
+#[allow(dead_code)]
+fn _multi() -> u32 {
+    MULTI
+}

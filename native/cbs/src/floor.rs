@@ -1,0 +1,125 @@
+//! The floor: a directed graph with normal (1 step) and slow (2 steps) edges, obstacles and
+//! charging stations, and a cache of the agents' heuristics, so that a session's many questions
+//! on one floor compute each agent's cost-to-go once.
+
+use crate::hash::{FxMap, FxSet};
+use crate::heuristic::{Heuristic, HeuristicKey};
+use std::sync::{Arc, Mutex};
+
+pub struct Floor {
+    pub n: usize,
+    /// CSR adjacency without obstacles: out_start[v]..out_start[v+1] index `out` (dst, duration).
+    pub out_start: Vec<u32>,
+    pub out: Vec<(u32, u8)>,
+    pub in_start: Vec<u32>,
+    pub inn: Vec<(u32, u8)>,
+    pub obstacle: Vec<bool>,
+    pub station: Vec<bool>,
+    pub max_battery: u32,
+    /// (rows, cols) when the floor is a 4-neighbour grid numbered row-major (rectangle reasoning).
+    pub grid: Option<(u32, u32)>,
+    pub slow_any: bool,
+    pub degree: Vec<u8>,
+    heuristics: Mutex<FxMap<HeuristicKey, Arc<Heuristic>>>,
+}
+
+impl Floor {
+    pub fn new(
+        n: usize,
+        edges: &[(u32, u32, bool)],
+        obstacles: &[u32],
+        stations: &[u32],
+        max_battery: u32,
+        grid: Option<(u32, u32)>,
+    ) -> Result<Floor, String> {
+        if n >= (1 << 22) {
+            return Err(format!("{n} vertices: the core takes at most 4,194,303"));
+        }
+        let mut obstacle = vec![false; n];
+        for &o in obstacles {
+            *obstacle.get_mut(o as usize).ok_or("obstacle out of range")? = true;
+        }
+        let mut station = vec![false; n];
+        for &s in stations {
+            *station.get_mut(s as usize).ok_or("station out of range")? = true;
+        }
+        let mut seen: FxSet<(u32, u32)> = FxSet::default();
+        let mut fwd: Vec<Vec<(u32, u8)>> = vec![Vec::new(); n];
+        let mut bwd: Vec<Vec<(u32, u8)>> = vec![Vec::new(); n];
+        let mut slow_any = false;
+        for &(u, v, slow) in edges {
+            if u as usize >= n || v as usize >= n {
+                return Err("edge out of range".into());
+            }
+            if u == v || !seen.insert((u, v)) || obstacle[u as usize] || obstacle[v as usize] {
+                continue; // a self loop is a wait; obstacles are never entered
+            }
+            let d = if slow { 2 } else { 1 };
+            slow_any |= slow;
+            fwd[u as usize].push((v, d));
+            bwd[v as usize].push((u, d));
+        }
+        let (out_start, out) = csr(&fwd);
+        let (in_start, inn) = csr(&bwd);
+        let degree = fwd.iter().map(|e| e.len().min(255) as u8).collect();
+        Ok(Floor {
+            n,
+            out_start,
+            out,
+            in_start,
+            inn,
+            obstacle,
+            station,
+            max_battery,
+            grid,
+            slow_any,
+            degree,
+            heuristics: Mutex::new(FxMap::default()),
+        })
+    }
+
+    #[inline]
+    pub fn succ(&self, v: u32) -> &[(u32, u8)] {
+        &self.out[self.out_start[v as usize] as usize..self.out_start[v as usize + 1] as usize]
+    }
+
+    #[inline]
+    pub fn pred(&self, v: u32) -> &[(u32, u8)] {
+        &self.inn[self.in_start[v as usize] as usize..self.in_start[v as usize + 1] as usize]
+    }
+
+    /// The duration of edge (u, v), if there is one.
+    pub fn edge(&self, u: u32, v: u32) -> Option<u8> {
+        self.succ(u).iter().find(|e| e.0 == v).map(|e| e.1)
+    }
+
+    /// The agent's heuristic, computed once per key and kept (the cache is small: one entry per
+    /// distinct agent and restriction).
+    pub fn heuristic(&self, key: HeuristicKey) -> Arc<Heuristic> {
+        if let Some(h) = self.heuristics.lock().unwrap().get(&key) {
+            return h.clone();
+        }
+        let h = Arc::new(Heuristic::compute(self, &key));
+        let mut cache = self.heuristics.lock().unwrap();
+        if cache.len() > 4096 {
+            cache.clear();
+        }
+        cache.insert(key, h.clone());
+        h
+    }
+
+    pub fn cached_heuristics(&self) -> usize {
+        self.heuristics.lock().unwrap().len()
+    }
+}
+
+fn csr(lists: &[Vec<(u32, u8)>]) -> (Vec<u32>, Vec<(u32, u8)>) {
+    let mut start = Vec::with_capacity(lists.len() + 1);
+    let mut flat = Vec::new();
+    for l in lists {
+        start.push(flat.len() as u32);
+        flat.extend_from_slice(l);
+    }
+    start.push(flat.len() as u32);
+    (start, flat)
+}

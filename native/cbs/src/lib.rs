@@ -1,0 +1,14 @@
+//! mmapf_cbs: the exact conflict-based search core of mmapf-ql (see native/cbs/README.md).
+
+pub mod cbs;
+pub mod conflicts;
+pub mod control;
+pub mod floor;
+pub mod hash;
+pub mod heuristic;
+pub mod lowlevel;
+pub mod problem;
+pub mod solve;
+
+#[cfg(feature = "python")]
+mod python;

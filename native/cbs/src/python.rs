@@ -1,0 +1,186 @@
+//! The Python bindings: `Floor` (a floor and its heuristic cache), `CancelToken`, and
+//! `Floor.solve`, which releases the GIL while it searches.
+
+use crate::cbs::Options;
+use crate::problem::{AgentSpec, INTRANSIT};
+use crate::solve::{solve, Request};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// A flag another thread sets to stop a running solve (it is polled, so the stop is prompt).
+#[pyclass(frozen, module = "mmapf_cbs")]
+struct CancelToken {
+    flag: Arc<AtomicBool>,
+}
+
+#[pymethods]
+impl CancelToken {
+    #[new]
+    fn new() -> Self {
+        CancelToken { flag: Arc::new(AtomicBool::new(false)) }
+    }
+    fn cancel(&self) {
+        self.flag.store(true, Ordering::SeqCst);
+    }
+    fn reset(&self) {
+        self.flag.store(false, Ordering::SeqCst);
+    }
+    #[getter]
+    fn cancelled(&self) -> bool {
+        self.flag.load(Ordering::SeqCst)
+    }
+}
+
+/// A floor: vertices 0..n, edges (u, v, slow), obstacles, stations, the maximum battery.
+#[pyclass(frozen, module = "mmapf_cbs", name = "Floor")]
+struct PyFloor {
+    inner: Arc<crate::floor::Floor>,
+}
+
+type AgentTuple = (u32, u32, Vec<u32>, u32);
+
+#[pymethods]
+impl PyFloor {
+    #[new]
+    #[pyo3(signature = (n, edges, obstacles, stations, max_battery, grid=None))]
+    fn new(
+        n: usize,
+        edges: Vec<(u32, u32, bool)>,
+        obstacles: Vec<u32>,
+        stations: Vec<u32>,
+        max_battery: u32,
+        grid: Option<(u32, u32)>,
+    ) -> PyResult<Self> {
+        let f = crate::floor::Floor::new(n, &edges, &obstacles, &stations, max_battery, grid)
+            .map_err(PyValueError::new_err)?;
+        Ok(PyFloor { inner: Arc::new(f) })
+    }
+
+    #[getter]
+    fn vertices(&self) -> usize {
+        self.inner.n
+    }
+
+    #[getter]
+    fn cached_heuristics(&self) -> usize {
+        self.inner.cached_heuristics()
+    }
+
+    /// Solve; returns a dict (status, paths, charges, soc, charges_total, lower_bound,
+    /// upper_bound, nodes, generated, seconds, stop, found_by, message, stats).
+    #[pyo3(signature = (agents, horizon, stay, parts, *, time_limit=None, node_limit=None, memory_mb=None,
+                        lower_bound=0, upper_bound=None, cancel=None, progress=None, options=None, anytime=0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn solve<'py>(
+        &self,
+        py: Python<'py>,
+        agents: Vec<AgentTuple>,
+        horizon: u32,
+        stay: bool,
+        parts: Vec<(usize, String, Vec<i64>)>,
+        time_limit: Option<f64>,
+        node_limit: Option<u64>,
+        memory_mb: Option<u64>,
+        lower_bound: u64,
+        upper_bound: Option<u64>,
+        cancel: Option<PyRef<'py, CancelToken>>,
+        progress: Option<Py<PyAny>>,
+        options: Option<HashMap<String, i64>>,
+        anytime: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let mut opts = Options::default();
+        for (k, v) in options.unwrap_or_default() {
+            match k.as_str() {
+                "prioritize" => opts.prioritize = v != 0,
+                "bypass" => opts.bypass = v != 0,
+                "wdg" => opts.wdg = v != 0,
+                "target" => opts.target = v != 0,
+                "sub_nodes" => opts.sub_nodes = v.max(1) as u64,
+                _ => return Err(PyValueError::new_err(format!("unknown option {k:?}"))),
+            }
+        }
+        let req = Request {
+            agents: agents
+                .into_iter()
+                .map(|(start, goal, waypoints, battery)| AgentSpec { start, goal, waypoints, battery })
+                .collect(),
+            horizon,
+            stay,
+            parts,
+            time_limit,
+            node_limit,
+            memory_mb,
+            lower_bound,
+            upper_bound,
+            options: opts,
+            anytime,
+        };
+        let flag = cancel.map_or_else(|| Arc::new(AtomicBool::new(false)), |c| c.flag.clone());
+        let floor = self.inner.clone();
+        let flag2 = flag.clone();
+        let ans = py.detach(move || {
+            let mut report = |lb: u64, nodes: u64, secs: f64| {
+                if let Some(cb) = &progress {
+                    let failed = Python::attach(|py| cb.call1(py, (lb, nodes, secs)).is_err());
+                    if failed {
+                        flag2.store(true, Ordering::SeqCst); // a callback that raises cancels
+                    }
+                }
+            };
+            solve(&floor, &req, flag2.clone(), &mut report)
+        });
+        let ans = ans.map_err(PyValueError::new_err)?;
+        let d = PyDict::new(py);
+        d.set_item("status", ans.status)?;
+        match &ans.paths {
+            Some(ps) => {
+                let paths: Vec<Vec<i64>> = ps
+                    .iter()
+                    .map(|p| p.pos.iter().map(|&v| if v == INTRANSIT { -1 } else { v as i64 }).collect())
+                    .collect();
+                let charges: Vec<Vec<u32>> = ps.iter().map(|p| p.charges.clone()).collect();
+                d.set_item("paths", paths)?;
+                d.set_item("charges", charges)?;
+            }
+            None => {
+                d.set_item("paths", py.None())?;
+                d.set_item("charges", py.None())?;
+            }
+        }
+        d.set_item("soc", ans.soc)?;
+        d.set_item("charges_total", ans.charges)?;
+        d.set_item("lower_bound", ans.lower_bound)?;
+        d.set_item("upper_bound", ans.upper_bound)?;
+        d.set_item("nodes", ans.nodes)?;
+        d.set_item("generated", ans.generated)?;
+        d.set_item("seconds", ans.seconds)?;
+        d.set_item("stop", ans.stop)?;
+        d.set_item("found_by", ans.found_by)?;
+        d.set_item("message", ans.message)?;
+        let s = &ans.stats;
+        let stats = PyDict::new(py);
+        stats.set_item("low_level", s.low_level)?;
+        stats.set_item("mdds", s.mdds)?;
+        stats.set_item("sub_searches", s.sub_searches)?;
+        stats.set_item("bypasses", s.bypasses)?;
+        stats.set_item("cardinal", s.cardinal)?;
+        stats.set_item("semi_cardinal", s.semi)?;
+        stats.set_item("non_cardinal", s.non)?;
+        stats.set_item("target_splits", s.target_splits)?;
+        d.set_item("stats", stats)?;
+        let _ = flag;
+        Ok(d)
+    }
+}
+
+#[pymodule]
+fn mmapf_cbs(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyFloor>()?;
+    m.add_class::<CancelToken>()?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
