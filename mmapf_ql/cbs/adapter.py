@@ -135,9 +135,7 @@ def solve(
     nf = native_floor(instance)
     index = nf.index
     agent_index = {a.id: i for i, a in enumerate(instance.agents)}
-    agents = [
-        (index[a.start], index[a.goal], [index[w] for w in a.waypoints], a.battery) for a in instance.agents
-    ]
+    agents = [(index[a.start], index[a.goal], [index[w] for w in a.waypoints], a.battery) for a in instance.agents]
     native_parts: list[tuple[int, str, list[int]]] = []
     for template, args in parts:
         if template == "limit_soc":

@@ -1,0 +1,287 @@
+"""The native search core (mmapf_ql.cbs) against the clingo engine, the reference semantics: on
+small random floors with slow edges, obstacles, stations and batteries, waypoints, both goal
+rules and random query constraints of every template, both say whether a plan exists and agree
+on the optimum (sum of plan lengths, then charges); the core's plan passes the independent plan
+checker and each query constraint (checked here again, apart from both solvers)."""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from mmapf_ql import cbs
+from mmapf_ql.check import check_plan
+from mmapf_ql.formats import load_instance
+from mmapf_ql.formats.grid import build_floor
+from mmapf_ql.model import LEAVE, STAY, Agent, Instance, Name, Plan
+from mmapf_ql.vocabulary import Status
+
+pytestmark = pytest.mark.skipif(
+    not cbs.available(),
+    reason="the native core (mmapf_cbs) is not installed: `make` builds it where cargo is available",
+)
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+REAL = ROOT / "bench" / "real"
+PROVEN = (Status.OPTIMAL, Status.UNSATISFIABLE)
+
+
+def reference(instance: Instance, parts: list[tuple[str, tuple]]):
+    """The clingo engine's answer (the one place that knows where the engine lives)."""
+    from mmapf_ql.program import ProgramKey
+    from mmapf_ql.solver import GroundedProgram, QueryPart
+
+    return GroundedProgram(instance, ProgramKey()).solve([QueryPart(t, a) for t, a in parts], time_limit=60)
+
+
+def breaks(plan: Plan, instance: Instance, template: str, args: tuple) -> bool:
+    """Whether the plan breaks the query constraint (queries.lp's templates, written again from
+    SEMANTICS.md section 3: times beyond an agent's plan length are not its plan's)."""
+    agent, rest = args[0], args[1:]
+    p = plan.of(agent)
+    path, length = p.path, p.length
+    waits = set(plan.waits(agent))
+    moves = {(t, x, y) for t, x, y in plan.moves(agent)}
+
+    def at(t: int) -> Name | None:
+        return path[t] if 0 <= t <= length else None
+
+    match template, rest:
+        case "qw1", (x,):
+            return any(w == x for _, w in waits)
+        case "qw2", (x, s):
+            return (s, x) in waits
+        case "qw3", (x, s, n):
+            times = [t for t in range(s, s + n + 1) if 0 <= t <= instance.horizon]
+            return all(at(t) == x for t in times)
+        case "qw4", (x, s, n):
+            return sum(1 for t, w in waits if w == x and s <= t < s + n) >= n
+        case "qc1", (x,):
+            return any(path[t] == x for t in p.charges)
+        case "qc2", (s,):
+            return s in p.charges
+        case "qc3", (x, s):
+            return s in p.charges and path[s] == x
+        case "qc4", (m,):
+            return len(p.charges) >= m
+        case "qp1", (l,):
+            return length >= l
+        case "qp2", (x,):
+            return x in path
+        case "qp3", (x, s):
+            return at(s) == x
+        case "qp4", (x, y):
+            return any((mx, my) == (x, y) for _, mx, my in moves)
+        case "qp5", (x, y, s):
+            return (s, x, y) in moves
+        case "limit", (l,):
+            return length > l
+    raise AssertionError(f"unknown template {template}")
+
+
+@st.composite
+def floors(draw) -> Instance:
+    rows, cols = draw(st.integers(2, 4)), draw(st.integers(2, 4))
+    cells = list(range(1, rows * cols + 1))
+    obstacles = set(draw(st.lists(st.sampled_from(cells), max_size=2)))
+    free = [c for c in cells if c not in obstacles] or cells
+    slow = set(draw(st.lists(st.sampled_from(cells), max_size=2)))
+    stations = set(draw(st.lists(st.sampled_from(free), max_size=2)))
+    floor = build_floor(rows, cols, obstacles, stations, slow)
+    rule = draw(st.sampled_from([LEAVE, STAY]))
+    horizon = draw(st.integers(4, 10))
+    max_battery = draw(st.integers(2, 8))
+    n = draw(st.integers(1, min(3, len(free))))
+    starts = draw(st.lists(st.sampled_from(free), min_size=n, max_size=n, unique=True))
+    goals = draw(st.lists(st.sampled_from(free), min_size=n, max_size=n, unique=rule == STAY))
+    agents = []
+    for i in range(n):
+        waypoints = tuple(dict.fromkeys(draw(st.lists(st.sampled_from(free), max_size=2))))
+        battery = draw(st.integers(1, max_battery)) if draw(st.booleans()) else max_battery
+        agents.append(Agent(i + 1, starts[i], goals[i], battery, waypoints))
+    return Instance(
+        floor.vertices,
+        floor.edges,
+        floor.obstacles,
+        floor.charging,
+        tuple(agents),
+        horizon,
+        max_battery,
+        floor.grid,
+        "random",
+        rule,
+    )
+
+
+@st.composite
+def parts(draw, instance: Instance) -> list[tuple[str, tuple]]:
+    cells = list(instance.vertices)
+    ids = list(instance.agent_ids)
+    times = st.integers(0, instance.horizon)
+    out = []
+    for _ in range(draw(st.integers(0, 3))):
+        a = draw(st.sampled_from(ids))
+        x, y = draw(st.sampled_from(cells)), draw(st.sampled_from(cells))
+        edge = draw(st.sampled_from(instance.edges))
+        template = draw(
+            st.sampled_from(
+                ["qw1", "qw2", "qw3", "qw4", "qc1", "qc2", "qc3", "qc4", "qp1", "qp2", "qp3", "qp4", "qp5", "limit"]
+            )
+        )
+        s, n = draw(times), draw(st.integers(0, 3))
+        args: tuple = {
+            "qw1": (x,),
+            "qw2": (x, s),
+            "qw3": (x, s, n),
+            "qw4": (x, s, n + 1),
+            "qc1": (x,),
+            "qc2": (s,),
+            "qc3": (x, s),
+            "qc4": (draw(st.integers(1, 3)),),
+            "qp1": (draw(st.integers(1, instance.horizon + 1)),),
+            "qp2": (x,),
+            "qp3": (x, s),
+            "qp4": (edge.src, edge.dst) if draw(st.booleans()) else (x, y),
+            "qp5": (edge.src, edge.dst, s),
+            "limit": (draw(st.integers(0, instance.horizon)),),
+        }[template]
+        out.append((template, (a, *args)))
+    return out
+
+
+def agree(instance: Instance, query: list[tuple[str, tuple]]) -> None:
+    ref = reference(instance, query)
+    assert ref.status in PROVEN
+    got = cbs.solve(instance, query, time_limit=30)
+    assert got.status == ref.status, (got, ref.status)
+    if ref.status == Status.UNSATISFIABLE:
+        return
+    assert got.plan is not None and ref.plan is not None
+    assert (got.cost.sum_of_costs, got.cost.charges) == (ref.plan.cost.sum_of_costs, ref.plan.cost.charges)
+    assert check_plan(instance, got.plan) == []
+    for template, args in query:
+        assert not breaks(got.plan, instance, template, args), (template, args, got.plan)
+    assert got.lower_bound == got.upper_bound == got.cost.sum_of_costs
+
+
+SLOW_OK = settings(max_examples=160, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@SLOW_OK
+@given(floors())
+def test_the_optimum_is_the_engines(instance):
+    agree(instance, [])
+
+
+@SLOW_OK
+@given(st.data())
+def test_the_optimum_under_query_constraints_is_the_engines(data):
+    instance = data.draw(floors())
+    agree(instance, data.draw(parts(instance)))
+
+
+@pytest.mark.parametrize(
+    "name", ["m1.toml", "m2.toml", "m3.toml", "scenario1.toml", "scenario6.toml", "warehouse12.toml"]
+)
+def test_the_bundled_warehouses(name):
+    agree(load_instance(EXAMPLES / name), [])
+
+
+def test_the_paper_questions_on_scenario1():
+    instance = load_instance(EXAMPLES / "scenario1.toml")
+    for query in ([("qw1", (2, 8))], [("qw1", (2, 8)), ("qw1", (1, 11))], [("qp2", (1, 7))]):
+        agree(instance, query)
+
+
+def test_a_real_floor_with_20_agents():
+    """random-32-32-10, scenario random-1, the first 20 agents, stay rule (horizon 80, the
+    import's default, does not bind). Optimum 474: EECBS (Jiaoyang-Li/EECBS at ae3c594, optimal
+    mode: `eecbs -m random-32-32-10.map -a random-32-32-10-random-1.scen -k 20 -t 60
+    --suboptimality=1` prints `Succeed,474,...`); the clingo engine needs minutes here."""
+    instance = load_instance(REAL / "random-32-32-10.map", scen=REAL / "random-32-32-10-random-1.scen", agents=20)
+    got = cbs.solve(instance, [], time_limit=30)
+    assert got.status == Status.OPTIMAL
+    assert got.cost.sum_of_costs == 474
+    assert check_plan(instance, got.plan) == []
+
+
+def test_an_upper_bound_below_the_optimum_is_infeasible_within_it():
+    instance = load_instance(EXAMPLES / "m2.toml")
+    assert cbs.solve(instance, [], upper_bound=63).status == Status.UNSATISFIABLE
+    at = cbs.solve(instance, [], upper_bound=64)
+    assert at.status == Status.OPTIMAL and at.cost.sum_of_costs == 64
+    assert cbs.solve(instance, [("limit_soc", (63,))]).status == Status.UNSATISFIABLE
+
+
+def test_a_stopped_search_reports_a_lower_bound():
+    instance = load_instance(REAL / "random-32-32-10.map", scen=REAL / "random-32-32-10-random-1.scen", agents=20)
+    got = cbs.solve(instance, [], node_limit=1, options={"bypass": 0})
+    assert got.status == Status.UNKNOWN and got.stop == "nodes"
+    assert 0 < got.lower_bound <= 474
+    assert cbs.solve(instance, [], node_limit=1, lower_bound=470, options={"bypass": 0}).lower_bound >= 470
+
+
+def test_cancel_from_another_thread_stops_the_search_promptly():
+    instance = load_instance(REAL / "random-32-32-10.map", scen=REAL / "random-32-32-10-random-1.scen", agents=120)
+    token = cbs.cancel_token()
+    reports: list[tuple[int, int, float]] = []
+    threading.Timer(0.8, token.cancel).start()
+    began = time.perf_counter()
+    got = cbs.solve(instance, [], cancel=token, progress=lambda *r: reports.append(r))
+    assert time.perf_counter() - began < 5
+    if got.status == Status.UNKNOWN:
+        assert got.stop == "cancelled"
+        assert reports and all(lb <= got.lower_bound for lb, _, _ in reports)
+
+
+def test_a_time_limit_stops_the_search_and_anytime_finds_a_plan():
+    instance = load_instance(REAL / "random-32-32-10.map", scen=REAL / "random-32-32-10-random-1.scen", agents=120)
+    got = cbs.solve(instance, [], time_limit=0.5, anytime=5.0)
+    assert got.seconds < 8
+    if got.status != Status.OPTIMAL:
+        assert got.stop == "time"
+        if got.status == Status.FEASIBLE:
+            assert got.found_by == "prioritized" and check_plan(instance, got.plan) == []
+            assert got.lower_bound <= got.cost.sum_of_costs
+
+
+def test_every_technique_can_be_switched_off_and_the_optimum_stays():
+    instance = load_instance(EXAMPLES / "m2.toml")
+    for flags in (
+        {},
+        {"prioritize": 0},
+        {"bypass": 0},
+        {"wdg": 0},
+        {"target": 0},
+        dict.fromkeys(("prioritize", "bypass", "wdg", "target"), 0),
+    ):
+        got = cbs.solve(instance, [], options=flags)
+        assert got.status == Status.OPTIMAL and got.cost.sum_of_costs == 64 and got.cost.charges == 5
+
+
+def test_the_floor_is_built_once_per_session():
+    from mmapf_ql.cbs.native import native_floor
+
+    instance = load_instance(EXAMPLES / "m2.toml")
+    cbs.solve(instance, [])
+    first = native_floor(instance)
+    cbs.solve(instance, [("qw1", (1, 25))])
+    assert native_floor(instance) is first
+    assert first.floor.cached_heuristics >= len(instance.agents)
+
+
+def test_supports_says_what_the_core_takes():
+    from mmapf_ql.vocabulary import Objective
+
+    instance = load_instance(EXAMPLES / "m2.toml")
+    assert cbs.supports(instance, [("qw1", (1, 25)), ("limit_soc", (70,))])
+    assert not cbs.supports(instance, [], Objective.MAKESPAN)
+    assert not cbs.supports(instance, [("nonsense", (1,))])
+    assert not cbs.supports(instance, [("qp2", (1, "nowhere"))])
+    assert not cbs.supports(instance, [("qp2", (99, 3))])
