@@ -18,7 +18,7 @@ FLOORS = 8
 def module() -> ModuleType | None:
     """The compiled ``mmapf_cbs`` module, or None where it is not installed."""
     try:
-        import mmapf_cbs  # type: ignore[import-not-found]
+        import mmapf_cbs  # type: ignore[import-not-found,import-untyped,unused-ignore]
     except ImportError:
         return None
     return mmapf_cbs
