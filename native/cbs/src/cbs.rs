@@ -21,13 +21,14 @@ pub struct Options {
     pub bypass: bool,
     pub wdg: bool,
     pub target: bool,
+    pub corridor: bool,
     /// Node limit of each WDG sub-search (its lower bound counts when it is reached).
     pub sub_nodes: u64,
 }
 
 impl Default for Options {
     fn default() -> Options {
-        Options { prioritize: true, bypass: true, wdg: true, target: true, sub_nodes: 256 }
+        Options { prioritize: true, bypass: true, wdg: true, target: true, corridor: true, sub_nodes: 256 }
     }
 }
 
@@ -38,6 +39,39 @@ pub struct Problem<'a> {
     pub stop: &'a Stopper,
     pub bytes: RefCell<usize>,
     pub stats: RefCell<Stats>,
+    /// Static distances to a vertex (with some vertices blocked), for corridor reasoning.
+    pub distances: RefCell<FxMap<(u32, u32), Rc<Vec<u32>>>>,
+    /// MDDs by (agent, fingerprint of its constraint set), shared by the search and its
+    /// WDG sub-searches (a sub-search's root has the node's constraint sets).
+    pub mdds: RefCell<FxMap<(usize, u64, usize), Rc<Mdd>>>,
+}
+
+/// An order-independent fingerprint of a constraint set.
+fn fingerprint(cons: &[Constraint]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    cons.iter().fold(0u64, |acc, c| {
+        let mut h = crate::hash::FxHasher::default();
+        c.hash(&mut h);
+        acc.wrapping_add(h.finish().wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1)
+    })
+}
+
+impl Problem<'_> {
+    pub fn distance_to(&self, target: u32, blocked: Option<&crate::hash::FxSet<u32>>) -> Rc<Vec<u32>> {
+        let tag = blocked.map_or(u32::MAX, |b| b.iter().copied().min().unwrap_or(u32::MAX - 1));
+        if let Some(d) = self.distances.borrow().get(&(target, tag)) {
+            return d.clone();
+        }
+        let none = crate::hash::FxSet::default();
+        let d = Rc::new(crate::heuristic::distances_to(self.ctx.floor, target, blocked.unwrap_or(&none), &Default::default()));
+        let mut cache = self.distances.borrow_mut();
+        if cache.len() > 2048 {
+            cache.clear();
+        }
+        *self.bytes.borrow_mut() += d.len() * 4;
+        cache.insert((target, tag), d.clone());
+        d
+    }
 }
 
 #[derive(Default, Clone, Debug)]
@@ -50,6 +84,7 @@ pub struct Stats {
     pub semi: u64,
     pub non: u64,
     pub target_splits: u64,
+    pub corridor_splits: u64,
 }
 
 pub enum Outcome {
@@ -96,7 +131,6 @@ pub struct Cbs<'p, 'a> {
     node_limit: u64,
     pub expanded: u64,
     pub generated: u64,
-    mdds: FxMap<(u32, u32), Rc<Mdd>>,
     wdg_memo: FxMap<(u32, u32, u32, u32), Option<u64>>,
     /// Set when this search is a sub-search: its node count is not the caller's.
     sub: bool,
@@ -120,7 +154,6 @@ impl<'p, 'a> Cbs<'p, 'a> {
             node_limit: u64::MAX,
             expanded: 0,
             generated: 0,
-            mdds: FxMap::default(),
             wdg_memo: FxMap::default(),
             sub: false,
         }
@@ -422,8 +455,9 @@ impl<'p, 'a> Cbs<'p, 'a> {
     }
 
     fn mdd(&mut self, view: &View, a: u32) -> Result<Rc<Mdd>, ()> {
-        let key = (a, view.owner[a as usize]);
-        if let Some(m) = self.mdds.get(&key) {
+        let cons = &view.cons[a as usize];
+        let key = (self.ids[a as usize], fingerprint(cons), cons.len());
+        if let Some(m) = self.pb.mdds.borrow().get(&key) {
             return Ok(m.clone());
         }
         let agent = self.agent(a);
@@ -433,7 +467,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
         let m = Rc::new(s.mdd(p.len(), p.charges.len() as u32, self.pb.stop).ok_or(())?);
         self.pb.stats.borrow_mut().mdds += 1;
         *self.pb.bytes.borrow_mut() += m.single.len() * 4 + 64;
-        self.mdds.insert(key, m.clone());
+        self.pb.mdds.borrow_mut().insert(key, m.clone());
         Ok(m)
     }
 
@@ -492,8 +526,26 @@ impl<'p, 'a> Cbs<'p, 'a> {
         Ok(c)
     }
 
-    fn branches(&self, _view: &View, c: &Conflict) -> Vec<Vec<(u32, Constraint)>> {
+    fn branches(&self, view: &View, c: &Conflict) -> Vec<Vec<(u32, Constraint)>> {
         let (a, b) = (c.a, c.b);
+        if self.opts.corridor {
+            let spot = match c.kind {
+                Kind::Vertex { v, t } => Some((vec![v], t)),
+                Kind::Edge { u, v, t } => Some((vec![u, v], t)),
+                _ => None,
+            };
+            if let Some((vs, t)) = spot {
+                let floor = self.pb.ctx.floor;
+                let (p1, p2) = (&view.paths[a as usize], &view.paths[b as usize]);
+                let mut dist = |e: u32, blocked: Option<&crate::hash::FxSet<u32>>| self.pb.distance_to(e, blocked);
+                for v in vs {
+                    if let Some([(_, c1), (_, c2)]) = crate::corridor::split(floor, v, t, p1, p2, &mut dist) {
+                        self.pb.stats.borrow_mut().corridor_splits += 1;
+                        return vec![vec![(a, c1)], vec![(b, c2)]];
+                    }
+                }
+            }
+        }
         match c.kind {
             Kind::Vertex { v, t } => vec![vec![(a, Constraint::Vertex { v, t })], vec![(b, Constraint::Vertex { v, t })]],
             Kind::Target { v, t } => {

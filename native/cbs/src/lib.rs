@@ -3,6 +3,7 @@
 pub mod cbs;
 pub mod conflicts;
 pub mod control;
+pub mod corridor;
 pub mod floor;
 pub mod hash;
 pub mod heuristic;

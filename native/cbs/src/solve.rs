@@ -154,6 +154,8 @@ pub fn solve(
         stop: &stop,
         bytes: RefCell::new(0),
         stats: RefCell::new(Stats::default()),
+        distances: RefCell::new(Default::default()),
+        mdds: RefCell::new(Default::default()),
     };
     let base = vec![Vec::new(); k];
     let mut cbs = Cbs::new(&pb, (0..k).collect(), base, req.options.clone(), upper);
@@ -188,6 +190,8 @@ pub fn solve(
                     stop: &fresh,
                     bytes: RefCell::new(0),
                     stats: RefCell::new(Stats::default()),
+                    distances: RefCell::new(Default::default()),
+        mdds: RefCell::new(Default::default()),
                 };
                 let order: Vec<usize> = (0..k).collect();
                 if let Ok(Some(paths)) = prioritized(&pb2, &order, upper) {
