@@ -34,10 +34,9 @@ PROVEN = (Status.OPTIMAL, Status.UNSATISFIABLE)
 
 def reference(instance: Instance, parts: list[tuple[str, tuple]]):
     """The clingo engine's answer (the one place that knows where the engine lives)."""
-    from mmapf_ql.program import ProgramKey
-    from mmapf_ql.solver import GroundedProgram, QueryPart
+    from mmapf_ql.solver import GroundedProgram, ProgramKey, QueryPart, Search
 
-    return GroundedProgram(instance, ProgramKey()).solve([QueryPart(t, a) for t, a in parts], time_limit=60)
+    return GroundedProgram(instance, ProgramKey()).solve([QueryPart(t, a) for t, a in parts], Search(time_limit=60))
 
 
 def breaks(plan: Plan, instance: Instance, template: str, args: tuple) -> bool:
