@@ -34,6 +34,7 @@ from baseline import BaselineSession
 from generate import FAMILIES, generate
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import Session, SessionOptions
+from mmapf_ql.engine.answer import agreement
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats.plans import load_plan, write_plan
 from mmapf_ql.model import GOAL_RULES, LEAVE, Instance, Plan
@@ -68,17 +69,8 @@ def session(lever: str, instance, plan, limit: float | None) -> Session:
     return Session(instance, plan, options)
 
 
-def key(answer, objective: str = "soc") -> tuple:
-    alt = answer.alternative
-    fewest = {}
-    for cf in answer.counterfactuals:
-        fewest[cf.program] = min(fewest.get(cf.program, 1 << 30), len(cf.violations))
-    return (
-        answer.outcome,
-        alt.comparison if alt else None,
-        alt.cost.key(objective) if alt else None,
-        tuple(sorted(fewest.items())),
-    )
+def key(engine: Session, answer) -> tuple:
+    return agreement(answer, engine.options.objective, engine.options.penalty)
 
 
 def questions(instance, plan, sample: int, seed: int) -> list:
@@ -156,13 +148,13 @@ def run(
                 by_type[lever, q.type].append(seconds)
                 unproven[bucket] += not answer.optimal
                 if answer.optimal:
-                    if i in reference and reference[i] != key(answer):
+                    if i in reference and reference[i] != key(engine, answer):
                         differ[bucket] += 1
                         print(
-                            f"!! {lever} disagrees on seed {seed}, {print_query(q)}: {key(answer)} vs {reference[i]}",
+                            f"!! {lever} disagrees on seed {seed}, {print_query(q)}: {key(engine, answer)} vs {reference[i]}",
                             file=sys.stderr,
                         )
-                    reference.setdefault(i, key(answer))
+                    reference.setdefault(i, key(engine, answer))
                 if verbose:
                     print(
                         f"   seed {seed:3} {lever:9} {q.type} {seconds:7.2f} s {answer.outcome:11} "

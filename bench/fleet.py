@@ -38,7 +38,7 @@ from mmapf_ql.report.events import questions  # noqa: E402
 from mmapf_ql.report.runner import run_job  # noqa: E402
 from mmapf_ql.report.worker import Job, Result  # noqa: E402
 
-OPTIONS = SessionOptions(keep=False)
+OPTIONS = SessionOptions(keep=False, time_limit=None)  # proofs: the same answers on any number of workers
 
 
 def timeless(line: str) -> str:

@@ -31,6 +31,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from baseline import BaselineSession  # noqa: E402
 from mmapf_ql.engine import Session, SessionOptions  # noqa: E402
+from mmapf_ql.engine.answer import agreement  # noqa: E402
 from mmapf_ql.formats import load_instance  # noqa: E402
 from mmapf_ql.query import parse_script, print_query  # noqa: E402
 from mmapf_ql.query.generate import query_instances  # noqa: E402
@@ -90,25 +91,13 @@ def bench_pipe(script: Path) -> None:
     )
 
 
-def outcome_key(answer, objective: str = "soc") -> tuple:
-    """What both engines must agree on: the outcome, the comparison, the optimal cost under the
-    objective (other cost fields, such as the makespan under soc, are not optimised), and how
-    many constraints the counterfactuals break."""
-    alt = answer.alternative
-    broken: dict[str, int] = {}
-    for cf in answer.counterfactuals:
-        broken[cf.program] = min(broken.get(cf.program, 1 << 30), len(cf.violations))
-    return (
-        answer.outcome,
-        alt.comparison if alt else None,
-        alt.cost.key(objective) if alt else None,
-        tuple(sorted(broken.items())),
-    )
+def outcome_key(answer, options: SessionOptions) -> tuple:
+    return agreement(answer, options.objective, options.penalty)
 
 
 def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool, threads: int = 1) -> bool:
     instance = load_instance(ROOT / "examples" / f"{name}.toml")
-    options = SessionOptions(keep=False, threads=threads)
+    options = SessionOptions(keep=False, threads=threads, time_limit=None)  # the paper's experiment: proofs
     fast = Session(instance, options=options)
     started = time.perf_counter()
     plan = fast.current_plan()
@@ -138,11 +127,11 @@ def bench_explain(name: str, sample: int | None, seed: int, with_baseline: bool,
             started = time.perf_counter()
             reference = base.explain(q)
             row["b"].append(time.perf_counter() - started)
-            if outcome_key(reference) != outcome_key(answer):
+            if outcome_key(reference, options) != outcome_key(answer, options):
                 agree = False
                 print(
-                    f"!! DISAGREEMENT on {print_query(q)}: mmapf-ql {outcome_key(answer)} "
-                    f"vs baseline {outcome_key(reference)}",
+                    f"!! DISAGREEMENT on {print_query(q)}: mmapf-ql {outcome_key(answer, options)} "
+                    f"vs baseline {outcome_key(reference, options)}",
                     file=sys.stderr,
                 )
     header = f"{'query':6} {'#inst':>5} {'#calls [#models]':>18} {'mean s':>8} {'median s':>9}"

@@ -116,3 +116,9 @@ class Strategy(StrEnum):
     AUTO = "auto"
     HORIZON = "horizon"  # one program per relaxation, every agent wherever the horizon lets it be
     BOUNDED = "bounded"  # cost-bounded programs, proven exact
+    NATIVE = "native"  # the native search core for hard programs, cost-bounded programs for the rest
+
+    @property
+    def large(self) -> bool:
+        """A large floor's strategy: programs grounded per question, bounded by cost."""
+        return self in (Strategy.BOUNDED, Strategy.NATIVE)

@@ -14,9 +14,11 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from conftest import ROOT, example
+from mmapf_ql import cbs
 from mmapf_ql.check import check_plan
 from mmapf_ql.constraints import broken_alone
 from mmapf_ql.engine import Session, SessionOptions
+from mmapf_ql.engine.answer import agreement
 from mmapf_ql.engine.bounded import hard
 from mmapf_ql.engine.bounded import relaxed as relaxed_search
 from mmapf_ql.engine.bounded.hard import impossible
@@ -47,21 +49,9 @@ def bounded_relaxed(engine: Session, relaxed, active, seen=None):
 
 
 def summary(session: Session, answer) -> tuple:
-    """What two engines must agree on (ties may differ in which plan or which violations)."""
-    objective = session.options.objective
-    alt = answer.alternative
-    relaxed = {}
-    for cf in answer.counterfactuals:
-        if cf.program not in relaxed:
-            cost = cf.plan.cost.key(objective) if cf.plan is not None else None
-            relaxed[cf.program] = (session.options.penalty(cf.violations), cost)
-    return (
-        answer.outcome,
-        alt.comparison if alt else None,
-        alt.cost.key(objective) if alt else None,
-        tuple(sorted(relaxed.items())),
-        answer.optimal,
-    )
+    """What two engines must agree on (ties may differ in which plan or which violations), and
+    whether the answer is proven."""
+    return agreement(answer, session.options.objective, session.options.penalty), answer.optimal
 
 
 small_floors = st.builds(
@@ -116,6 +106,42 @@ def test_bounded_programs_answer_as_the_horizon_program(spec, seed, rule, pick, 
         engine.use_plan(plan)
         answers[strategy] = summary(engine, engine.explain(query))
     assert answers["horizon"] == answers["bounded"], query
+
+
+@pytest.mark.skipif(not cbs.available(), reason="the native core (mmapf_cbs) is not installed")
+@settings(
+    max_examples=int(os.environ.get("NATIVE_EXAMPLES", 40)),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    spec=small_floors, seed=st.integers(0, 10_000), rule=st.sampled_from(["leave", "stay"]), pick=st.integers(0, 10_000)
+)
+def test_the_native_core_answers_as_the_horizon_program(spec, seed, rule, pick):
+    """The native core answers the hard programs (Π, Π_h) of a session that uses it; its answers
+    agree with the horizon program's, the counterfactuals (clingo's bounded programs) included."""
+    try:
+        instance = generate(spec, seed).with_at_goal(rule)
+    except ValueError:
+        assume(False)
+    engines = {
+        s: Session(instance, options=SessionOptions(keep=False, strategy=s, time_limit=None))
+        for s in ("horizon", "native")
+    }
+    optimum = {s: e.solve(SolveRequest()) for s, e in engines.items()}
+    assert optimum["horizon"].status == optimum["native"].status
+    if not optimum["horizon"].found:
+        return
+    plan = optimum["horizon"].plan
+    assert optimum["native"].plan.cost.key(Objective.SOC) == plan.cost.key(Objective.SOC)
+    assert check_plan(instance, optimum["native"].plan) == []
+    questions = list(query_instances(plan))
+    query = questions[pick % len(questions)]
+    answers = {}
+    for strategy, engine in engines.items():
+        engine.use_plan(plan)
+        answers[strategy] = summary(engine, engine.explain(query))
+    assert answers["horizon"] == answers["native"], query
 
 
 @pytest.mark.parametrize(
@@ -207,7 +233,7 @@ def test_the_strategy_follows_the_size_of_the_floor():
     floor = load_movingai(
         REAL / "random-32-32-10.map", scen=REAL / "random-32-32-10-random-1.scen", agents=10, horizon=60
     )
-    assert choose(floor) == "bounded"
+    assert choose(floor) == ("native" if cbs.available() else "bounded")
 
 
 def test_anytime_answers_say_what_is_not_proven():

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from mmapf_ql.model import LEAVE, Cost, Plan, Violation
-from mmapf_ql.vocabulary import Comparison, Outcome, ProgramKind, QueryId, Stop
+from mmapf_ql.vocabulary import Comparison, Objective, Outcome, ProgramKind, QueryId, Stop
 
 
 @dataclass
@@ -81,6 +82,27 @@ class Counterfactual:
             "violations": [v.to_json() for v in self.violations],
             "plan": plan_positions(self.plan) if self.plan is not None else None,
         }
+
+
+def agreement(
+    answer: Answer, objective: Objective, penalty: Callable[[tuple[Violation, ...]], tuple[int, ...]]
+) -> tuple:
+    """What two engines (or two versions) must agree on where both proved their answers: the
+    outcome, the comparison, the alternative's cost under the objective (the other cost fields are
+    not optimised), and per counterfactual program the penalty of its violations and its plan's
+    cost. Equally good answers may differ in which plan or which violations, not in these.
+    ``penalty``: the options' (``SessionOptions.penalty``)."""
+    alt = answer.alternative
+    relaxed: dict[ProgramKind, tuple] = {}
+    for cf in answer.counterfactuals:
+        cost = cf.plan.cost.key(objective) if cf.plan is not None else None
+        relaxed.setdefault(cf.program, (penalty(cf.violations), cost))
+    return (
+        answer.outcome,
+        alt.comparison if alt else None,
+        alt.cost.key(objective) if alt else None,
+        tuple(sorted(relaxed.items())),
+    )
 
 
 @dataclass

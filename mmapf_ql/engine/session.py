@@ -13,7 +13,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 from mmapf_ql.check import check_plan
-from mmapf_ql.engine import strategy
+from mmapf_ql.engine import native, strategy
 from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.context import Cancelled, Context
 from mmapf_ql.engine.explain import explain
@@ -277,6 +277,7 @@ class Session:
     def interrupt(self) -> None:
         """Stop the running solve and the rest of the current operation (from another thread)."""
         self._cancelled = True
+        native.interrupt(self)
         for program in self.pool.programs(self.instance):
             program.interrupt(self)
 

@@ -1,6 +1,7 @@
 """Which program answers a solve: the horizon program (one warm grounding per relaxation, on the
-paper's floors), the cost-bounded programs (large floors, engine/bounded/), or a proof without
-any search (an agent that cannot keep its constraints even alone).
+paper's floors), on large floors the native search core for hard programs (engine/native.py)
+and the cost-bounded programs for the rest (engine/bounded/), or a proof without any search (an
+agent that cannot keep its constraints even alone).
 
 Under ``set strategy auto`` the floor's size decides (``choose``), and on a small floor a relaxed
 program gets a fixed effort in the horizon program before the bounded search takes it over. A
@@ -12,6 +13,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from mmapf_ql import cbs
+from mmapf_ql.engine import native
 from mmapf_ql.engine.bounded import hard, relaxed
 from mmapf_ql.engine.bounded.programs import HORIZON_TRIPLES, key, run
 from mmapf_ql.engine.context import Cancelled, Context
@@ -30,19 +33,28 @@ not took 60 s and more, and the bounded search proves them in 1-6 s."""
 
 
 def choose(instance: Instance) -> Strategy:
-    """The horizon program or bounded ones, from the size of the horizon program's windows."""
-    small = window_size(windows(instance, ProgramKey())) <= HORIZON_TRIPLES
-    return Strategy.HORIZON if small else Strategy.BOUNDED
+    """The horizon program or, on a large floor (by the size of the horizon program's windows),
+    the native core where it is installed, else the bounded programs."""
+    if window_size(windows(instance, ProgramKey())) <= HORIZON_TRIPLES:
+        return Strategy.HORIZON
+    return Strategy.NATIVE if cbs.available() else Strategy.BOUNDED
+
+
+NATIVE_SHARE = 0.8
+"""The share of a hard solve's time the native core searches for a proof; the rest goes to its
+prioritised planning for a plan, where the proof did not come."""
 
 
 def solve(ctx: Context, request: SolveRequest) -> SolveResult:
     ctx.check()
+    if ctx.strategy == Strategy.NATIVE and native.applies(ctx, request):
+        return _native(ctx, request)
     auto = ctx.options.strategy == Strategy.AUTO
     # auto, small floor: a relaxed program gets a fixed effort in the horizon program; one that
     # does not prove within it goes to the bounded search, which proves it in seconds (at once
     # where the agents that must break their own constraints are known to settle it)
     capped = auto and bool(request.relaxed) and request.fixed is None
-    if ctx.strategy == Strategy.BOUNDED or (capped and relaxed.breakers_first(ctx, request.relaxed, request.parts)):
+    if ctx.strategy.large or (capped and relaxed.breakers_first(ctx, request.relaxed, request.parts)):
         result = _bounded(ctx, request)
     else:
         question = request.hard and request.parts != ctx.kept
@@ -62,6 +74,27 @@ def solve(ctx: Context, request: SolveRequest) -> SolveResult:
     if ctx.cancelled() or result.status == Status.INTERRUPTED:
         raise Cancelled()
     if request.hard and not result.proven:
+        result = replace(result, bound=_proven_lower_bound(ctx, request, result.bound))
+    return result
+
+
+def _native(ctx: Context, request: SolveRequest) -> SolveResult:
+    """A hard program on a large floor, by the native core: proofs without search first (they
+    also tell the relaxed programs who must break its own constraints), then, for a question, Π's
+    optimum as the lower bound it starts from."""
+    stuck = hard.stuck(ctx, request.parts)
+    if stuck is not None:
+        return stuck
+    bound = 0
+    if request.parts != ctx.kept:
+        base = optimum(ctx)
+        if base.status == Status.UNSATISFIABLE:
+            return SolveResult(Status.UNSATISFIABLE)
+        bound = base.cost[0] if base.optimal else base.bound or 0
+    result = native.solve(ctx, request, bound, NATIVE_SHARE)
+    if result.status == Status.UNSATISFIABLE:
+        hard.unsatisfiable(ctx, request.parts)  # what its relaxed programs start from (once)
+    if not result.proven:
         result = replace(result, bound=_proven_lower_bound(ctx, request, result.bound))
     return result
 

@@ -135,7 +135,11 @@ OPTIONS = {  # option → (needs a constraint name, value kind, description)
     "threads": (False, "int", "clingo solver threads"),
     "keep": (False, ("on", "off"), "keep an alternative's constraint and make it the current plan"),
     "at-goal": (False, GOAL_RULES, "after its plan an agent leaves the floor or stays on its goal"),
-    "strategy": (False, tuple(Strategy), "which programs answer: chosen by size, the horizon program, or bounded ones"),
+    "strategy": (
+        False,
+        tuple(Strategy),
+        "which programs answer: chosen by size, the horizon program, bounded ones, or the native core",
+    ),
     "memory-limit": (False, "number", "megabytes one program may take; a larger one is refused before grounding"),
 }
 CONSTRAINT_NAMES = tuple(c.name for c in CONSTRAINTS)

@@ -27,7 +27,7 @@ from mmapf_ql.restriction import NONE, Restriction
 from mmapf_ql.solver import Bounds, SolveResult
 from mmapf_ql.solver.facts import window_size, windows
 from mmapf_ql.solver.memory import TooLarge
-from mmapf_ql.vocabulary import Group, Objective, Status, Stop, Strategy
+from mmapf_ql.vocabulary import Group, Objective, Status, Stop
 
 REPAIR_NEIGHBOURS = 6
 """How many agents whose paths cross the asking agent's a repair may move as well."""
@@ -158,7 +158,7 @@ def _exact(ctx: Context, parts, stop: float | None, near: Plan | None, lower_bou
     tries = 0
     # on a real floor, once a bound is stubborn: what pairs of agents lose (pairs.py), asked once;
     # at once where they were asked on this floor before (most pairs' losses are known then)
-    lost, ask = Losses(), not makespan and len(lb) > 2 and ctx.strategy == Strategy.BOUNDED
+    lost, ask = Losses(), not makespan and len(lb) > 2 and ctx.strategy.large
     stubborn = ask and bool(ctx.shared.losses)
     while True:
         if stubborn:

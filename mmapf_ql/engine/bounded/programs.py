@@ -14,7 +14,7 @@ from mmapf_ql.restriction import NONE, Restriction
 from mmapf_ql.solver import Bounds, ProgramKey, QueryPart, Search, SolveResult
 from mmapf_ql.solver.facts import grounding_size
 from mmapf_ql.solver.memory import check_fits, triples_within
-from mmapf_ql.vocabulary import Group, Objective, Status, Strategy
+from mmapf_ql.vocabulary import Group, Objective, Status
 
 log = logging.getLogger("mmapf_ql.bounded")
 
@@ -56,7 +56,7 @@ def run(
     ctx.check()
     instance = instance or ctx.instance
     shared = program.bounds is not None and program.fixed is None and instance is ctx.instance
-    if shared and ctx.strategy == Strategy.BOUNDED:
+    if shared and ctx.strategy.large:
         program, parts = _holding(ctx, program, parts)
     size = check_fits(instance, program, ctx.options.memory_mb)
     log.debug("program: relaxed %s, %d triples, bounds %s", sorted(program.relaxed), size, program.bounds)
