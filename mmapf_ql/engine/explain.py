@@ -17,6 +17,7 @@ from typing import Protocol
 
 from mmapf_ql.constraints import CONSTRAINT, CONSTRAINTS
 from mmapf_ql.engine.answer import Alternative, Answer, Counterfactual, Gap, Stats
+from mmapf_ql.engine.applies import does_not_apply
 from mmapf_ql.engine.narrate import narrate
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.engine.request import SolveRequest, part
@@ -37,6 +38,8 @@ class Asked(Protocol):
     options: SessionOptions
 
     def require_plan(self) -> Plan: ...
+
+    def current_optimal(self) -> bool: ...
 
     def kept_parts(self) -> list[QueryPart]: ...
 
@@ -78,6 +81,12 @@ def _explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
         return answer, None
     current = session.require_plan()
     answer.current = current
+    if does_not_apply(query, current) is not None and session.current_optimal():
+        # the current plan keeps the question's constraint, and nothing beats it: it is Π_h's optimum
+        answer.outcome = Outcome.ALTERNATIVE
+        answer.alternative = Alternative(Comparison.SAME, current.cost, current)
+        answer.explanation = narrate(answer, query, session.options)
+        return answer, current
     active = (*session.kept_parts(), part(query))
     objective = session.options.objective
     hard = session.solve(SolveRequest(parts=active, near=current, share=HARD_SHARE))

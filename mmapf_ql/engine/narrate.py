@@ -42,6 +42,11 @@ def narrate(answer: Answer, query: Query, options) -> str:
         case Outcome.ALTERNATIVE:
             alt, current = answer.alternative, answer.current
             assert alt is not None and current is not None  # explain() sets both with the outcome
+            if alt.plan == current:
+                return (
+                    f"Actually, {agent} does not {observation} in the current plan, and no plan is better: "
+                    "the current plan is the alternative."
+                )
             quality = _QUALITY[alt.comparison]
             change = _cost_change(alt.cost, current.cost, options.objective)
             text = (

@@ -128,6 +128,18 @@ class Session:
             self.current_plan()  # without a plan given, that is Π's optimum
             return self._optimum()
 
+    def current_optimal(self) -> bool:
+        """Whether the current plan is proven an optimum of Π in the current state: solved so, or
+        as good as Π's proven optimum (known from an earlier solve)."""
+        plan = self._current if self._current_known else None
+        if plan is None:
+            return False
+        if self.current_status == Status.OPTIMAL:
+            return True
+        base = self.shared.optima.get((tuple(self.kept_parts()), self.options))
+        objective = self.options.objective
+        return base is not None and base.optimal and base.found_plan.cost.key(objective) == plan.cost.key(objective)
+
     def require_plan(self) -> Plan:
         """The current plan, or an error that says why there is none."""
         plan = self.current_plan()
