@@ -17,20 +17,7 @@ from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats import load_instance
 from mmapf_ql.formats.plans import load_plan, plan_table
-from mmapf_ql.query import (
-    Accept,
-    Assume,
-    Load,
-    Query,
-    Reset,
-    SetOption,
-    Show,
-    Undo,
-    UsePlan,
-    parse_script,
-    print_query,
-    print_statement,
-)
+from mmapf_ql.query import ast, parse_script, print_query, print_statement
 from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.query.semantic import check_query
 from mmapf_ql.solver import Progress
@@ -106,20 +93,20 @@ class ScriptRunner:
     def _execute(self, line: int, st) -> Output:
         out = Output(line, print_statement(st))
         match st:
-            case Load(path=path):
+            case ast.Load(path=path):
                 self.session = self.open_session(self.base / path, self.options)
                 instance = self.session.instance
                 out.text = (
                     f"loaded {instance.name}: {len(instance.agents)} agents, {len(instance.vertices)} "
                     f"vertices, horizon {instance.horizon}, max battery {instance.max_battery}"
                 )
-            case UsePlan(path=path):
+            case ast.UsePlan(path=path):
                 session = self._need_session()
                 session.use_plan(load_plan(self.base / path, session.instance))
                 out.text = f"current plan from {path}:\n{plan_table(session.require_plan())}"
-            case Query():
+            case ast.Query():
                 out.answer = self._need_session().explain(st)
-            case Assume(query=query):
+            case ast.Assume(query=query):
                 session = self._need_session()
                 check_query(query, session.instance)
                 replaced = session.assume(query)
@@ -133,17 +120,17 @@ class ScriptRunner:
                         "\nno plan keeping it was found before the search stopped: there is no "
                         "current plan now ('undo' takes it back, 'set time-limit' allows more time)"
                     )
-            case Accept():
+            case ast.Accept():
                 plan = self._need_session().accept()
                 out.text = f"accepted; the current plan is now:\n{plan_table(plan)}"
-            case Undo():
+            case ast.Undo():
                 out.text = f"undone: {print_query(self._need_session().undo())}"
-            case Reset():
+            case ast.Reset():
                 self._need_session().reset()
                 out.text = "reset: no constraints kept"
-            case Show(what=what):
+            case ast.Show(what=what):
                 out.text = self._show(what)
-            case SetOption():
+            case ast.SetOption():
                 if self.session is not None or st.option == "at-goal":  # at-goal changes the loaded instance
                     session = self._need_session()
                     session.set_option(st)

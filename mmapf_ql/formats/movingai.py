@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_text
@@ -31,16 +32,9 @@ class _Map:
     rows: tuple[MapRow, ...]
 
 
-def load_movingai(
-    path: Path,
-    scen: str | Path | None = None,
-    agents: int = 2,
-    horizon: int | None = None,
-    max_battery: int | None = None,
-    charging: tuple[int, ...] = (),
-    at_goal: str = STAY,
-) -> Instance:
-    return read_movingai(path, scen, agents, horizon, max_battery, charging, at_goal).instance
+def load_movingai(path: Path, **options: Any) -> Instance:
+    """The instance alone (``read_movingai`` names the options)."""
+    return read_movingai(path, **options).instance
 
 
 def read_movingai(

@@ -5,29 +5,21 @@ its goal until the last plan ends."""
 
 from __future__ import annotations
 
-import html
 import json
 
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.picture.draw import Panel, agent_colour
 from mmapf_ql.picture.layout import layout_of
+from mmapf_ql.picture.page import html_page
 from mmapf_ql.picture.svg import add, document, to_string
 
 MARGIN = 16
-_PAGE = """<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<title>{title}</title>
-<style>
-  body {{ font-family: DejaVu Sans, Helvetica, Arial, sans-serif; margin: 12px; background: #fafafa; }}
-  #controls {{ display: flex; gap: 12px; align-items: center; margin-bottom: 8px; }}
-  #slider {{ width: 320px; }}
-  #step {{ min-width: 6em; font-weight: bold; }}
-</style>
-</head>
-<body>
-<div id="controls">
+_STYLE = """  body { margin: 12px; }
+  #controls { display: flex; gap: 12px; align-items: center; margin-bottom: 8px; }
+  #slider { width: 320px; }
+  #step { min-width: 6em; font-weight: bold; }
+"""
+_BODY = """<div id="controls">
   <button id="play" type="button">Play</button>
   <input id="slider" type="range" min="0" max="{last}" value="0" step="1" aria-label="time step">
   <span id="step">step 0 of {last}</span>
@@ -62,8 +54,6 @@ play.addEventListener("click", () => {{
 }});
 show(0);
 </script>
-</body>
-</html>
 """
 
 
@@ -89,6 +79,5 @@ def animation_html(instance: Instance, plan: Plan, title: str | None = None) -> 
         add(disc, "text", str(p.agent), y=4, font_size=12, font_weight="bold", fill="#fff", text_anchor="middle")
     positions = {a: [(round(x, 1), round(y, 1)) for x, y in pts] for a, pts in frames(panel, plan).items()}
     svg = to_string(root)
-    return _PAGE.format(
-        title=html.escape(title), last=plan.makespan, svg=svg, frames=json.dumps(positions, separators=(",", ":"))
-    )
+    body = _BODY.format(last=plan.makespan, svg=svg, frames=json.dumps(positions, separators=(",", ":")))
+    return html_page(title, _STYLE, body)

@@ -71,15 +71,19 @@ class Query:
 
 
 @dataclass(frozen=True)
-class Load:
+class _FileCommand:
+    """A command that names a file (relative to the script's folder)."""
+
     path: str
     span: Span | None = _span()
 
 
-@dataclass(frozen=True)
-class UsePlan:
-    path: str
-    span: Span | None = _span()
+class Load(_FileCommand):
+    """``load "FILE"``: the instance."""
+
+
+class UsePlan(_FileCommand):
+    """``plan "FILE"``: the plan asked about."""
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from mmapf_ql.constraints import GROUP_OF
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.picture.layout import layout_of
+from mmapf_ql.picture.page import html_page
 from mmapf_ql.report.events import EVENTS, WAIT, Question
 
 REASON_COLOURS = {
@@ -199,8 +200,7 @@ def _select(name: str, values) -> str:
 def report_html(instance: Instance, plan: Plan, rows: list[Row]) -> str:
     cost = plan.cost
     title = f"Report: {instance.name or 'instance'}"
-    return _PAGE.format(
-        title=html.escape(title),
+    body = _BODY.format(
         heading=html.escape(
             f"{title}: {len(instance.agents)} agents, sum of costs {cost.sum_of_costs}, "
             f"makespan {cost.makespan}, {cost.charges} charges; {len(rows)} events"
@@ -214,28 +214,21 @@ def report_html(instance: Instance, plan: Plan, rows: list[Row]) -> str:
         outcomes=_select("outcome", sorted({r.outcome for r in rows})),
         rows=json.dumps(len(rows)),
     )
+    return html_page(title, _STYLE, body)
 
 
-_PAGE = """<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<title>{title}</title>
-<style>
-  body {{ font-family: DejaVu Sans, Helvetica, Arial, sans-serif; margin: 16px; background: #fafafa; color: #222; }}
-  table {{ border-collapse: collapse; margin: 8px 0; }}
-  th, td {{ border: 1px solid #ccc; padding: 3px 6px; vertical-align: top; font-size: 13px; }}
-  #answers th {{ cursor: pointer; background: #eee; position: sticky; top: 0; }}
-  #answers td.text {{ max-width: 420px; }}
-  #answers img {{ width: 260px; cursor: zoom-in; }}
-  #answers img.big {{ width: auto; max-width: 95vw; cursor: zoom-out; }}
-  .note {{ color: #555; font-size: 13px; }}
-  .key {{ display: inline-block; width: 10px; height: 10px; margin: 0 3px 0 10px; }}
-  #filters {{ display: flex; gap: 10px; align-items: center; margin-top: 12px; }}
-</style>
-</head>
-<body>
-<h1>{heading}</h1>
+_STYLE = """  body { margin: 16px; color: #222; }
+  table { border-collapse: collapse; margin: 8px 0; }
+  th, td { border: 1px solid #ccc; padding: 3px 6px; vertical-align: top; font-size: 13px; }
+  #answers th { cursor: pointer; background: #eee; position: sticky; top: 0; }
+  #answers td.text { max-width: 420px; }
+  #answers img { width: 260px; cursor: zoom-in; }
+  #answers img.big { width: auto; max-width: 95vw; cursor: zoom-out; }
+  .note { color: #555; font-size: 13px; }
+  .key { display: inline-block; width: 10px; height: 10px; margin: 0 3px 0 10px; }
+  #filters { display: flex; gap: 10px; align-items: center; margin-top: 12px; }
+"""
+_BODY = """<h1>{heading}</h1>
 <p class="note" id="nostate">{note}</p>
 <h2>Summary</h2>
 {summary}
@@ -290,6 +283,4 @@ async function unpack(img) {{
 }}
 window.pictures = Promise.all(Array.from(document.querySelectorAll("img[data-svgz]"), unpack));
 </script>
-</body>
-</html>
 """
