@@ -121,9 +121,8 @@ class Session:
 
     def prepare(self) -> SolveResult:
         """Π's optimum in the current state, solved ahead of the questions: each question's search
-        starts from it, and the first one asked otherwise pays its proof (a generated M2-sized
-        floor's 9.4 s of a 9.9 s answer). The language server calls this while the editor is idle,
-        without a budget: a request interrupts it."""
+        starts from it, and the first one asked otherwise pays its proof. The language server
+        calls this while the editor is idle, without a budget: a request interrupts it."""
         with self.budget(limit=None):
             self.current_plan()  # without a plan given, that is Π's optimum
             return self._optimum()

@@ -27,9 +27,8 @@ from mmapf_ql.solver.memory import TooLarge, check_fits
 from mmapf_ql.vocabulary import Group, Objective, Status, Stop, Strategy
 
 HORIZON_CONFLICTS = 20_000
-"""The effort a small floor's relaxed horizon program gets before the bounded search takes over.
-On M1-M3 every relaxed program proves within it; on generated M2-sized floors the ones that do
-not took 60 s and more, and the bounded search proves them in 1-6 s."""
+"""The effort a small floor's relaxed horizon program gets before the bounded search takes over
+(docs/decisions.md, "A fixed effort on small floors, then the bounded search")."""
 
 
 def choose(instance: Instance) -> Strategy:

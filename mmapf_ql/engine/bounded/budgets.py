@@ -62,8 +62,7 @@ class Budget:
         """The least an agent in ``must`` pays for its own violations: the smallest budget whose
         breaking tour fits the horizon (and a length the query parts allow). Where one cheapest
         violation cannot do, the relaxed search knows its answer when it sees it, instead of
-        widening to the horizon program to prove that nothing breaks less (a generated floor's
-        "why does agent 3 visit 19", two violations)."""
+        widening to the horizon program to prove that nothing breaks less."""
         restriction = self.found.get(agent, NONE)
         fits = min(self.instance.horizon, restriction.longest if restriction.longest is not None else 1 << 30)
         own = self.own_min or 0
@@ -82,8 +81,8 @@ class Budget:
         """The own groups a plan with the fewest violations can break (``breakers_only``): each
         agent in ``must`` breaks one cheapest violation, so a group whose one violation leaves no
         agent in ``must`` a tour within the horizon, alone, is broken by none of those plans.
-        Holding the others makes the breakers program far easier: a generated floor's "why does
-        agent 2 charge at 29", where only the battery can give, 1.3 s proven against 60 s unproven."""
+        Holding the others makes the breakers program far easier (docs/decisions.md, "The
+        breakers program")."""
         horizon = self.instance.horizon
         return frozenset(
             group
@@ -118,11 +117,9 @@ class Budget:
         """The shortest plan an agent can have when its own violations cost at most what
         ``penalty`` leaves it (every other agent in ``must`` pays at least its ``least``): its
         breaking tour, far tighter than ``shortest`` where a missed goal alone would allow nothing
-        at all but the agent still has waypoints to visit (a generated floor's "why does not
-        agent 2 charge less than 5 times": every window the horizon, against tour + 4). An agent
-        outside ``must`` with no waypoints, whose battery lasts its tour, gets ``shortest``: no
-        looser at the default weights, and it needs no search over time (the warehouse's with
-        a battery of 120: 1 s per agent)."""
+        at all but the agent still has waypoints to visit. An agent outside ``must`` with no
+        waypoints, whose battery lasts its tour, gets ``shortest``: no looser at the default
+        weights, and it needs no search over time."""
         own = penalty - sum(least for a, least in self.least.items() if a != agent)
         a = self.instance.agent(agent)
         if agent in self.must or a.waypoints or self.lb[agent] > a.battery:

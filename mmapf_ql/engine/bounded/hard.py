@@ -33,7 +33,7 @@ REPAIR_NEIGHBOURS = 6
 """How many agents whose paths cross the asking agent's a repair may move as well."""
 PAIRS_AFTER = 20_000
 """The effort a real floor's bound gets before the pairs of agents are asked what they lose
-(``pairs.losses``): random-32-32-10 with 50 agents did not decide its second bound in 120 s."""
+(``pairs.losses``; docs/decisions.md, "What pairs of agents lose")."""
 ALONE_TRIPLES = 60_000
 """The largest one-agent program asked whether an agent alone can keep its query parts."""
 
