@@ -20,10 +20,10 @@ from mmapf_ql.engine.bounded.programs import HORIZON_TRIPLES, key, run
 from mmapf_ql.engine.context import Cancelled, Context
 from mmapf_ql.engine.request import SolveRequest
 from mmapf_ql.errors import InputError
+from mmapf_ql.geometry import geometry
 from mmapf_ql.model import Instance
-from mmapf_ql.solver import GroundedProgram, ProgramKey, Search, SolveResult
-from mmapf_ql.solver.facts import window_size, windows
-from mmapf_ql.solver.memory import TooLarge, check_fits
+from mmapf_ql.solver import GroundedProgram, Search, SolveResult
+from mmapf_ql.solver.estimate import TooLarge, check_fits
 from mmapf_ql.vocabulary import Group, Objective, Status, Stop, Strategy
 
 HORIZON_CONFLICTS = 20_000
@@ -33,10 +33,15 @@ HORIZON_CONFLICTS = 20_000
 
 def choose(instance: Instance) -> Strategy:
     """The horizon program or, on a large floor (by the size of the horizon program's windows),
-    the native core where it is installed, else the bounded programs."""
-    if window_size(windows(instance, ProgramKey())) <= HORIZON_TRIPLES:
-        return Strategy.HORIZON
-    return Strategy.NATIVE if cbs.available() else Strategy.BOUNDED
+    the native core where it is installed, else the bounded programs. The windows are summed
+    agent by agent, and the sum stops where it passes the bound: a real floor's first agent
+    decides, without a search for every other one."""
+    g, total = geometry(instance), 0
+    for agent in instance.agents:
+        total += sum(hi - lo + 1 for lo, hi in g.windows.of(agent, instance.horizon).values())
+        if total > HORIZON_TRIPLES:
+            return Strategy.NATIVE if cbs.available() else Strategy.BOUNDED
+    return Strategy.HORIZON
 
 
 NATIVE_SHARE = 0.8
@@ -81,7 +86,7 @@ def _native(ctx: Context, request: SolveRequest) -> SolveResult:
     """A hard program on a large floor, by the native core: proofs without search first (they
     also tell the relaxed programs who must break its own constraints), then, for a question, Π's
     optimum as the lower bound it starts from."""
-    stuck = hard.stuck(ctx, request.parts)
+    stuck = hard.stuck(ctx, request.parts, everyone=False)  # the core finds an agent stuck on its own
     if stuck is not None:
         return stuck
     bound = 0
@@ -93,8 +98,8 @@ def _native(ctx: Context, request: SolveRequest) -> SolveResult:
     result = native.solve(ctx, request, bound, NATIVE_SHARE)
     if result.status == Status.UNSATISFIABLE:
         hard.unsatisfiable(ctx, request.parts)  # what its relaxed programs start from (once)
-    if not result.proven:
-        result = replace(result, bound=_proven_lower_bound(ctx, request, result.bound))
+    if not result.proven:  # the core's bound holds each agent's own shortest plan already
+        result = replace(result, bound=max(result.bound or 0, bound))
     return result
 
 

@@ -1,13 +1,8 @@
-"""How much memory a grounding takes, estimated before it is made: a clear refusal beats an
-out-of-memory kill."""
+"""How much memory a grounding takes, and how much a process may give it."""
 
 from __future__ import annotations
 
 import os
-
-from mmapf_ql.model import Instance
-from mmapf_ql.solver.facts import grounding_size
-from mmapf_ql.solver.key import ProgramKey
 
 TRIPLE_BYTES = 11_000
 """clingo's memory per window triple (agent, time, vertex), grounded and solved: measured on the
@@ -25,21 +20,3 @@ def triples_within(memory_mb: float) -> int:
 
 POOL_TRIPLES = triples_within(DEFAULT_MEMORY_MB)
 """The warm groundings a process keeps, together: no more than one large program's memory."""
-
-
-class TooLarge(Exception):
-    """A program whose grounding would take more than the memory budget."""
-
-    def __init__(self, megabytes: float, limit: float):
-        self.megabytes, self.limit = megabytes, limit
-        super().__init__(
-            f"this program would take about {megabytes:,.0f} MB to ground, over the memory limit of {limit:,g} MB"
-        )
-
-
-def check_fits(instance: Instance, key: ProgramKey, memory_mb: float) -> int:
-    """The program's size in window triples, where it fits ``memory_mb``; else TooLarge."""
-    size = grounding_size(instance, key)
-    if size > triples_within(memory_mb):
-        raise TooLarge(size * TRIPLE_BYTES / 1e6, memory_mb)
-    return size

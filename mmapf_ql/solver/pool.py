@@ -73,6 +73,11 @@ class ProgramPool:
         pending.set_result(program)
         return program
 
+    def warm(self, instance: Instance, key: ProgramKey, threads: int = 1) -> bool:
+        """Whether the program for ``key`` is grounded already (no grounding to wait for)."""
+        with self._lock:
+            return (instance, key, threads) in self._programs
+
     def programs(self, instance: Instance) -> list[GroundedProgram]:
         with self._lock:
             return [p for (i, _, _), p in self._programs.items() if i == instance]

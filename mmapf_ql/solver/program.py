@@ -17,6 +17,7 @@ import clingo
 from mmapf_ql.model import INTRANSIT, Instance, Name, Plan
 from mmapf_ql.solver.codec import QueryPart, assumptions, decode, to_symbol
 from mmapf_ql.solver.control import load_encodings, new_control, opt_bound, phases, section, wait
+from mmapf_ql.solver.estimate import note_grounding
 from mmapf_ql.solver.facts import grounding_size, program_facts
 from mmapf_ql.solver.key import ProgramKey
 from mmapf_ql.solver.result import SolveResult
@@ -70,6 +71,7 @@ class _Best:
 class GroundedProgram:
     def __init__(self, instance: Instance, key: ProgramKey, threads: int = 1):
         self.instance, self.key = instance, key
+        began = time.perf_counter()
         self.ctl = new_control(threads, key.guide)
         load_encodings(self.ctl, key.objective)
         # the facts are generated from a validated Instance (facts.py), never read from a file
@@ -79,6 +81,7 @@ class GroundedProgram:
         self.ctl.ground([("base", []), ("facts", []), *([("guide", [])] if key.guide else [])])
         self.ground_seconds = time.perf_counter() - started
         self.triples = grounding_size(instance, key)
+        note_grounding(self.triples, time.perf_counter() - began)
         self._grounded: set[QueryPart] = set()
         self._was: set[tuple[Name, Name]] = set()  # the was/2 externals currently true
         self._follows: set[tuple[Name, int, Name]] = set()  # the follows/3 externals currently true

@@ -25,8 +25,8 @@ from mmapf_ql.geometry import among, geometry
 from mmapf_ql.model import Agent, Instance, Name, Plan
 from mmapf_ql.restriction import NONE, Restriction
 from mmapf_ql.solver import Bounds, SolveResult
+from mmapf_ql.solver.estimate import TooLarge
 from mmapf_ql.solver.facts import window_size, windows
-from mmapf_ql.solver.memory import TooLarge
 from mmapf_ql.vocabulary import Group, Objective, Status, Stop
 
 REPAIR_NEIGHBOURS = 6
@@ -89,11 +89,13 @@ def _proved(ctx: Context, parts, result: SolveResult, must: frozenset[Name]) -> 
     return result
 
 
-def stuck(ctx: Context, parts) -> SolveResult | None:
+def stuck(ctx: Context, parts, everyone: bool = True) -> SolveResult | None:
     """Proven without a search: some agent cannot keep its query parts even alone, so the
-    hard program has no plan (and the relaxed ones learn who must break its own)."""
+    hard program has no plan (and the relaxed ones learn who must break its own). Without
+    ``everyone``, only the agents the query parts restrict (a tour per agent is a search of the
+    floor each: 200 of them on a warehouse take seconds)."""
     found = restrictions(parts)
-    agents = ctx.instance.agents
+    agents = [a for a in ctx.instance.agents if everyone or a.id in found]
     blocked = frozenset(a.id for a in agents if impossible(ctx.instance, a, found.get(a.id, NONE)))
     return _proved(ctx, parts, SolveResult(Status.UNSATISFIABLE), blocked) if blocked else None
 
@@ -171,16 +173,17 @@ def _exact(ctx: Context, parts, stop: float | None, near: Plan | None, lower_bou
         soc = None if makespan or full else total + d
         program = key(ctx, frozenset(), parts, Bounds(tuple(caps.items()), soc=soc))
         effort = PAIRS_AFTER if ask and not full else None
+        refused = Stop.MEMORY
         try:
             # a plan that costs the proven lower bound is optimal: no proof inside the program
             found = spent.add(run(ctx, program, parts, stop, near=near, conflicts=effort, lower_bound=(known,)))
-        except TooLarge:
-            found = None
+        except TooLarge as exc:
+            found, refused = None, exc.stop
         if ask and (found is None or not found.proven) and not passed(stop):  # stubborn, or too large
             stubborn = True
             continue  # with no losses, the same program again, without the cap
         if found is None:
-            return spent.final(SolveResult(Status.UNKNOWN, stopped=Stop.MEMORY, bound=known))
+            return spent.final(SolveResult(Status.UNKNOWN, stopped=refused, bound=known))
         result = found
         if result.optimal:
             result = replace(result, bound=result.found_plan.cost.key(ctx.options.objective)[0])

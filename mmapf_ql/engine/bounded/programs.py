@@ -12,8 +12,9 @@ from mmapf_ql.model import Instance, Name, Plan
 from mmapf_ql.query.types import BY_TEMPLATE
 from mmapf_ql.restriction import NONE, Restriction
 from mmapf_ql.solver import Bounds, ProgramKey, QueryPart, Search, SolveResult
+from mmapf_ql.solver.estimate import TooSlow, check_fits
 from mmapf_ql.solver.facts import grounding_size
-from mmapf_ql.solver.memory import check_fits, triples_within
+from mmapf_ql.solver.memory import triples_within
 from mmapf_ql.vocabulary import Group, Objective, Status
 
 log = logging.getLogger("mmapf_ql.bounded")
@@ -52,15 +53,21 @@ def run(
     lower_bound: tuple[int, ...] | None = None,
 ) -> SolveResult:
     """One search of the program ``program`` names (grounded in the pool where it is new):
-    TooLarge where it does not fit the memory budget."""
+    TooLarge where it does not fit the memory budget, TooSlow where its grounding would not fit
+    the time left."""
     ctx.check()
+    if passed(deadline):  # estimating the program's size is a search of the floor already
+        raise TooSlow("the time is up before the program is grounded")
     instance = instance or ctx.instance
     shared = program.bounds is not None and program.fixed is None and instance is ctx.instance
     if shared and ctx.strategy.large:
         program, parts = _holding(ctx, program, parts)
-    size = check_fits(instance, program, ctx.options.memory_mb)
+    threads = ctx.options.threads
+    left = None if deadline is None else max(0.0, deadline - time.perf_counter())
+    warm = ctx.pool.warm(instance, program, threads)
+    size = check_fits(instance, program, ctx.options.memory_mb, None if warm else left)
     log.debug("program: relaxed %s, %d triples, bounds %s", sorted(program.relaxed), size, program.bounds)
-    grounded = ctx.pool.get(instance, program, ctx.options.threads)
+    grounded = ctx.pool.get(instance, program, threads)
     left = None if deadline is None else max(0.01, deadline - time.perf_counter())
     search = Search(program.fixed, ties, near, decide, True, conflicts, lower_bound, left)
     return grounded.solve(parts, search, ctx.progress, ctx.owner)

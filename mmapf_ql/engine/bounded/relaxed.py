@@ -22,9 +22,9 @@ from mmapf_ql.engine.bounded.programs import HORIZON_TRIPLES, Spent, key, limits
 from mmapf_ql.engine.context import Context
 from mmapf_ql.restriction import NONE
 from mmapf_ql.solver import Bounds, QueryPart, SolveResult
+from mmapf_ql.solver.estimate import TooLarge
 from mmapf_ql.solver.facts import grounding_size
-from mmapf_ql.solver.memory import TooLarge
-from mmapf_ql.vocabulary import Group, Status, Stop
+from mmapf_ql.vocabulary import Group, Status
 
 BREAKERS_CONFLICTS = 5_000
 """The effort the breakers program gets with every own group free. Past it, the groups that one
@@ -100,9 +100,9 @@ def solve(
         try:
             program = key(ctx, relaxed, parts, None if budget.full(bounds) else bounds)
             result = spent.add(run(ctx, program, parts, stop, ties))
-        except TooLarge:
+        except TooLarge as exc:
             best = spent.best or SolveResult(Status.UNKNOWN)
-            return spent.final(replace(best, stopped=Stop.MEMORY, bound=budget.lower))
+            return spent.final(replace(best, stopped=exc.stop, bound=budget.lower))
         if program.bounds is None:  # the horizon program: its answer is final
             return spent.final(result)
         if result.status == Status.UNSATISFIABLE or (result.optimal and budget.penalty(result) > budget.lower):
