@@ -154,9 +154,14 @@ def test_round_trip_json_lacam_plan():
 @pytest.mark.parametrize("path", sorted(PLANS.glob("lacam-*.txt")), ids=lambda p: p.stem)
 def test_real_plans_are_valid_under_stay_and_cost_what_the_file_says(path):
     header = dict(line.split("=", 1) for line in path.read_text().split("solution=")[0].split())
-    floor, agents = re.match(r"lacam-(.+)-random-1-N(\d+)", path.stem).groups()
+    floor, scen, agents = re.match(r"lacam-(.+)-(random-\d+)-N(\d+)", path.stem).groups()
+    makespan = int(header["makespan"])  # the benchmark has no batteries: they last the plan (bench/real.py)
     instance = load_instance(
-        REAL / f"{floor}.map", scen=REAL / f"{floor}-random-1.scen", agents=int(agents), horizon=int(header["makespan"])
+        REAL / f"{floor}.map",
+        scen=REAL / f"{floor}-{scen}.scen",
+        agents=int(agents),
+        horizon=makespan,
+        max_battery=makespan + 1,
     )
     assert instance.at_goal == "stay"
     plan = load_plan(path, instance)
