@@ -5,8 +5,8 @@
     python bench/fleet.py --instances real --workers 2            # LaCAM's plans: the report's questions
 
 For a bundled instance the questions are the paper's (every query instance of its optimal plan,
-as bench/run.py asks them); for ``real`` they are the report's (every event of LaCAM's plan, each
-map and agent count in bench/real/, Moving AI's goal rule). Each worker count answers the same
+as bench/run.py asks them); for ``real`` they are the report's (every event of LaCAM's plan on
+random-32-32-10 and warehouse-10-20-10-2-1 with 10, 20 and 50 agents, Moving AI's goal rule). Each worker count answers the same
 questions; the answers must be byte-identical without ``stats.seconds`` (the harness exits 1
 otherwise). It prints the wall time of each run, the speedup over the first, and, with ``--ray``,
 Ray's overhead per question against local workers of the same count. Each worker holds its own
@@ -30,8 +30,6 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from mmapf_ql.engine import Session, SessionOptions  # noqa: E402
 from mmapf_ql.formats import load_instance  # noqa: E402
-from mmapf_ql.formats.movingai import load_movingai  # noqa: E402
-from mmapf_ql.formats.plans import load_plan  # noqa: E402
 from mmapf_ql.query.ast import Query  # noqa: E402
 from mmapf_ql.query.generate import query_instances  # noqa: E402
 from mmapf_ql.report.events import questions  # noqa: E402
@@ -78,21 +76,16 @@ def paper_job(name: str, sample: int | None, seed: int) -> Job:
 
 
 def real_jobs(agents: list[int] | None) -> list[tuple[str, Job]]:
+    """The report's questions on the two floors bench/real started with (random-1; 10, 20 and 50
+    agents unless ``agents``), under bench/real.py's horizon rule."""
     import real
 
     out = []
-    for name, n in real.cases(None, agents):
-        instance = load_movingai(
-            real.REAL / f"{name}.map",
-            scen=real.REAL / f"{name}-random-1.scen",
-            agents=n,
-            horizon=real.HORIZONS[name],
-            at_goal="stay",
-        )
-        plan = load_plan(real.REAL / "plans" / f"lacam-{name}-random-1-N{n}.txt", instance)
+    for case in real.case_list(["random-32-32-10", "warehouse-10-20-10-2-1"], ["random-1"], agents or [10, 20, 50]):
+        instance, plan = real.load_case(case, real.horizon(case).value)
         asked = tuple(q.query for q in questions(instance, plan))
         if asked:
-            out.append((f"{name} N{n}", Job(instance, plan, OPTIONS, asked, pictures=False)))
+            out.append((f"{case.map} N{case.agents}", Job(instance, plan, OPTIONS, asked, pictures=False)))
     return out
 
 

@@ -8,8 +8,9 @@
    exits non-zero if the two disagree on any outcome or optimal cost.
 4. scaling: agents 2 -> 8 on a fixed floor, width 10 -> 40 with 2 agents; table and SVG plots in
    bench/results/.
-5. real floors (``--instances real``, bench/real.py): Moving AI maps and LaCAM's plans, every map
-   and N, both goal rules; ``--quick`` runs one case.
+5. real floors (``--instances real``, bench/real.py): random-32-32-10 and warehouse-10-20-10-2-1
+   (scenario random-1) with 10, 20 and 50 agents, both goal rules, LaCAM's plans and EECBS where it
+   is installed; ``--quick`` runs one case. The whole real-floor benchmark is ``bench/real.py``.
 6. a family of generated instances (``--family m2``, bench/family.py): every lever over seeds.
 
 ``--workers N`` / ``--ray ADDRESS`` answer the questions of 3 and 5 on the report's workers
@@ -214,8 +215,22 @@ def main() -> int:
         if name == "real":
             import real
 
-            quick = ["--maps", "random-32-32-10", "--agents", "10", "--rules", "stay", "--sample", "1"]
-            ok &= real.main(quick if args.quick else ["--sample", str(args.sample or 3), "--exact"]) == 0
+            # the floors and counts it started with; the whole real-floor benchmark is bench/real.py's own
+            floors = ["--maps", "random-32-32-10", "warehouse-10-20-10-2-1", "--scens", "random-1"]
+            quick = ["--maps", "random-32-32-10", "--scens", "random-1", "--agents", "10", "--sample", "1"]
+            full = [
+                *floors,
+                "--agents",
+                "10",
+                "20",
+                "50",
+                "--rules",
+                "stay",
+                "leave",
+                "--sample",
+                str(args.sample or 3),
+            ]
+            ok &= real.main(quick if args.quick else [*full, "--exact"]) == 0
             continue
         ok &= bench_explain(name, 2 if args.quick else args.sample, args.seed, not args.no_baseline, args.threads)
     if args.family:
