@@ -42,13 +42,19 @@ cost-bounded programs cap each agent's plan length by its own bounds, so a loose
 engine little there.
 
 Columns: ``H`` the horizon; ``EECBS`` its optimum and seconds ('-': no proof within its limit, or
-not run); ``ours`` Π's optimum ('~C': a plan of cost C, not proven; '>=B': no plan, the lower
-bound B proven), the solve call's
-and the child's seconds; ``ratio`` solve / EECBS ('>R' while ours is unproven); ``agree`` yes or
-``!!``; ``#q`` questions answered (of asked); ``med``, ``p90`` (nearest rank), ``max`` seconds per
-question; ``proven`` answers with ``answer.optimal``; ``in time`` answers within budget + 1 s;
-``peak MB`` the largest peak RSS of the case's processes. The summary gives per family the
-medians, 90th percentiles and maxima, then issue 39's goals, met or not.
+not run); ``ours`` Π's optimum ('~C': a plan of cost C, not proven; '>=B': no plan, B proven a
+lower bound), the solve call's wall and CPU seconds and the child's wall seconds; ``ratio`` the
+solve call's wall time over EECBS's seconds ('>R': ours unproven after R times EECBS's time);
+``agree`` yes, or ``!!``; ``#q`` questions answered (of asked, where some are missing); ``med s``,
+``p90 s`` (nearest rank) and ``max s`` seconds per question; ``proven`` answers with
+``answer.optimal``; ``in time`` answers within the budget + 1 s; ``peak MB`` the largest peak RSS
+of the case's processes. EECBS's seconds are CPU time (its ``clock()``): on a busy machine compare
+them with ``cpu s``. The summary gives per family the medians, 90th percentiles and maxima of the
+ratio and of the question times, the shares proven and in time, then issue 39's goals, met or not.
+
+This replaces the core branch's bench/cbs_peers.py for the timing of Π: it times whatever
+``Session.solve(SolveRequest())`` uses, so one harness serves the clingo engine and the native
+core alike (the core's own counters, nodes and adapter overhead, stay with its tests).
 """
 
 from __future__ import annotations
@@ -109,7 +115,7 @@ GRACE = 1.0
 """An answer is in time when it takes at most its budget plus this."""
 MEMORY_GB = 6.0  # address space per process: a runaway grounding fails, not the machine
 EXACT_GB = 16.0  # the unbounded reference needs more (random-32-32-10 N10: about 12 GB under stay)
-EXACT_CASES = {("random-32-32-10", "random-1", 10), ("warehouse-10-20-10-2-1", "random-1", 10)}
+EXACT_CASES = {("random-32-32-10", "random-1", 10), ("warehouse-10-20-10-2-1", "random-1", 5)}
 """Where ``--exact`` also answers with the horizon program (no cost bounds) and compares."""
 GOAL_RSS_MB = 2048
 
@@ -390,15 +396,16 @@ def child_solve(spec: dict) -> None:
     instance, plan = load_case(case, spec["horizon"])
     broken = check_plan(instance, plan)
     session = Session(instance, options=SessionOptions(keep=False, time_limit=spec["limit"]))
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     result = session.solve(SolveRequest())
-    seconds = time.perf_counter() - started
+    seconds, cpu = time.perf_counter() - started, time.process_time() - cpu
     record = {
         "status": str(result.status),
         "cost": result.plan.cost.sum_of_costs if result.plan is not None else None,
         "makespan": result.plan.makespan if result.plan is not None else None,
         "bound": result.bound,
         "seconds": seconds,
+        "cpu": cpu,
         "lacam_cost": plan.cost.sum_of_costs,
         "lacam_problems": [describe_violation(v) for v in broken[:5]],
         "strategy": str(session.strategy),
@@ -576,7 +583,7 @@ def _s(x: float | None, width: int, digits: int = 2) -> str:
 
 HEADER = (
     f"{'map':22} {'scen':8} {'N':>3} {'rule':5} {'H':>5} | {'EECBS':>6} {'s':>7} | {'ours':>7} {'solve s':>7} "
-    f"{'wall s':>7} | {'ratio':>7} {'agree':>5} | {'#q':>5} {'med s':>6} {'p90 s':>6} {'max s':>6} "
+    f"{'cpu s':>7} {'wall s':>7} | {'ratio':>7} {'agree':>5} | {'#q':>5} {'med s':>6} {'p90 s':>6} {'max s':>6} "
     f"{'proven':>7} {'in time':>7} | {'peak MB':>7}"
 )
 
@@ -584,7 +591,7 @@ HEADER = (
 def row(r: dict, budget: float | None) -> str:
     c, h, solve = r["case"], r["horizon"], r["solve"]
     peer = r.get("eecbs")
-    eecbs = f"{'-':>6} {'-':>7}" if peer is None else f"{peer['cost'] or '-':>6} {_s(peer['seconds'], 7, 3)}"
+    eecbs = f"{'-':>6} {'-':>7}" if peer is None else f"{peer['cost'] or '-':>6} {_s(peer['seconds'], 7, 4)}"
     if ours_proved(r):
         ours = str(solve["cost"])
     elif solve.get("cost") is not None:
@@ -603,7 +610,7 @@ def row(r: dict, budget: float | None) -> str:
     agree = "!!" if mismatch(r) else ("yes" if ratio(r) is not None else "-")
     line = (
         f"{c['map']:22} {c['scen']:8} {c['agents']:>3} {c['rule']:5} {str(h['value']) + ('*' if h['value'] >= h['safe'] else ''):>5} | "
-        f"{eecbs} | {ours:>7} {_s(solve.get('seconds'), 7)} {_s(solve.get('wall'), 7)} | {shown:>7} {agree:>5} | "
+        f"{eecbs} | {ours:>7} {_s(solve.get('seconds'), 7)} {_s(solve.get('cpu'), 7)} {_s(solve.get('wall'), 7)} | {shown:>7} {agree:>5} | "
     )
     if "questions" not in r:
         return line + f"{'-':>5} {'':6} {'':6} {'':6} {'':7} {'':7} | {peak_mb(r):>7}"

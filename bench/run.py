@@ -9,8 +9,9 @@
 4. scaling: agents 2 -> 8 on a fixed floor, width 10 -> 40 with 2 agents; table and SVG plots in
    bench/results/.
 5. real floors (``--instances real``, bench/real.py): random-32-32-10 and warehouse-10-20-10-2-1
-   (scenario random-1) with 10, 20 and 50 agents, both goal rules, LaCAM's plans and EECBS where it
-   is installed; ``--quick`` runs one case. The whole real-floor benchmark is ``bench/real.py``.
+   (scenario random-1) with 10, 20 and 50 agents (and 5 on the warehouse), both goal rules, LaCAM's
+   plans, ``--exact``, and EECBS where it is installed; ``--quick`` runs one case. The whole
+   real-floor benchmark is ``bench/real.py``.
 6. a family of generated instances (``--family m2``, bench/family.py): every lever over seeds.
 
 ``--workers N`` / ``--ray ADDRESS`` answer the questions of 3 and 5 on the report's workers
@@ -215,22 +216,15 @@ def main() -> int:
         if name == "real":
             import real
 
-            # the floors and counts it started with; the whole real-floor benchmark is bench/real.py's own
-            floors = ["--maps", "random-32-32-10", "warehouse-10-20-10-2-1", "--scens", "random-1"]
+            # the floors and counts it started with (their plans are committed); the whole real-floor
+            # benchmark is bench/real.py's own
             quick = ["--maps", "random-32-32-10", "--scens", "random-1", "--agents", "10", "--sample", "1"]
-            full = [
-                *floors,
-                "--agents",
-                "10",
-                "20",
-                "50",
-                "--rules",
-                "stay",
-                "leave",
-                "--sample",
-                str(args.sample or 3),
-            ]
-            ok &= real.main(quick if args.quick else [*full, "--exact"]) == 0
+            rest = ["--scens", "random-1", "--rules", "stay", "leave", "--sample", str(args.sample or 3), "--exact"]
+            if args.quick:
+                ok &= real.main(quick) == 0
+            else:
+                ok &= real.main(["--maps", "random-32-32-10", "--agents", "10", "20", "50", *rest]) == 0
+                ok &= real.main(["--maps", "warehouse-10-20-10-2-1", "--agents", "5", "10", "20", "50", *rest]) == 0
             continue
         ok &= bench_explain(name, 2 if args.quick else args.sample, args.seed, not args.no_baseline, args.threads)
     if args.family:
