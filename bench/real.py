@@ -428,6 +428,7 @@ def child_questions(spec: dict) -> None:
     """The questions about LaCAM's plan: a JSON line per answer as it comes, then one with the
     process's peak RSS and largest grounding."""
     from mmapf_ql.engine import Session, SessionOptions
+    from mmapf_ql.engine.answer import agreement
     from mmapf_ql.errors import InputError
     from mmapf_ql.query import print_query
 
@@ -449,7 +450,6 @@ def child_questions(spec: dict) -> None:
             print(json.dumps({**asked, "seconds": 0.0, "outcome": "refused", "optimal": False, "key": str(refused)}))
             continue
         seconds = time.perf_counter() - started
-        alt = answer.alternative
         record = answer.to_json()
         answer_line = {
             **asked,
@@ -457,12 +457,7 @@ def child_questions(spec: dict) -> None:
             "outcome": str(answer.outcome),
             "optimal": answer.optimal,
             "bounds": record.get("bounds"),
-            "key": [
-                str(answer.outcome),
-                str(alt.comparison) if alt else None,
-                alt.cost.sum_of_costs if alt else None,
-                min((len(c.violations) for c in answer.counterfactuals if c.plan), default=None),
-            ],
+            "key": agreement(answer, options.objective, options.penalty),
         }
         print(json.dumps(answer_line), flush=True)
     largest = max((p.triples for p in session.pool.programs(instance)), default=0)
