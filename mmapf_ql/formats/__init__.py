@@ -1,4 +1,6 @@
-"""Reading and writing instances and plans; ``load_instance`` picks the format by extension."""
+"""Reading and writing instances and plans: warehouse TOML, ASP facts and Moving AI instances
+(``load_instance`` picks the format by extension), plans in mmapf-ql's forms and planners'
+(plans.py tells them by content), and where a file defines each agent and place (definitions.py)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,6 @@
-"""Pictures of floors, plans and answers: SVG for files and hovers, HTML for the animated view."""
+"""Pictures of floors, plans and answers: the floor laid out (layout.py), its panels drawn as SVG
+(draw.py, svg.py), an answer's figures side by side (figures.py), and the animated HTML view
+(animate.py) in the frame every page shares (page.py)."""
 
 from mmapf_ql.picture.animate import animation_html
 from mmapf_ql.picture.figures import answer_svg, plan_svg
