@@ -78,11 +78,11 @@ def paper_job(name: str, sample: int | None, seed: int) -> Job:
 def real_jobs(agents: list[int] | None) -> list[tuple[str, Job]]:
     """The report's questions on the two floors bench/real started with (random-1; 10, 20 and 50
     agents unless ``agents``), under bench/real.py's horizon rule."""
-    import real
+    import cases
 
     out = []
-    for case in real.case_list(["random-32-32-10", "warehouse-10-20-10-2-1"], ["random-1"], agents or [10, 20, 50]):
-        instance, plan = real.load_case(case, real.horizon(case).value)
+    for case in cases.case_list(["random-32-32-10", "warehouse-10-20-10-2-1"], ["random-1"], agents or [10, 20, 50]):
+        instance, plan = cases.load_case(case, cases.horizon(case).value)
         asked = tuple(q.query for q in questions(instance, plan))
         if asked:
             out.append((f"{case.map} N{case.agents}", Job(instance, plan, OPTIONS, asked, pictures=False)))

@@ -22,26 +22,26 @@ import sys
 import tempfile
 from pathlib import Path
 
-import real
+import cases
 
 
 def solved(path: Path) -> bool:
-    return path.is_file() and real.lacam_header(path).get("solved") == "1"
+    return path.is_file() and cases.lacam_header(path).get("solved") == "1"
 
 
 def make(
     name: str, scen: str, n: int, lacam: str, seeds: tuple[int, ...] = (0, 1, 2, 3), force: bool = False
 ) -> Path | None:
     """The plan's file, made by LaCAM if it is not here; None if no seed solved it."""
-    target = real.Case(name, scen, n).plan_file
+    target = cases.Case(name, scen, n).plan_file
     if solved(target) and not force:
         return target
-    case = real.Case(name, scen, n)
+    case = cases.Case(name, scen, n)
     for seed in seeds:
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / "result.txt"
             cmd = [lacam, "-m", str(case.map_file), "-i", str(case.scen_file), "-N", str(n), "-s", str(seed)]
-            done = real.run_limited([*cmd, "-v", "1", "-o", str(out)], 60, real.MEMORY_GB)
+            done = cases.run_limited([*cmd, "-v", "1", "-o", str(out)], 60, cases.MEMORY_GB)
             said = (done.stdout.strip().splitlines() or [""])[0]
             if done.code == 0 and solved(out):
                 target.parent.mkdir(parents=True, exist_ok=True)
@@ -52,7 +52,7 @@ def make(
     return None
 
 
-def why(done: real.Run) -> str:
+def why(done: cases.Run) -> str:
     return "killed" if done.code is None else f"exit code {done.code}"
 
 
@@ -61,14 +61,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--maps", nargs="*")
     p.add_argument("--scens", nargs="*")
     p.add_argument("--agents", nargs="*", type=int)
-    p.add_argument("--lacam", default=real.find_peer("lacam"), help="LaCAM binary (default: ../shared/peers/bin/lacam)")
+    p.add_argument(
+        "--lacam", default=cases.find_peer("lacam"), help="LaCAM binary (default: ../shared/peers/bin/lacam)"
+    )
     p.add_argument("--seeds", nargs="*", type=int, default=[0, 1, 2, 3], help="tried in this order (default 0 1 2 3)")
     p.add_argument("--force", action="store_true", help="make plans that are here again")
     p.add_argument("--missing", action="store_true", help="list the plans that are not here; make none")
     args = p.parse_args(argv)
-    wanted = dict.fromkeys((c.map, c.scen, c.agents) for c in real.case_list(args.maps, args.scens, args.agents))
+    wanted = dict.fromkeys((c.map, c.scen, c.agents) for c in cases.case_list(args.maps, args.scens, args.agents))
     if args.missing:
-        gone = [real.Case(*w).plan_file.name for w in wanted if not solved(real.Case(*w).plan_file)]
+        gone = [cases.Case(*w).plan_file.name for w in wanted if not solved(cases.Case(*w).plan_file)]
         print("\n".join(gone) or "every plan is here")
         return 1 if gone else 0
     if not args.lacam:

@@ -14,6 +14,7 @@ from conftest import ROOT
 from mmapf_ql.check import check_plan
 
 sys.path.insert(0, str(ROOT / "bench"))
+import cases
 import plans
 import real
 
@@ -23,41 +24,41 @@ EECBS_TIMEOUT = "WDG+R+C+T+BP with AStar            : Timeout,-1,1.00036,35,1394
 """The same with 50 agents and -t 1."""
 
 
-def first(name: str) -> real.Case:
-    return real.Case(name, "random-1", 10)
+def first(name: str) -> cases.Case:
+    return cases.Case(name, "random-1", 10)
 
 
 # ---- the case list ---------------------------------------------------------------------------
 
 
 def test_the_default_cases_are_every_family_with_its_counts_on_three_scenarios_up_to_50_agents():
-    cases = real.case_list()
-    assert len(cases) == len(set(cases)) == 83
-    assert {c.map for c in cases} == set(real.FAMILIES) and {c.rule for c in cases} == {"stay"}
-    for name, counts in real.FAMILIES.items():
-        mine = [c for c in cases if c.map == name]
+    listed = cases.case_list()
+    assert len(listed) == len(set(listed)) == 83
+    assert {c.map for c in listed} == set(cases.FAMILIES) and {c.rule for c in listed} == {"stay"}
+    for name, counts in cases.FAMILIES.items():
+        mine = [c for c in listed if c.map == name]
         assert sorted({c.agents for c in mine}) == list(counts)
         for n in counts:
             scens = [c.scen for c in mine if c.agents == n]
             assert scens == (["random-1", "random-2", "random-3"] if n <= 50 else ["random-1"])
-    assert real.FAMILIES["warehouse-20-40-10-2-1"] == (10, 20, 50, 100, 200)
-    assert max(real.FAMILIES["room-32-32-4"]) == 100
+    assert cases.FAMILIES["warehouse-20-40-10-2-1"] == (10, 20, 50, 100, 200)
+    assert max(cases.FAMILIES["room-32-32-4"]) == 100
 
 
 def test_the_default_run_needs_no_lacam_every_plan_is_committed():
-    assert [c.plan_file.name for c in real.case_list() if not c.plan_file.exists()] == []
+    assert [c.plan_file.name for c in cases.case_list() if not c.plan_file.exists()] == []
     assert plans.main(["--missing"]) == 0
 
 
 def test_slices_select_maps_scenarios_agents_and_rules():
-    cases = real.case_list(["maze-32-32-2"], ["2", "random-3"], [10, 100], ["stay", "leave"])
-    assert [(c.scen, c.agents, c.rule) for c in cases] == [
+    listed = cases.case_list(["maze-32-32-2"], ["2", "random-3"], [10, 100], ["stay", "leave"])
+    assert [(c.scen, c.agents, c.rule) for c in listed] == [
         (s, n, r) for n in (10, 100) for s in ("random-2", "random-3") for r in ("stay", "leave")
     ]
-    assert [c.scen for c in real.case_list(["den312d"], None, [200])] == ["random-1"]
-    assert real.scenario("even-4") == "even-4"
+    assert [c.scen for c in cases.case_list(["den312d"], None, [200])] == ["random-1"]
+    assert cases.scenario("even-4") == "even-4"
     with pytest.raises(SystemExit, match="no map lak303d"):
-        real.case_list(["lak303d"])
+        cases.case_list(["lak303d"])
 
 
 def test_list_prints_the_cases_without_solving(capsys):
@@ -74,34 +75,34 @@ def test_list_prints_the_cases_without_solving(capsys):
 
 def test_the_horizon_rule():
     # an agent's cost in an optimal plan is at most its shortest path plus LaCAM's total loss
-    assert real.never_binds(35, [10, 20]) == 25
+    assert cases.never_binds(35, [10, 20]) == 25
     # where that bound is below 2 x the longest path, H reaches it: proven not to bind
-    assert real.horizon_rule(makespan=45, longest=45, safe=53) == 63
+    assert cases.horizon_rule(makespan=45, longest=45, safe=53) == 63
     # else max(makespan, 2 x longest) + SLACK
-    assert real.horizon_rule(makespan=386, longest=386, safe=7815) == 782
-    assert real.horizon_rule(makespan=130, longest=60, safe=500) == 140
-    h = real.horizon(first("room-32-32-4"))
+    assert cases.horizon_rule(makespan=386, longest=386, safe=7815) == 782
+    assert cases.horizon_rule(makespan=130, longest=60, safe=500) == 140
+    h = cases.horizon(first("room-32-32-4"))
     assert (h.value, h.longest, h.makespan, h.safe, h.proven) == (63, 45, 45, 53, True)
-    assert not real.horizon(real.Case("room-32-32-4", "random-1", 50)).proven
+    assert not cases.horizon(cases.Case("room-32-32-4", "random-1", 50)).proven
 
 
-@pytest.mark.parametrize("name", list(real.FAMILIES))
+@pytest.mark.parametrize("name", list(cases.FAMILIES))
 def test_shortest_paths_are_lacams_lower_bounds(name):
     case = first(name)
-    header = real.lacam_header(case.plan_file)
-    paths = real.shortest_paths(case.map_file, case.scen_file, case.agents)
+    header = cases.lacam_header(case.plan_file)
+    paths = cases.shortest_paths(case.map_file, case.scen_file, case.agents)
     assert (sum(paths), max(paths)) == (int(header["soc_lb"]), int(header["makespan_lb"]))
 
 
-@pytest.mark.parametrize("name", list(real.FAMILIES))
+@pytest.mark.parametrize("name", list(cases.FAMILIES))
 def test_a_committed_plan_is_valid_on_its_map_under_its_horizon(name):
     case = first(name)
-    h = real.horizon(case)
-    instance, plan = real.load_case(case, h.value)
+    h = cases.horizon(case)
+    instance, plan = cases.load_case(case, h.value)
     assert (instance.horizon, instance.at_goal, len(instance.agents)) == (h.value, "stay", 10)
     assert all(a.battery > h.value for a in instance.agents)  # batteries never run out
     assert check_plan(instance, plan) == []
-    assert plan.cost.sum_of_costs == int(real.lacam_header(case.plan_file)["soc"])
+    assert plan.cost.sum_of_costs == int(cases.lacam_header(case.plan_file)["soc"])
     assert plan.makespan == h.makespan < h.value
 
 
@@ -119,12 +120,12 @@ def test_eecbs_output():
 
 
 def test_median_p90_and_max():
-    assert real.spread([7, 1, 10, 2, 9, 3, 8, 4, 6, 5]) == (5.5, 9, 10)  # nearest rank: the 9th of 10
-    assert real.spread([0.3, 0.1, 0.2]) == (0.2, 0.3, 0.3)
-    assert real.spread([4.0]) == (4.0, 4.0, 4.0)
-    assert real.spread([]) is None
-    assert real.quantile(list(range(1, 21)), 0.9) == 18
-    assert real.quantile([5, 1], 0.5) == 1
+    assert cases.spread([7, 1, 10, 2, 9, 3, 8, 4, 6, 5]) == (5.5, 9, 10)  # nearest rank: the 9th of 10
+    assert cases.spread([0.3, 0.1, 0.2]) == (0.2, 0.3, 0.3)
+    assert cases.spread([4.0]) == (4.0, 4.0, 4.0)
+    assert cases.spread([]) is None
+    assert cases.quantile(list(range(1, 21)), 0.9) == 18
+    assert cases.quantile([5, 1], 0.5) == 1
 
 
 def record(eecbs: tuple[int, float] | None, ours: tuple[str, int | None, float], seconds=(), budget=10.0) -> dict:
@@ -199,10 +200,10 @@ def gone(pid: int) -> bool:
 def test_a_process_group_is_killed_whole_at_its_time_limit(tmp_path):
     pid_file = tmp_path / "pid"
     started = time.perf_counter()
-    done = real.run_limited(["sh", "-c", f"sleep 30 & echo $! > {pid_file}; echo begun; wait"], 0.5, 1.0)
+    done = cases.run_limited(["sh", "-c", f"sleep 30 & echo $! > {pid_file}; echo begun; wait"], 0.5, 1.0)
     assert done.code is None and done.stdout == "begun\n" and time.perf_counter() - started < 10
     assert gone(int(pid_file.read_text()))
-    quick = real.run_limited([sys.executable, "-c", "print('ok')"], 30, 1.0)
+    quick = cases.run_limited([sys.executable, "-c", "print('ok')"], 30, 1.0)
     assert (quick.code, quick.stdout, quick.rss_mb > 0) == (0, "ok\n", True)
 
 
