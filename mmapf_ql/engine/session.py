@@ -123,7 +123,7 @@ class Session:
         """Π's optimum in the current state, solved ahead of the questions: each question's search
         starts from it, and the first one asked otherwise pays its proof. The language server
         calls this while the editor is idle, without a budget: a request interrupts it."""
-        with self.budget(limit=None):
+        with self.budget(unlimited=True):
             self.current_plan()  # without a plan given, that is Π's optimum
             return self._optimum()
 
@@ -236,13 +236,13 @@ class Session:
 
     # ---- solving -------------------------------------------------------------------------
     @contextmanager
-    def budget(self, limit: float | str | None = "option") -> Iterator[None]:
+    def budget(self, unlimited: bool = False) -> Iterator[None]:
         """One operation's time: a question, an assumption, the current plan. Every search in it
-        shares its budget (``set time-limit``, or ``limit``); an operation inside another (the
-        current plan a question needs) shares the outer one's."""
+        shares its budget (``set time-limit``; none if ``unlimited``); an operation inside another
+        (the current plan a question needs) shares the outer one's."""
         if self._depth == 0:
-            seconds = self.options.time_limit if limit == "option" else limit
-            self._deadline = None if not isinstance(seconds, (int, float)) else time.perf_counter() + seconds
+            seconds = None if unlimited else self.options.time_limit
+            self._deadline = None if seconds is None else time.perf_counter() + seconds
         self._depth += 1
         try:
             yield
