@@ -171,9 +171,14 @@ def main() -> None:
     ap.add_argument("--step", type=int, default=10)
     ap.add_argument("--max-agents", type=int, default=400)
     ap.add_argument("--limit", type=float, default=60.0, help="EECBS's time limit (s)")
-    ap.add_argument("--ours-limit", type=float, default=None, help="the core's (default: 2 x EECBS's time + 5 s; 10 s where EECBS proves nothing)")
+    ap.add_argument(
+        "--ours-limit",
+        type=float,
+        default=None,
+        help="the core's (default: 2 x EECBS's time + 5 s; 10 s where EECBS proves nothing)",
+    )
     ap.add_argument("--memory-gb", type=float, default=8.0)
-    ap.add_argument("--options", default="", help='the core\'s flags as JSON, e.g. \'{"wdg": 0}\'')
+    ap.add_argument("--options", default="", help="the core's flags as JSON, e.g. '{\"wdg\": 0}'")
     ap.add_argument("--json", type=Path, help="also write the cases here")
     ap.add_argument("--worker", nargs=5, help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -213,9 +218,9 @@ def main() -> None:
                 if got.get("horizon_binds"):
                     flag += "  horizon binds"
                 print(
-                    f"{name:24} {scen_no:>4} {k:>4} {str(case.eecbs_cost or '-'):>8} "
+                    f"{name:24} {scen_no:>4} {k:>4} {case.eecbs_cost or '-'!s:>8} "
                     f"{case.eecbs_s if case.eecbs_s is not None else float('nan'):8.3f} "
-                    f"{str(case.ours_cost or case.ours_status):>8} "
+                    f"{case.ours_cost or case.ours_status!s:>8} "
                     f"{case.ours_s if case.ours_s is not None else float('nan'):8.3f} "
                     f"{case.adapter_s if case.adapter_s is not None else float('nan'):8.3f} "
                     f"{case.ratio if case.ratio is not None else float('nan'):7.2f}{flag}",
@@ -231,7 +236,9 @@ def main() -> None:
 
 def summarize(cases: list[Case]) -> None:
     print()
-    print(f"{'map':24} {'both':>5} {'EECBS':>6} {'core':>5} {'median':>7} {'p90':>7} {'max':>7} {'goal met':>9} {'mismatch':>9}")
+    print(
+        f"{'map':24} {'both':>5} {'EECBS':>6} {'core':>5} {'median':>7} {'p90':>7} {'max':>7} {'goal met':>9} {'mismatch':>9}"
+    )
     for name in dict.fromkeys(c.map for c in cases):
         mine = [c for c in cases if c.map == name]
         peer = [c for c in mine if c.eecbs_cost is not None]

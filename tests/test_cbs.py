@@ -155,10 +155,58 @@ def parts(draw, instance: Instance) -> list[tuple[str, tuple]]:
     return out
 
 
-def agree(instance: Instance, query: list[tuple[str, tuple]]) -> None:
+@st.composite
+def dumbbells(draw) -> Instance:
+    """Two rooms joined by a one-cell-wide corridor, agents crossing both ways (corridor and
+    target reasoning's home ground)."""
+    height, width, length = draw(st.integers(2, 3)), draw(st.integers(1, 2)), draw(st.integers(1, 4))
+    cols = 2 * width + length
+    middle = (height + 1) // 2
+    walls = {
+        (r - 1) * cols + c for r in range(1, height + 1) for c in range(width + 1, width + length + 1) if r != middle
+    }
+    floor = build_floor(height, cols, walls, set(), set())
+    left = [(r - 1) * cols + c for r in range(1, height + 1) for c in range(1, width + 1)]
+    right = [(r - 1) * cols + c for r in range(1, height + 1) for c in range(width + length + 1, cols + 1)]
+    rule = draw(st.sampled_from([LEAVE, STAY]))
+    n = draw(st.integers(2, min(3, len(left))))
+    sides = [draw(st.booleans()) for _ in range(n)]
+    pick = lambda pool, k: draw(st.lists(st.sampled_from(pool), min_size=k, max_size=k, unique=True))  # noqa: E731
+    lefts, rights = sides.count(True), sides.count(False)
+    starts_l, starts_r = pick(left, lefts), pick(right, rights)
+    goals_r, goals_l = pick(right, lefts), pick(left, rights)
+    agents = []
+    for i, from_left in enumerate(sides):
+        start = starts_l.pop() if from_left else starts_r.pop()
+        goal = goals_r.pop() if from_left else goals_l.pop()
+        agents.append(Agent(i + 1, start, goal, 100))
+    horizon = cols + height + 2 * n + 2
+    return Instance(
+        floor.vertices,
+        floor.edges,
+        floor.obstacles,
+        floor.charging,
+        tuple(agents),
+        horizon,
+        100,
+        floor.grid,
+        "dumbbell",
+        rule,
+    )
+
+
+def agree(instance: Instance, query: list[tuple[str, tuple]], proof_limit: float | None = None) -> None:
+    """The core's answer is the engine's. With ``proof_limit`` the core may also stop unproven
+    after that many seconds (never wrong): CBS proves infeasibility only by exhausting its tree,
+    which a deadlock behind one door makes as large as the horizon allows, and an ordering puzzle
+    there (three agents through one door under ``stay``) takes it longer than the engine."""
     ref = reference(instance, query)
     assert ref.status in PROVEN
-    got = cbs.solve(instance, query, time_limit=30)
+    got = cbs.solve(instance, query, time_limit=proof_limit or 30)
+    if proof_limit is not None and got.status == Status.UNKNOWN:
+        assert got.plan is None and got.stop == "time"
+        assert ref.status == Status.UNSATISFIABLE or got.lower_bound <= ref.plan.cost.sum_of_costs
+        return
     assert got.status == ref.status, (got, ref.status)
     if ref.status == Status.UNSATISFIABLE:
         return
@@ -184,6 +232,12 @@ def test_the_optimum_is_the_engines(instance):
 def test_the_optimum_under_query_constraints_is_the_engines(data):
     instance = data.draw(floors())
     agree(instance, data.draw(parts(instance)))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(dumbbells())
+def test_the_optimum_through_a_corridor_is_the_engines(instance):
+    agree(instance, [], proof_limit=1.0)
 
 
 @pytest.mark.parametrize(

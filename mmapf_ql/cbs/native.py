@@ -67,7 +67,9 @@ def _build(instance: Instance) -> NativeFloor:
     names = tuple(instance.vertices)
     index = {v: i for i, v in enumerate(names)}
     edges = [(index[e.src], index[e.dst], e.slow) for e in instance.edges]
-    grid = (instance.grid.rows, instance.grid.cols) if instance.grid is not None else None
+    grid = None
+    if instance.grid is not None and names == tuple(range(1, instance.grid.rows * instance.grid.cols + 1)):
+        grid = (instance.grid.rows, instance.grid.cols)  # index i is cell i + 1, row-major
     floor = mod.Floor(
         len(names),
         edges,

@@ -22,13 +22,14 @@ pub struct Options {
     pub wdg: bool,
     pub target: bool,
     pub corridor: bool,
+    pub rectangle: bool,
     /// Node limit of each WDG sub-search (its lower bound counts when it is reached).
     pub sub_nodes: u64,
 }
 
 impl Default for Options {
     fn default() -> Options {
-        Options { prioritize: true, bypass: true, wdg: true, target: true, corridor: true, sub_nodes: 256 }
+        Options { prioritize: true, bypass: true, wdg: true, target: true, corridor: true, rectangle: true, sub_nodes: 256 }
     }
 }
 
@@ -85,6 +86,7 @@ pub struct Stats {
     pub non: u64,
     pub target_splits: u64,
     pub corridor_splits: u64,
+    pub rectangle_splits: u64,
 }
 
 pub enum Outcome {
@@ -528,6 +530,15 @@ impl<'p, 'a> Cbs<'p, 'a> {
 
     fn branches(&self, view: &View, c: &Conflict) -> Vec<Vec<(u32, Constraint)>> {
         let (a, b) = (c.a, c.b);
+        if self.opts.rectangle {
+            if let Kind::Vertex { v, t } = c.kind {
+                let (p1, p2) = (&view.paths[a as usize], &view.paths[b as usize]);
+                if let Some([c1, c2]) = crate::rectangle::split(self.pb.ctx.floor, v, t, p1, p2) {
+                    self.pb.stats.borrow_mut().rectangle_splits += 1;
+                    return vec![c1.into_iter().map(|c| (a, c)).collect(), c2.into_iter().map(|c| (b, c)).collect()];
+                }
+            }
+        }
         if self.opts.corridor {
             let spot = match c.kind {
                 Kind::Vertex { v, t } => Some((vec![v], t)),

@@ -19,6 +19,8 @@ pub struct Floor {
     /// (rows, cols) when the floor is a 4-neighbour grid numbered row-major (rectangle reasoning).
     pub grid: Option<(u32, u32)>,
     pub slow_any: bool,
+    /// `grid` is given and every edge joins two 4-neighbours (rectangle reasoning relies on it).
+    pub grid_edges: bool,
     pub degree: Vec<u8>,
     heuristics: Mutex<FxMap<HeuristicKey, Arc<Heuristic>>>,
 }
@@ -59,6 +61,13 @@ impl Floor {
             fwd[u as usize].push((v, d));
             bwd[v as usize].push((u, d));
         }
+        let grid_edges = match grid {
+            Some((rows, cols)) if rows as usize * cols as usize == n => edges.iter().all(|&(u, v, _)| {
+                let (ur, uc, vr, vc) = (u / cols, u % cols, v / cols, v % cols);
+                ur.abs_diff(vr) + uc.abs_diff(vc) == 1
+            }),
+            _ => false,
+        };
         let (out_start, out) = csr(&fwd);
         let (in_start, inn) = csr(&bwd);
         let degree = fwd.iter().map(|e| e.len().min(255) as u8).collect();
@@ -73,6 +82,7 @@ impl Floor {
             max_battery,
             grid,
             slow_any,
+            grid_edges,
             degree,
             heuristics: Mutex::new(FxMap::default()),
         })

@@ -9,6 +9,7 @@ pub mod hash;
 pub mod heuristic;
 pub mod lowlevel;
 pub mod problem;
+pub mod rectangle;
 pub mod solve;
 
 #[cfg(feature = "python")]

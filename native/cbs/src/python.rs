@@ -100,6 +100,7 @@ impl PyFloor {
                 "wdg" => opts.wdg = v != 0,
                 "target" => opts.target = v != 0,
                 "corridor" => opts.corridor = v != 0,
+                "rectangle" => opts.rectangle = v != 0,
                 "sub_nodes" => opts.sub_nodes = v.max(1) as u64,
                 _ => return Err(PyValueError::new_err(format!("unknown option {k:?}"))),
             }
@@ -173,6 +174,7 @@ impl PyFloor {
         stats.set_item("non_cardinal", s.non)?;
         stats.set_item("target_splits", s.target_splits)?;
         stats.set_item("corridor_splits", s.corridor_splits)?;
+        stats.set_item("rectangle_splits", s.rectangle_splits)?;
         d.set_item("stats", stats)?;
         let _ = flag;
         Ok(d)
