@@ -55,7 +55,8 @@ def test_reads_the_plan_ending_each_agent_at_its_last_arrival(tiny):
     assert plan == Plan((AgentPlan(1, (5, 6)), AgentPlan(2, (8, 7, 7, 3))))
     assert check_plan(tiny, plan) == []
     there_and_back = (
-        HEADER + "solution=\n0:(0,1),(3,1),\n1:(1,1),(2,1),\n2:(1,1),(2,0),\n3:(1,1),(2,1),\n"
+        HEADER.replace("soc=4", "soc=5").replace("makespan=3", "makespan=5")
+        + "solution=\n0:(0,1),(3,1),\n1:(1,1),(2,1),\n2:(1,1),(2,0),\n3:(1,1),(2,1),\n"
         "4:(1,1),(2,0),\n5:(1,1),(2,0),\n"
     )  # agent 2 is on its goal at 2, leaves, is back at 4
     assert plan_from_lacam(there_and_back, tiny).of(2).path == (8, 7, 3, 7, 3)
@@ -71,7 +72,7 @@ def test_an_agent_off_its_goal_at_the_end_keeps_its_path_and_check_says_so(tiny)
 def test_standing_on_an_obstacle_is_for_check_to_report(tiny):
     text = replace_line(GOOD, 18, "2:(1,1),(3,1),")
     text = replace_line(text, 19, "3:(1,1),(3,2),")
-    text += "4:(1,1),(3,1),\n5:(1,1),(2,1),\n6:(1,1),(2,0),\n"
+    text = text.replace("makespan=3", "makespan=6") + "4:(1,1),(3,1),\n5:(1,1),(2,1),\n6:(1,1),(2,0),\n"
     found = check_plan(tiny, plan_from_lacam(text, tiny))
     assert [(v.constraint, v.agents, v.time, v.location) for v in found] == [("obstacle", (2,), 3, 12)]
 

@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from mmapf_ql.cli.common import EXIT_FAIL, EXIT_OK, load_instance_from
+from mmapf_ql.cli.common import EXIT_FAIL, EXIT_OK, load_instance_from, load_plan_from
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import write_atomic
 from mmapf_ql.model import Plan, Violation
@@ -43,10 +43,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 def cmd_check(args: argparse.Namespace) -> int:
     from mmapf_ql.check import check_plan
-    from mmapf_ql.formats.plans import load_plan
 
     instance = load_instance_from(args)
-    violations = check_plan(instance, load_plan(args.plan, instance))
+    violations = check_plan(instance, load_plan_from(args, instance))
     if args.json:
         print(json.dumps({"valid": not violations, "violations": [v.to_json() for v in violations]}))
     else:
@@ -60,9 +59,24 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_convert(args: argparse.Namespace) -> int:
+    """The instance as ASP facts (or asprilo's), or with --plan the plan in the format --to names."""
     from mmapf_ql.formats.asp_facts import write_facts
 
-    text = write_facts(load_instance_from(args))
+    instance = load_instance_from(args)
+    if args.plan:
+        from mmapf_ql.formats.writers import plan_text
+
+        scen = Path(args.scen) if args.scen else None
+        as_submission = args.to == "tracker" and bool(args.output) and Path(args.output).suffix == ".json"
+        text = plan_text(load_plan_from(args, instance), instance, args.to or "json", scen, as_submission)
+    elif args.to == "asprilo":
+        from mmapf_ql.formats.asprilo import instance_to_asprilo
+
+        text = instance_to_asprilo(instance)
+    elif args.to is not None:
+        raise InputError(f"--to {args.to} writes a plan: give it with --plan")
+    else:
+        text = write_facts(instance)
     if args.output:
         write_atomic(args.output, text)
     else:
@@ -72,7 +86,6 @@ def cmd_convert(args: argparse.Namespace) -> int:
 
 def cmd_render(args: argparse.Namespace) -> int:
     from mmapf_ql.check import check_plan
-    from mmapf_ql.formats.plans import load_plan
     from mmapf_ql.picture import animation_html, plan_svg
     from mmapf_ql.picture.draw import DRAWN
     from mmapf_ql.wording import describe_violation
@@ -81,7 +94,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     plan: Plan | None = None
     broken: tuple[Violation, ...] = ()
     if args.plan:
-        plan = load_plan(args.plan, instance)
+        plan = load_plan_from(args, instance)
         found = check_plan(instance, plan)
         unknown = [v for v in found if v.constraint in ("unknown_vertex", "unknown_agent")]
         if unknown:

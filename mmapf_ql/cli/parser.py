@@ -7,6 +7,7 @@ import argparse
 from mmapf_ql.cli.instances import cmd_check, cmd_convert, cmd_render, cmd_solve
 from mmapf_ql.cli.scripts import cmd_explain, cmd_fmt, cmd_parse, cmd_report, cmd_run
 from mmapf_ql.cli.servers import cmd_daemon, cmd_serve
+from mmapf_ql.formats.writers import PLAN_FORMATS
 from mmapf_ql.limits import DEFAULT_BUDGET, seconds
 from mmapf_ql.model import GOAL_RULES
 from mmapf_ql.vocabulary import Objective
@@ -15,9 +16,15 @@ DESCRIPTION = "The ``mmapf-ql`` command line: one subcommand per job, bad input 
 
 
 def _instance_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("instance", help="warehouse .toml, ASP facts .lp, or Moving AI .map")
+    p.add_argument(
+        "instance",
+        help="warehouse .toml, ASP facts or an asprilo instance .lp, or Moving AI .map (a folder: the map a "
+        "MAPF Tracker submission names)",
+    )
     p.add_argument("--scen", help="Moving AI scenario file (default: beside the .map)")
-    p.add_argument("--agents", type=int, default=2, help="Moving AI: the first N agents of the scenario")
+    p.add_argument(
+        "--agents", type=int, help="Moving AI: the first N agents of the scenario (default: a submission's, else 2)"
+    )
     p.add_argument("--horizon", type=int, help="override the instance's horizon")
     p.add_argument("--max-battery", type=int, help="Moving AI: the battery capacity")
     p.add_argument("--charging", default="", help="Moving AI: charging cells, comma separated")
@@ -26,6 +33,17 @@ def _instance_args(p: argparse.ArgumentParser) -> None:
         choices=GOAL_RULES,
         help="after its plan an agent leaves the floor or stays on its goal until every plan "
         "has ended (default: the instance's rule; Moving AI: stay)",
+    )
+
+
+PLANS = "a plan file: .json, .lp or a table, or a planner's own (LaCAM, PIBT2, EECBS, MAPF-LNS2, MAPF Tracker, asprilo)"
+
+
+def _flip_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--flip-up-down",
+        action="store_true",
+        help="MAPF Tracker strings: u increases y (origin at the bottom left); a submission's flip_up_down decides",
     )
 
 
@@ -93,14 +111,22 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("check", help="validate a plan against an instance")
     _instance_args(p)
-    p.add_argument("plan", help="plan file (.json, .lp, a table, or a LaCAM result)")
+    p.add_argument("plan", help=PLANS)
+    _flip_arg(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=cmd_check)
 
     p = sub.add_parser("explain", help="answer questions about a plan")
     _instance_args(p)
-    p.add_argument("--plan", help="the plan asked about (default: an optimal plan)")
+    p.add_argument("--plan", help="the plan asked about (default: an optimal plan): " + PLANS)
+    _flip_arg(p)
     p.add_argument("--query", "-q", action="append", required=True, help="a question; repeat for a chain")
+    p.add_argument(
+        "--plan-format",
+        choices=PLAN_FORMATS,
+        help="also give each alternative plan in this planner's format (--json: the record's "
+        "alternative.formatted; text: after the answer)",
+    )
     _engine_args(p)
     p.set_defaults(run=cmd_explain)
 
@@ -116,7 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("report", help="explain every wait, charge and detour of a plan: JSON lines and an HTML page")
     _instance_args(p)
-    p.add_argument("--plan", required=True, help="the plan to report on (.json, .lp, a table or a LaCAM result)")
+    p.add_argument("--plan", required=True, help="the plan to report on: " + PLANS)
+    _flip_arg(p)
     p.add_argument("--output", "-o", help="the HTML page (default: <instance>-report.html)")
     p.add_argument("--json", metavar="FILE", help="the answer records, one a line (default: the page's name, .jsonl)")
     p.add_argument("--resume", metavar="FILE", help="continue a stopped report from its JSON lines")
@@ -168,17 +195,23 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="draw an instance and a plan as SVG, or animate a plan as HTML")
     _instance_args(p)
-    p.add_argument(
-        "--plan", help="the plan to draw (.json, .lp, a table or a LaCAM result); --animate solves one if absent"
-    )
+    p.add_argument("--plan", help="the plan to draw (--animate solves one if absent): " + PLANS)
+    _flip_arg(p)
     p.add_argument(
         "--animate", action="store_true", help="write a self-contained HTML page with a time slider instead of an SVG"
     )
     p.add_argument("--output", "-o", help="the file to write (default: the instance's name, .svg or .html)")
     p.set_defaults(run=cmd_render)
 
-    p = sub.add_parser("convert", help="write an instance as ASP facts")
+    p = sub.add_parser("convert", help="write an instance as ASP facts, or a plan in a planner's format")
     _instance_args(p)
-    p.add_argument("--output", "-o")
+    p.add_argument("--plan", help="the plan to write (default: write the instance): " + PLANS)
+    _flip_arg(p)
+    p.add_argument(
+        "--to",
+        choices=PLAN_FORMATS,
+        help="the plan's format (default json); without --plan, asprilo writes the instance as asprilo Md facts",
+    )
+    p.add_argument("--output", "-o", help="the file to write (default: standard output)")
     p.set_defaults(run=cmd_convert)
     return parser

@@ -8,7 +8,7 @@ import json
 import sys
 from pathlib import Path
 
-from mmapf_ql.cli.common import EXIT_FAIL, EXIT_INPUT, EXIT_OK, load_instance_from
+from mmapf_ql.cli.common import EXIT_FAIL, EXIT_INPUT, EXIT_OK, load_instance_from, load_plan_from
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_bytes, read_text, write_atomic
 
@@ -169,7 +169,6 @@ def _run_connected(args: argparse.Namespace, text: str, name: str, base: Path) -
 def cmd_explain(args: argparse.Namespace) -> int:
     from mmapf_ql.engine import Session
     from mmapf_ql.engine.script import ScriptRunner
-    from mmapf_ql.formats.plans import load_plan
     from mmapf_ql.progress import StderrProgress
     from mmapf_ql.query.parser import parse_script
 
@@ -178,15 +177,38 @@ def cmd_explain(args: argparse.Namespace) -> int:
     instance = load_instance_from(args)
     pictures = _Pictures(args.svg)
     progress = StderrProgress("solving")
-    session = Session(instance, load_plan(args.plan, instance) if args.plan else None, _session_options(args), progress)
+    session = Session(instance, load_plan_from(args, instance) if args.plan else None, _session_options(args), progress)
     runner = ScriptRunner(Path.cwd(), session, file="--query")
     ok = True
     for number, text in enumerate(args.query, 1):
         for entry in parse_script(text, f"--query {number}"):
             output = runner.run_line(entry)
-            ok &= _print_output(output, args.json, progress)
+            if args.plan_format and output.error is None:
+                ok &= _emit_formatted(output, session.instance, args.plan_format, args.json, progress)
+            else:
+                ok &= _print_output(output, args.json, progress)
             pictures.save_answer(f"query{number}", session, output)
     return EXIT_OK if ok else EXIT_FAIL
+
+
+def _emit_formatted(output, instance, fmt: str, as_json: bool, progress=None) -> bool:
+    """``explain --plan-format``: the alternative plan in a planner's format as well, in the
+    record (``alternative.formatted``: the format and its text, or why the plan does not fit
+    it) or, as text, after the answer (docs/decisions.md)."""
+    from mmapf_ql.formats.writers import plan_text
+
+    record = output.to_json()
+    text = output.render()
+    alternative = output.answer.alternative if output.answer is not None else None
+    if alternative is not None and isinstance(record.get("alternative"), dict):
+        try:
+            formatted = {"format": fmt, "text": plan_text(alternative.plan, instance, fmt)}
+            text += f"\nthe alternative plan as {fmt} writes it:\n" + formatted["text"].rstrip("\n")
+        except InputError as exc:
+            formatted = {"format": fmt, "error": exc.message}
+            text += f"\nthe alternative plan cannot be written as {fmt}: {exc.message}"
+        record["alternative"]["formatted"] = formatted
+    return _emit(record, text, None, as_json, progress)
 
 
 def cmd_run(args: argparse.Namespace) -> int:

@@ -1,4 +1,5 @@
-"""Reading and writing instances and plans; ``load_instance`` picks the format by extension."""
+"""Reading and writing instances and plans; ``load_instance`` picks the format by extension (and
+tells asprilo's ``.lp`` facts from the paper's by their content)."""
 
 from __future__ import annotations
 
@@ -24,6 +25,10 @@ def read_instance(path: str | Path, **movingai_options) -> InstanceSource:
 
         return read_toml(path)
     if suffix == ".lp":
+        from mmapf_ql.formats.asprilo import is_asprilo_instance, read_asprilo
+
+        if is_asprilo_instance(path):  # asprilo's init(object(..),value(..)) facts, by content
+            return read_asprilo(path, **movingai_options)
         from mmapf_ql.formats.asp_facts import read_facts
 
         return read_facts(path)

@@ -48,11 +48,13 @@ def _xy(grid: Grid, cell: Name) -> str:
 class _Reader:
     """One file's lines, read against the instance; every refusal names its line and column."""
 
-    def __init__(self, text: str, file: str, instance: Instance | None):
+    def __init__(self, text: str, file: str, instance: Instance | None, check_goals: bool = True):
         self.grid = _grid(instance, file)
+        self.check_goals = check_goals
         assert instance is not None  # _grid refuses a missing instance
         self.lines, self.file, self.instance = text.splitlines(), file, instance
         self.agents = instance.agents
+        self.totals: dict[str, tuple[int, str]] = {}  # makespan: the header's line and value
 
     def fail(self, number: int, column: int, message: str, width: int = 1) -> InputError:
         return InputError(message, self.file, number, column, caret(self.lines[number - 1], column, width))
@@ -112,7 +114,9 @@ class _Reader:
             key, value = m.groups()
             if key == "agents":
                 self.count(number, len(key) + 2, value)
-            elif key in ("starts", "goals"):
+            elif key == "makespan":
+                self.totals[key] = (number, value)
+            elif key == "starts" or (key == "goals" and self.check_goals):
                 cells = self.one_per_agent(number, len(key) + 1, key)
                 wanted = [a.start if key == "starts" else a.goal for a in self.agents]
                 self.expect(number, cells, wanted, "starts at" if key == "starts" else "has the goal")
@@ -162,6 +166,18 @@ class _Reader:
             )
         return steps
 
+    def makespan_fits(self, makespan: int) -> None:
+        """The header's makespan is the last time step (a file cut short at a line's end)."""
+        if "makespan" in self.totals:
+            number, value = self.totals["makespan"]
+            if value.strip() != str(makespan):
+                raise self.fail(
+                    number,
+                    len("makespan") + 2,
+                    f"makespan={value.strip()}, but the last time step is {makespan}: is the file cut short?",
+                    max(len(value), 1),
+                )
+
     def moves(self, number: int, before: tuple[int, ...], cells: list[tuple[int, int]]) -> None:
         for agent, x, (y, column) in zip(self.agents, before, cells, strict=True):
             if x != y and (x, y) not in self.instance.edge_modes:
@@ -182,14 +198,15 @@ def _last_arrival(path: list[int], goal: Name) -> int:
     return end
 
 
-def plan_from_lacam(text: str, instance: Instance | None, file: str = "<lacam>") -> Plan:
+def plan_from_lacam(text: str, instance: Instance | None, file: str = "<lacam>", check_goals: bool = True) -> Plan:
     """The instance's agents, in order, get the file's columns; no charges (the format has none)."""
-    reader = _Reader(text, file, instance)
+    reader = _Reader(text, file, instance, check_goals)
     steps = reader.steps(reader.header() + 1)
     agents = []
     for i, agent in enumerate(reader.agents):
         path = [step[i] for step in steps]
         agents.append(AgentPlan(agent.id, tuple(path[: _last_arrival(path, agent.goal) + 1])))
+    reader.makespan_fits(len(steps) - 1)
     return Plan(tuple(agents))
 
 

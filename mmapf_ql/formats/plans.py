@@ -1,5 +1,7 @@
 """Plans as JSON (SEMANTICS.md section 5), as ASP facts, and as the paper's Fig. 1 table;
-``load_plan`` also reads the plans LaCAM and PIBT write (``formats/lacam.py``).
+``load_plan`` also reads the planners' own files, told by their content: LaCAM, LaCAM3 and PIBT2
+(``formats/lacam.py``), EECBS and MAPF-LNS2 (``formats/eecbs.py``), MAPF Tracker solutions
+(``formats/tracker.py``) and asprilo plans (``formats/asprilo.py``).
 
 The table marks a charge with ``+`` after the position (``14+``: charges at 14 at that step),
 so every format carries the same information and round-trips.
@@ -169,13 +171,47 @@ def plan_from_table(text: str, file: str = "<table>") -> Plan:
     return Plan(tuple(AgentPlan(a, tuple(paths[a]), tuple(charges[a])) for a in agents))
 
 
-def load_plan(path: str | Path, instance: Instance | None = None) -> Plan:
-    """A plan file in any of the formats: LaCAM's by its content (it needs the grid ``instance``
-    it was planned for), the others by extension (.json, .lp, anything else a table)."""
+def planner_format(text: str) -> str | None:
+    """The planner whose file this is, by its content; None for mmapf-ql's own forms."""
+    from mmapf_ql.formats.asprilo import looks_like_asprilo_plan
+    from mmapf_ql.formats.eecbs import looks_like_eecbs
+    from mmapf_ql.formats.tracker import looks_like_tracker
+
+    for name, looks in (
+        ("lacam", looks_like_lacam),
+        ("eecbs", looks_like_eecbs),
+        ("asprilo", looks_like_asprilo_plan),
+        ("tracker", looks_like_tracker),
+    ):
+        if looks(text):
+            return name
+    return None
+
+
+def load_plan(
+    path: str | Path, instance: Instance | None = None, *, flip_up_down: bool = False, check_goals: bool = True
+) -> Plan:
+    """A plan file in any of the formats: a planner's by its content (it needs the grid
+    ``instance`` it was planned for), the others by extension (.json, .lp, anything else a table).
+    ``flip_up_down`` swaps u and d in MAPF Tracker strings; ``check_goals=False`` takes a LaCAM
+    file's goals as they are (an asprilo instance takes its goals from the plan)."""
     path = Path(path)
     text = read_text(path, "plan file")
-    if looks_like_lacam(text):
-        return plan_from_lacam(text, instance, str(path))
+    fmt = planner_format(text)
+    if fmt == "lacam":
+        return plan_from_lacam(text, instance, str(path), check_goals=check_goals)
+    if fmt == "eecbs":
+        from mmapf_ql.formats.eecbs import plan_from_eecbs
+
+        return plan_from_eecbs(text, instance, str(path))
+    if fmt == "asprilo":
+        from mmapf_ql.formats.asprilo import plan_from_asprilo
+
+        return plan_from_asprilo(text, instance, str(path))
+    if fmt == "tracker":
+        from mmapf_ql.formats.tracker import plan_from_tracker
+
+        return plan_from_tracker(text, instance, str(path), flip_up_down)
     if path.suffix == ".json":
         try:
             data = json.loads(text)

@@ -38,7 +38,7 @@ def run(args: Namespace, instance: Instance) -> int:
         raise InputError(f"--agent: {exc}") from None
     if unknown := agents - set(instance.agent_ids):
         raise InputError(f"--agent: no agent {', '.join(map(str, sorted(unknown, key=str)))} in {instance.name}")
-    plan = load_plan(args.plan, instance)
+    plan = load_plan(args.plan, instance, flip_up_down=args.flip_up_down)
     options = SessionOptions(
         objective=args.objective,
         time_limit=args.time_limit,
