@@ -204,3 +204,33 @@ def test_the_rendered_asked_place_is_yellow_and_a_faint_path_is_grey(twenty, tmp
     x, y = fig.where(1, 300)
     r, g, b = image.getpixel((int(x + 8), int(y + 8)))
     assert r > 230 and g > 220 and b < 200, (r, g, b)  # the yellow wash on the asked cell
+
+
+def test_render_focus_draws_those_agents_at_full_strength(tmp_path):
+    from conftest import run_cli
+
+    out = tmp_path / "m1.svg"
+    done = run_cli(
+        "render", str(example("m1.toml")), "--plan", str(example("m1-plan.json")), "--focus", "2", "-o", str(out)
+    )
+    assert done.returncode == 0, done.stderr
+    root = ET.fromstring(out.read_text())
+    assert {e.get("data-agent"): classes(e) for e in elements(root, "agent-path")} == {
+        "1": ["agent-path", "faint"],
+        "2": ["agent-path"],
+    }
+    page = tmp_path / "m1.html"
+    done = run_cli(
+        "render",
+        str(example("m1.toml")),
+        "--plan",
+        str(example("m1-plan.json")),
+        "--focus",
+        "2",
+        "--animate",
+        "-o",
+        str(page),
+    )
+    assert done.returncode == 0 and 'class="agent-path faint" data-agent="1"' in page.read_text()
+    done = run_cli("render", str(example("m1.toml")), "--plan", str(example("m1-plan.json")), "--focus", "7")
+    assert done.returncode == 2 and "--focus: the instance has no agent 7" in done.stderr

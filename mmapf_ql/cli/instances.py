@@ -106,14 +106,30 @@ def cmd_render(args: argparse.Namespace) -> int:
         plan = _optimal_plan(instance)
     suffix = ".html" if args.animate else ".svg"
     out = Path(args.output) if args.output else Path(Path(args.instance).stem + suffix)
+    focus = _focus(instance, args.focus) if args.focus else None
     if args.animate:
         assert plan is not None  # --animate without --plan solved for one
-        text = animation_html(instance, plan)
+        text = animation_html(instance, plan, focus=focus)
     else:
-        text = plan_svg(instance, plan, violations=broken).svg
+        text = plan_svg(instance, plan, violations=broken, focus=focus).svg
     write_atomic(out, text)
     print(f"wrote {out}", file=sys.stderr)
     return EXIT_OK
+
+
+def _focus(instance, text: str):
+    """``--focus 3,5``: those agents at full strength, the first as the one asked about."""
+    from mmapf_ql.model import parse_name
+    from mmapf_ql.picture.focus import focus_on
+
+    try:
+        agents = tuple(parse_name(a) for a in text.split(",") if a.strip())
+    except ValueError as exc:
+        raise InputError(f"--focus takes agents separated by commas: {exc}") from None
+    unknown = [a for a in agents if a not in instance.agent_ids]
+    if unknown or not agents:
+        raise InputError(f"--focus: the instance has no agent {unknown[0] if unknown else text!r}")
+    return focus_on(instance, agents)
 
 
 def _solve(instance, objective: str, time_limit: float | None, threads: int, memory_limit: float | None = None):

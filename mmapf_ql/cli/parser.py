@@ -200,6 +200,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--animate", action="store_true", help="write a self-contained HTML page with a time slider instead of an SVG"
     )
+    p.add_argument(
+        "--focus",
+        metavar="AGENTS",
+        help="agents to draw at full strength, comma separated (the first is the one asked about): the others "
+        "faint, and a large floor cropped to their paths",
+    )
     p.add_argument("--output", "-o", help="the file to write (default: the instance's name, .svg or .html)")
     p.set_defaults(run=cmd_render)
 

@@ -16,6 +16,7 @@ from mmapf_ql.lsp.requests import question_at, run, session_before
 from mmapf_ql.lsp.server import SHOW_PLAN_COMMAND, MmqServer
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.picture import animation_html, answer_svg, plan_svg
+from mmapf_ql.picture.focus import Focus, answer_focus
 from mmapf_ql.query import print_query
 
 
@@ -37,8 +38,10 @@ def animated_plan(answer: Answer) -> Plan | None:
     return next((plan for plan in shown if plan is not None), None)
 
 
-def _shown(pictures: Pictures, instance: Instance, title: str, svg: str, plan: Plan | None) -> ShownPlan:
-    html = pictures.write(animation_html(instance, plan, title), ".html") if plan is not None else None
+def _shown(
+    pictures: Pictures, instance: Instance, title: str, svg: str, plan: Plan | None, focus: Focus | None = None
+) -> ShownPlan:
+    html = pictures.write(animation_html(instance, plan, title, focus), ".html") if plan is not None else None
     return ShownPlan(title, str(pictures.write(svg, ".svg")), str(html) if html else None)
 
 
@@ -51,9 +54,9 @@ def answer_picture(pictures: Pictures, doc: Document, line: int) -> ShownPlan:
     answer = step.output.answer
     assert answer is not None
     title = f"{answer.type}: {answer.query} → {answer.outcome}"
-    return _shown(
-        pictures, step.session.instance, title, answer_svg(step.session.instance, answer).svg, animated_plan(answer)
-    )
+    instance = step.session.instance
+    focus = answer_focus(instance, answer)  # the animation focuses as the picture does
+    return _shown(pictures, instance, title, answer_svg(instance, answer).svg, animated_plan(answer), focus)
 
 
 def current_picture(pictures: Pictures, doc: Document) -> ShownPlan:

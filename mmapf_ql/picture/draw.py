@@ -88,6 +88,7 @@ class Panel:
         self.offset = {a: 0.0 for a in instance.agent_ids}
         self.offset.update({a: (i - (len(strong) - 1) / 2) * spread for i, a in enumerate(strong)})
         self.labels = Placer()
+        self.thin = 1.0  # how much wider lines out of focus are drawn (a picture shown much smaller)
         self._top = ET.Element("g", {"class": "labels"})  # every label, drawn last (finish)
         self._wanted: list[tuple] = []
 
@@ -353,7 +354,7 @@ class Panel:
             points=points(pts),
             fill="none",
             stroke=self.focus.colour(p.agent),
-            stroke_width=1.8 if changed else 1.5,
+            stroke_width=(1.8 if changed else 1.5) * self.thin,
             stroke_opacity=0.7 if changed else 0.4,
             stroke_linejoin="round",
         )
@@ -405,7 +406,7 @@ class Panel:
             points=points(pts),
             fill="none",
             stroke=colour,
-            stroke_width=4.5 if p.agent == self.focus.asked else 3,
+            stroke_width=(4.5 if p.agent == self.focus.asked else 3) * self.thin,
             stroke_opacity=1 if p.agent == self.focus.asked else 0.9,
             stroke_linejoin="round",
             stroke_linecap="round",

@@ -127,6 +127,11 @@ def everyone(instance: Instance) -> Focus:
     return Focus(instance.agent_ids)
 
 
+def focus_on(instance: Instance, agents: tuple[Name, ...]) -> Focus:
+    """These agents at full strength (``render --focus``), the first as the one asked about."""
+    return Focus(tuple(dict.fromkeys(agents)), agents[0], palette=_palette(instance))
+
+
 def _palette(instance: Instance) -> tuple[Name, ...]:
     """Up to as many agents as colours, each keeps its colour from one picture to the next; on a
     larger floor the colours go to the agents in focus, so that no two of them share one."""

@@ -90,40 +90,95 @@ def _colour(reason: str) -> str:
 
 
 def _heat_map(instance: Instance, rows: list[Row]) -> str:
-    """The floor, each cell where a robot waits marked by how many waits and why."""
+    """The floor, each cell where a robot waits marked by how many waits and why. Like an
+    answer's picture it shows only the region that holds the waits where that is a small part
+    of the floor, with the whole floor as an overview beside it; the floor is a few paths (one
+    for the obstacles) whatever its size."""
     layout = layout_of(instance)
-    cell = max(6.0, min(24.0, 640 / max(layout.width, layout.height, 1)))
     waits: dict = defaultdict(list)
     for r in rows:
         if r.question.query.type == WAIT:
             waits[r.question.query.place].append(r)
+    crop = _region(layout, [layout.points[v] for v in waits if v in layout.points])
+    x0, y0, cols, rows_ = crop or (0, 0, layout.width, layout.height)
+    cell = max(6.0, min(24.0, 640 / max(cols, rows_, 1)))
     parts = [
-        f'<svg xmlns="http://www.w3.org/2000/svg" id="heatmap" width="{layout.width * cell:.0f}" '
-        f'height="{layout.height * cell:.0f}">'
+        f'<svg xmlns="http://www.w3.org/2000/svg" id="heatmap" width="{cols * cell:.0f}" height="{rows_ * cell:.0f}" '
+        f'viewBox="0 0 {cols * cell:.0f} {rows_ * cell:.0f}">',
+        f'<rect width="{cols * cell:.0f}" height="{rows_ * cell:.0f}" fill="#eeeeee"/>',
+        _cells_path(layout, instance.obstacles, cell, crop, "#333"),
+        _cells_path(layout, instance.charging, cell, crop, "#fff3b0"),
     ]
-    for v, (x, y) in layout.points.items():
-        fill = "#333" if v in instance.obstacles else "#fff3b0" if v in instance.charging else "#eeeeee"
-        parts.append(
-            f'<rect x="{x * cell:.1f}" y="{y * cell:.1f}" width="{cell - 1:.1f}" height="{cell - 1:.1f}" '
-            f'fill="{fill}"/>'
-        )
+    if cell >= 8:  # the cells' borders, where they are large enough to see
+        lines = "".join(f"M{c * cell:.1f} 0V{rows_ * cell:.1f}" for c in range(cols + 1))
+        lines += "".join(f"M0 {r * cell:.1f}H{cols * cell:.1f}" for r in range(rows_ + 1))
+        parts.append(f'<path d="{lines}" stroke="#fafafa" stroke-width="1" fill="none"/>')
     most = max((len(w) for w in waits.values()), default=1)
     for v, here in waits.items():
         x, y = layout.points[v]
         why = Counter(r.reason for r in here).most_common(1)[0][0]
-        radius = cell * (0.25 + 0.3 * len(here) / most)
+        radius = max(cell * (0.25 + 0.3 * len(here) / most), 4 + 6 * len(here) / most)  # seen on a large floor
         title = f"{v}: " + "; ".join(f"{r.question.text} ({r.reason})" for r in here)
         parts.append(
-            f'<circle class="wait" data-place="{html.escape(str(v))}" cx="{(x + 0.5) * cell - 0.5:.1f}" '
-            f'cy="{(y + 0.5) * cell - 0.5:.1f}" r="{radius:.1f}" fill="{_colour(why)}" fill-opacity="0.85">'
+            f'<circle class="wait" data-place="{html.escape(str(v))}" cx="{(x - x0 + 0.5) * cell - 0.5:.1f}" '
+            f'cy="{(y - y0 + 0.5) * cell - 0.5:.1f}" r="{radius:.1f}" fill="{_colour(why)}" fill-opacity="0.85">'
             f"<title>{html.escape(title)}</title></circle>"
         )
     parts.append("</svg>")
+    if crop is not None:
+        parts.append(_overview(instance, layout, crop))
     seen = sorted({r.reason for here in waits.values() for r in here})
     legend = " ".join(f'<span class="key" style="background:{_colour(w)}"></span>{html.escape(w)}' for w in seen)
+    where = " (the part of the floor that holds them; beside it, the whole floor)" if crop is not None else ""
     return (
-        "".join(parts) + f'<p class="note">{len(waits)} cells with waits; the larger the disc, the more '
-        f"waits there. {legend}</p>"
+        '<div id="heat">' + "".join(parts) + f'</div><p class="note">{len(waits)} cells with waits{where}; the larger '
+        f"the disc, the more waits there. {legend}</p>"
+    )
+
+
+def _region(layout, points) -> tuple[int, int, int, int] | None:
+    """(x0, y0, columns, rows) round the points, 2 cells wider; None where that is most of the floor."""
+    if not layout.grid or not points:
+        return None
+    xs, ys = [int(x) for x, _ in points], [int(y) for _, y in points]
+    x0, y0 = max(min(xs) - 2, 0), max(min(ys) - 2, 0)
+    x1, y1 = min(max(xs) + 2, layout.width - 1), min(max(ys) + 2, layout.height - 1)
+    if (x1 - x0 + 1) * (y1 - y0 + 1) > 0.7 * layout.width * layout.height:
+        return None
+    return x0, y0, x1 - x0 + 1, y1 - y0 + 1
+
+
+def _cells_path(layout, cells, cell: float, crop, fill: str) -> str:
+    """These cells as one path of row runs (in the crop's coordinates)."""
+    x0, y0, cols, rows = crop or (0, 0, layout.width, layout.height)
+    runs: dict[float, list[list[float]]] = {}
+    for v in sorted((v for v in cells if v in layout.points), key=lambda v: layout.points[v][::-1]):
+        x, y = layout.points[v]
+        if not (x0 <= x < x0 + cols and y0 <= y < y0 + rows):
+            continue
+        row = runs.setdefault(y, [])
+        if row and row[-1][1] == x - 1:
+            row[-1][1] = x
+        else:
+            row.append([x, x])
+    d = "".join(
+        f"M{(a - x0) * cell:.1f} {(y - y0) * cell:.1f}h{(b - a + 1) * cell - 1:.1f}v{cell - 1:.1f}h{-((b - a + 1) * cell - 1):.1f}z"
+        for y, row in runs.items()
+        for a, b in row
+    )
+    return f'<path d="{d}" fill="{fill}"/>' if d else ""
+
+
+def _overview(instance: Instance, layout, crop) -> str:
+    """The whole floor, small, with a frame round the region the heat map shows."""
+    x0, y0, cols, rows = crop
+    s = min(220 / max(layout.width, layout.height), 8.0)
+    return (
+        f'<svg xmlns="http://www.w3.org/2000/svg" id="heat-overview" width="{layout.width * s:.0f}" '
+        f'height="{layout.height * s:.0f}"><rect width="100%" height="100%" fill="#fff" stroke="#ccc"/>'
+        + _cells_path(layout, instance.obstacles, s, None, "#999")
+        + f'<rect x="{x0 * s:.1f}" y="{y0 * s:.1f}" width="{cols * s:.1f}" height="{rows * s:.1f}" fill="none" '
+        'stroke="#111" stroke-dasharray="4 2"/></svg>'
     )
 
 
@@ -227,6 +282,8 @@ _STYLE = """  body { margin: 16px; color: #222; }
   .note { color: #555; font-size: 13px; }
   .key { display: inline-block; width: 10px; height: 10px; margin: 0 3px 0 10px; }
   #filters { display: flex; gap: 10px; align-items: center; margin-top: 12px; }
+  #heat { display: flex; gap: 24px; align-items: flex-start; }
+  #heatmap { max-width: calc(100vw - 300px); height: auto; }
 """
 _BODY = """<h1>{heading}</h1>
 <p class="note" id="nostate">{note}</p>
