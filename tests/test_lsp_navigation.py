@@ -55,3 +55,15 @@ async def test_names_lead_to_their_definitions_in_toml_facts_and_benchmark_files
         (2, "scenario1-plan1.json"),
     ]
     assert links[0].range.start.character == len("load ")
+
+
+@pytest.mark.asyncio
+async def test_names_lead_into_an_asprilo_instance(client: LanguageClient):
+    """A robot to its init(object(robot,R),...) fact, a cell to its node fact (formats/asprilo.py)."""
+    md = EXAMPLES.parent / "tests" / "data" / "asprilo-md-7x5.lp"
+    uri = open_doc(client, f'load "{md}"\nwhy does agent 2 visit 1\n', "defs-asprilo.mmq")
+    lines = md.read_text().splitlines()
+    robot = await definition(client, uri, 1, 15)
+    assert at(robot)[0] == "asprilo-md-7x5.lp" and lines[robot.range.start.line].startswith("init(object(robot,2)")
+    node = await definition(client, uri, 1, 23)  # cell 1: (1,1), the first node
+    assert lines[node.range.start.line] == "init(object(node,1),value(at,(1,1)))."
