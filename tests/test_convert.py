@@ -173,3 +173,17 @@ def test_explain_says_when_the_alternative_does_not_fit_the_format():
         "format": "lacam",
         "error": "a LaCAM plan has no slow edges (intransit) and no charges",
     }
+
+
+@pytest.mark.parametrize("fmt", PLAN_FORMATS)
+def test_a_planted_collision_survives_every_format_and_check_finds_it(tmp_path, fmt):
+    """Agents 1 and 2 of scenario 1 both at 7 at step 1: written in each format, read back, checked."""
+    instance = load_instance(example("scenario1.toml"))
+    planted = Plan((AgentPlan(1, (11, 7, 6, 5)), AgentPlan(2, (8, 7, 6, 2))))
+    path = tmp_path / ("p.json" if fmt == "json" else "p.txt")
+    path.write_text(plan_text(planted, instance, fmt))
+    found = check_plan(instance, load_plan(path, instance))
+    assert [(v.constraint, v.agents, v.time, v.location) for v in found if v.constraint == "collision"] == [
+        ("collision", (1, 2), 1, 7),
+        ("collision", (1, 2), 2, 6),
+    ]

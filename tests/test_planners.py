@@ -186,7 +186,7 @@ def _body(text: str) -> tuple[dict[str, str], str]:
 
 def pibt2(text: str) -> str:
     """LaCAM's file with PIBT2's header, in the order PIBT2 writes it (pibt2 src/solver.cpp lines
-    211-244, MAPF_Solver::makeLogBasicInfo and makeLogSolution; PIBT+ adds comp_time_complement,
+    211-250, MAPF_Solver::makeLogBasicInfo and makeLogSolution; PIBT+ adds comp_time_complement,
     src/pibt_plus.cpp lines 69-79)."""
     f, body = _body(text)
     header = [

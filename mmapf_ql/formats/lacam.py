@@ -1,4 +1,12 @@
-"""Plans as LaCAM and PIBT write them (Okumura's planners; bench/real/README.md).
+"""Plans as LaCAM, LaCAM3 and PIBT2 write them (Okumura's planners; bench/real/README.md).
+
+LaCAM (Kei18/lacam at 9891d57, ``src/post_processing.cpp`` lines 133-185, ``make_log``) and
+LaCAM3 (Kei18/lacam3 at 1a269b7, ``lacam3/src/post_processing.cpp`` lines 79-132, with
+``Planner::MSG``'s ``checkpoints=`` ... lines from ``src/planner.cpp`` lines 363-370) write
+``(k % width, k / width)``; PIBT2 (Kei18/pibt2 at faab5b9, ``pibt2/src/solver.cpp`` lines 211-250,
+``makeLogBasicInfo`` and ``makeLogSolution``) writes ``instance=`` first and ``lb_soc``, and its
+nodes' ``pos.x``, ``pos.y``. Their costs count each agent to its last arrival where it ends
+(lacam3 ``src/metrics.cpp`` lines 19-26; pibt2 ``src/plan.cpp`` lines 55-62).
 
 ``key=value`` header lines (``agents``, ``map_file``, ``soc``, ``starts``, ``goals``, ...), then
 ``solution=`` and one line per time step, ``t:(x,y),(x,y),...``: one cell per agent, in scenario
