@@ -1,6 +1,6 @@
-"""Reading and writing instances and plans: warehouse TOML, ASP facts and Moving AI instances
-(``load_instance`` picks the format by extension), plans in mmapf-ql's forms and planners'
-(plans.py tells them by content), and where a file defines each agent and place (definitions.py)."""
+"""Reading and writing instances and plans: warehouse TOML, ASP facts (the paper's, or asprilo's,
+told by content), Moving AI instances (``load_instance`` picks the format by extension), plans in
+mmapf-ql's forms and planners' (plans.py tells them by content), and definitions.py's places."""
 
 from __future__ import annotations
 
@@ -26,6 +26,10 @@ def read_instance(path: str | Path, **movingai_options) -> InstanceSource:
 
         return read_toml(path)
     if suffix == ".lp":
+        from mmapf_ql.formats.asprilo import is_asprilo_instance, read_asprilo
+
+        if is_asprilo_instance(path):  # asprilo's init(object(..),value(..)) facts, by content
+            return read_asprilo(path, **movingai_options)
         from mmapf_ql.formats.asp_facts import read_facts
 
         return read_facts(path)
