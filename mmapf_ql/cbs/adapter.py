@@ -1,5 +1,6 @@
-"""``solve``: one program (the instance, its query parts, the soc objective) answered by the
-native core, with the plan in the model's terms."""
+"""``solve``: one program (the instance, its query parts, the soc objective; a relaxed program
+too: some constraint groups relaxed into weighted violations) answered by the native core, with
+the plan and its violations in the model's terms."""
 
 from __future__ import annotations
 
@@ -9,8 +10,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mmapf_ql.cbs.native import module, native_floor
-from mmapf_ql.model import INTRANSIT, STAY, AgentPlan, Cost, Instance, Name, Plan
-from mmapf_ql.vocabulary import Objective, Status
+from mmapf_ql.constraints import broken_by
+from mmapf_ql.model import INTRANSIT, STAY, AgentPlan, Cost, Instance, Name, Plan, Violation
+from mmapf_ql.vocabulary import Group, Objective, Status
 
 Part = tuple[str, tuple[Name, ...]]
 """A query part as the engine's QueryPart: (template, args), the agent id first."""
@@ -68,6 +70,16 @@ class CbsResult:
     found_by: str | None = None  # "prioritized" for a plan found after a stop
     message: str | None = None
     stats: Mapping[str, int] = field(default_factory=dict)
+    penalty: int | None = None
+    """A relaxed program: the plan's penalty (the sum of its violations' weights); then
+    ``lower_bound`` and ``upper_bound`` bound the penalty, not the sum of plan lengths."""
+    violations: tuple[Violation, ...] = ()
+    ties: tuple[tuple[Plan, tuple[Violation, ...]], ...] = ()
+    """Other optimal answers (same penalty, sum of costs and charges), each with other violations."""
+
+
+Weights = Sequence[tuple[str, int, int]]
+"""(constraint, weight, priority) for every constraint, as SessionOptions.weights."""
 
 
 def available() -> bool:
@@ -83,11 +95,28 @@ def cancel_token() -> Any:
     return mod.CancelToken()
 
 
-def supports(instance: Instance, parts: Sequence[Part], objective: Objective = Objective.SOC) -> bool:
+def supports(
+    instance: Instance,
+    parts: Sequence[Part],
+    objective: Objective = Objective.SOC,
+    relaxed: frozenset[Group] = frozenset(),
+    weights: Weights | None = None,
+) -> bool:
     """Whether the core answers this program: the soc objective, known templates, agents and
-    vertices of the instance, and what fits the low level's state (waypoints, monitors)."""
+    vertices of the instance, and what fits the low level's state (waypoints, monitors). A
+    relaxed program: every violation it can derive pays at one priority (above the objective's),
+    and no bound on the sum of plan lengths (``limit_soc``) among its parts."""
     if not available() or objective != Objective.SOC:
         return False
+    if relaxed:
+        table = {c: (w, p) for c, w, p in weights or ()}
+        kinds = broken_by(relaxed)
+        if not kinds or any(c.name not in table or table[c.name][0] < 1 for c in kinds):
+            return False
+        if len({table[c.name][1] for c in kinds}) != 1:
+            return False
+        if any(template == "limit_soc" for template, _ in parts):
+            return False
     ids = set(instance.agent_ids)
     monitors: dict[Name, int] = {}
     visits: dict[Name, set[Name]] = {a.id: set(a.waypoints) for a in instance.agents}
@@ -126,11 +155,22 @@ def solve(
     memory_mb: int | None = None,
     options: Mapping[str, int] | None = None,
     anytime: float = 0.0,
+    relaxed: frozenset[Group] = frozenset(),
+    weights: Weights | None = None,
+    ties: int = 1,
+    penalty_lower_bound: int = 0,
 ) -> CbsResult:
     """The optimal plan (sum of plan lengths, then charges) under the query parts, or a proof that
     there is none within the horizon (and ``upper_bound`` on the sum), or, when stopped, the
     proven lower bound. ``progress(lower_bound, nodes, seconds)`` is called about every 0.5 s;
-    ``anytime`` seconds of prioritised planning look for a plan after a stop."""
+    ``anytime`` seconds of prioritised planning look for a plan after a stop.
+
+    ``relaxed``: the relaxed program (Π_w) with these groups relaxed, ``weights`` as
+    SessionOptions.weights (``supports``: one priority): the fewest violations (by weight), then
+    the sum of plan lengths, then charges, and up to ``ties`` optimal answers with distinct
+    violation sets; ``penalty_lower_bound``: a proven lower bound on the penalty (the least
+    weight, where the hard program has no plan). When stopped, the bounds are on the penalty
+    and the plan (if any) is one of the program's (every agent's own path, collisions relaxed)."""
     began = time.perf_counter()
     nf = native_floor(instance)
     index = nf.index
@@ -146,6 +186,20 @@ def solve(
         native_parts.append(
             (agent_index[args[0]], template, [index[x] if i in spots else int(x) for i, x in enumerate(rest)])
         )
+    extra: dict[str, Any] = {}
+    if relaxed:
+        table = {c: w for c, w, _ in weights or ()}
+        order = sorted(range(len(instance.agents)), key=lambda i: _term_order(instance.agents[i].id))
+        rank = [0] * len(order)
+        for r, i in enumerate(order):
+            rank[i] = r
+        extra = {
+            "relaxed": sorted(str(g) for g in relaxed),
+            "weights": {c.name: table[c.name] for c in broken_by(relaxed) if c.name in table},
+            "ties": max(1, ties),
+            "penalty_lower_bound": max(0, penalty_lower_bound),
+            "rank": rank,
+        }
     out = nf.floor.solve(
         agents,
         instance.horizon,
@@ -160,16 +214,15 @@ def solve(
         progress=progress,
         options=dict(options) if options else None,
         anytime=anytime,
+        **extra,
     )
-    plan = None
-    if out["paths"] is not None:
-        names = nf.names
-        plan = Plan(
-            tuple(
-                AgentPlan(a.id, tuple(INTRANSIT if v < 0 else names[v] for v in path), tuple(charges))
-                for a, path, charges in zip(instance.agents, out["paths"], out["charges"], strict=True)
-            )
-        )
+    names = nf.names
+    plan = _plan(instance, names, out["paths"], out["charges"]) if out["paths"] is not None else None
+    violations = _violations(instance, names, out["violations"])
+    found_ties = tuple(
+        (_plan(instance, names, t["paths"], t["charges"]), _violations(instance, names, t["violations"]))
+        for t in out["ties"]
+    )
     return CbsResult(
         status=_STATUS[out["status"]],
         plan=plan,
@@ -183,4 +236,35 @@ def solve(
         found_by=out["found_by"],
         message=out["message"],
         stats=dict(out["stats"]),
+        penalty=out["penalty"],
+        violations=violations,
+        ties=found_ties,
     )
+
+
+def _term_order(name: Name) -> tuple[bool, int | str]:
+    """clingo's order of terms: numbers by value, before constants, constants alphabetically."""
+    return (True, name) if isinstance(name, str) else (False, name)
+
+
+def _plan(instance: Instance, names: tuple[Name, ...], paths, charges) -> Plan:
+    return Plan(
+        tuple(
+            AgentPlan(a.id, tuple(INTRANSIT if v < 0 else names[v] for v in path), tuple(ch))
+            for a, path, ch in zip(instance.agents, paths, charges, strict=True)
+        )
+    )
+
+
+def _violations(instance: Instance, names: tuple[Name, ...], atoms) -> tuple[Violation, ...]:
+    """The core's atoms as the codec decodes clingo's (constraints.py's arguments)."""
+    ids = instance.agent_ids
+
+    def where(v: int | None) -> Name | None:
+        return None if v is None else INTRANSIT if v < 0 else names[v]
+
+    out = [
+        Violation(name, tuple(ids[a] for a in agents), time, where(location), where(to))
+        for name, agents, time, location, to in atoms
+    ]
+    return tuple(sorted(out, key=Violation.sort_key))

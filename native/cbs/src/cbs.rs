@@ -4,12 +4,23 @@
 //! prioritising conflicts (cardinal, semi-cardinal, via MDDs of the lexicographic optimum),
 //! bypassing, the WDG heuristic (2-agent sub-searches, memoised, minimum weighted vertex cover)
 //! and target reasoning under `stay`.
+//!
+//! Relaxed programs (relax.rs) search on (penalty, sum of plan lengths, charges). A node's
+//! penalty is its agents' own (each path's) and the collisions it accepted: a conflict whose
+//! group is relaxed gets a third branch that accepts it (both agents are made to keep it, and it
+//! is paid for from then on). A node whose penalty reached its floor is split in two: the same
+//! node *frozen*, whose plans have exactly this penalty (every agent keeps its own, nothing more
+//! is accepted: its subtree is a hard search, so every technique above applies to the pairs of
+//! agents that keep all their constraints and accepted nothing between them), and an open copy
+//! for the plans that pay more, with the floor one higher. An open node below its floor with no
+//! conflict is dropped: its plan has the penalty of the frozen node it came from, which holds it.
 
 use crate::conflicts::{self, Conflict, Kind};
 use crate::control::{StopReason, Stopper};
-use crate::hash::FxMap;
+use crate::hash::{FxMap, FxSet};
 use crate::lowlevel::{Cat, CatView, Ctx, Mdd, Search, MULTI};
 use crate::problem::{AgentData, Constraint, Path, Table, INTRANSIT, NEVER};
+use crate::relax::{violations, Atom, RSearch, Relax};
 use std::cell::RefCell;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -45,6 +56,8 @@ pub struct Problem<'a> {
     /// MDDs by (agent, fingerprint of its constraint set), shared by the search and its
     /// WDG sub-searches (a sub-search's root has the node's constraint sets).
     pub mdds: RefCell<FxMap<(usize, u64, usize), Rc<Mdd>>>,
+    /// A relaxed program: what it relaxes and what each violation costs.
+    pub relax: Option<Relax>,
 }
 
 /// An order-independent fingerprint of a constraint set.
@@ -73,6 +86,13 @@ impl Problem<'_> {
         cache.insert((target, tag), d.clone());
         d
     }
+
+    /// Every violation of these paths (a relaxed program), exactly.
+    pub fn violations(&self, paths: &[Rc<Path>]) -> Vec<Atom> {
+        let relax = self.relax.as_ref().expect("a relaxed program");
+        let refs: Vec<&Path> = paths.iter().map(|p| &**p).collect();
+        violations(self.ctx.floor, &self.agents, &refs, self.ctx.stay, self.ctx.horizon, relax)
+    }
 }
 
 #[derive(Default, Clone, Debug)]
@@ -87,12 +107,27 @@ pub struct Stats {
     pub target_splits: u64,
     pub corridor_splits: u64,
     pub rectangle_splits: u64,
+    pub accepted: u64,
+    pub frozen: u64,
+}
+
+/// A solution: its paths, cost and (relaxed programs) violations.
+pub struct Found {
+    pub paths: Vec<Rc<Path>>,
+    pub soc: u64,
+    pub ch: u64,
+    pub pen: u64,
+    pub atoms: Vec<Atom>,
 }
 
 pub enum Outcome {
-    Solved { paths: Vec<Rc<Path>>, soc: u64, ch: u64 },
+    /// The optimum; relaxed programs: also up to `ties - 1` more with other violation sets, and
+    /// the proven lower bound on the penalty (below best.pen only where the exact count found
+    /// more than the search, conflicts.rs's find_relaxed: then the plan is not proven best).
+    Solved { best: Found, ties: Vec<Found>, bound: u64 },
     Infeasible,
-    /// Stopped (time, memory, cancel, node limit) with the proven lower bound on the sum.
+    /// Stopped (time, memory, cancel, node limit) with the proven lower bound on the sum (on
+    /// the penalty, relaxed programs), and a plan of the program found on the way, if any.
     Stopped { lb: u64, paths: Option<Vec<Rc<Path>>> },
 }
 
@@ -105,11 +140,27 @@ struct Node {
     h: u64,
     h_done: bool,
     conflicts: u32,
+    /// Relaxed programs: the penalty (the paths' own and the accepted collisions'), the least
+    /// penalty of the plans this node stands for, whether it is frozen, what it accepted.
+    pen: u64,
+    floor: u64,
+    frozen: bool,
+    acc: Vec<Atom>,
+    /// Below its floor: a lower bound on the sum of plan lengths of its plans that pay the floor
+    /// (`Cbs::below`).
+    least: u64,
 }
 
+type Key = (u64, u64, u64, u32, u32, u32);
+
 impl Node {
-    fn f(&self) -> (u64, u64) {
-        (self.g.0 + self.h, if self.h > 0 { 0 } else { self.g.1 })
+    /// (penalty, sum of lengths, charges): lower bounds of every plan of the subtree (below its
+    /// floor, of those that pay it: the others are another node's).
+    fn f(&self) -> (u64, u64, u64) {
+        if self.pen < self.floor {
+            return (self.floor, self.least, 0);
+        }
+        (self.pen, self.g.0 + self.h, if self.h > 0 { 0 } else { self.g.1 })
     }
 }
 
@@ -117,9 +168,27 @@ struct View {
     paths: Vec<Rc<Path>>,
     cons: Vec<Vec<Constraint>>,
     owner: Vec<u32>,
+    accepted: FxSet<Atom>,
+    /// Pairs of agents (smaller index first) with an accepted collision between them.
+    acc_pairs: FxSet<(u32, u32)>,
 }
 
-type OpenKey = Reverse<(u64, u64, u32, u32, u32)>;
+struct Branch {
+    cons: Vec<(u32, Constraint)>,
+    acc: Option<Atom>,
+}
+
+fn node_paths(n: &Node) -> Vec<Rc<Path>> {
+    n.paths.iter().map(|(_, p)| p.clone()).collect()
+}
+
+impl Branch {
+    fn of(cons: Vec<(u32, Constraint)>) -> Branch {
+        Branch { cons, acc: None }
+    }
+}
+
+type OpenKey = Reverse<Key>;
 
 pub struct Cbs<'p, 'a> {
     pb: &'p Problem<'a>,
@@ -136,6 +205,10 @@ pub struct Cbs<'p, 'a> {
     wdg_memo: FxMap<(u32, u32, u32, u32), Option<u64>>,
     /// Set when this search is a sub-search: its node count is not the caller's.
     sub: bool,
+    /// This search is the relaxed program's (a WDG sub-search of it is a hard search).
+    relaxed: bool,
+    /// A plan of the program known before the optimum (the root's, where collisions are relaxed).
+    incumbent: Option<Vec<Rc<Path>>>,
 }
 
 enum Step {
@@ -158,6 +231,8 @@ impl<'p, 'a> Cbs<'p, 'a> {
             generated: 0,
             wdg_memo: FxMap::default(),
             sub: false,
+            relaxed: pb.relax.is_some(),
+            incumbent: None,
         }
     }
 
@@ -173,11 +248,17 @@ impl<'p, 'a> Cbs<'p, 'a> {
         self.pb.ctx.stay
     }
 
+    fn relax(&self) -> &'p Relax {
+        self.pb.relax.as_ref().expect("a relaxed program")
+    }
+
     fn view(&self, id: u32) -> View {
         let k = self.ids.len();
         let mut paths: Vec<Option<Rc<Path>>> = vec![None; k];
         let mut cons = self.base.clone();
         let mut owner = vec![u32::MAX; k];
+        let mut accepted = FxSet::default();
+        let mut acc_pairs = FxSet::default();
         let mut i = id;
         loop {
             let n = &self.nodes[i as usize];
@@ -192,6 +273,10 @@ impl<'p, 'a> Cbs<'p, 'a> {
                     owner[*a as usize] = i;
                 }
             }
+            for atom in &n.acc {
+                accepted.insert(*atom);
+                acc_pairs.insert((atom.a.min(atom.b), atom.a.max(atom.b)));
+            }
             if n.parent == u32::MAX {
                 break;
             }
@@ -202,15 +287,29 @@ impl<'p, 'a> Cbs<'p, 'a> {
                 *o = 0;
             }
         }
-        View { paths: paths.into_iter().map(|p| p.expect("the root plans every agent")).collect(), cons, owner }
+        let paths = paths.into_iter().map(|p| p.expect("the root plans every agent")).collect();
+        View { paths, cons, owner, accepted, acc_pairs }
     }
 
     fn cat(&self, paths: &[Rc<Path>]) -> Cat {
         let mut cat = Cat::default();
+        if self.relaxed && self.relax().goal {
+            cat.times = Some(FxMap::default());
+        }
         for (a, p) in paths.iter().enumerate() {
             cat.add(a as u32, p, self.stay());
         }
         cat
+    }
+
+    /// The conflicts of these paths that are not accepted.
+    fn conflicts_of(&self, paths: &[Rc<Path>], accepted: &FxSet<Atom>, limit: usize) -> Vec<Conflict> {
+        if !self.relaxed {
+            return conflicts::find(paths, self.stay(), limit);
+        }
+        let goals: Vec<u32> = (0..paths.len() as u32).map(|a| self.agent(a).spec.goal).collect();
+        let ctx = &self.pb.ctx;
+        conflicts::find_relaxed(paths, &goals, ctx.stay, ctx.horizon, self.relax(), accepted, limit)
     }
 
     /// The cap on agent a's length from the upper bound on the sum, given the others' lengths.
@@ -222,6 +321,9 @@ impl<'p, 'a> Cbs<'p, 'a> {
         }
     }
 
+    /// Agent a's best path under the constraints: in a relaxed program the least (own penalty,
+    /// length, charges) with at most `pen_cap` penalty (None: any). An agent held to no penalty
+    /// is a hard agent: the hard low level answers for it.
     fn plan(
         &self,
         a: u32,
@@ -229,23 +331,30 @@ impl<'p, 'a> Cbs<'p, 'a> {
         extra: &[Constraint],
         cap: u32,
         cat: Option<(&Cat, Option<&Path>)>,
+        pen_cap: Option<u64>,
     ) -> Result<Option<Rc<Path>>, ()> {
         let agent = self.agent(a);
         let table = Table::build(agent, cons.iter().chain(extra.iter()), self.stay());
         let s = Search::new(&self.pb.ctx, agent, &table, cap);
         self.pb.stats.borrow_mut().low_level += 1;
         let view = cat.map(|(c, old)| CatView { cat: c, me: a, old });
+        if self.relaxed && pen_cap != Some(0) {
+            let ra = agent.relax.as_ref().expect("relaxed agents");
+            let r = RSearch::new(s, ra, self.relax(), pen_cap.unwrap_or(u64::MAX));
+            return Ok(r.astar(view.as_ref(), self.pb.stop)?.map(Rc::new));
+        }
         Ok(s.astar(view.as_ref(), self.pb.stop)?.map(Rc::new))
     }
 
     fn push(&mut self, node: Node) -> u32 {
         let id = self.nodes.len() as u32;
-        let (fs, fc) = node.f();
+        let (fp, fs, fc) = node.f();
         let bytes = std::mem::size_of::<Node>()
             + node.paths.iter().map(|(_, p)| p.bytes()).sum::<usize>()
-            + node.cons.len() * 32;
+            + node.cons.len() * 32
+            + node.acc.len() * 24;
         *self.pb.bytes.borrow_mut() += bytes;
-        self.open.push(Reverse((fs, fc, node.conflicts, u32::MAX - node.depth, id)));
+        self.open.push(Reverse((fp, fs, fc, node.conflicts, u32::MAX - node.depth, id)));
         self.nodes.push(node);
         self.generated += 1;
         id
@@ -266,10 +375,13 @@ impl<'p, 'a> Cbs<'p, 'a> {
                     .collect();
                 let total: u64 = lbs.iter().sum();
                 let mut cat = Cat::default();
+                if self.relaxed && self.relax().goal {
+                    cat.times = Some(FxMap::default());
+                }
                 let mut out = Vec::with_capacity(k);
                 for a in 0..k as u32 {
-                    let cap = self.cap_for(total - lbs[a as usize]);
-                    match self.plan(a, &self.base[a as usize], &[], cap, Some((&cat, None)))? {
+                    let cap = if self.relaxed { u32::MAX } else { self.cap_for(total - lbs[a as usize]) };
+                    match self.plan(a, &self.base[a as usize], &[], cap, Some((&cat, None)), None)? {
                         Some(p) => {
                             cat.add(a, &p, self.stay());
                             out.push(p);
@@ -284,7 +396,12 @@ impl<'p, 'a> Cbs<'p, 'a> {
         if g.0 > self.upper {
             return Ok(false);
         }
-        let conflicts = conflicts::find(&paths, self.stay(), usize::MAX).len() as u32;
+        let pen = paths.iter().map(|p| p.pen).sum();
+        let conflicts = self.conflicts_of(&paths, &FxSet::default(), usize::MAX).len() as u32;
+        if self.relaxed && self.relax().collision {
+            self.incumbent = Some(paths.clone()); // every set of paths is a plan of it
+        }
+        let floor = if self.relaxed { self.relax().lower } else { 0 };
         let node = Node {
             parent: u32::MAX,
             depth: 0,
@@ -294,28 +411,73 @@ impl<'p, 'a> Cbs<'p, 'a> {
             h: 0,
             h_done: false,
             conflicts,
+            pen,
+            floor,
+            frozen: false,
+            acc: Vec::new(),
+            least: 0,
         };
+        let mut node = node;
+        if node.pen < node.floor {
+            node.least = self.below(&node_paths(&node), node.pen, node.floor);
+        }
         self.push(node);
         Ok(true)
     }
 
-    fn lower_bound(&self) -> u64 {
-        self.open.peek().map_or(u64::MAX, |Reverse(k)| k.0)
+    /// A lower bound on the sum of plan lengths of the plans with penalty `floor` among those of
+    /// a node with these paths and penalty `pen` < floor. Each agent's path is its least (own
+    /// penalty, length) under the node's constraints: an agent that keeps its penalty is no
+    /// shorter than now, one that pays more (at least 1 more, weights are whole; from none, at
+    /// least its cheapest violation) is no shorter than the shortest plan it can have at all
+    /// (RelaxAgent::shortest), and what is left to pay, floor - pen, lets at most that many
+    /// agents pay more; accepting a collision shortens nobody.
+    fn below(&self, paths: &[Rc<Path>], pen: u64, floor: u64) -> u64 {
+        let left = floor - pen;
+        let total: u64 = paths.iter().map(|p| p.len() as u64).sum();
+        let mut saved: Vec<u64> = paths
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| {
+                let ra = self.agent(i as u32).relax.as_ref().expect("relaxed agents");
+                let more = if p.pen == 0 { ra.pmin } else { 1 };
+                (more <= left).then(|| (p.len() as u64).saturating_sub(ra.shortest as u64))
+            })
+            .collect();
+        saved.sort_unstable_by(|a, b| b.cmp(a));
+        total - saved.iter().take(left.min(saved.len() as u64) as usize).sum::<u64>()
     }
 
-    pub fn run(
-        &mut self,
-        given: Option<Vec<Rc<Path>>>,
-        progress: &mut dyn FnMut(u64, u64, f64),
-    ) -> Outcome {
+    /// The proven lower bound: on the sum (hard), on the penalty (relaxed).
+    fn lower_bound(&self) -> u64 {
+        self.open.peek().map_or(u64::MAX, |Reverse(k)| if self.relaxed { k.0 } else { k.1 })
+    }
+
+    fn found(&self, id: u32) -> Found {
+        let v = self.view(id);
+        let n = &self.nodes[id as usize];
+        let atoms = if self.relaxed { self.pb.violations(&v.paths) } else { Vec::new() };
+        let pen = if self.relaxed { self.relax().penalty(&atoms) } else { 0 };
+        Found { paths: v.paths, soc: n.g.0, ch: n.g.1, pen, atoms }
+    }
+
+    pub fn run(&mut self, given: Option<Vec<Rc<Path>>>, progress: &mut dyn FnMut(u64, u64, f64)) -> Outcome {
         match self.root(given) {
             Ok(true) => {}
             Ok(false) => return Outcome::Infeasible,
             Err(()) => return Outcome::Stopped { lb: 0, paths: None },
         }
+        let ties = if self.relaxed { self.relax().ties.max(1) } else { 1 };
+        let mut best: Option<(Found, (u64, u64, u64), u64)> = None;
+        let mut more: Vec<Found> = Vec::new();
         let mut last_report = self.pb.stop.seconds();
         while let Some(Reverse(key)) = self.open.pop() {
-            let id = key.4;
+            let id = key.5;
+            if let Some((_, k, _)) = &best {
+                if (key.0, key.1, key.2) > *k {
+                    break; // no other plan costs what the optimum does
+                }
+            }
             if self.pb.stop.poll() || self.expanded >= self.node_limit || *self.pb.bytes.borrow() > self.pb.stop.memory_cap {
                 if !self.sub {
                     if self.expanded >= self.node_limit {
@@ -325,34 +487,97 @@ impl<'p, 'a> Cbs<'p, 'a> {
                     }
                 }
                 self.open.push(Reverse(key));
-                return Outcome::Stopped { lb: self.lower_bound(), paths: None };
+                if best.is_some() {
+                    break; // the optimum is proven; fewer ties
+                }
+                return Outcome::Stopped { lb: self.lower_bound(), paths: self.incumbent.clone() };
             }
             let now = self.pb.stop.seconds();
             if !self.sub && now - last_report >= 0.5 {
                 last_report = now;
-                progress(key.0, self.expanded, now);
+                progress(if self.relaxed { key.0 } else { key.1 }, self.expanded, now);
             }
             match self.expand(id, key) {
                 Ok(Step::Solution) => {
-                    let v = self.view(id);
-                    let n = &self.nodes[id as usize];
-                    return Outcome::Solved { paths: v.paths, soc: n.g.0, ch: n.g.1 };
+                    let f = self.found(id);
+                    if !self.relaxed {
+                        return Outcome::Solved { best: f, ties: Vec::new(), bound: 0 };
+                    }
+                    match &best {
+                        None => {
+                            let node = &self.nodes[id as usize];
+                            // the exact count may find more than the search did (find_relaxed)
+                            let bound = node.pen.max(node.floor);
+                            let k = (bound, f.soc, f.ch);
+                            best = Some((f, k, bound));
+                        }
+                        Some((b, k, _)) => {
+                            if (f.pen, f.soc, f.ch) == *k && f.atoms != b.atoms && more.iter().all(|m| m.atoms != f.atoms) {
+                                more.push(f);
+                            }
+                        }
+                    }
+                    if 1 + more.len() >= ties {
+                        break;
+                    }
                 }
                 Ok(Step::Done) => {}
                 Err(()) => {
                     // stopped inside: the node is still open
                     self.open.push(Reverse(key));
-                    return Outcome::Stopped { lb: self.lower_bound(), paths: None };
+                    if best.is_some() {
+                        break;
+                    }
+                    return Outcome::Stopped { lb: self.lower_bound(), paths: self.incumbent.clone() };
                 }
             }
         }
-        Outcome::Infeasible
+        match best {
+            Some((b, _, bound)) => Outcome::Solved { best: b, ties: more, bound },
+            None => Outcome::Infeasible,
+        }
     }
 
-    fn expand(&mut self, id: u32, key: (u64, u64, u32, u32, u32)) -> Result<Step, ()> {
+    fn expand(&mut self, id: u32, key: Key) -> Result<Step, ()> {
         loop {
             let view = self.view(id);
-            let found = conflicts::find(&view.paths, self.stay(), usize::MAX);
+            let found = self.conflicts_of(&view.paths, &view.accepted, usize::MAX);
+            if self.relaxed && !self.nodes[id as usize].frozen {
+                let n = &self.nodes[id as usize];
+                let (pen, floor) = (n.pen, n.floor);
+                if pen >= floor {
+                    // the plans with exactly this penalty (frozen), and those that pay more
+                    if !found.is_empty() {
+                        let open = Node {
+                            parent: id,
+                            depth: n.depth + 1,
+                            cons: Vec::new(),
+                            paths: Vec::new(),
+                            g: n.g,
+                            h: 0,
+                            h_done: false,
+                            conflicts: n.conflicts,
+                            pen,
+                            floor: pen + 1,
+                            frozen: false,
+                            acc: Vec::new(),
+                            least: self.below(&view.paths, pen, pen + 1),
+                        };
+                        self.push(open);
+                    }
+                    self.nodes[id as usize].frozen = true;
+                    self.pb.stats.borrow_mut().frozen += 1;
+                } else if found.is_empty() {
+                    return Ok(Step::Done); // the frozen node it came from holds its plan
+                } else {
+                    self.expanded += 1;
+                    let chosen = *found.iter().min_by_key(|c| c.time()).unwrap();
+                    if self.split(id, &view, &chosen, false)? {
+                        continue;
+                    }
+                    return Ok(Step::Done);
+                }
+            }
             if found.is_empty() {
                 return Ok(Step::Solution);
             }
@@ -365,12 +590,12 @@ impl<'p, 'a> Cbs<'p, 'a> {
                     Some(h) => node.h = node.h.max(h),
                 }
                 let f = node.f();
-                if f.0 > self.upper {
+                if f.1 > self.upper {
                     return Ok(Step::Done);
                 }
-                if (f.0, f.1) > (key.0, key.1) {
-                    let k = (f.0, f.1, node.conflicts, u32::MAX - node.depth, id);
-                    if self.open.peek().is_some_and(|Reverse(top)| (top.0, top.1) < (f.0, f.1)) {
+                if (f.0, f.1, f.2) > (key.0, key.1, key.2) {
+                    let k = (f.0, f.1, f.2, node.conflicts, u32::MAX - node.depth, id);
+                    if self.open.peek().is_some_and(|Reverse(top)| (top.0, top.1, top.2) < (f.0, f.1, f.2)) {
                         self.open.push(Reverse(k));
                         return Ok(Step::Done);
                     }
@@ -378,82 +603,107 @@ impl<'p, 'a> Cbs<'p, 'a> {
             }
             self.expanded += 1;
             let chosen = self.choose(&view, &found)?;
-            let branches = self.branches(&view, &chosen);
-            let cat = self.cat(&view.paths);
-            let parent_g = self.nodes[id as usize].g;
-            let parent_conf = self.nodes[id as usize].conflicts;
-            let mut kids: Vec<Node> = Vec::with_capacity(2);
-            let mut bypassed = false;
-            for br in branches {
-                let mut paths = view.paths.clone();
-                let mut changed: Vec<(u32, Rc<Path>)> = Vec::new();
-                let mut g = parent_g;
-                let mut ok = true;
-                let mut agents: Vec<u32> = br.iter().map(|(a, _)| *a).collect();
-                agents.dedup();
-                for &a in &agents {
-                    let extra: Vec<Constraint> = br.iter().filter(|(b, _)| *b == a).map(|(_, c)| c.clone()).collect();
-                    let old = &view.paths[a as usize];
-                    if !extra.iter().any(|c| old.violates(c, self.stay())) {
-                        continue;
-                    }
-                    let others = g.0 - old.cost().0;
-                    let cap = self.cap_for(others);
-                    match self.plan(a, &view.cons[a as usize], &extra, cap, Some((&cat, Some(old))))? {
-                        Some(p) => {
-                            g = (g.0 - old.cost().0 + p.cost().0, g.1 - old.cost().1 + p.cost().1);
-                            paths[a as usize] = p.clone();
-                            changed.push((a, p));
-                        }
-                        None => {
-                            ok = false;
-                            break;
-                        }
-                    }
-                }
-                if !ok || g.0 > self.upper {
-                    continue;
-                }
-                let conflicts = conflicts::find(&paths, self.stay(), usize::MAX).len() as u32;
-                if self.opts.bypass
-                    && g == parent_g
-                    && conflicts < parent_conf
-                    && changed.len() == 1
-                {
-                    // bypass: the parent takes the path (it obeys the parent's constraints too)
-                    let (a, p) = changed.pop().unwrap();
-                    let node = &mut self.nodes[id as usize];
-                    *self.pb.bytes.borrow_mut() += p.bytes();
-                    match node.paths.iter_mut().find(|(b, _)| *b == a) {
-                        Some(slot) => slot.1 = p,
-                        None => node.paths.push((a, p)),
-                    }
-                    node.conflicts = conflicts;
-                    self.pb.stats.borrow_mut().bypasses += 1;
-                    bypassed = true;
-                    break;
-                }
-                let parent = &self.nodes[id as usize];
-                let pf = parent.f().0;
-                kids.push(Node {
-                    parent: id,
-                    depth: parent.depth + 1,
-                    cons: br,
-                    paths: changed,
-                    g,
-                    h: pf.saturating_sub(g.0),
-                    h_done: false,
-                    conflicts,
-                });
-            }
-            if bypassed {
+            if self.split(id, &view, &chosen, true)? {
                 continue;
-            }
-            for k in kids {
-                self.push(k);
             }
             return Ok(Step::Done);
         }
+    }
+
+    /// The children of node `id` for the chosen conflict; true: a child bypassed (the node took
+    /// its path, expand it again). `strict`: the node is frozen (or the program hard), so no
+    /// collision is accepted and the pairs that keep their constraints are a hard search's.
+    fn split(&mut self, id: u32, view: &View, chosen: &Conflict, strict: bool) -> Result<bool, ()> {
+        let branches = self.branches(view, chosen, strict);
+        let cat = self.cat(&view.paths);
+        let parent = &self.nodes[id as usize];
+        let (parent_g, parent_conf, parent_pen) = (parent.g, parent.conflicts, parent.pen);
+        let (frozen, floor) = (parent.frozen, parent.floor);
+        let mut kids: Vec<Node> = Vec::with_capacity(3);
+        for br in branches {
+            let mut paths = view.paths.clone();
+            let mut changed: Vec<(u32, Rc<Path>)> = Vec::new();
+            let mut g = parent_g;
+            let mut pen = parent_pen + br.acc.map_or(0, |a| self.relax().w(a.kind));
+            let mut ok = true;
+            let mut agents: Vec<u32> = br.cons.iter().map(|(a, _)| *a).collect();
+            agents.dedup();
+            for &a in &agents {
+                let extra: Vec<Constraint> = br.cons.iter().filter(|(b, _)| *b == a).map(|(_, c)| c.clone()).collect();
+                let old = &view.paths[a as usize];
+                if !extra.iter().any(|c| old.violates(c, self.stay())) {
+                    continue;
+                }
+                let others = g.0 - old.cost().0;
+                let cap = if self.relaxed { u32::MAX } else { self.cap_for(others) };
+                let pen_cap = if self.relaxed && frozen { Some(old.pen) } else { None };
+                match self.plan(a, &view.cons[a as usize], &extra, cap, Some((&cat, Some(old))), pen_cap)? {
+                    Some(p) => {
+                        g = (g.0 - old.cost().0 + p.cost().0, g.1 - old.cost().1 + p.cost().1);
+                        pen = pen - old.pen + p.pen;
+                        paths[a as usize] = p.clone();
+                        changed.push((a, p));
+                    }
+                    None => {
+                        ok = false;
+                        break;
+                    }
+                }
+            }
+            if !ok || g.0 > self.upper {
+                continue;
+            }
+            let conflicts = if let Some(atom) = br.acc {
+                let mut acc = view.accepted.clone();
+                acc.insert(atom);
+                self.conflicts_of(&paths, &acc, usize::MAX).len() as u32
+            } else {
+                self.conflicts_of(&paths, &view.accepted, usize::MAX).len() as u32
+            };
+            if self.opts.bypass
+                && br.acc.is_none()
+                && g == parent_g
+                && pen == parent_pen
+                && conflicts < parent_conf
+                && changed.len() == 1
+            {
+                // bypass: the parent takes the path (it obeys the parent's constraints too)
+                let (a, p) = changed.pop().unwrap();
+                let node = &mut self.nodes[id as usize];
+                *self.pb.bytes.borrow_mut() += p.bytes();
+                match node.paths.iter_mut().find(|(b, _)| *b == a) {
+                    Some(slot) => slot.1 = p,
+                    None => node.paths.push((a, p)),
+                }
+                node.conflicts = conflicts;
+                self.pb.stats.borrow_mut().bypasses += 1;
+                return Ok(true);
+            }
+            let parent = &self.nodes[id as usize];
+            let pf = parent.f().1;
+            if br.acc.is_some() {
+                self.pb.stats.borrow_mut().accepted += 1;
+            }
+            kids.push(Node {
+                parent: id,
+                depth: parent.depth + 1,
+                cons: br.cons,
+                paths: changed,
+                g,
+                h: if frozen || !self.relaxed { pf.saturating_sub(g.0) } else { 0 },
+                h_done: false,
+                conflicts,
+                pen,
+                floor,
+                frozen,
+                acc: br.acc.into_iter().collect(),
+                least: if pen < floor { self.below(&paths, pen, floor) } else { 0 },
+            });
+        }
+        for k in kids {
+            self.push(k);
+        }
+        Ok(false)
     }
 
     fn mdd(&mut self, view: &View, a: u32) -> Result<Rc<Mdd>, ()> {
@@ -474,7 +724,8 @@ impl<'p, 'a> Cbs<'p, 'a> {
     }
 
     /// Whether every optimal path of the agent meets the conflict's place (so the branch that
-    /// forbids it raises the agent's cost).
+    /// forbids it raises the agent's cost). Relaxed programs: only agents that keep their own
+    /// constraints (their optimal paths are a hard agent's) are looked at.
     fn cardinal_for(&mut self, view: &View, c: &Conflict, first: bool) -> Result<bool, ()> {
         let who = if first { c.a } else { c.b };
         let l = view.paths[who as usize].len();
@@ -482,6 +733,9 @@ impl<'p, 'a> Cbs<'p, 'a> {
             if first {
                 return Ok(true); // its plan must last beyond t
             }
+        }
+        if view.paths[who as usize].pen > 0 || matches!(c.kind, Kind::Parked { .. }) {
+            return Ok(false);
         }
         let m = self.mdd(view, who)?;
         Ok(match c.kind {
@@ -494,6 +748,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
                 let (x, y, s) = if first { (u, v, ta) } else { (v, u, tb) };
                 m.only(s) == x && m.only(s + 1) == INTRANSIT && m.only(s + 2) == y
             }
+            Kind::Parked { .. } => false,
         })
     }
 
@@ -528,9 +783,62 @@ impl<'p, 'a> Cbs<'p, 'a> {
         Ok(c)
     }
 
-    fn branches(&self, view: &View, c: &Conflict) -> Vec<Vec<(u32, Constraint)>> {
+    fn branches(&self, view: &View, c: &Conflict, strict: bool) -> Vec<Branch> {
+        if !self.relaxed {
+            return self.hard_branches(view, c, true).into_iter().map(Branch::of).collect();
+        }
+        let relax = self.relax();
         let (a, b) = (c.a, c.b);
-        if self.opts.rectangle {
+        // no collision between them in any plan of the subtree: the hard search's splits hold
+        let clean = !view.acc_pairs.contains(&(a.min(b), a.max(b)));
+        let hard_pair = clean && (strict || !relax.collision);
+        if hard_pair {
+            // both keep their own constraints in every plan of the subtree where they keep
+            // them now (frozen): there every technique applies
+            let keep = strict && view.paths[a as usize].pen == 0 && view.paths[b as usize].pen == 0;
+            return self.hard_branches(view, c, keep).into_iter().map(Branch::of).collect();
+        }
+        let accept = !strict && relax.collision;
+        let (b1, b2, b3) = match c.kind {
+            Kind::Vertex { v, t } => (
+                vec![(a, Constraint::AtPlan { v, t })],
+                vec![(b, Constraint::AtPlan { v, t })],
+                vec![(a, Constraint::MustAt { v, t }), (b, Constraint::MustAt { v, t })],
+            ),
+            Kind::Target { v, t } => (
+                vec![(a, Constraint::NoEnd { v, by: t - 1 })],
+                vec![(b, Constraint::AtPlan { v, t })],
+                vec![(a, Constraint::EndAt { v, by: t - 1 }), (b, Constraint::MustAt { v, t })],
+            ),
+            Kind::Parked { v, t } => (
+                vec![(a, Constraint::NoEnd { v, by: t - 1 })],
+                vec![(b, Constraint::NoEnd { v, by: t - 1 })],
+                vec![(a, Constraint::EndAt { v, by: t - 1 }), (b, Constraint::EndAt { v, by: t - 1 })],
+            ),
+            Kind::Edge { u, v, t } => (
+                vec![(a, Constraint::EdgeStart { u, v, t })],
+                vec![(b, Constraint::EdgeStart { u: v, v: u, t })],
+                vec![(a, Constraint::MustEdge { u, v, t }), (b, Constraint::MustEdge { u: v, v: u, t })],
+            ),
+            Kind::Slow { u, v, ta, tb } => (
+                vec![(a, Constraint::EdgeStart { u, v, t: ta })],
+                vec![(b, Constraint::EdgeStart { u: v, v: u, t: tb })],
+                vec![(a, Constraint::MustEdge { u, v, t: ta }), (b, Constraint::MustEdge { u: v, v: u, t: tb })],
+            ),
+        };
+        let mut out = vec![Branch::of(b1), Branch::of(b2)];
+        if accept {
+            out.push(Branch { cons: b3, acc: Some(c.atom(relax)) });
+        }
+        out
+    }
+
+    /// The two branches of a hard search's split (also a relaxed program's, for a pair with no
+    /// collision in any plan of the subtree). `symmetry`: rectangle and corridor reasoning may
+    /// apply (both agents keep every constraint of their own).
+    fn hard_branches(&self, view: &View, c: &Conflict, symmetry: bool) -> Vec<Vec<(u32, Constraint)>> {
+        let (a, b) = (c.a, c.b);
+        if self.opts.rectangle && symmetry {
             if let Kind::Vertex { v, t } = c.kind {
                 let (p1, p2) = (&view.paths[a as usize], &view.paths[b as usize]);
                 if let Some([c1, c2]) = crate::rectangle::split(self.pb.ctx.floor, v, t, p1, p2) {
@@ -539,7 +847,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
                 }
             }
         }
-        if self.opts.corridor {
+        if self.opts.corridor && symmetry {
             let spot = match c.kind {
                 Kind::Vertex { v, t } => Some((vec![v], t)),
                 Kind::Edge { u, v, t } => Some((vec![u, v], t)),
@@ -564,16 +872,24 @@ impl<'p, 'a> Cbs<'p, 'a> {
                     // Target reasoning (sound for every agent under `stay`: after its plan an agent
                     // stands on its goal for good, whatever its battery, waypoints or queries):
                     // either a's plan lasts beyond t, or it ends by t and then a is on v at every
-                    // time from t on, so b may never be there from t on.
+                    // time from t on, so b may never be there from t on. Relaxed programs: a may
+                    // also stand where it is parked, or end its plan elsewhere: the first branch
+                    // is then "a's plan does not end on v by t" (docs in relax.rs).
                     self.pb.stats.borrow_mut().target_splits += 1;
-                    vec![
-                        vec![(a, Constraint::LenMin { l: t + 1 })],
-                        vec![(a, Constraint::LenMax { l: t }), (b, Constraint::Range { v, lo: t, hi: NEVER })],
-                    ]
+                    let first = if self.relaxed {
+                        Constraint::NoEnd { v, by: t }
+                    } else {
+                        Constraint::LenMin { l: t + 1 }
+                    };
+                    vec![vec![(a, first)], vec![(a, Constraint::LenMax { l: t }), (b, Constraint::Range { v, lo: t, hi: NEVER })]]
                 } else {
                     vec![vec![(a, Constraint::Vertex { v, t })], vec![(b, Constraint::Vertex { v, t })]]
                 }
             }
+            Kind::Parked { v, t } => vec![
+                vec![(a, Constraint::NoEnd { v, by: t - 1 })],
+                vec![(b, Constraint::NoEnd { v, by: t - 1 })],
+            ],
             Kind::Edge { u, v, t } => vec![
                 vec![(a, Constraint::EdgeStart { u, v, t })],
                 vec![(b, Constraint::EdgeStart { u: v, v: u, t })],
@@ -588,13 +904,20 @@ impl<'p, 'a> Cbs<'p, 'a> {
     /// The WDG heuristic: for each pair of agents in conflict, the extra cost their joint optimum
     /// has over their own optima under the node's constraints (a 2-agent sub-search, memoised by
     /// the two constraint sets); then the minimum weighted vertex cover of those edges. None: a
-    /// pair has no joint plan, so the node's subtree holds none.
+    /// pair has no joint plan, so the node's subtree holds none. Relaxed programs (frozen nodes):
+    /// only pairs that keep every constraint of their own and accepted no collision between them
+    /// (a hard pair); the others count 0.
     fn wdg(&mut self, view: &View, found: &[Conflict]) -> Result<Option<u64>, ()> {
         let mut pairs: Vec<(u32, u32)> = found.iter().map(|c| (c.a.min(c.b), c.a.max(c.b))).collect();
         pairs.sort_unstable();
         pairs.dedup();
         let mut edges: Vec<(u32, u32, u64)> = Vec::new();
         for (a, b) in pairs {
+            if self.relaxed
+                && (view.paths[a as usize].pen > 0 || view.paths[b as usize].pen > 0 || view.acc_pairs.contains(&(a, b)))
+            {
+                continue;
+            }
             let key = (a, view.owner[a as usize], b, view.owner[b as usize]);
             let w = match self.wdg_memo.get(&key) {
                 Some(&w) => w,
@@ -632,6 +955,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
             upper,
         );
         sub.sub = true;
+        sub.relaxed = false; // a pair that keeps its constraints: a hard search
         sub.set_node_limit(self.opts.sub_nodes);
         self.pb.stats.borrow_mut().sub_searches += 1;
         let before = *self.pb.bytes.borrow();
@@ -639,7 +963,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
         drop(sub);
         *self.pb.bytes.borrow_mut() = before;
         match out {
-            Outcome::Solved { soc, .. } => Ok(Some(soc - own)),
+            Outcome::Solved { best, .. } => Ok(Some(best.soc - own)),
             Outcome::Infeasible => Ok(None),
             Outcome::Stopped { lb, .. } => {
                 if self.pb.stop.stopped() {

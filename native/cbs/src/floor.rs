@@ -1,10 +1,8 @@
 //! The floor: a directed graph with normal (1 step) and slow (2 steps) edges, obstacles and
-//! charging stations, and a cache of the agents' heuristics, so that a session's many questions
-//! on one floor compute each agent's cost-to-go once.
+//! charging stations. It knows nothing of agents: their heuristics are cached apart
+//! (`cache.rs`), so that this module and `heuristic.rs` do not include each other.
 
-use crate::hash::{FxMap, FxSet};
-use crate::heuristic::{Heuristic, HeuristicKey};
-use std::sync::{Arc, Mutex};
+use crate::hash::FxSet;
 
 pub struct Floor {
     pub n: usize,
@@ -22,7 +20,10 @@ pub struct Floor {
     /// `grid` is given and every edge joins two 4-neighbours (rectangle reasoning relies on it).
     pub grid_edges: bool,
     pub degree: Vec<u8>,
-    heuristics: Mutex<FxMap<HeuristicKey, Arc<Heuristic>>>,
+    /// CSR adjacency with the edges that touch obstacles too (relaxed programs may enter them).
+    pub all_start: Vec<u32>,
+    pub all: Vec<(u32, u8)>,
+    pub obstacles_any: bool,
 }
 
 impl Floor {
@@ -48,16 +49,21 @@ impl Floor {
         let mut seen: FxSet<(u32, u32)> = FxSet::default();
         let mut fwd: Vec<Vec<(u32, u8)>> = vec![Vec::new(); n];
         let mut bwd: Vec<Vec<(u32, u8)>> = vec![Vec::new(); n];
+        let mut every: Vec<Vec<(u32, u8)>> = vec![Vec::new(); n];
         let mut slow_any = false;
         for &(u, v, slow) in edges {
             if u as usize >= n || v as usize >= n {
                 return Err("edge out of range".into());
             }
-            if u == v || !seen.insert((u, v)) || obstacle[u as usize] || obstacle[v as usize] {
-                continue; // a self loop is a wait; obstacles are never entered
+            if u == v || !seen.insert((u, v)) {
+                continue; // a self loop is a wait
             }
             let d = if slow { 2 } else { 1 };
             slow_any |= slow;
+            every[u as usize].push((v, d));
+            if obstacle[u as usize] || obstacle[v as usize] {
+                continue; // obstacles are never entered where they are hard
+            }
             fwd[u as usize].push((v, d));
             bwd[v as usize].push((u, d));
         }
@@ -71,6 +77,8 @@ impl Floor {
         let (out_start, out) = csr(&fwd);
         let (in_start, inn) = csr(&bwd);
         let degree = fwd.iter().map(|e| e.len().min(255) as u8).collect();
+        let (all_start, all) = csr(&every);
+        let obstacles_any = obstacle.iter().any(|&o| o);
         Ok(Floor {
             n,
             out_start,
@@ -84,7 +92,9 @@ impl Floor {
             slow_any,
             grid_edges,
             degree,
-            heuristics: Mutex::new(FxMap::default()),
+            all_start,
+            all,
+            obstacles_any,
         })
     }
 
@@ -98,28 +108,15 @@ impl Floor {
         &self.inn[self.in_start[v as usize] as usize..self.in_start[v as usize + 1] as usize]
     }
 
+    /// Successors along every edge, obstacles included (a relaxed obstacle group).
+    #[inline]
+    pub fn succ_all(&self, v: u32) -> &[(u32, u8)] {
+        &self.all[self.all_start[v as usize] as usize..self.all_start[v as usize + 1] as usize]
+    }
+
     /// The duration of edge (u, v), if there is one.
     pub fn edge(&self, u: u32, v: u32) -> Option<u8> {
         self.succ(u).iter().find(|e| e.0 == v).map(|e| e.1)
-    }
-
-    /// The agent's heuristic, computed once per key and kept (the cache is small: one entry per
-    /// distinct agent and restriction).
-    pub fn heuristic(&self, key: HeuristicKey) -> Arc<Heuristic> {
-        if let Some(h) = self.heuristics.lock().unwrap().get(&key) {
-            return h.clone();
-        }
-        let h = Arc::new(Heuristic::compute(self, &key));
-        let mut cache = self.heuristics.lock().unwrap();
-        if cache.len() > 4096 {
-            cache.clear();
-        }
-        cache.insert(key, h.clone());
-        h
-    }
-
-    pub fn cached_heuristics(&self) -> usize {
-        self.heuristics.lock().unwrap().len()
     }
 }
 

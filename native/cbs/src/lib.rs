@@ -1,5 +1,6 @@
 //! mmapf_cbs: the exact conflict-based search core of mmapf-ql (see native/cbs/README.md).
 
+pub mod cache;
 pub mod cbs;
 pub mod conflicts;
 pub mod control;
@@ -9,6 +10,7 @@ pub mod hash;
 pub mod heuristic;
 pub mod lowlevel;
 pub mod problem;
+pub mod relax;
 pub mod rectangle;
 pub mod solve;
 

@@ -27,14 +27,17 @@ pub struct St {
     /// the next bits = "has traversed must_traverse[j]".
     pub auto: u32,
     pub ch: u32,
+    /// Relaxed battery: it is empty and has paid for running out (it goes on for free).
+    pub paid: bool,
 }
 
 impl St {
+    /// The state's identity at time t (levels are clamped to the time left, below 2^19).
     #[inline]
-    fn key(&self, t: u32, with_ch: bool) -> u128 {
+    pub(crate) fn key(&self, t: u32, with_ch: bool) -> u128 {
         let mut k = self.pos as u128
             | (t as u128) << 22
-            | (self.level as u128 & 0xfffff) << 42
+            | ((((self.level as u128) << 1) | self.paid as u128) & 0xfffff) << 42
             | (self.mask as u128 & 0xffff) << 62
             | (self.auto as u128) << 78;
         if with_ch {
@@ -50,8 +53,12 @@ pub struct Cat {
     pub vertex: FxMap<u64, u16>,
     pub normal: FxMap<u64, u16>,
     pub slow: FxMap<u64, u16>,
-    /// Under `stay`: goal vertex -> (agent, its plan length), who stands there from then on.
+    /// Under `stay`: goal vertex -> (agent, its plan length), who stands there from then on
+    /// (and where an agent is parked, relaxed programs).
     pub goal_of: FxMap<u32, (u32, u32)>,
+    /// Relaxed programs whose goals are relaxed: per vertex the times agents are on it (where
+    /// ending a plan and parking meets them).
+    pub times: Option<FxMap<u32, Vec<u32>>>,
 }
 
 impl Cat {
@@ -60,6 +67,9 @@ impl Cat {
         for (t, &v) in p.iter().enumerate() {
             if v != INTRANSIT {
                 *self.vertex.entry(vt(v, t as u32)).or_insert(0) += 1;
+                if let Some(times) = self.times.as_mut() {
+                    times.entry(v).or_default().push(t as u32);
+                }
             }
         }
         let mut t = 0;
@@ -74,7 +84,7 @@ impl Cat {
                 t += 1;
             }
         }
-        if stay {
+        if stay || path.parked {
             self.goal_of.insert(*p.last().unwrap(), (agent, path.len()));
         }
     }
@@ -91,8 +101,19 @@ impl CatView<'_> {
     fn own(&self, t: u32, v: u32) -> bool {
         self.old.is_some_and(|p| p.pos.get(t as usize) == Some(&v))
     }
+    /// The other agents' visits of v after t (where a plan that ends on v at t stays).
+    pub(crate) fn after(&self, v: u32, t: u32) -> u32 {
+        let Some(times) = self.cat.times.as_ref() else { return 0 };
+        let mut c = times.get(&v).map_or(0, |ts| ts.iter().filter(|&&s| s > t).count() as u32);
+        if let Some(old) = self.old {
+            let own = old.pos.iter().enumerate().filter(|&(s, &x)| x == v && s as u32 > t).count() as u32;
+            c = c.saturating_sub(own);
+        }
+        c
+    }
+
     #[inline]
-    fn at(&self, p: u32, t: u32) -> u32 {
+    pub(crate) fn at(&self, p: u32, t: u32) -> u32 {
         let mut c = *self.cat.vertex.get(&vt(p, t)).unwrap_or(&0) as u32;
         if c > 0 && self.own(t, p) {
             c -= 1;
@@ -105,7 +126,7 @@ impl CatView<'_> {
         c
     }
     #[inline]
-    fn moving(&self, x: u32, y: u32, t: u32, slow: bool) -> u32 {
+    pub(crate) fn moving(&self, x: u32, y: u32, t: u32, slow: bool) -> u32 {
         if !slow {
             let mut c = *self.cat.normal.get(&uvt(y, x, t)).unwrap_or(&0) as u32;
             if c > 0 && self.own(t, y) && self.own(t + 1, x) {
@@ -135,11 +156,11 @@ pub struct Search<'a> {
     pub table: &'a Table,
     /// The latest it may finish: horizon, length constraints, an upper bound on the sum.
     pub cap: u32,
-    earliest: u32,
-    nwin: u32,
-    tr_full: u32,
-    with_ch: bool,
-    collapse_after: u32,
+    pub(crate) earliest: u32,
+    pub(crate) nwin: u32,
+    pub(crate) tr_full: u32,
+    pub(crate) with_ch: bool,
+    pub(crate) collapse_after: u32,
 }
 
 #[derive(Clone, Copy)]
@@ -170,7 +191,10 @@ impl<'a> Search<'a> {
     pub fn new(ctx: &'a Ctx<'a>, agent: &'a AgentData, table: &'a Table, extra_cap: u32) -> Search<'a> {
         let r = &agent.rules;
         let cap = ctx.horizon.min(table.len_max).min(r.max_len).min(extra_cap);
-        let earliest = table.earliest_finish();
+        let mut earliest = table.earliest_goal(agent.spec.goal);
+        if table.impossible || table.end_at.is_some_and(|(w, _)| w != agent.spec.goal) {
+            earliest = NEVER; // a plan of this search ends on its goal
+        }
         let nwin = r.windows.len() as u32;
         let ntr = r.must_traverse.len() as u32;
         let tr_full = if ntr == 0 { 0 } else { ((1u32 << ntr) - 1) << nwin };
@@ -189,7 +213,7 @@ impl<'a> Search<'a> {
     }
 
     #[inline]
-    fn clamp(&self, level: u32, t: u32) -> u32 {
+    pub(crate) fn clamp(&self, level: u32, t: u32) -> u32 {
         if self.agent.tracked {
             level.min(self.cap.saturating_sub(t))
         } else {
@@ -199,7 +223,7 @@ impl<'a> Search<'a> {
 
     /// Entering position p (a vertex or INTRANSIT) at time t with automaton state `auto`.
     #[inline]
-    fn enter(&self, auto: u32, t: u32, p: u32) -> Option<u32> {
+    pub(crate) fn enter(&self, auto: u32, t: u32, p: u32) -> Option<u32> {
         let r = &self.agent.rules;
         if p != INTRANSIT {
             if !r.no_vertex.is_empty() && r.no_vertex.contains(&p) {
@@ -211,6 +235,13 @@ impl<'a> Search<'a> {
         }
         if !r.must_at.is_empty() {
             if let Some(&x) = r.must_at.get(&t) {
+                if x != p {
+                    return None;
+                }
+            }
+        }
+        if !self.table.must_at.is_empty() {
+            if let Some(&x) = self.table.must_at.get(&t) {
                 if x != p {
                     return None;
                 }
@@ -241,7 +272,7 @@ impl<'a> Search<'a> {
     }
 
     #[inline]
-    fn traversed(&self, auto: u32, x: u32, y: u32) -> u32 {
+    pub(crate) fn traversed(&self, auto: u32, x: u32, y: u32) -> u32 {
         let mut a = auto;
         for (j, &(u, v)) in self.agent.rules.must_traverse.iter().enumerate() {
             if u == x && v == y {
@@ -261,6 +292,7 @@ impl<'a> Search<'a> {
             mask: self.agent.heur.bit(s.start),
             auto,
             ch: 0,
+            paid: false,
         })
     }
 
@@ -303,7 +335,9 @@ impl<'a> Search<'a> {
             && !r.no_charge_at.contains(&vt(x, t))
             && r.max_charges.is_none_or(|m| s.ch < m);
         let options: &[bool] = if here { &[false, true] } else { &[false] };
-        let wait_ok = (r.no_wait.is_empty() || !r.no_wait.contains(&x))
+        let forced = if self.table.must_edge.is_empty() { None } else { self.table.must_edge.get(&t).copied() };
+        let wait_ok = forced.is_none()
+            && (r.no_wait.is_empty() || !r.no_wait.contains(&x))
             && (r.no_wait_at.is_empty() || !r.no_wait_at.contains(&vt(x, t)));
         for &charged in options {
             let l1 = if !a.tracked {
@@ -316,10 +350,13 @@ impl<'a> Search<'a> {
             let ch = s.ch + charged as u32;
             if wait_ok {
                 if let Some(auto) = self.enter(s.auto, t + 1, x) {
-                    f(St { pos: x, t: t + 1, level: self.clamp(l1, t + 1), mask: s.mask, auto, ch }, charged, false);
+                    f(St { pos: x, t: t + 1, level: self.clamp(l1, t + 1), mask: s.mask, auto, ch, paid: false }, charged, false);
                 }
             }
             for &(y, dur) in floor.succ(x) {
+                if forced.is_some_and(|(u, v)| (u, v) != (x, y)) {
+                    continue;
+                }
                 if !r.no_edge.is_empty() && r.no_edge.contains(&uv(x, y)) {
                     continue;
                 }
@@ -330,7 +367,7 @@ impl<'a> Search<'a> {
                 let mask = s.mask | a.heur.bit(y);
                 if dur == 1 {
                     if let Some(auto) = self.enter(auto0, t + 1, y) {
-                        f(St { pos: y, t: t + 1, level: self.clamp(l1, t + 1), mask, auto, ch }, charged, false);
+                        f(St { pos: y, t: t + 1, level: self.clamp(l1, t + 1), mask, auto, ch, paid: false }, charged, false);
                     }
                 } else {
                     if t + 2 > self.cap || (a.tracked && l1 < 1) {
@@ -339,7 +376,7 @@ impl<'a> Search<'a> {
                     let Some(mid) = self.enter(auto0, t + 1, INTRANSIT) else { continue };
                     if let Some(auto) = self.enter(mid, t + 2, y) {
                         let level = if a.tracked { self.clamp(l1 - 1, t + 2) } else { 0 };
-                        f(St { pos: y, t: t + 2, level, mask, auto, ch }, charged, true);
+                        f(St { pos: y, t: t + 2, level, mask, auto, ch, paid: false }, charged, true);
                     }
                 }
             }
@@ -439,7 +476,7 @@ impl<'a> Search<'a> {
             let s = &nodes[i as usize].st;
             pos[s.t as usize] = s.pos;
         }
-        Path { pos, charges }
+        Path { pos, charges, pen: 0, parked: false }
     }
 
     /// The MDD of the optimal paths of cost exactly (len, ch); None if stopped.

@@ -3,9 +3,11 @@
 //! checks. Constraints from the high level (vertex, edge-start, range, length) are `Constraint`s;
 //! the low level reads both through one `Table` per agent and node.
 
+use crate::cache::Heuristics;
 use crate::floor::Floor;
 use crate::hash::{uv, uvt, vt, FxMap, FxSet};
 use crate::heuristic::{Heuristic, HeuristicKey};
+use crate::relax::{Relax, RelaxAgent};
 use std::sync::Arc;
 
 pub const INTRANSIT: u32 = u32::MAX;
@@ -32,6 +34,18 @@ pub enum Constraint {
     LenMin { l: u32 },
     /// Its plan length is at most l.
     LenMax { l: u32 },
+    // The relaxed programs' splits (relax.rs): a collision may be accepted, so the branches
+    // speak of the plan and of where a plan ends, apart.
+    /// Not on v at t within its plan (standing there after its plan ended is not this).
+    AtPlan { v: u32, t: u32 },
+    /// Its plan does not end on v at any time up to `by`.
+    NoEnd { v: u32, by: u32 },
+    /// Its plan ends on v, at a time up to `by`.
+    EndAt { v: u32, by: u32 },
+    /// On v at t, within its plan.
+    MustAt { v: u32, t: u32 },
+    /// Starts traversing edge (u, v) at t.
+    MustEdge { u: u32, v: u32, t: u32 },
 }
 
 /// One agent's query constraints (SEMANTICS.md section 3) in the form the low level checks.
@@ -245,10 +259,12 @@ pub struct AgentData {
     /// Query constraints, waypoints or a draining battery: reasoning that assumes a plain
     /// agent (corridor, rectangle) is not applied to it.
     pub plain: bool,
+    /// A relaxed program: what it may break alone, and at what cost.
+    pub relax: Option<RelaxAgent>,
 }
 
 impl AgentData {
-    pub fn new(floor: &Floor, spec: AgentSpec, rules: Rules, horizon: u32) -> AgentData {
+    pub fn new(floor: &Floor, cache: &Heuristics, spec: AgentSpec, rules: Rules, horizon: u32) -> AgentData {
         let tracked = spec.battery <= horizon;
         let mut waypoints = spec.waypoints.clone();
         waypoints.extend(rules.visits.iter().copied());
@@ -270,10 +286,16 @@ impl AgentData {
             stations_off: if tracked { off } else { Vec::new() },
             no_charges: tracked && no_charges,
         };
-        let heur = floor.heuristic(key);
+        let heur = cache.get(floor, key);
         let can_charge = tracked && !no_charges && floor.station.iter().any(|&s| s);
         let plain = !tracked && spec.waypoints.is_empty() && rules.is_plain();
-        AgentData { spec, rules, heur, tracked, can_charge, plain }
+        AgentData { spec, rules, heur, tracked, can_charge, plain, relax: None }
+    }
+
+    /// Its relaxations in a relaxed program.
+    pub fn relaxed(mut self, floor: &Floor, cache: &Heuristics, relax: &Relax) -> AgentData {
+        self.relax = Some(RelaxAgent::new(floor, cache, &self, relax));
+        self
     }
 }
 
@@ -289,6 +311,22 @@ pub struct Table {
     pub goal_last: Option<u32>,
     /// The latest time any constraint names (beyond it, time matters only through the horizon).
     pub last_time: u32,
+    /// Per vertex, the last time a Vertex or Range constraint forbids it (NEVER: from some time
+    /// on): an agent that ends its plan there and stays (its goal under `stay`, or parked) may
+    /// end only after it.
+    pub forbidden_last: FxMap<u32, u32>,
+    /// AtPlan constraints: (v, t) keys.
+    pub vertex_plan: FxSet<u64>,
+    /// NoEnd: per vertex, the latest time its plan may not end there.
+    pub no_end: FxMap<u32, u32>,
+    /// EndAt: the vertex and the latest time its plan must end there.
+    pub end_at: Option<(u32, u32)>,
+    /// MustAt and the query rules' must_at: t -> the vertex it is on.
+    pub must_at: FxMap<u32, u32>,
+    /// MustEdge: t -> the edge it starts.
+    pub must_edge: FxMap<u32, (u32, u32)>,
+    /// Two positive constraints that cannot both hold.
+    pub impossible: bool,
 }
 
 impl Table {
@@ -302,6 +340,13 @@ impl Table {
             len_max: r.max_len,
             goal_last: None,
             last_time: 0,
+            forbidden_last: FxMap::default(),
+            vertex_plan: FxSet::default(),
+            no_end: FxMap::default(),
+            end_at: None,
+            must_at: FxMap::default(),
+            must_edge: FxMap::default(),
+            impossible: false,
         };
         let goal = agent.spec.goal;
         let mut last = 0u32;
@@ -326,11 +371,16 @@ impl Table {
         for &k in r.no_charge_at.iter() {
             last = last.max((k & 0xfffff) as u32);
         }
+        let forbid = |t: &mut Table, v: u32, until: u32| {
+            let e = t.forbidden_last.entry(v).or_insert(until);
+            *e = (*e).max(until);
+        };
         for c in cons {
             match *c {
                 Constraint::Vertex { v, t: tt } => {
                     t.vertex.insert(vt(v, tt));
                     last = last.max(tt);
+                    forbid(&mut t, v, tt);
                     if stay && v == goal {
                         t.goal_last = Some(t.goal_last.map_or(tt, |g| g.max(tt)));
                     }
@@ -338,6 +388,7 @@ impl Table {
                 Constraint::Range { v, lo, hi } => {
                     t.ranges.entry(v).or_default().push((lo, hi));
                     last = last.max(if hi == NEVER { lo } else { hi });
+                    forbid(&mut t, v, hi);
                     if stay && v == goal {
                         t.goal_last = Some(t.goal_last.map_or(hi, |g| g.max(hi)));
                     }
@@ -348,15 +399,86 @@ impl Table {
                 }
                 Constraint::LenMin { l } => t.len_min = t.len_min.max(l),
                 Constraint::LenMax { l } => t.len_max = t.len_max.min(l),
+                Constraint::AtPlan { v, t: tt } => {
+                    t.vertex_plan.insert(vt(v, tt));
+                    last = last.max(tt);
+                }
+                Constraint::NoEnd { v, by } => {
+                    let e = t.no_end.entry(v).or_insert(by);
+                    *e = (*e).max(by);
+                    last = last.max(by.saturating_add(1).min(NEVER - 1));
+                }
+                Constraint::EndAt { v, by } => {
+                    match t.end_at {
+                        Some((w, _)) if w != v => t.impossible = true,
+                        Some((_, b)) => t.end_at = Some((v, b.min(by))),
+                        None => t.end_at = Some((v, by)),
+                    }
+                    t.len_max = t.len_max.min(by);
+                }
+                Constraint::MustAt { v, t: tt } => {
+                    if t.must_at.get(&tt).is_some_and(|&w| w != v) {
+                        t.impossible = true;
+                    }
+                    t.must_at.insert(tt, v);
+                    t.len_min = t.len_min.max(tt);
+                    last = last.max(tt);
+                }
+                Constraint::MustEdge { u, v, t: tt } => {
+                    if t.must_edge.get(&tt).is_some_and(|&e| e != (u, v)) {
+                        t.impossible = true;
+                    }
+                    if t.must_at.get(&tt).is_some_and(|&w| w != u) {
+                        t.impossible = true;
+                    }
+                    t.must_edge.insert(tt, (u, v));
+                    t.must_at.insert(tt, u);
+                    t.len_min = t.len_min.max(tt + 1);
+                    last = last.max(tt + 2);
+                }
+            }
+        }
+        for (&s, &x) in r.must_at.iter() {
+            if t.must_at.get(&s).is_some_and(|&w| w != x) {
+                t.impossible = true;
             }
         }
         t.last_time = last.max(t.len_min);
         t
     }
 
+    /// The earliest time a plan that ends on its goal may end: the length constraints, under
+    /// `stay` after the last time the goal is forbidden, after its NoEnd constraints there.
+    pub fn earliest_goal(&self, goal: u32) -> u32 {
+        let mut e = self.earliest_finish();
+        if let Some(&by) = self.no_end.get(&goal) {
+            e = e.max(by.saturating_add(1));
+        }
+        e
+    }
+
+    /// Whether a plan may end on v at time l as far as the constraints say (`stays`: the
+    /// agent stands there after its plan, parked or on its goal under `stay`).
+    #[inline]
+    pub fn end_ok(&self, v: u32, l: u32, stays: bool) -> bool {
+        if stays && self.forbidden_last.get(&v).is_some_and(|&f| f >= l) {
+            return false;
+        }
+        if self.no_end.get(&v).is_some_and(|&by| l <= by) {
+            return false;
+        }
+        match self.end_at {
+            Some((w, by)) => w == v && l <= by,
+            None => true,
+        }
+    }
+
     #[inline]
     pub fn vertex_ok(&self, v: u32, t: u32) -> bool {
         if !self.vertex.is_empty() && self.vertex.contains(&vt(v, t)) {
+            return false;
+        }
+        if !self.vertex_plan.is_empty() && self.vertex_plan.contains(&vt(v, t)) {
             return false;
         }
         if !self.ranges.is_empty() {
@@ -385,6 +507,11 @@ impl Table {
 pub struct Path {
     pub pos: Vec<u32>,
     pub charges: Vec<u32>,
+    /// Relaxed programs: the penalty of the agent's own violations (goal, waypoints, obstacles,
+    /// battery); 0 in a hard program.
+    pub pen: u64,
+    /// It ends off its goal (goal relaxed) and stays parked there until the horizon.
+    pub parked: bool,
 }
 
 impl Path {
@@ -396,12 +523,13 @@ impl Path {
     pub fn cost(&self) -> (u64, u64) {
         (self.len() as u64, self.charges.len() as u64)
     }
-    /// Where the agent is at t: its path, then under `stay` its goal forever; None once it left.
+    /// Where the agent is at t: its path, then under `stay` its goal forever (parked: where it
+    /// stopped); None once it left.
     #[inline]
     pub fn at(&self, t: u32, stay: bool) -> Option<u32> {
         if (t as usize) < self.pos.len() {
             Some(self.pos[t as usize])
-        } else if stay {
+        } else if stay || self.parked {
             Some(*self.pos.last().unwrap())
         } else {
             None
@@ -417,11 +545,11 @@ impl Path {
         match *c {
             Constraint::Vertex { v, t } => self.at(t, stay) == Some(v),
             Constraint::Range { v, lo, hi } => {
-                let end = if stay { hi } else { hi.min(l) };
-                if stay && *self.pos.last().unwrap() == v && hi >= l.max(lo) {
+                let stays = stay || self.parked;
+                if stays && *self.pos.last().unwrap() == v && hi >= l.max(lo) {
                     return true;
                 }
-                (lo..=end.min(l)).any(|t| self.pos[t as usize] == v)
+                lo <= l && (lo..=hi.min(l)).any(|t| self.pos[t as usize] == v)
             }
             Constraint::EdgeStart { u, v, t } => {
                 let t = t as usize;
@@ -432,6 +560,20 @@ impl Path {
             }
             Constraint::LenMin { l: m } => l < m,
             Constraint::LenMax { l: m } => l > m,
+            Constraint::AtPlan { v, t } => t <= l && self.pos[t as usize] == v,
+            Constraint::NoEnd { v, by } => *self.pos.last().unwrap() == v && l <= by,
+            Constraint::EndAt { v, by } => *self.pos.last().unwrap() != v || l > by,
+            Constraint::MustAt { v, t } => t > l || self.pos[t as usize] != v,
+            Constraint::MustEdge { u, v, t } => !self.traverses(u, v, t),
         }
+    }
+
+    /// Whether it starts traversing (u, v) at t (a normal move, or a slow edge).
+    pub fn traverses(&self, u: u32, v: u32, t: u32) -> bool {
+        let t = t as usize;
+        if t + 1 >= self.pos.len() || self.pos[t] != u {
+            return false;
+        }
+        self.pos[t + 1] == v || (self.pos[t + 1] == INTRANSIT && self.pos.get(t + 2) == Some(&v))
     }
 }

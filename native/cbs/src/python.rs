@@ -1,8 +1,10 @@
 //! The Python bindings: `Floor` (a floor and its heuristic cache), `CancelToken`, and
 //! `Floor.solve`, which releases the GIL while it searches.
 
+use crate::cache::Heuristics;
 use crate::cbs::Options;
-use crate::problem::{AgentSpec, INTRANSIT};
+use crate::problem::{AgentSpec, Path, INTRANSIT};
+use crate::relax::{Atom, Relax, KIND_NAMES, NONE};
 use crate::solve::{solve, Request};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -39,6 +41,32 @@ impl CancelToken {
 #[pyclass(frozen, module = "mmapf_cbs", name = "Floor")]
 struct PyFloor {
     inner: Arc<crate::floor::Floor>,
+    heuristics: Arc<Heuristics>,
+}
+
+fn position(v: u32) -> i64 {
+    if v == INTRANSIT {
+        -1
+    } else {
+        v as i64
+    }
+}
+
+/// An atom as (constraint, agents, time, location, to): None where it has none, -1 intransit.
+type AtomTuple = (&'static str, Vec<u32>, Option<u32>, Option<i64>, Option<i64>);
+
+fn atom_tuple(a: &Atom) -> AtomTuple {
+    let agents = if a.b == NONE { vec![a.a] } else { vec![a.a, a.b] };
+    let opt = |x: u32| if x == NONE { None } else { Some(x) };
+    (a.kind.name(), agents, opt(a.t), opt(a.x).map(position), opt(a.y).map(position))
+}
+
+fn put_paths(d: &Bound<'_, PyDict>, ps: &[Path]) -> PyResult<()> {
+    let paths: Vec<Vec<i64>> = ps.iter().map(|p| p.pos.iter().map(|&v| position(v)).collect()).collect();
+    let charges: Vec<Vec<u32>> = ps.iter().map(|p| p.charges.clone()).collect();
+    d.set_item("paths", paths)?;
+    d.set_item("charges", charges)?;
+    Ok(())
 }
 
 type AgentTuple = (u32, u32, Vec<u32>, u32);
@@ -57,7 +85,7 @@ impl PyFloor {
     ) -> PyResult<Self> {
         let f = crate::floor::Floor::new(n, &edges, &obstacles, &stations, max_battery, grid)
             .map_err(PyValueError::new_err)?;
-        Ok(PyFloor { inner: Arc::new(f) })
+        Ok(PyFloor { inner: Arc::new(f), heuristics: Arc::new(Heuristics::default()) })
     }
 
     #[getter]
@@ -67,13 +95,14 @@ impl PyFloor {
 
     #[getter]
     fn cached_heuristics(&self) -> usize {
-        self.inner.cached_heuristics()
+        self.heuristics.len()
     }
 
     /// Solve; returns a dict (status, paths, charges, soc, charges_total, lower_bound,
     /// upper_bound, nodes, generated, seconds, stop, found_by, message, stats).
     #[pyo3(signature = (agents, horizon, stay, parts, *, time_limit=None, node_limit=None, memory_mb=None,
-                        lower_bound=0, upper_bound=None, cancel=None, progress=None, options=None, anytime=0.0))]
+                        lower_bound=0, upper_bound=None, cancel=None, progress=None, options=None, anytime=0.0,
+                        relaxed=None, weights=None, ties=1, penalty_lower_bound=0, rank=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve<'py>(
         &self,
@@ -91,7 +120,49 @@ impl PyFloor {
         progress: Option<Py<PyAny>>,
         options: Option<HashMap<String, i64>>,
         anytime: f64,
+        relaxed: Option<Vec<String>>,
+        weights: Option<HashMap<String, u64>>,
+        ties: usize,
+        penalty_lower_bound: u64,
+        rank: Option<Vec<u32>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let k = agents.len();
+        let relax = match relaxed {
+            None => None,
+            Some(groups) => {
+                let mut r = Relax {
+                    collision: false,
+                    goal: false,
+                    waypoint: false,
+                    obstacle: false,
+                    battery: false,
+                    weight: [1; 8],
+                    lower: penalty_lower_bound,
+                    ties: ties.max(1),
+                    rank: rank.unwrap_or_else(|| (0..k as u32).collect()),
+                };
+                for g in groups {
+                    match g.as_str() {
+                        "collision" => r.collision = true,
+                        "goal" => r.goal = true,
+                        "waypoint" => r.waypoint = true,
+                        "obstacle" => r.obstacle = true,
+                        "battery" => r.battery = true,
+                        _ => return Err(PyValueError::new_err(format!("unknown constraint group {g:?}"))),
+                    }
+                }
+                for (name, w) in weights.unwrap_or_default() {
+                    let Some(i) = KIND_NAMES.iter().position(|&n| n == name) else {
+                        return Err(PyValueError::new_err(format!("unknown constraint {name:?}")));
+                    };
+                    if w == 0 {
+                        return Err(PyValueError::new_err("a weight is at least 1"));
+                    }
+                    r.weight[i] = w;
+                }
+                Some(r)
+            }
+        };
         let mut opts = Options::default();
         for (k, v) in options.unwrap_or_default() {
             match k.as_str() {
@@ -120,9 +191,11 @@ impl PyFloor {
             upper_bound,
             options: opts,
             anytime,
+            relax,
         };
         let flag = cancel.map_or_else(|| Arc::new(AtomicBool::new(false)), |c| c.flag.clone());
         let floor = self.inner.clone();
+        let cache = self.heuristics.clone();
         let flag2 = flag.clone();
         let ans = py.detach(move || {
             let mut report = |lb: u64, nodes: u64, secs: f64| {
@@ -133,21 +206,13 @@ impl PyFloor {
                     }
                 }
             };
-            solve(&floor, &req, flag2.clone(), &mut report)
+            solve(&floor, &cache, &req, flag2.clone(), &mut report)
         });
         let ans = ans.map_err(PyValueError::new_err)?;
         let d = PyDict::new(py);
         d.set_item("status", ans.status)?;
         match &ans.paths {
-            Some(ps) => {
-                let paths: Vec<Vec<i64>> = ps
-                    .iter()
-                    .map(|p| p.pos.iter().map(|&v| if v == INTRANSIT { -1 } else { v as i64 }).collect())
-                    .collect();
-                let charges: Vec<Vec<u32>> = ps.iter().map(|p| p.charges.clone()).collect();
-                d.set_item("paths", paths)?;
-                d.set_item("charges", charges)?;
-            }
+            Some(ps) => put_paths(&d, ps)?,
             None => {
                 d.set_item("paths", py.None())?;
                 d.set_item("charges", py.None())?;
@@ -175,7 +240,22 @@ impl PyFloor {
         stats.set_item("target_splits", s.target_splits)?;
         stats.set_item("corridor_splits", s.corridor_splits)?;
         stats.set_item("rectangle_splits", s.rectangle_splits)?;
+        stats.set_item("accepted", s.accepted)?;
+        stats.set_item("frozen", s.frozen)?;
         d.set_item("stats", stats)?;
+        d.set_item("penalty", ans.penalty)?;
+        d.set_item("violations", ans.atoms.iter().map(atom_tuple).collect::<Vec<_>>())?;
+        let mut ties = Vec::new();
+        for t in &ans.ties {
+            let e = PyDict::new(py);
+            put_paths(&e, &t.paths)?;
+            e.set_item("violations", t.atoms.iter().map(atom_tuple).collect::<Vec<_>>())?;
+            e.set_item("penalty", t.penalty)?;
+            e.set_item("soc", t.soc)?;
+            e.set_item("charges_total", t.charges)?;
+            ties.push(e);
+        }
+        d.set_item("ties", ties)?;
         let _ = flag;
         Ok(d)
     }

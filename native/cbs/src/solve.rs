@@ -1,11 +1,13 @@
 //! One solve call, independent of Python: checks, the search, the anytime fallback, the result.
 
-use crate::cbs::{prioritized, Cbs, Options, Outcome, Problem, Stats};
+use crate::cache::Heuristics;
+use crate::cbs::{prioritized, Cbs, Found, Options, Outcome, Problem, Stats};
 use crate::control::{StopReason, Stopper};
 use crate::floor::Floor;
 use crate::hash::FxSet;
 use crate::lowlevel::Ctx;
 use crate::problem::{AgentData, AgentSpec, Path, Rules};
+use crate::relax::{Atom, Relax};
 use std::cell::RefCell;
 use std::rc::Rc;
 use std::sync::atomic::AtomicBool;
@@ -25,6 +27,18 @@ pub struct Request {
     pub options: Options,
     /// Seconds for the prioritised-planning fallback after a stop (0: none).
     pub anytime: f64,
+    /// A relaxed program (None: the hard one).
+    pub relax: Option<Relax>,
+}
+
+/// One answer of a relaxed program: its paths, violations and cost.
+#[derive(Debug)]
+pub struct Tie {
+    pub paths: Vec<Path>,
+    pub atoms: Vec<Atom>,
+    pub penalty: u64,
+    pub soc: u64,
+    pub charges: u64,
 }
 
 #[derive(Debug)]
@@ -42,6 +56,11 @@ pub struct Answer {
     pub found_by: Option<&'static str>,
     pub message: Option<String>,
     pub stats: Stats,
+    /// Relaxed programs: the plan's violations and penalty, and the other optimal answers
+    /// with other violations.
+    pub atoms: Vec<Atom>,
+    pub penalty: Option<u64>,
+    pub ties: Vec<Tie>,
 }
 
 impl Answer {
@@ -60,7 +79,18 @@ impl Answer {
             found_by: None,
             message,
             stats: Stats::default(),
+            atoms: Vec::new(),
+            penalty: None,
+            ties: Vec::new(),
         }
+    }
+
+    fn set(&mut self, f: Found) {
+        self.paths = Some(f.paths.iter().map(|p| (**p).clone()).collect());
+        self.soc = Some(f.soc);
+        self.charges = Some(f.ch);
+        self.atoms = f.atoms;
+        self.penalty = Some(f.pen);
     }
 }
 
@@ -97,6 +127,7 @@ pub fn validate(floor: &Floor, req: &Request) -> Result<(), String> {
 
 pub fn solve(
     floor: &Floor,
+    cache: &Heuristics,
     req: &Request,
     cancel: Arc<AtomicBool>,
     progress: &mut dyn FnMut(u64, u64, f64),
@@ -127,7 +158,8 @@ pub fn solve(
             return Ok(finish(Answer::bare("infeasible", Some(format!("agent {i}: {why}")), lb_given)));
         }
     }
-    if req.stay {
+    let shares = req.relax.as_ref().is_some_and(|r| r.goal || r.collision);
+    if req.stay && !shares {
         let mut goals = FxSet::default();
         for a in &req.agents {
             if !goals.insert(a.goal) {
@@ -142,12 +174,24 @@ pub fn solve(
     if upper != u64::MAX && lb_given > upper {
         return Ok(finish(Answer::bare("infeasible", Some("the lower bound exceeds the upper bound".into()), lb_given)));
     }
+    if let Some(r) = &req.relax {
+        if r.rank.len() != k {
+            return Err("relaxed: one rank per agent".into());
+        }
+    }
     let agents: Vec<AgentData> = req
         .agents
         .iter()
         .zip(rules)
-        .map(|(spec, r)| AgentData::new(floor, spec.clone(), r, req.horizon))
+        .map(|(spec, r)| {
+            let a = AgentData::new(floor, cache, spec.clone(), r, req.horizon);
+            match &req.relax {
+                Some(relax) => a.relaxed(floor, cache, relax),
+                None => a,
+            }
+        })
         .collect();
+    let relaxed = req.relax.is_some();
     let pb = Problem {
         ctx: Ctx { floor, horizon: req.horizon, stay: req.stay },
         agents,
@@ -156,6 +200,7 @@ pub fn solve(
         stats: RefCell::new(Stats::default()),
         distances: RefCell::new(Default::default()),
         mdds: RefCell::new(Default::default()),
+        relax: req.relax.clone(),
     };
     let base = vec![Vec::new(); k];
     let mut cbs = Cbs::new(&pb, (0..k).collect(), base, req.options.clone(), upper);
@@ -168,20 +213,53 @@ pub fn solve(
     ans.generated = cbs.generated;
     drop(cbs);
     match out {
-        Outcome::Solved { paths, soc, ch } => {
-            ans.status = "optimal";
-            ans.paths = Some(paths.iter().map(|p| (**p).clone()).collect());
-            ans.soc = Some(soc);
-            ans.charges = Some(ch);
-            ans.lower_bound = soc;
-            ans.upper_bound = Some(soc);
+        Outcome::Solved { best, ties, bound } => {
+            let exact = !relaxed || bound >= best.pen;
+            ans.status = if exact { "optimal" } else { "feasible" };
+            let (soc, pen) = (best.soc, best.pen);
+            ans.set(best);
+            if relaxed {
+                // the bounds are on the penalty; unproven: the search's (relax.rs)
+                ans.lower_bound = if exact { pen } else { bound };
+                ans.upper_bound = Some(pen);
+                if !exact {
+                    ans.message = Some("an agent stands on its goal where another ended its plan: not proven".into());
+                }
+            } else {
+                ans.lower_bound = soc;
+                ans.upper_bound = Some(soc);
+            }
+            ans.ties = ties
+                .into_iter()
+                .map(|f| Tie {
+                    paths: f.paths.iter().map(|p| (**p).clone()).collect(),
+                    atoms: f.atoms,
+                    penalty: f.pen,
+                    soc: f.soc,
+                    charges: f.ch,
+                })
+                .collect();
         }
         Outcome::Infeasible => {
             ans.status = "infeasible";
         }
-        Outcome::Stopped { lb, .. } => {
+        Outcome::Stopped { lb, paths } => {
             ans.lower_bound = lb.max(lb_given);
             ans.stop = Some(stop.reason.get().unwrap_or(StopReason::Time).name());
+            if relaxed {
+                if let Some(paths) = paths {
+                    let atoms = pb.violations(&paths);
+                    let pen = pb.relax.as_ref().unwrap().penalty(&atoms);
+                    let soc = paths.iter().map(|p| p.cost().0).sum();
+                    let ch = paths.iter().map(|p| p.cost().1).sum();
+                    ans.status = "feasible";
+                    ans.found_by = Some("root");
+                    ans.set(Found { paths, soc, ch, pen, atoms });
+                    ans.upper_bound = Some(pen);
+                }
+                ans.stats = pb.stats.borrow().clone();
+                return Ok(finish(ans));
+            }
             if req.anytime > 0.0 {
                 let fresh = Stopper::new(Arc::new(AtomicBool::new(false)), Some(req.anytime), memory_cap);
                 let pb2 = Problem {
@@ -191,7 +269,8 @@ pub fn solve(
                     bytes: RefCell::new(0),
                     stats: RefCell::new(Stats::default()),
                     distances: RefCell::new(Default::default()),
-        mdds: RefCell::new(Default::default()),
+                    mdds: RefCell::new(Default::default()),
+                    relax: None,
                 };
                 let order: Vec<usize> = (0..k).collect();
                 if let Ok(Some(paths)) = prioritized(&pb2, &order, upper) {
