@@ -53,6 +53,8 @@ def solve(ctx: Context, request: SolveRequest) -> SolveResult:
     ctx.check()
     if ctx.strategy == Strategy.NATIVE and native.applies(ctx, request):
         return _native(ctx, request)
+    if ctx.strategy == Strategy.NATIVE and native.applies_relaxed(ctx, request):
+        return _native_relaxed(ctx, request)
     auto = ctx.options.strategy == Strategy.AUTO
     # auto, small floor: a relaxed program gets a fixed effort in the horizon program; one that
     # does not prove within it goes to the bounded search, which proves it in seconds (at once
@@ -100,6 +102,22 @@ def _native(ctx: Context, request: SolveRequest) -> SolveResult:
         hard.unsatisfiable(ctx, request.parts)  # what its relaxed programs start from (once)
     if not result.proven:  # the core's bound holds each agent's own shortest plan already
         result = replace(result, bound=max(result.bound or 0, bound))
+    return result
+
+
+def _native_relaxed(ctx: Context, request: SolveRequest) -> SolveResult:
+    """A relaxed program on a large floor, by the native core. Asked once its hard program has
+    no plan (Algorithm 1): then the least weight bounds its penalty from below, and the search
+    starts there instead of proving that no plan keeps everything. The hard program's proof
+    stays recorded as before (``hard.unsatisfiable``), for the clingo programs that answer
+    what the core does not."""
+    lower = 0
+    proof = hard.proof(ctx, request.parts)
+    if proof is not None and proof.status == Status.UNSATISFIABLE:
+        lower = native.least_penalty(ctx, request)
+    result = native.solve_relaxed(ctx, request, lower)
+    if ctx.cancelled() or result.status == Status.INTERRUPTED:
+        raise Cancelled()
     return result
 
 
