@@ -18,7 +18,7 @@ from lsprotocol import types
 from mmapf_ql.engine.applies import does_not_apply
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats.plans import load_plan
-from mmapf_ql.lsp.documents import MAX_DOCUMENT_CHARS, Document
+from mmapf_ql.lsp.documents import Document
 from mmapf_ql.lsp.fixes import Fix, as_data, name_fixes, syntax_fix
 from mmapf_ql.lsp.instance_files import InstanceFiles
 from mmapf_ql.lsp.preparation import Preparation
@@ -88,14 +88,8 @@ def _query_problems(entry: ScriptLine, query: Query, instance: Instance) -> list
 def static_diagnostics(doc: Document) -> Checked:
     """Everything that needs no solving: syntax, files, names."""
     found = Checked()
-    if doc.too_large:
-        found.diagnostics.append(
-            _diagnostic(
-                line_range(1),
-                f"the script is {len(doc.text) >> 20} MB; the server reads scripts "
-                f"of up to {MAX_DOCUMENT_CHARS >> 20} MB (split it, or run it with mmapf-ql run)",
-            )
-        )
+    if doc.refused is not None:
+        found.diagnostics.append(_diagnostic(line_range(1), doc.refused))
         return found
     instance = None
     for entry in doc.lines:

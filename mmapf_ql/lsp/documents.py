@@ -21,7 +21,7 @@ from mmapf_ql.formats import read_instance
 from mmapf_ql.formats.definitions import InstanceSource
 from mmapf_ql.model import Instance
 from mmapf_ql.query import Assume, Load, Query, Show, parse_script
-from mmapf_ql.query.parser import ScriptLine
+from mmapf_ql.query.parser import ScriptLine, script_too_long
 from mmapf_ql.solver import ProgramPool, Progress, SolveResult
 
 MAX_DOCUMENT_CHARS = 1 << 20
@@ -62,7 +62,17 @@ class Document:
 
     @property
     def too_large(self) -> bool:
-        return len(self.text) > MAX_DOCUMENT_CHARS
+        return self.refused is not None
+
+    @property
+    def refused(self) -> str | None:
+        """Why the server does not read this script (a diagnostic says it), or None."""
+        if len(self.text) > MAX_DOCUMENT_CHARS:
+            return (
+                f"the script is {len(self.text) >> 20} MB; the server reads scripts "
+                f"of up to {MAX_DOCUMENT_CHARS >> 20} MB (split it, or run it with mmapf-ql run)"
+            )
+        return script_too_long(self.text)
 
     @property
     def lines(self) -> list[ScriptLine]:

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mmapf_ql.query.parser import QuerySyntaxError, ScriptLine, parse_line, parse_statement
+from mmapf_ql.errors import InputError
+from mmapf_ql.query.parser import QuerySyntaxError, ScriptLine, parse_line, parse_statement, script_too_long
 from mmapf_ql.query.printer import print_statement
 
 
@@ -53,6 +54,8 @@ def line_changes(
 ) -> tuple[list[LineChange], list[QuerySyntaxError]]:
     """The lines that formatting changes (within ``lines``, 1-based, if given) and the syntax
     errors found there."""
+    if problem := script_too_long(text):
+        raise InputError(problem, file)
     changes, errors = [], []
     for number, raw in enumerate(text.splitlines(), 1):
         if lines is not None and number not in lines:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, replace
-from functools import cache
+from functools import cache, lru_cache
 from typing import Any
 
 from lark import Lark, Token, Transformer, Tree, v_args
@@ -54,13 +54,34 @@ class QuerySyntaxError(InputError):
     suggestion: Suggestion | None = None
 
 
+MAX_SCRIPT_LINES = 100_000
+"""The most lines a script may have: a hundred thousand questions take hours to answer, and a
+longer script is refused before parsing (a million lines would take a minute to parse)."""
+
+
 @cache
 def line_parser() -> Lark:
+    """The parser with positions in its trees: for error messages, completion and the
+    expected-word lists (``parse_interactive``)."""
     return Lark(
         grammar("mmq.lark").read_text(encoding="utf-8"),
         parser="lalr",
         propagate_positions=True,
         maybe_placeholders=False,
+    )
+
+
+@cache
+def _fast_parser() -> Lark:
+    """The same grammar, building the AST as it parses (no tree, no positions): two and a half
+    times faster than parse, tree and transform. Spans come from the line itself (``_placed``),
+    since a statement takes the whole line but its comment."""
+    return Lark(
+        grammar("mmq.lark").read_text(encoding="utf-8"),
+        parser="lalr",
+        propagate_positions=False,
+        maybe_placeholders=False,
+        transformer=_InlineAst(),
     )
 
 
@@ -162,6 +183,60 @@ class _ToAst(Transformer):
         return _set_option(children[1], children[2:], _span(meta, self.line))
 
 
+class _InlineAst(Transformer):
+    """``_ToAst`` without spans, called by the parser as it reduces (``_fast_parser``)."""
+
+    agent = _ToAst.agent
+    place_name = _ToAst.place_name
+    place = _ToAst.place
+    at_time = _ToAst.at_time
+    at_step = _ToAst.at_step
+    count = _ToAst.count
+    length_bound = _ToAst.length_bound
+
+    def start(self, children):
+        return None  # a blank or comment line (a statement is inlined)
+
+    def query(self, children):
+        return children[0]
+
+    def load(self, children):
+        return Load(_string(children[-1]))
+
+    def plan_file(self, children):
+        return UsePlan(_string(children[-1]))
+
+    def assume(self, children):
+        return Assume(children[-1])
+
+    def accept(self, children):
+        return Accept()
+
+    def undo(self, children):
+        return Undo()
+
+    def reset(self, children):
+        return Reset()
+
+    def show(self, children):
+        return Show(str(children[-1]).lower())
+
+    def set(self, children):
+        return _set_option(children[1], children[2:], None)
+
+
+def _question(kind):
+    def build(self, children) -> Query:
+        fields = dict(zip(kind.fields, (c.value for c in children if isinstance(c, _Value)), strict=False))
+        return Query(kind.id, **fields)
+
+    return build
+
+
+for _template, _kind in BY_TEMPLATE.items():
+    setattr(_InlineAst, _template, _question(_kind))
+
+
 def _string(tok: Token) -> str:
     return re.sub(r"\\(.)", r"\1", tok[1:-1])
 
@@ -172,7 +247,7 @@ class _BadToken(Exception):
         self.message, self.tok = message, tok
 
 
-def _set_option(option_tok: Token, values: list[Token], span: Span) -> SetOption:
+def _set_option(option_tok: Token, values: list[Token], span: Span | None) -> SetOption:
     option = str(option_tok).lower()
     if option not in OPTIONS:
         raise _BadToken(f"unknown option {option!r} (options: {', '.join(OPTIONS)})", option_tok)
@@ -314,6 +389,38 @@ def expected_after(prefix: str) -> set[str]:
     return {t for t in interactive.accepts() if t != "$END"} | ({"$END"} if "$END" in interactive.accepts() else set())
 
 
+@cache
+def _slip_errors() -> tuple[tuple[str, UnexpectedInput], ...]:
+    """Each of ``_SLIPS``'s examples and the error it raises, computed once: lark's
+    ``match_examples`` parses every example again for every bad line (70 % of a bad line's time)."""
+    found = []
+    for label, examples in _SLIPS.items():
+        for example in examples:
+            try:
+                line_parser().parse(example)
+            except UnexpectedInput as exc:
+                found.append((label, exc))
+    return tuple(found)
+
+
+def _slip(exc: UnexpectedToken) -> str | None:
+    """The label of the slip that fails as ``exc`` does: lark's ``match_examples`` (with
+    ``use_accepts``) against the errors ``_slip_errors`` keeps."""
+    candidate = None
+    try:
+        for label, seen in _slip_errors():
+            if seen.state != exc.state:
+                continue
+            if isinstance(seen, UnexpectedToken) and seen.accepts != exc.accepts:
+                continue
+            if isinstance(seen, UnexpectedToken) and seen.token == exc.token:
+                return label
+            candidate = candidate or label
+    except (LarkError, TypeError):  # the label is a nicety
+        return None
+    return candidate
+
+
 def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> QuerySyntaxError:
     column = getattr(exc, "column", 1)
     at_end = isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
@@ -322,12 +429,7 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
     before = text[: column - 1].split()
     last = before[-1].lower() if before else ""
     word = text[column - 1 :].split()[0] if text[column - 1 :].split() else ""
-    label = None
-    if isinstance(exc, UnexpectedToken):
-        try:
-            label = exc.match_examples(line_parser().parse, _SLIPS, use_accepts=True)
-        except (LarkError, TypeError):  # lark's matcher trips over some states; the label is a nicety
-            label = None
+    label = _slip(exc) if isinstance(exc, UnexpectedToken) else None
     if isinstance(exc, UnexpectedToken):
         expected = expected_words(exc.expected)
     else:  # the lexer's "allowed" set is too wide: ask the parser what fits here
@@ -368,8 +470,107 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
 # ---- entry points --------------------------------------------------------------------------
 
 
+_BLANK = " \t\f\r"  # the grammar's WS
+
+
+_NUMBER = re.compile(r"(?<![\w.\-])\d{1,9}(?![\w.\-])")
+"""A number standing alone (not part of a name, a decimal or an option), short enough that no
+range check can refuse it: a line's shape has each of them as a placeholder."""
+_LONG = re.compile(r"\d{10}")
+_MARK = 1_000_000_000
+"""The placeholders' values: the k-th number of a shape is parsed as _MARK + k."""
+
+
+def _parsed(text: str) -> Statement | None:
+    """The statement of a line that parses, without spans; it raises for any other line (whose
+    error ``_parse_with_positions`` words). Scripts repeat a few shapes of lines that differ in
+    their numbers ("why does agent 3 wait at 552 at 13"): each shape is parsed once, with
+    placeholders for its numbers, and its statement filled in with a line's own numbers."""
+    if '"' in text or _LONG.search(text):  # a path, or a number a range check may refuse
+        return _exact(text)
+    numbers = _NUMBER.findall(text)
+    if not numbers:
+        return _exact(text)
+    template = _shape(_NUMBER.sub("0", text))
+    if template is None:
+        return None
+    return _fill(template, {_MARK + k: int(n) for k, n in enumerate(numbers)})
+
+
+@lru_cache(maxsize=1 << 12)
+def _exact(text: str) -> Statement | None:
+    return _fast_parser().parse(text)  # type: ignore[return-value]  # the inline transformer's AST
+
+
+@lru_cache(maxsize=1 << 12)
+def _shape(shape: str) -> Statement | None:
+    marks = iter(range(_MARK, _MARK + len(shape)))
+    return _fast_parser().parse(_NUMBER.sub(lambda _: str(next(marks)), shape))  # type: ignore[return-value]
+
+
+def _fill_query(query: Query, values: dict[int, int]) -> Query:
+    changed: dict[str, Any] = {
+        f: values[v]
+        for f in ("agent", "place", "to", "time", "count")
+        if isinstance(v := getattr(query, f), int) and v in values
+    }
+    return replace(query, **changed) if changed else query
+
+
+def _fill(statement: Statement, values: dict[int, int]) -> Statement:
+    """A shape's statement with the placeholders replaced by the line's numbers."""
+    if isinstance(statement, Query):
+        return _fill_query(statement, values)
+    if isinstance(statement, Assume):
+        return replace(statement, query=_fill_query(statement.query, values))
+    if isinstance(statement, SetOption) and isinstance(statement.value, (int, float)):
+        value = statement.value
+        if int(value) in values:
+            number = values[int(value)]
+            return replace(statement, value=float(number) if isinstance(value, float) else number)
+    return statement
+
+
+def _placed(statement: Statement, text: str, line: int) -> Statement:
+    """The statement with its span on ``line``: from its first character to its last, the
+    comment after it left out (a ``#`` outside a quoted path starts one)."""
+    column = len(text) - len(text.lstrip(_BLANK)) + 1
+    end = len(text)
+    if "#" in text:
+        quoted, i = False, column - 1
+        while i < len(text):
+            char = text[i]
+            if quoted and char == "\\":
+                i += 1
+            elif char == '"':
+                quoted = not quoted
+            elif char == "#" and not quoted:
+                end = i
+                break
+            i += 1
+    end = len(text[:end].rstrip(_BLANK)) + 1
+    if isinstance(statement, Assume):
+        after = column - 1 + len("assume")
+        inner = len(text) - len(text[after:].lstrip(_BLANK)) + 1
+        return replace(
+            statement,
+            query=replace(statement.query, span=Span(line, inner, line, end)),
+            span=Span(line, column, line, end),
+        )
+    return replace(statement, span=Span(line, column, line, end))
+
+
 def parse_statement(text: str, line: int = 1, file: str | None = None) -> Statement | None:
     """One line: a statement, or None for a blank or comment line."""
+    try:
+        statement = _parsed(text)
+    except Exception:  # a syntax error, or a number out of range: worded by the full parser
+        return _parse_with_positions(text, line, file)
+    return None if statement is None else _placed(statement, text, line)
+
+
+def _parse_with_positions(text: str, line: int, file: str | None) -> Statement | None:
+    """The parse tree with positions, for a line the fast parser refused: its error in words."""
     try:
         tree = line_parser().parse(text)
     except UnexpectedInput as exc:
@@ -420,7 +621,21 @@ def parse_line(raw: str, number: int, file: str | None = None) -> ScriptLine | N
     return ScriptLine(number, raw, statement) if statement is not None else None
 
 
+def script_too_long(text: str) -> str | None:
+    """Why a script is refused before parsing (more than ``MAX_SCRIPT_LINES`` lines), or None."""
+    count = text.count("\n") + (not text.endswith("\n"))
+    if count > MAX_SCRIPT_LINES:
+        return (
+            f"the script has {count:,} lines; mmapf-ql reads scripts of up to {MAX_SCRIPT_LINES:,} "
+            "(split it into several)"
+        )
+    return None
+
+
 def parse_script(text: str, file: str | None = None) -> list[ScriptLine]:
-    """Every statement line, parsed on its own: a bad line never hides the ones after it."""
+    """Every statement line, parsed on its own: a bad line never hides the ones after it. A
+    script longer than ``MAX_SCRIPT_LINES`` is an InputError, before any line is parsed."""
+    if problem := script_too_long(text):
+        raise InputError(problem, file)
     lines = (parse_line(raw, number, file) for number, raw in enumerate(text.splitlines(), 1))
     return [entry for entry in lines if entry is not None]
