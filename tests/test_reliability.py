@@ -271,3 +271,178 @@ def test_a_memory_limit_refuses_before_grounding():
 def test_serve_on_a_port_that_does_not_exist():
     done = run_cli("serve", "--tcp", "127.0.0.1:99999")
     assert done.returncode == 2 and "65535" in done.stderr and "Traceback" not in done.stderr
+
+
+# ---- issue 38: tracebacks that remained, outputs onto special paths ---------------------------
+
+REAL = Path(__file__).resolve().parent.parent / "bench" / "real"
+
+
+def _toml_without_agents() -> str:
+    text = example("m1.toml").read_text()
+    return text[: text.index("[[")]
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda t: _toml_without_agents() + "edge = 5\n", "edge is an array of tables"),
+        (lambda t: _toml_without_agents() + "edge = [1, 2]\n", "edge is an array of tables"),
+        (lambda t: _toml_without_agents() + 'agent = "x"\n', "agent is an array of tables"),
+        (lambda t: _toml_without_agents() + "agent = [1, 2]\n", "agent is an array of tables"),
+        (lambda t: t.replace("waypoints = [", "waypoints = 5 #", 1), "waypoints is a list of cells"),
+    ],
+)
+def test_toml_values_of_the_wrong_kind_are_refused_with_a_message(tmp_path, edit, message):
+    path = tmp_path / "i.toml"
+    path.write_text(edit(example("m1.toml").read_text()))
+    code, err = main("solve", str(path))
+    assert code == 2 and message in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "name, message",
+    [("x" * 300 + ".toml", "is too long"), ("a\\u0000b.toml", "not found"), ("/dev/zero", "not a regular file")],
+)
+def test_a_load_of_a_path_the_system_cannot_take_is_a_message(tmp_path, name, message):
+    script = tmp_path / "s.mmq"
+    script.write_text(f'load "{name}"\nload "a\0b.toml"\n')
+    code, err = main("run", str(script))
+    assert code == 1 and message in err and "NUL byte" in err and "Traceback" not in err
+
+
+def test_the_daemon_says_dev_zero_is_not_a_regular_file(daemon):
+    client = DaemonClient(daemon)
+    client.call("open", {"base": "/"})
+    result = client.call("line", {"line": 1, "text": 'load "/dev/zero"'})
+    assert "not a regular file" in result["error"] and "not found" not in result["error"]
+
+
+def _report_args(tmp_path: Path, *extra: str) -> list[str]:
+    return [
+        "report",
+        str(example("m1.toml")),
+        "--plan",
+        str(example("m1-plan.json")),
+        "-o",
+        str(tmp_path / "r.html"),
+        "--workers",
+        "1",
+        "--no-pictures",
+        *extra,
+    ]
+
+
+@pytest.fixture(scope="module")
+def answered_report(tmp_path_factory) -> list[str]:
+    folder = tmp_path_factory.mktemp("report")
+    assert main(*_report_args(folder))[0] == 0
+    return (folder / "r.jsonl").read_text().splitlines()
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda r: {k: v for k, v in r.items() if k != "outcome"}, "its outcome is not one of"),
+        (lambda r: {**r, "stats": {"seconds": "abc"}}, "no number of seconds"),
+        (lambda r: {**r, "stats": None}, "no number of seconds"),
+        (lambda r: {**r, "counterfactuals": [{"violations": [{"constraint": "x"}]}]}, "known constraints"),
+        (lambda r: {**r, "alternative": 5}, "no comparison"),
+    ],
+)
+def test_a_resumed_report_refuses_lines_that_are_not_answer_records(tmp_path, answered_report, edit, message):
+    import json
+
+    resumed = tmp_path / "r.jsonl"
+    resumed.write_text(json.dumps(edit(json.loads(answered_report[0]))) + "\n")
+    code, err = main(*_report_args(tmp_path, "--resume", str(resumed)))
+    assert code == 2 and message in err and "r.jsonl:1" in err and "Traceback" not in err
+
+
+def test_a_resumed_report_refuses_json_nested_too_deeply(tmp_path):
+    resumed = tmp_path / "r.jsonl"
+    resumed.write_text('{"query": "q", "x": ' + "[" * 100_000 + "]" * 100_000 + "}\n")
+    code, err = main(*_report_args(tmp_path, "--resume", str(resumed)))
+    assert code == 2 and "nested too deeply" in err and "Traceback" not in err
+
+
+def test_a_report_on_a_full_disk_is_a_message(tmp_path, answered_report):
+    from mmapf_ql.report.events import questions
+    from mmapf_ql.report.store import AnswerFile
+    from mmapf_ql.report.worker import Result
+
+    instance = load_instance(example("m1.toml"))
+    asked = questions(instance, load_plan(example("m1-plan.json"), instance), set(), set())
+    store = AnswerFile(tmp_path / "r.jsonl", asked, resume=False)
+
+    class Full(io.StringIO):
+        def flush(self):
+            raise OSError(28, "No space left on device")
+
+    store._records = Full()
+    with pytest.raises(InputError, match=r"cannot write .*No space left on device"):
+        store.add(Result(0, answered_report[0]))
+
+
+def _special(tmp_path: Path, kind: str) -> Path:
+    path = tmp_path / f"out-{kind}"
+    if kind == "symlink":
+        (tmp_path / "target.json").write_text("the target")
+        path.symlink_to(tmp_path / "target.json")
+    elif kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "folder":
+        path.mkdir()
+    return path
+
+
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "folder"])
+@pytest.mark.parametrize(
+    "command",
+    [
+        lambda out: ["solve", str(example("m1.toml")), "-o", str(out)],
+        lambda out: ["convert", str(example("m1.toml")), "-o", str(out)],
+        lambda out: ["render", str(example("m1.toml")), "-o", str(out)],
+        lambda out: ["run", str(example("scenarios.mmq")), "--save", str(out)],
+        lambda out: [*_report_args(out.parent), "--json", str(out)],
+    ],
+)
+def test_outputs_onto_special_paths_are_refused(tmp_path, kind, command):
+    """`-o` onto a symlink or a FIFO replaced it with a regular file (as root, /dev/full too), and
+    `report --json FIFO` hung: only regular files are written, anything else is refused at once."""
+    out = _special(tmp_path, kind)
+    started = time.monotonic()
+    code, err = main(*command(out))
+    assert time.monotonic() - started < 60
+    assert code == 2 and "writes regular files only" in err, err
+    if kind == "symlink":
+        assert out.is_symlink() and (tmp_path / "target.json").read_text() == "the target"
+    if kind == "fifo":
+        assert not out.is_file()
+
+
+def test_a_device_is_never_replaced():
+    code, err = main("solve", str(example("m1.toml")), "-o", "/dev/full")
+    assert code == 2 and "it is a device" in err
+    assert Path("/dev/full").is_char_device()
+
+
+def test_a_solve_stopped_by_the_memory_limit_says_so():
+    """`solve --memory-limit 300 --time-limit 60` said "no plan found within the time limit" after
+    15.9 s: it was the memory budget."""
+    done = run_cli(
+        "solve",
+        str(REAL / "random-32-32-10.map"),
+        "--scen",
+        str(REAL / "random-32-32-10-random-1.scen"),
+        "--agents",
+        "20",
+        "--horizon",
+        "60",
+        "--memory-limit",
+        "20",
+        "--time-limit",
+        "60",
+    )
+    assert done.returncode == 1
+    assert "within the memory limit of 20 MB" in done.stderr and "time limit" not in done.stderr

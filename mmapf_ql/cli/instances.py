@@ -11,16 +11,24 @@ from mmapf_ql.cli.common import EXIT_FAIL, EXIT_OK, load_instance_from
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import write_atomic
 from mmapf_ql.model import Plan, Violation
-from mmapf_ql.vocabulary import Objective, Status
+from mmapf_ql.vocabulary import Objective, Status, Stop
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
+    from mmapf_ql.engine import SessionOptions
     from mmapf_ql.formats.plans import plan_table, plan_to_json, write_plan
 
     instance = load_instance_from(args)
     result = _solve(instance, args.objective, args.time_limit, args.threads, args.memory_limit)
     if not result.found:
-        if result.status == Status.UNKNOWN:
+        if result.status == Status.UNKNOWN and result.stopped == Stop.MEMORY:
+            limit = SessionOptions(memory_limit=args.memory_limit).memory_limit
+            print(
+                f"no plan found within the memory limit of {limit:g} MB: the programs that would prove "
+                "or find one do not fit it (raise it with --memory-limit)",
+                file=sys.stderr,
+            )
+        elif result.status == Status.UNKNOWN:
             print(f"no plan found within the time limit of {args.time_limit}s", file=sys.stderr)
         else:
             print(

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from mmapf_ql.errors import InputError
+from mmapf_ql.files import require_file
 from mmapf_ql.formats.definitions import InstanceSource
 from mmapf_ql.model import Instance
 
@@ -16,8 +17,7 @@ def load_instance(path: str | Path, **movingai_options) -> Instance:
 def read_instance(path: str | Path, **movingai_options) -> InstanceSource:
     """The instance and where its files define its agents and places (for editors)."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"instance file not found: {path}", file=str(path))
+    require_file(path, "instance file")
     suffix = path.suffix.lower()
     if suffix == ".toml":
         from mmapf_ql.formats.warehouse_toml import read_toml

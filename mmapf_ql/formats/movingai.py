@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mmapf_ql.errors import InputError
-from mmapf_ql.files import read_text
+from mmapf_ql.files import is_file, read_text
 from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location, MapRow
 from mmapf_ql.formats.grid import build_floor
 from mmapf_ql.formats.validate import validate
@@ -116,9 +116,9 @@ def _read_map(path: Path) -> _Map:
 
 def _scenario_path(path: Path, scen: str | Path | None) -> Path:
     scen_path = Path(scen) if scen else path.with_suffix(path.suffix + ".scen")
-    if not scen_path.is_file():
+    if not is_file(scen_path):
         scen_path = path.with_suffix(".scen")
-    if not scen_path.is_file():
+    if not is_file(scen_path):
         raise InputError(f"scenario file not found for {path.name} (give --scen)", file=str(path))
     return scen_path
 

@@ -122,6 +122,14 @@ def _require(data: dict, key: str, kind: type, where: str) -> Any:
     return value
 
 
+def _tables(data: dict, key: str) -> list[dict]:
+    """An array of tables (``[[agent]]``, ``[[edge]]``), empty where it is not given."""
+    value = data.get(key, [])
+    if not isinstance(value, list) or not all(isinstance(t, dict) for t in value):
+        raise _TomlError(f"{key} is an array of tables: write each as [[{key}]] with its keys below it", key)
+    return value
+
+
 def _benchmark(data: dict, path: Path) -> InstanceSource:
     """A floor that is a Moving AI map and scenario (paths relative to the TOML file), with what
     the benchmark leaves out: how many agents, the horizon, batteries, stations, the goal rule.
@@ -194,7 +202,7 @@ def _instance(data: dict, default_name: str) -> Instance:
         raise _TomlError(f"{where}: a cell is a number or [row, col], not {value!r}")
 
     modes = {(e.src, e.dst): e.mode for e in floor.edges}
-    for i, override in enumerate(data.get("edge", []), 1):
+    for i, override in enumerate(_tables(data, "edge"), 1):
         where = f"edge #{i}"
         x, y = cell(override.get("from"), where), cell(override.get("to"), where)
         if (x, y) not in modes:
@@ -207,7 +215,7 @@ def _instance(data: dict, default_name: str) -> Instance:
             modes[(y, x)] = mode
 
     agents: list[Agent] = []
-    for table in data.get("agent", []):
+    for table in _tables(data, "agent"):
         raw_id = table.get("id")
         if isinstance(raw_id, bool) or not isinstance(raw_id, (int, str)):
             raise _TomlError("every [[agent]] needs an id (a number or an ASP constant)", "[[agent]]")
@@ -218,6 +226,9 @@ def _instance(data: dict, default_name: str) -> Instance:
         where = f"agent {agent_id}"
         if agent_id in {a.id for a in agents}:
             raise _TomlError(f"{where} is defined twice")
+        waypoints = table.get("waypoints", [])
+        if not isinstance(waypoints, list):
+            raise _TomlError(f"{where}: waypoints is a list of cells, such as [7] or [[2, 3], 9]", "waypoints")
         battery = table.get("battery", max_battery)
         if isinstance(battery, bool) or not isinstance(battery, int) or not 0 <= battery <= max_battery:
             raise _TomlError(f"{where}: battery must be an integer in 0..{max_battery}")
@@ -227,7 +238,7 @@ def _instance(data: dict, default_name: str) -> Instance:
                 start=cell(table.get("start"), f"{where}: start"),
                 goal=cell(table.get("goal"), f"{where}: goal"),
                 battery=battery,
-                waypoints=tuple(cell(w, f"{where}: waypoint") for w in table.get("waypoints", [])),
+                waypoints=tuple(cell(w, f"{where}: waypoint") for w in waypoints),
             )
         )
     if not agents:

@@ -17,6 +17,7 @@ from lsprotocol import types
 
 from mmapf_ql.engine.applies import does_not_apply
 from mmapf_ql.errors import InputError
+from mmapf_ql.files import checked_path, is_file
 from mmapf_ql.formats.plans import load_plan
 from mmapf_ql.lsp.documents import Document
 from mmapf_ql.lsp.fixes import Fix, as_data, name_fixes, syntax_fix
@@ -98,8 +99,9 @@ def static_diagnostics(doc: Document) -> Checked:
             continue
         st = entry.statement
         if isinstance(st, (Load, UsePlan)):
-            path = (doc.base / st.path).resolve()
+            path = doc.base / st.path
             try:
+                path = checked_path(path, "instance file" if isinstance(st, Load) else "plan file").resolve()
                 if isinstance(st, Load):
                     instance = None
                     instance = doc.instance_of(path)
@@ -107,9 +109,9 @@ def static_diagnostics(doc: Document) -> Checked:
                     load_plan(path, instance)
                 found.files.setdefault(path, None)
             except InputError as exc:
-                where = Path(exc.file).resolve() if exc.file else path
-                if where.is_file():  # a missing file has no URI to publish on: the script line says it
-                    found.files[where] = exc
+                where = Path(exc.file) if exc.file else path
+                if is_file(where):  # a missing file has no URI to publish on: the script line says it
+                    found.files[where.resolve()] = exc
                 found.diagnostics.append(_diagnostic(span_range(st.span, entry.line), exc.brief()))
             continue
         query = st if isinstance(st, Query) else st.query if isinstance(st, Assume) else None

@@ -17,6 +17,7 @@ from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.engine.script import Output, ScriptRunner
 from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
+from mmapf_ql.files import checked_path
 from mmapf_ql.formats import read_instance
 from mmapf_ql.formats.definitions import InstanceSource
 from mmapf_ql.model import Instance
@@ -32,7 +33,7 @@ document gets one diagnostic and no features, instead of a server busy parsing i
 def _stamps(files: tuple[str, ...]) -> tuple[float, ...]:
     try:
         return tuple(Path(f).stat().st_mtime for f in files)
-    except OSError:
+    except (OSError, ValueError):
         return ()
 
 
@@ -89,11 +90,9 @@ class Document:
     def source_of(self, path: Path) -> InstanceSource:
         """The instance in a file and where it defines its names, read again only when one of its
         files changed (a benchmark floor's TOML names a map and a scenario)."""
-        path = path.resolve()
+        path = checked_path(path, "instance file").resolve()
         known = self._instances.get(path)
         if known is None or known[0] != _stamps(known[1].definitions.files):
-            if not path.is_file():
-                raise InputError(f"instance file not found: {path}")
             source = read_instance(path)
             known = self._instances[path] = (_stamps(source.definitions.files), source)
         return known[1]

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from lsprotocol import types
 
+from mmapf_ql.files import is_file
 from mmapf_ql.formats.definitions import Location
 from mmapf_ql.lsp.documents import Document
 from mmapf_ql.lsp.ranges import line_range
@@ -21,10 +22,11 @@ def _link(doc: Document, entry: ScriptLine) -> types.DocumentLink | None:
     st = entry.statement
     if not isinstance(st, (Load, UsePlan)) or st.span is None:
         return None
-    target = (doc.base / st.path).resolve()
+    target = doc.base / st.path
     start = entry.text.find('"', st.span.column - 1)
-    if start < 0 or not target.exists():
+    if start < 0 or not is_file(target):
         return None
+    target = target.resolve()
     return types.DocumentLink(range=line_range(entry.line, start + 1, st.span.end_column), target=target.as_uri())
 
 

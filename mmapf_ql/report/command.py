@@ -10,13 +10,13 @@ from pathlib import Path
 
 from mmapf_ql.engine import Session, SessionOptions
 from mmapf_ql.errors import InputError
-from mmapf_ql.files import write_atomic
+from mmapf_ql.files import writable, write_atomic
 from mmapf_ql.formats.plans import load_plan
 from mmapf_ql.model import Instance, parse_name
 from mmapf_ql.report.events import questions
 from mmapf_ql.report.page import Row, report_html
 from mmapf_ql.report.runner import run_job
-from mmapf_ql.report.store import AnswerFile
+from mmapf_ql.report.store import AnswerFile, pictures_path
 from mmapf_ql.report.worker import Job, Result
 
 
@@ -24,7 +24,10 @@ def _paths(args: Namespace) -> tuple[Path, Path]:
     page = Path(args.output) if args.output else Path(f"{Path(args.instance).stem}-report.html")
     if args.resume and args.json and Path(args.resume) != Path(args.json):
         raise InputError("--resume FILE writes to FILE: give --json the same file, or leave it out")
-    return page, Path(args.resume or args.json or page.with_suffix(".jsonl"))
+    answers = Path(args.resume or args.json or page.with_suffix(".jsonl"))
+    for path in (page, answers, pictures_path(answers)):  # before any question is asked
+        writable(path)
+    return page, answers
 
 
 def run(args: Namespace, instance: Instance) -> int:

@@ -10,29 +10,71 @@ the same file, however many workers answered them, in whatever order.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import math
+import os
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
+from mmapf_ql.constraints import GROUP_OF
 from mmapf_ql.errors import InputError
-from mmapf_ql.files import read_text, write_atomic
+from mmapf_ql.files import open_append, read_text, write_atomic
 from mmapf_ql.report.events import Question
 from mmapf_ql.report.worker import Result
+from mmapf_ql.vocabulary import Comparison, Outcome
+
+OUTCOMES = tuple(str(o) for o in Outcome)
+COMPARISONS = tuple(str(c) for c in Comparison)
 
 
 def pictures_path(path: Path) -> Path:
     return path.with_name(path.name + ".pictures.jsonl")
 
 
+def _number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _record_problem(entry: dict) -> str | None:
+    """What keeps a resumed line from being an answer record the page can show, or None: the
+    fields the page reads, with their types (an error record has its message instead)."""
+    if "error" in entry:
+        return None if isinstance(entry["error"], str) else "its error is not a message"
+    if entry.get("outcome") not in OUTCOMES:
+        return f"its outcome is not one of {', '.join(OUTCOMES)}"
+    alternative = entry.get("alternative")
+    if alternative is not None and (
+        not isinstance(alternative, dict) or alternative.get("comparison") not in COMPARISONS
+    ):
+        return "its alternative has no comparison (better, same or worse)"
+    counterfactuals = entry.get("counterfactuals", [])
+    if not isinstance(counterfactuals, list) or not all(
+        isinstance(c, dict)
+        and isinstance(c.get("violations", []), list)
+        and all(isinstance(v, dict) and v.get("constraint") in GROUP_OF for v in c.get("violations", []))
+        for c in counterfactuals
+    ):
+        return "its counterfactuals are not lists of violations of known constraints"
+    stats = entry.get("stats", {})
+    if not isinstance(stats, dict) or not _number(stats.get("seconds", 0.0)):
+        return "its stats have no number of seconds"
+    if not isinstance(entry.get("explanation", ""), str):
+        return "its explanation is not text"
+    return None
+
+
 def _entries(path: Path, what: str) -> list[tuple[int, dict, str]]:
     out: list[tuple[int, dict, str]] = []
-    if not path.exists():
+    if not os.path.lexists(path):
         return out
     for number, line in enumerate(read_text(path, what).splitlines(), 1):
         try:
             entry = json.loads(line)
         except json.JSONDecodeError:
             continue  # cut short by a kill: asked again
+        except RecursionError:
+            raise InputError("not a report's answer record (nested too deeply)", str(path), number) from None
         if not isinstance(entry, dict) or not isinstance(entry.get("query"), str):
             raise InputError(f"not a report's answer record (no query): {line[:60]}", str(path), number)
         out.append((number, entry, line))
@@ -46,7 +88,7 @@ class AnswerFile:
         self.pictures: dict[int, str] = {}
         by_text = {q.text: q.index for q in questions}
         if resume:
-            if not path.exists():
+            if not os.path.lexists(path):
                 raise InputError(f"--resume: {path} does not exist (start without --resume)", str(path))
             for _, entry, _ in _entries(pictures_path(path), "pictures"):
                 if entry["query"] in by_text and isinstance(entry.get("svg"), str):
@@ -59,20 +101,26 @@ class AnswerFile:
                         str(path),
                         number,
                     )
+                if problem := _record_problem(entry):
+                    raise InputError(
+                        f"not a report's answer record ({problem}): remove the line to ask its question again",
+                        str(path),
+                        number,
+                    )
                 self.lines[by_text[entry["query"]]] = line  # as written: kept, not recomputed
         self.resumed = len(self.lines)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"cannot write {path}: {exc.strerror or exc}", str(path)) from None
         self._records = self._open(path, resume)
         self._svgs = self._open(pictures_path(path), resume)
 
     @staticmethod
     def _open(path: Path, append: bool) -> IO[str]:
-        try:
-            stream = path.open("a" if append else "w", encoding="utf-8")
-        except OSError as exc:
-            raise InputError(f"cannot write {path}: {exc.strerror or exc}", str(path)) from None
+        stream = open_append(path, append)
         if append and stream.tell() and path.read_bytes()[-1:] != b"\n":
-            stream.write("\n")  # after a line cut short
+            _write(stream, path, "\n")  # after a line cut short
         return stream
 
     def missing(self) -> list[int]:
@@ -80,16 +128,16 @@ class AnswerFile:
 
     def add(self, result: Result) -> None:
         if result.svg is not None:
-            self._svgs.write(json.dumps({"query": self.questions[result.index].text, "svg": result.svg}) + "\n")
-            self._svgs.flush()
+            text = json.dumps({"query": self.questions[result.index].text, "svg": result.svg}) + "\n"
+            _write(self._svgs, pictures_path(self.path), text)
             self.pictures[result.index] = result.svg
-        self._records.write(result.line + "\n")
-        self._records.flush()
+        _write(self._records, self.path, result.line + "\n")
         self.lines[result.index] = result.line
 
     def close(self) -> None:
-        self._records.close()
-        self._svgs.close()
+        for stream in (self._records, self._svgs):
+            with contextlib.suppress(OSError):  # what did not fit the disk was reported when it was written
+                stream.close()
 
     def finish(self) -> None:
         """Both files in question order, each replaced at once."""
@@ -104,3 +152,12 @@ class AnswerFile:
                 if q.index in self.pictures
             ),
         )
+
+
+def _write(stream: IO[str], path: Path, text: str) -> None:
+    """Append and flush, or an InputError (a full disk: ENOSPC) instead of a traceback."""
+    try:
+        stream.write(text)
+        stream.flush()
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror or exc}", str(path)) from None
