@@ -5,7 +5,12 @@ reproduction an outside probe ran: it failed before the bound was there."""
 from __future__ import annotations
 
 import random
+import subprocess
+import sys
+import tempfile
 import time
+from dataclasses import dataclass
+from pathlib import Path
 
 import pytest
 
@@ -88,3 +93,135 @@ def test_a_million_line_script_is_refused_at_once(tmp_path):
         assert time.monotonic() - started < 5
         assert done.returncode == 2, done.stderr
         assert f"reads scripts of up to {MAX_SCRIPT_LINES:,}" in done.stderr and "Traceback" not in done.stderr
+
+
+# ---- instance files: sizes refused before the memory is spent ------------------------------
+
+TIME = Path("/usr/bin/time")
+
+
+@dataclass
+class Measured:
+    returncode: int
+    stderr: str
+    cpu: float  # seconds, user + system
+    peak_mb: float  # the peak resident set
+
+
+def measured(*args: str, python: list[str] | None = None) -> Measured:
+    """A command line in a child process under /usr/bin/time: its CPU time and peak RSS."""
+    if not TIME.exists():
+        pytest.skip("/usr/bin/time is not installed (Debian: time)")
+    with tempfile.NamedTemporaryFile("r", suffix=".time") as report:
+        done = subprocess.run(
+            [str(TIME), "-o", report.name, "-f", "%U %S %M", sys.executable, *(python or ["-m", "mmapf_ql"]), *args],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        user, system, peak_kb = report.read().split()[-3:]
+    return Measured(done.returncode, done.stderr, float(user) + float(system), int(peak_kb) / 1000)
+
+
+def _grid_toml(path: Path, side: int) -> Path:
+    rows = "\n".join("." * side for _ in range(side))
+    path.write_text(
+        f'name = "grid{side}"\nhorizon = 10\nmax_battery = 10\nmap = """\n{rows}\n"""\n'
+        "[[agent]]\nid = 1\nstart = 1\ngoal = 2\n"
+    )
+    return path
+
+
+BOMB = (
+    "#const t=4. #const b=10.\nvertex(1..2000).\n"
+    + "edge(1..2000,1..2000).\n" * 30
+    + "agent(1). init(1,1). goal(1,2).\n"
+)
+"""The probe's 700-byte file: each line 4 million facts, under the 4 million a fact may stand
+for; it ran `convert` for 101 s into MemoryError at a 6 GB cap."""
+
+
+def test_a_700_byte_range_bomb_is_refused_at_once(tmp_path):
+    bomb = tmp_path / "bomb.lp"
+    bomb.write_text(BOMB)
+    done = measured("convert", str(bomb))
+    assert done.returncode == 2 and "more than 20,000,000 facts" in done.stderr and "bomb.lp:7:1" in done.stderr
+    assert done.cpu < 1.0 and done.peak_mb < 150, done
+
+
+def test_a_snapshot_holding_the_bomb_is_refused_at_once(tmp_path):
+    import msgpack
+
+    from mmapf_ql.engine import Session, snapshot
+    from mmapf_ql.formats import load_instance
+
+    state = msgpack.unpackb(snapshot.dumps(Session(load_instance(EXAMPLES / "scenario1.toml"))))
+    state["instance"] = BOMB
+    packed = tmp_path / "bomb.msgpack"
+    packed.write_bytes(msgpack.packb(state))
+    script = tmp_path / "s.mmq"
+    script.write_text("show state\n")
+    done = measured("run", str(script), "--restore", str(packed))
+    assert done.returncode == 2 and "more than 20,000,000 facts" in done.stderr
+    assert done.cpu < 1.0 and done.peak_mb < 150, done
+
+
+def test_a_2000_by_2000_toml_map_is_refused_at_once(tmp_path):
+    """A 4 MB TOML passed the 4 M-vertex limit and ran into MemoryError at 5.8 GB after 108 s."""
+    done = measured("solve", str(_grid_toml(tmp_path / "huge.toml", 2000)))
+    assert done.returncode == 2 and "building the floor: a 2,000 × 2,000 map" in done.stderr, done.stderr
+    assert done.cpu < 1.0 and done.peak_mb < 150, done
+
+
+def test_the_memory_limit_refuses_a_floor_before_building_it(tmp_path):
+    """With --memory-limit 100 on a 1000 × 1000 map the peak RSS was 2.1 GB and the exit code 0."""
+    done = measured("solve", str(_grid_toml(tmp_path / "k1000.toml", 1000)), "--memory-limit", "100")
+    assert done.returncode == 2 and "the memory limit is 100 MB" in done.stderr and "Traceback" not in done.stderr
+    assert done.peak_mb <= 100, done
+
+
+@pytest.mark.parametrize("limit, code", [(150, 2), (250, 0)])
+def test_the_memory_limit_bounds_the_peak_of_the_whole_process(tmp_path, limit, code):
+    """A 300 × 300 floor takes about 200 MB from reading to the plan: under 150 MB it is refused
+    with the stage that would pass the limit, under 250 MB it is solved; either way the peak RSS
+    stays under the limit."""
+    done = measured("solve", str(_grid_toml(tmp_path / "k300.toml", 300)), "--memory-limit", str(limit))
+    assert done.returncode == code, done.stderr
+    assert code == 0 or "the memory limit is 150 MB" in done.stderr
+    assert done.peak_mb <= limit, done
+
+
+def test_a_wrong_estimate_still_ends_in_a_message(tmp_path):
+    """The estimates made a hundred times too small: the address-space guard, or the next
+    stage's estimate, stops the process with a message, never the OOM killer."""
+    wrong = "import sys; from mmapf_ql import budget, cli; budget.VERTEX_BYTES = budget.EDGE_BYTES = 1; sys.exit(cli.main())"
+    done = measured(
+        "solve", str(_grid_toml(tmp_path / "k500.toml", 500)), "--memory-limit", "100", python=["-c", wrong]
+    )
+    assert done.returncode == 2 and "memory limit" in done.stderr and "100 MB" in done.stderr, done.stderr
+    assert "Traceback" not in done.stderr
+    from mmapf_ql.budget import ADDRESS_SPACE_MARGIN_MB
+
+    assert done.peak_mb <= 100 + ADDRESS_SPACE_MARGIN_MB, done
+
+
+def test_convert_writes_what_the_reader_reads(tmp_path):
+    """`convert` of a 1000 × 1000 map wrote 190 MB that the reader refused at its 64 MB: the
+    compact form (ranges, pools, no default modes) is 43 bytes a cell there, 38 here."""
+    from mmapf_ql.formats import load_instance
+    from mmapf_ql.formats.asp_facts import parse_facts, write_facts
+
+    instance = load_instance(_grid_toml(tmp_path / "k300.toml", 300))
+    text = write_facts(instance)
+    assert len(text) / len(instance.vertices) < 45
+    assert parse_facts(text, name=instance.name) == instance
+
+
+def test_convert_refuses_what_the_reader_would_refuse(tmp_path, monkeypatch):
+    from mmapf_ql import cli
+    from mmapf_ql.cli import instances
+
+    monkeypatch.setattr(instances, "MAX_FILE_BYTES", 1000)
+    out = tmp_path / "m2.lp"
+    assert cli.main(["convert", str(EXAMPLES / "m2.toml"), "-o", str(out)]) == 2
+    assert not out.exists()

@@ -436,13 +436,13 @@ def test_a_solve_stopped_by_the_memory_limit_says_so():
         "--scen",
         str(REAL / "random-32-32-10-random-1.scen"),
         "--agents",
-        "20",
+        "50",
         "--horizon",
-        "60",
+        "100",
         "--memory-limit",
-        "20",
+        "45",
         "--time-limit",
         "60",
     )
     assert done.returncode == 1
-    assert "within the memory limit of 20 MB" in done.stderr and "time limit" not in done.stderr
+    assert "within the memory limit of 45 MB" in done.stderr and "time limit" not in done.stderr

@@ -11,15 +11,35 @@ from mmapf_ql.cli.common import EXIT_INPUT, EXIT_OK
 from mmapf_ql.cli.parser import build_parser
 from mmapf_ql.errors import InputError
 
+SERVERS = ("daemon", "serve")
+"""Long-running commands: many clients' work in one process, no address-space cap (a client's
+request that runs out of memory is answered with an error; the others go on)."""
+
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command the arguments name; a bad input is one line on stderr, not a traceback."""
+    """Run the command the arguments name; a bad input is one line on stderr, not a traceback.
+    The memory limit bounds the whole process (mmapf_ql/budget.py); run as the command line
+    (``argv`` None), its address space is capped too."""
+    from mmapf_ql import budget
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.run(args)
+        if args.command in SERVERS:
+            return args.run(args)
+        limit = getattr(args, "memory_limit", None)
+        if limit is not None and not (isinstance(limit, float) and 1 <= limit <= budget.RAM_MB):
+            raise InputError(
+                f"--memory-limit is a number of megabytes from 1 to {budget.RAM_MB:,} (this machine's), not {limit:g}"
+            )
+        # Ray's own processes (raylet, the object store) reserve far more address space than they use
+        with budget.limited(limit, address_space=argv is None and not getattr(args, "ray", None)):
+            return args.run(args)
     except InputError as exc:
         print(f"mmapf-ql: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except MemoryError as exc:
+        print(f"mmapf-ql: {budget.out_of_memory(exc)}", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
         print("\nmmapf-ql: interrupted", file=sys.stderr)

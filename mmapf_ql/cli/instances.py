@@ -9,7 +9,7 @@ from pathlib import Path
 
 from mmapf_ql.cli.common import EXIT_FAIL, EXIT_OK, load_instance_from
 from mmapf_ql.errors import InputError
-from mmapf_ql.files import write_atomic
+from mmapf_ql.files import MAX_FILE_BYTES, write_atomic
 from mmapf_ql.model import Plan, Violation
 from mmapf_ql.vocabulary import Objective, Status, Stop
 
@@ -71,6 +71,11 @@ def cmd_convert(args: argparse.Namespace) -> int:
     from mmapf_ql.formats.asp_facts import write_facts
 
     text = write_facts(load_instance_from(args))
+    if len(text) > MAX_FILE_BYTES:
+        raise InputError(
+            f"the instance's facts would be {len(text) >> 20} MB, and instance files are read up to "
+            f"{MAX_FILE_BYTES >> 20} MB: keep this floor in its TOML or Moving AI form"
+        )
     if args.output:
         write_atomic(args.output, text)
     else:

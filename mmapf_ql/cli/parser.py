@@ -43,12 +43,16 @@ def _solver_args(
         p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
     if threads:
         p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
+    _memory_arg(p)
+
+
+def _memory_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--memory-limit",
         type=float,
         metavar="MB",
-        help="megabytes one program may take "
-        "(default: 1650, at most half the machine's); larger programs are refused before grounding",
+        help="megabytes the process may take (default: 1650, at most half the machine's): reading, "
+        "the floor, its geometry and each grounding are estimated first and refused past it",
     )
 
 
@@ -80,6 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
     _instance_args(p)
     p.add_argument("plan", help="plan file (.json, .lp, a table, or a LaCAM result)")
     p.add_argument("--json", action="store_true")
+    _memory_arg(p)
     p.set_defaults(run=cmd_check)
 
     p = sub.add_parser("explain", help="answer questions about a plan")
@@ -160,10 +165,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--animate", action="store_true", help="write a self-contained HTML page with a time slider instead of an SVG"
     )
     p.add_argument("--output", "-o", help="the file to write (default: the instance's name, .svg or .html)")
+    _memory_arg(p)
     p.set_defaults(run=cmd_render)
 
     p = sub.add_parser("convert", help="write an instance as ASP facts")
     _instance_args(p)
     p.add_argument("--output", "-o")
+    _memory_arg(p)
     p.set_defaults(run=cmd_convert)
     return parser

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from mmapf_ql import budget
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import require_file
 from mmapf_ql.formats.definitions import InstanceSource
@@ -18,6 +19,11 @@ def read_instance(path: str | Path, **movingai_options) -> InstanceSource:
     """The instance and where its files define its agents and places (for editors)."""
     path = Path(path)
     require_file(path, "instance file")
+    with budget.stage(f"reading {path.name}"):
+        return _read(path, **movingai_options)
+
+
+def _read(path: Path, **movingai_options) -> InstanceSource:
     suffix = path.suffix.lower()
     if suffix == ".toml":
         from mmapf_ql.formats.warehouse_toml import read_toml

@@ -8,8 +8,9 @@ constants ``t`` and ``b``, nothing else. It never hands the text to clingo, so `
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from collections.abc import Iterator, Mapping
 from pathlib import Path
+from typing import NamedTuple
 
 from mmapf_ql.errors import InputError, caret
 from mmapf_ql.files import read_text
@@ -38,67 +39,141 @@ _TOKEN = re.compile(
     (?P<space>\s+) | (?P<block>%\*.*?\*%) | (?P<comment>%[^\n]*)
   | (?P<directive>\#[a-z]+) | (?P<range>\.\.) | (?P<number>-?\d+)
   | (?P<ident>[a-z][A-Za-z0-9_']*) | (?P<string>"(?:[^"\\\n]|\\.)*")
-  | (?P<punct>[(),.=])
+  | (?P<punct>[(),.=;])
   | (?P<other>:-|:~|[A-Z_][A-Za-z0-9_']*|\S)
 """,
     re.VERBOSE | re.DOTALL,
 )
+_ATOM = r"(?:-?\d+|[a-z][A-Za-z0-9_']*)"
+_ARG = rf"(?:{_ATOM}|\({_ATOM}(?:;{_ATOM})*\))"
+_SIMPLE = re.compile(rf"([ \t\r\n]*)([a-z][A-Za-z0-9_']*)\(({_ARG}(?:,{_ARG})*)\)\.")
+"""A plain fact, such as ``edge(12,13).`` or ``edge(12,(11;13;44)).`` (a pool: one fact per
+value), read without tokens (most of a large file is these): anything else goes through the
+tokens, which word its errors."""
 
 MAX_RANGE = MAX_VERTICES
 """The longest range a..b expanded (vertex(1..1000000000) would not fit in memory)."""
+MAX_FACTS = 5 * MAX_VERTICES
+"""The most facts a file may stand for, all its statements together (the largest floor's
+vertices and edges); thirty lines of edge(1..2000,1..2000). are 120 million. The memory limit
+usually refuses far fewer (budget.FACT_BYTES each)."""
 
 
-@dataclass(frozen=True)
-class _Tok:
+class _Tok(NamedTuple):
     kind: str
     text: str
     line: int
     col: int
 
 
-def _tokens(text: str, file: str) -> list[_Tok]:
-    out: list[_Tok] = []
-    line, line_start = 1, 0
-    for m in _TOKEN.finditer(text):
-        kind = m.lastgroup or "other"
-        if kind not in ("space", "block", "comment"):
-            out.append(_Tok(kind, m.group(), line, m.start() - line_start + 1))
-        newlines = m.group().count("\n")
-        if newlines:
-            line += newlines
-            line_start = m.start() + m.group().rfind("\n") + 1
-    return out
+Choices = list[Name] | range
+"""The values one argument of a statement stands for: one, several (a range), not yet expanded."""
 
 
 class FactReader:
-    """Ground facts of one vocabulary (predicate → arity) and ``#const`` of the given names."""
+    """Ground facts of one vocabulary (predicate → arity) and ``#const`` of the given names.
+
+    The statements are read first, with each range kept as a range, and counted: a file that
+    stands for more facts than ``MAX_FACTS``, or than the memory limit holds, is refused before
+    any of them is expanded (``facts``)."""
 
     def __init__(
         self, text: str, file: str, vocabulary: dict[str, int] = VOCABULARY, constants: tuple[str, ...] = CONSTANTS
     ):
         self.vocabulary, self.constants = vocabulary, constants
-        self.lines, self.file = text.splitlines(), file
-        self.toks, self.i = _tokens(text, file), 0
+        self.text, self.file = text, file
+        self.pos, self.line, self.line_start = 0, 1, 0
+        self._ahead: _Tok | None = None
+        self._ahead_end = 0
+
+    @property
+    def lines(self) -> list[str]:
+        return self.text.splitlines()
 
     def fail(self, tok: _Tok | None, message: str) -> InputError:
         if tok is None:
             return InputError(f"{message} at the end of the file", file=self.file)
-        return InputError(
-            message, self.file, tok.line, tok.col, caret(self.lines[tok.line - 1], tok.col, len(tok.text))
-        )
+        line = self.text.split("\n", tok.line)[tok.line - 1] if tok.line else ""
+        return InputError(message, self.file, tok.line, tok.col, caret(line.rstrip("\r"), tok.col, len(tok.text)))
+
+    # ---- tokens (from self.pos; one token of lookahead) ----------------------------------
+    def _scan(self) -> tuple[_Tok | None, int]:
+        pos, line, line_start = self.pos, self.line, self.line_start
+        text = self.text
+        while True:
+            m = _TOKEN.match(text, pos)
+            if m is None:
+                return None, pos
+            kind = m.lastgroup or "other"
+            if kind not in ("space", "block", "comment"):
+                self.line, self.line_start = line, line_start
+                return _Tok(kind, m.group(), line, m.start() - line_start + 1), m.end()
+            newlines = text.count("\n", m.start(), m.end())
+            if newlines:
+                line += newlines
+                line_start = text.rfind("\n", m.start(), m.end()) + 1
+            pos = m.end()
 
     def peek(self) -> _Tok | None:
-        return self.toks[self.i] if self.i < len(self.toks) else None
+        if self._ahead is None:
+            self._ahead, self._ahead_end = self._scan()
+        return self._ahead
 
     def take(self, kind: str, text: str | None = None, what: str = "") -> _Tok:
         tok = self.peek()
         if tok is None or tok.kind != kind or (text is not None and tok.text != text):
             raise self.fail(tok, f"expected {what or text or kind}")
-        self.i += 1
+        self._advance()
         return tok
 
-    def statements(self):
-        while (tok := self.peek()) is not None:
+    def _advance(self) -> None:
+        self.peek()
+        self.pos, self._ahead = self._ahead_end, None
+
+    # ---- statements ------------------------------------------------------------------------
+    def _simple(self):
+        """A plain fact at the current position, read by one regular expression, or None."""
+        m = _SIMPLE.match(self.text, self.pos)
+        if m is None:
+            return None
+        space, line, line_start = m.group(1), self.line, self.line_start
+        if "\n" in space:
+            line += space.count("\n")
+            line_start = self.pos + space.rfind("\n") + 1
+        pred = m.group(2)
+        tok = _Tok("ident", pred, line, m.start(2) - line_start + 1)
+        pieces = m.group(3).split(",")
+        if self.vocabulary.get(pred) != len(pieces):
+            return None
+        args: list = []
+        pooled = False
+        for arg in pieces:
+            if arg[0] == "(":
+                pooled = True
+                values = [_atom(a) for a in arg[1:-1].split(";")]
+                if None in values:
+                    return None
+                args.append(list(dict.fromkeys(values)))
+            elif (value := _atom(arg)) is None:
+                return None  # worded, with its column, by the token reader
+            else:
+                args.append(value)
+        self.pos, self._ahead, self.line, self.line_start = m.end(), None, line, line_start
+        if pooled:
+            return "fact", pred, [a if isinstance(a, list) else [a] for a in args], tok
+        return "one", pred, tuple(args), tok
+
+    def records(self):
+        """Each statement, its ranges not expanded: ("#const", name, [value], token), ("one",
+        predicate, arguments, token) for a single fact, or ("fact", predicate, the choices of
+        each argument, token)."""
+        while True:
+            if self._ahead is None and (simple := self._simple()) is not None:
+                yield simple
+                continue
+            tok = self.peek()
+            if tok is None:
+                return
             if tok.kind == "directive":
                 if tok.text != "#const":
                     raise self.fail(
@@ -106,7 +181,7 @@ class FactReader:
                         f"{tok.text} is not allowed in an instance file "
                         "(instance files are data: only facts and #const t/b)",
                     )
-                self.i += 1
+                self._advance()
                 name = self.take("ident", what="a constant name (t or b)")
                 if name.text not in self.constants:
                     allowed = " and ".join(self.constants) or "none"
@@ -117,21 +192,21 @@ class FactReader:
                 yield "#const", name.text, [self.number(value)], name
                 continue
             pred = self.take("ident", what="a fact such as vertex(1).")
-            args: list[list[Name]] = []
+            args: list[Choices] = []
             if (nxt := self.peek()) is not None and nxt.text == "(":
-                self.i += 1
+                self._advance()
                 while True:
                     args.append(self.term())
                     sep = self.peek()
                     if sep is not None and sep.text == ",":
-                        self.i += 1
+                        self._advance()
                         continue
                     self.take("punct", ")", what="',' or ')'")
                     break
             end = self.peek()
             if end is None or end.text != ".":
                 raise self.fail(end, "expected '.' (instance files hold facts only, no rules)")
-            self.i += 1
+            self._advance()
             if self.vocabulary.get(pred.text) != len(args):
                 known = ", ".join(f"{p}/{n}" for p, n in self.vocabulary.items())
                 raise self.fail(pred, f"unknown predicate {pred.text}/{len(args)} (the vocabulary is {known})")
@@ -140,8 +215,40 @@ class FactReader:
                 count *= len(choices)
             if count > MAX_RANGE:
                 raise self.fail(pred, f"{pred.text}(...) stands for {count:,} facts (at most {MAX_RANGE:,})")
-            for combo in _product(args):
-                yield "fact", pred.text, combo, pred
+            yield "fact", pred.text, args, pred
+
+    def facts(self, stage: str = "parsing the facts"):
+        """The statements with every range expanded: ("#const", name, [value], token) or ("fact",
+        predicate, arguments, token). All of them are read and counted first: more facts than
+        ``MAX_FACTS``, or than the memory limit holds, are refused before any is expanded."""
+        from mmapf_ql import budget
+
+        found: list = list(self.records())
+        total = 0
+        for kind, _pred, args, tok in found:
+            if kind == "one":
+                total += 1
+            elif kind == "fact":
+                count = 1
+                for choices in args:
+                    count *= len(choices)
+                total += count
+                if total > MAX_FACTS:
+                    raise self.fail(tok, f"the file stands for more than {MAX_FACTS:,} facts (from here on)")
+        budget.require(stage, total * budget.FACT_BYTES / 1e6, f"the file's {total:,} facts", file=self.file)
+        for i, (kind, pred, args, tok) in enumerate(found):
+            found[i] = None  # each statement's memory goes as its facts come
+            if kind != "fact":
+                yield "fact" if kind == "one" else kind, pred, args, tok
+            elif all(len(choices) == 1 for choices in args):
+                yield kind, pred, tuple(choices[0] for choices in args), tok
+            else:
+                for combo in _product(args):
+                    yield kind, pred, combo, tok
+
+    def statements(self):
+        """``facts``: what the plan reader reads."""
+        return self.facts()
 
     def number(self, tok) -> int:
         """A number clingo can hold (32 bits)."""
@@ -149,23 +256,37 @@ class FactReader:
             raise self.fail(tok, problem)
         return int(tok.text)
 
-    def term(self) -> list[Name]:
+    def term(self) -> Choices:
         tok = self.peek()
         if tok is not None and tok.kind == "number":
-            self.i += 1
+            self._advance()
             low = self.number(tok)
             if (nxt := self.peek()) is not None and nxt.kind == "range":
-                self.i += 1
+                self._advance()
                 high = self.number(self.take("number", what="the end of the range"))
                 if high - low >= MAX_RANGE:
                     raise self.fail(tok, f"the range {low}..{high} is too long (at most {MAX_RANGE:,} values)")
-                return list(range(low, high + 1))
+                return range(low, high + 1)
             return [low]
         if tok is not None and tok.kind == "ident":
-            self.i += 1
+            self._advance()
             return [tok.text]
+        if tok is not None and tok.text == "(":  # a pool, (a;b;c): one fact per value
+            self._advance()
+            values: list[Name] = []
+            while True:
+                for value in self.term():
+                    values.append(value)
+                if len(values) > MAX_RANGE:
+                    raise self.fail(tok, f"the pool is too long (at most {MAX_RANGE:,} values)")
+                sep = self.peek()
+                if sep is not None and sep.text == ";":
+                    self._advance()
+                    continue
+                self.take("punct", ")", what="';' or ')'")
+                return list(dict.fromkeys(values))
         if tok is not None and tok.kind == "string":
-            self.i += 1
+            self._advance()
             try:  # a quoted name is the name itself: "s" is s; nothing else may hide in quotes
                 return [parse_name(tok.text[1:-1])]
             except ValueError:
@@ -190,19 +311,29 @@ def facts_source(text: str, file: str = "<facts>", name: str = "") -> InstanceSo
     reader = FactReader(text, file)
     consts: dict[str, int] = {}
     facts: dict[str, list[tuple]] = {p: [] for p in VOCABULARY}
-    where: dict[tuple, _Tok] = {}
-    for kind, pred, args, tok in reader.statements():
+    where: dict[tuple, _Tok] = {}  # the statement of each fact but the many (edge/2, mode/3)
+    for kind, pred, args, tok in reader.facts():
         if kind == "#const":
             consts[pred] = args[0]
             continue
         facts[pred].append(args)
-        where.setdefault((pred, *args), tok)
+        if pred not in _MANY:
+            where.setdefault((pred, *args), tok)
     for c in CONSTANTS:
         if c not in consts:
             raise InputError(f"missing #const {c}=... ({'horizon' if c == 't' else 'max battery'})", file=file)
 
     def bad(pred: str, combo: tuple, message: str) -> InputError:
-        return reader.fail(where[(pred, *combo)], message)
+        return reader.fail(where.get((pred, *combo)) or _statement_of(text, file, pred, combo), message)
+
+    from mmapf_ql import budget
+
+    budget.require(
+        "building the floor",
+        (len(facts["vertex"]) * budget.VERTEX_BYTES + len(facts["edge"]) * budget.EDGE_BYTES) / 1e6,
+        f"its {len(facts['vertex']):,} vertices and {len(facts['edge']):,} edges",
+        file=file,
+    )
 
     vertices = tuple(dict.fromkeys(v for (v,) in facts["vertex"]))
     vset = set(vertices)
@@ -271,10 +402,50 @@ def facts_source(text: str, file: str = "<facts>", name: str = "") -> InstanceSo
         tok = where[(pred, value)]
         return Location(file, tok.line, tok.col, tok.col + len(tok.text))
 
-    return InstanceSource(
-        instance,
-        Definitions({a.id: at("agent", a.id) for a in agents}, {v: at("vertex", v) for v in vertices}, files=(file,)),
-    )
+    places = _Places({v: where[("vertex", v)] for v in vertices}, file)
+    return InstanceSource(instance, Definitions({a.id: at("agent", a.id) for a in agents}, places, files=(file,)))
+
+
+class _Places(Mapping[Name, Location]):
+    """Where each vertex is defined, its Location made when an editor asks (a million vertices
+    need no million Locations)."""
+
+    def __init__(self, tokens: dict[Name, _Tok], file: str):
+        self._tokens, self._file = tokens, file
+
+    def __getitem__(self, vertex: Name) -> Location:
+        tok = self._tokens[vertex]
+        return Location(self._file, tok.line, tok.col, tok.col + len(tok.text))
+
+    def __iter__(self) -> Iterator[Name]:
+        return iter(self._tokens)
+
+    def __len__(self) -> int:
+        return len(self._tokens)
+
+    def __contains__(self, vertex: object) -> bool:
+        return vertex in self._tokens
+
+
+_MANY = frozenset({"edge", "mode"})
+"""The predicates whose facts' statements are not kept (four million edges): an error in one
+finds its statement by reading the file again (``_statement_of``)."""
+
+
+def _atom(text: str) -> Name | None:
+    """A number or constant of a plain fact; None for a number clingo cannot hold."""
+    if text[0] == "-" or text[0].isdigit():
+        return None if len(text) >= 10 and too_large(text) else int(text)
+    return text
+
+
+def _statement_of(text: str, file: str, pred: str, combo: tuple) -> _Tok | None:
+    for kind, found, args, tok in FactReader(text, file).records():
+        if kind == "one" and found == pred and args == combo:
+            return tok
+        if kind == "fact" and found == pred and all(v in choices for v, choices in zip(combo, args, strict=True)):
+            return tok
+    return None
 
 
 def _goal_rule(facts: list[tuple], bad) -> str:
@@ -296,19 +467,65 @@ def _product(args: list[list]) -> list[tuple]:
 
 
 def write_facts(instance: Instance) -> str:
-    """The instance as facts; ``parse_facts(write_facts(i))`` gives ``i`` back."""
+    """The instance as facts; ``parse_facts(write_facts(i))`` gives ``i`` back. Compact, so that
+    the reader takes what ``convert`` writes (a 1,000 × 1,000 map is 43 MB, under its 64 MB):
+    runs of numbered vertices as ranges, a vertex's consecutive edges as one pool
+    (``edge(5,(4;6;105)).``), modes only for slow edges (normal is the default)."""
     out = [f"% mMAPF instance {instance.name}".rstrip()]
     if instance.grid:
         out.append(f"% mmapf-ql: grid {instance.grid.rows} {instance.grid.cols}")
     out += [f"#const t={instance.horizon}.", f"#const b={instance.max_battery}."]
-    out += [f"vertex({v})." for v in instance.vertices]
-    for e in instance.edges:
-        out.append(f"edge({e.src},{e.dst}). mode({e.src},{e.dst},{e.mode}).")
-    out += [f"obstacle({v})." for v in sorted(instance.obstacles, key=str)]
-    out += [f"charging({v})." for v in sorted(instance.charging, key=str)]
+    out += [f"vertex({run})." for run in _runs(instance.vertices)]
+    out += _pooled("edge", [(e.src, e.dst) for e in instance.edges])
+    out += _pooled("mode", [(e.src, e.dst) for e in instance.edges if e.mode != NORMAL], ",s")
+    out += [f"obstacle({run})." for run in _runs(_numbered_first(instance.obstacles))]
+    out += [f"charging({run})." for run in _runs(_numbered_first(instance.charging))]
     for a in instance.agents:
         out.append(f"agent({a.id}). init({a.id},{a.start}). goal({a.id},{a.goal}). init_battery({a.id},{a.battery}).")
         out += [f"waypoint({a.id},{w})." for w in a.waypoints]
     if instance.at_goal != LEAVE:
         out.append(f"at_goal({instance.at_goal}).")
     return "\n".join(out) + "\n"
+
+
+def _numbered_first(names) -> list[Name]:
+    return sorted(names, key=lambda v: (not isinstance(v, int), v if isinstance(v, int) else 0, str(v)))
+
+
+def _runs(names) -> list[str]:
+    """Names in order, each run of consecutive numbers as a range ``a..b``."""
+    out: list[str] = []
+    run: list[int] = []
+
+    def close() -> None:
+        if run:
+            out.append(f"{run[0]}..{run[-1]}" if len(run) > 2 else str(run[0]))
+            out.extend(str(v) for v in run[1:] if len(run) == 2)
+            run.clear()
+
+    for v in names:
+        if isinstance(v, int) and run and v == run[-1] + 1:
+            run.append(v)
+            continue
+        close()
+        if isinstance(v, int):
+            run.append(v)
+        else:
+            out.append(str(v))
+    close()
+    return out
+
+
+def _pooled(pred: str, pairs: list[tuple[Name, Name]], rest: str = "") -> list[str]:
+    """``pred(x,y)`` for each pair in order, consecutive pairs from one x as one pool."""
+    out = []
+    i = 0
+    while i < len(pairs):
+        j = i
+        while j + 1 < len(pairs) and pairs[j + 1][0] == pairs[i][0]:
+            j += 1
+        targets = [str(y) for _, y in pairs[i : j + 1]]
+        pool = targets[0] if len(targets) == 1 else f"({';'.join(targets)})"
+        out.append(f"{pred}({pairs[i][0]},{pool}{rest}).")
+        i = j + 1
+    return out

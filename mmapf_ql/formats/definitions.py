@@ -6,6 +6,7 @@ dataclasses stay free of file positions, and nothing but the language server ask
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from mmapf_ql.model import Instance, Name
@@ -42,7 +43,7 @@ class MapRow:
 @dataclass(frozen=True)
 class Definitions:
     agents: dict[Name, Location] = field(default_factory=dict)
-    places: dict[Name, Location] = field(default_factory=dict)  # named vertices (facts)
+    places: Mapping[Name, Location] = field(default_factory=dict)  # named vertices (facts)
     rows: tuple[MapRow, ...] = ()  # a grid's map rows, top to bottom
     files: tuple[str, ...] = ()  # every file the instance was read from
 

@@ -5,6 +5,9 @@ from __future__ import annotations
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass
 
+from mmapf_ql import budget
+from mmapf_ql.errors import InputError
+from mmapf_ql.limits import MAX_VERTICES
 from mmapf_ql.model import NORMAL, SLOW, Edge, Grid
 
 
@@ -19,6 +22,20 @@ class Floor:
     @property
     def vertices(self) -> tuple[int, ...]:
         return tuple(range(1, self.grid.rows * self.grid.cols + 1))
+
+
+def check_floor(rows: int, cols: int, file: str | None = None) -> None:
+    """A map's size, before its cells are read: at most MAX_VERTICES cells, and a floor that fits
+    the memory limit (budget.VERTEX_BYTES a cell, budget.EDGE_BYTES for each of its four edges)."""
+    cells = rows * cols
+    if cells > MAX_VERTICES:
+        raise InputError(f"the map has {rows:,} × {cols:,} = {cells:,} cells; the limit is {MAX_VERTICES:,}", file=file)
+    budget.require(
+        "building the floor",
+        (cells * budget.VERTEX_BYTES + 4 * cells * budget.EDGE_BYTES) / 1e6,
+        f"a {rows:,} × {cols:,} map ({cells:,} cells, up to {4 * cells:,} edges)",
+        file=file,
+    )
 
 
 def build_floor(

@@ -16,7 +16,7 @@ from pathlib import Path
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import is_file, read_text
 from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location, MapRow
-from mmapf_ql.formats.grid import build_floor
+from mmapf_ql.formats.grid import build_floor, check_floor
 from mmapf_ql.formats.validate import validate
 from mmapf_ql.limits import MAX_HORIZON
 from mmapf_ql.model import STAY, Agent, Grid, Instance
@@ -95,6 +95,9 @@ def _read_map(path: Path) -> _Map:
         raise InputError(
             "a .map file starts with 'type octile', 'height H', 'width W', 'map'", file=str(path), line=1
         ) from None
+    if height < 1 or width < 1:
+        raise InputError(f"the map is {height} × {width}: a map has rows and columns", file=str(path), line=1)
+    check_floor(height, width, str(path))
     rows = lines[i + 1 : i + 1 + height]
     if len(rows) != height:
         raise InputError(f"the map has {len(rows)} rows, the header says {height}", file=str(path))

@@ -11,7 +11,7 @@ from typing import Any
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_text
 from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location, MapRow
-from mmapf_ql.formats.grid import build_floor
+from mmapf_ql.formats.grid import build_floor, check_floor
 from mmapf_ql.formats.validate import validate
 from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, STAY, Agent, Edge, Instance, Name, parse_name
 
@@ -30,6 +30,8 @@ def read_toml(path: Path) -> InstanceSource:
     """The instance, and the lines that define its agents and map rows (a benchmark floor's
     are in its map and scenario files)."""
     text = read_text(path, "instance file")
+    if len(text) > PRESCAN_CHARS:
+        _prescan(text, str(path))
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -53,6 +55,21 @@ def read_toml(path: Path) -> InstanceSource:
     except _TomlError as exc:
         raise InputError(exc.message, file=str(path), line=_line_of(text, exc.needle)) from None
     return InstanceSource(instance, _definitions(text, str(path), instance))
+
+
+PRESCAN_CHARS = 1 << 20
+"""Above this size, the map's rows and columns are counted before the TOML is parsed (parsing 4 MB
+takes a second): a map too large for the limits is refused at once."""
+_MAP = re.compile(r'^map\s*=\s*"""\n?(.*?)"""', re.MULTILINE | re.DOTALL)
+
+
+def _prescan(text: str, file: str) -> None:
+    found = _MAP.search(text)
+    if found is None:
+        return
+    rows = [row for row in found.group(1).splitlines() if row.strip()]
+    if rows:
+        check_floor(len(rows), len(rows[0].replace(" ", "")), file)
 
 
 def _definitions(text: str, file: str, instance: Instance) -> Definitions:
@@ -173,6 +190,7 @@ def _instance(data: dict, default_name: str) -> Instance:
     if not rows:
         raise _TomlError("the map has no rows", "map")
     cols = len(rows[0])
+    check_floor(len(rows), cols)
     cells: dict[str, set[int]] = {kind: set() for kind in LEGEND.values()}
     for r, row in enumerate(rows, 1):
         if len(row) != cols:

@@ -11,6 +11,7 @@ import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
+from mmapf_ql import budget
 from mmapf_ql.geometry.graph import Graph
 from mmapf_ql.geometry.redundant import RedundantFacts
 from mmapf_ql.geometry.tours import Tours
@@ -43,7 +44,10 @@ _lock = threading.Lock()
 def geometry(instance: Instance) -> Geometry:
     with _lock:
         found = _geometries.get(instance)
-    return _keep(instance, found or Geometry(Graph(instance)))
+    if found is None:
+        with budget.stage("computing the geometry"):
+            found = Geometry(Graph(instance))
+    return _keep(instance, found)
 
 
 def _keep(instance: Instance, g: Geometry) -> Geometry:

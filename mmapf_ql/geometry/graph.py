@@ -7,6 +7,7 @@ agents on the same floor shares the same distances.
 
 from __future__ import annotations
 
+from mmapf_ql import budget
 from mmapf_ql.model import Instance, Name
 from mmapf_ql.restriction import NONE, Restriction
 
@@ -18,6 +19,12 @@ Adjacency = dict[Name, list[tuple[Name, int]]]
 
 class Graph:
     def __init__(self, instance: Instance):
+        budget.require(
+            "the geometry",
+            (len(instance.vertices) * budget.ADJACENCY_VERTEX_BYTES + len(instance.edges) * budget.ADJACENCY_EDGE_BYTES)
+            / 1e6,
+            f"the adjacency lists of {len(instance.vertices):,} vertices and {len(instance.edges):,} edges",
+        )
         self.instance = instance
         self.forward: Adjacency = {v: [] for v in instance.vertices}
         self.backward: Adjacency = {v: [] for v in instance.vertices}
@@ -35,6 +42,13 @@ class Graph:
         (its vertices and edges; its times are the windows' business)."""
         key = (source, reverse, crossings, restriction.vertices, restriction.edges)
         if key not in self._distances:
+            layers = 1 if not crossings else crossings + 1
+            vertices = len(self.instance.vertices)
+            budget.require(
+                "the geometry",
+                vertices * layers * budget.DISTANCE_BYTES / 1e6,
+                f"a table of distances over {vertices:,} vertices",
+            )
             self._distances[key] = self._search(source, reverse, crossings, restriction)
         return self._distances[key]
 

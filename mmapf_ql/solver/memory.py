@@ -3,8 +3,7 @@ out-of-memory kill."""
 
 from __future__ import annotations
 
-import os
-
+from mmapf_ql.budget import DEFAULT_MEMORY_MB, RAM_MB
 from mmapf_ql.model import Instance
 from mmapf_ql.solver.facts import grounding_size
 from mmapf_ql.solver.key import ProgramKey
@@ -12,10 +11,8 @@ from mmapf_ql.solver.key import ProgramKey
 TRIPLE_BYTES = 11_000
 """clingo's memory per window triple (agent, time, vertex), grounded and solved: measured on the
 warehouse floor with 50 agents (93,000 triples, 1.0 GB)."""
-RAM_MB = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") // 1_000_000
-DEFAULT_MEMORY_MB = min(1650, RAM_MB // 2)
-"""What one program may take by default (``--memory-limit``, ``set memory-limit``): with Python's
-share, under the 2 GB a real floor's answers are promised in, and never over half the machine."""
+# What a process may take by default (``--memory-limit``, ``set memory-limit``), and the machine's
+# memory: mmapf_ql/budget.py, which the readers and the geometry share.
 
 
 def triples_within(memory_mb: float) -> int:
@@ -37,8 +34,12 @@ class TooLarge(Exception):
         )
 
 
+__all__ = ["DEFAULT_MEMORY_MB", "POOL_TRIPLES", "RAM_MB", "TRIPLE_BYTES", "TooLarge", "check_fits", "triples_within"]
+
+
 def check_fits(instance: Instance, key: ProgramKey, memory_mb: float) -> int:
-    """The program's size in window triples, where it fits ``memory_mb``; else TooLarge."""
+    """The program's size in window triples, where it fits ``memory_mb``; else TooLarge. (The
+    grounding stage's estimate: its TRIPLE_BYTES were measured as the whole process's memory.)"""
     size = grounding_size(instance, key)
     if size > triples_within(memory_mb):
         raise TooLarge(size * TRIPLE_BYTES / 1e6, memory_mb)

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 
 import clingo
 
+from mmapf_ql import budget
 from mmapf_ql.model import INTRANSIT, Instance, Name, Plan
 from mmapf_ql.solver.codec import QueryPart, assumptions, decode, to_symbol
 from mmapf_ql.solver.control import load_encodings, new_control, opt_bound, phases, section, wait
@@ -76,7 +77,8 @@ class GroundedProgram:
         self.ctl.add("facts", [], program_facts(instance, key))
         self.ctl.add("base", [], f"#const t={instance.horizon}. #const b={instance.max_battery}.")
         started = time.perf_counter()
-        self.ctl.ground([("base", []), ("facts", []), *([("guide", [])] if key.guide else [])])
+        with budget.stage("grounding"):
+            self.ctl.ground([("base", []), ("facts", []), *([("guide", [])] if key.guide else [])])
         self.ground_seconds = time.perf_counter() - started
         self.triples = grounding_size(instance, key)
         self._grounded: set[QueryPart] = set()
