@@ -194,22 +194,38 @@ def test_one_sessions_interrupt_does_not_stop_another_sessions_solve():
     assert results["b"].status in ("feasible", "optimal")
 
 
-def test_grounding_does_not_hold_the_pool_lock():
-    """Interrupts and lookups take the pool's lock; a grounding in progress must not hold it."""
+def test_grounding_does_not_hold_the_pool_lock_and_an_interrupt_abandons_it():
+    """Interrupts and lookups take the pool's lock; a grounding in progress must not hold it. clingo
+    cannot stop a grounding: the interrupted session stops waiting for it at once (Cancelled), and
+    the grounding ends on its own thread, into the pool, where the next question finds it."""
+    from mmapf_ql.engine.context import Cancelled
+
     pool = ProgramPool()
     instance = load_instance(example("m3.toml")).with_horizon(200)
     session = Session(instance, options=SessionOptions(strategy="horizon"), pool=pool)
-    grounded = []
-    grounding = threading.Thread(target=lambda: grounded.append(strategy.horizon_program(session.context())))
-    grounding.start()
+    outcome = []
+
+    def ground() -> None:
+        try:
+            strategy.horizon_program(session.context())
+            outcome.append("grounded")
+        except Cancelled:
+            outcome.append("cancelled")
+
+    waiting = threading.Thread(target=ground)
+    waiting.start()
     time.sleep(0.3)
     started = time.monotonic()
     session.interrupt()
-    waited = time.monotonic() - started
-    still_grounding = grounding.is_alive()
-    grounding.join()
-    assert grounded, "the grounding finished"
-    assert waited < 0.5 or not still_grounding
+    waiting.join(timeout=5)
+    assert time.monotonic() - started < 0.5 and outcome == ["cancelled"]
+    while pool.grounding():
+        time.sleep(0.1)
+    assert pool.programs(instance), "the abandoned grounding ended into the pool"
+    session.resume()
+    started = time.monotonic()
+    strategy.horizon_program(session.context())  # warm now
+    assert time.monotonic() - started < 0.1
 
 
 # ---- numbers and sizes ---------------------------------------------------------------------

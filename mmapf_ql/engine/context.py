@@ -8,13 +8,12 @@ from dataclasses import dataclass
 
 from mmapf_ql.engine.memo import Shared
 from mmapf_ql.engine.options import SessionOptions
+from mmapf_ql.interrupt import Cancelled
 from mmapf_ql.model import Instance
-from mmapf_ql.solver import ProgramPool, Progress, QueryPart
+from mmapf_ql.solver import GroundedProgram, ProgramKey, ProgramPool, Progress, QueryPart
 from mmapf_ql.vocabulary import Strategy
 
-
-class Cancelled(Exception):
-    """The session was interrupted (LSP $/cancelRequest, Ctrl-C) while solving."""
+__all__ = ["Cancelled", "Context"]  # Cancelled lives in mmapf_ql/interrupt.py, which the geometry can use
 
 
 @dataclass(frozen=True)
@@ -38,3 +37,8 @@ class Context:
         """Stop here if the session was interrupted: between solves, not only inside one."""
         if self.cancelled():
             raise Cancelled()
+
+    def program(self, key: ProgramKey, instance: Instance | None = None) -> GroundedProgram:
+        """The pool's warm program for ``key``; an interruption while it is being grounded stops
+        the waiting at once (Cancelled), and the grounding ends into the pool on its own."""
+        return self.pool.get(instance or self.instance, key, self.options.threads, self.cancelled)

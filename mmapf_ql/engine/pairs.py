@@ -18,8 +18,9 @@ from mmapf_ql.check import check_plan
 from mmapf_ql.engine.memo import Shared
 from mmapf_ql.geometry import among
 from mmapf_ql.model import STAY, Agent, AgentPlan, Instance, Name, Plan
-from mmapf_ql.solver import Bounds, GroundedProgram, ProgramKey, QueryPart, Search
+from mmapf_ql.solver import Bounds, ProgramKey, QueryPart, Search
 from mmapf_ql.solver.facts import windows
+from mmapf_ql.solver.pool import ground_apart
 from mmapf_ql.vocabulary import Status
 
 PAIR_CONFLICTS = 2_000
@@ -52,11 +53,13 @@ def losses(
     parts,
     shared: Shared,
     stop,
+    cancelled=lambda: False,
 ) -> Losses:
     """The losses of the pairs whose shortest-tour windows meet, matched greedily, largest first.
     ``base``: the key the hard programs have (objective, restrictions); ``shared``: losses found
     before, by pair and what the query parts restrict for it (shared by the instance's
-    sessions); ``stop``: whether to give up (the deadline), with the losses found so far."""
+    sessions); ``stop``: whether to give up (the deadline, a cancel), with the losses found so far;
+    ``cancelled``: whether the session was interrupted (also between one pair's programs)."""
     spans = windows(instance, replace(base, bounds=Bounds(tuple(tours.items()))))
     found: list[tuple[int, Name, Name]] = []
     for a, b in _meeting(instance, spans, tours):
@@ -66,10 +69,15 @@ def losses(
         known = shared.losses
         if memo not in known:
             # most pairs whose windows meet lose nothing: each one's own shortest plan misses the other's
-            alone = [p for x in (a, b) if (p := _shortest(instance, base, tours, parts, x, shared)) is not None]
+            alone = [
+                p for x in (a, b) if (p := _shortest(instance, base, tours, parts, x, shared, cancelled)) is not None
+            ]
             pair = among(instance, _agents(instance, a, b))
             apart = len(alone) == 2 and not check_plan(pair, Plan(tuple(alone)))
-            known[memo] = 0 if apart else _loss(instance, base, tours, parts, a, b)
+            loss = 0 if apart else _loss(instance, base, tours, parts, a, b, cancelled)
+            if loss is None:  # stopped between its programs: not known, not remembered
+                break
+            known[memo] = loss
         if known[memo] > 0:
             found.append((known[memo], a, b))
     matched: list[tuple[Name, Name, int]] = []
@@ -100,12 +108,15 @@ def _agents(instance: Instance, *names: Name) -> tuple[Agent, ...]:
     return tuple(x for x in instance.agents if x.id in names)
 
 
-def _program(instance: Instance, base: ProgramKey, tours: dict[Name, int], names: tuple[Name, ...], slack: int):
-    """The program of these agents alone, their plans at most ``slack`` steps over their tours."""
+def _program(
+    instance: Instance, base: ProgramKey, tours: dict[Name, int], names: tuple[Name, ...], slack: int, cancelled
+):
+    """The program of these agents alone, their plans at most ``slack`` steps over their tours
+    (grounded apart: a cancel stops the waiting for it)."""
     caps = tuple((x, min(instance.horizon, tours[x] + slack)) for x in names)
     restrictions = tuple((x, r) for x, r in base.restrictions if x in names)
     key = replace(base, restrictions=restrictions, bounds=Bounds(caps, soc=sum(tours[x] for x in names) + slack))
-    return GroundedProgram(among(instance, _agents(instance, *names)), key)
+    return ground_apart(among(instance, _agents(instance, *names)), key, cancelled=cancelled)
 
 
 def _own(parts, names: tuple[Name, ...]) -> tuple[QueryPart, ...]:
@@ -113,22 +124,27 @@ def _own(parts, names: tuple[Name, ...]) -> tuple[QueryPart, ...]:
 
 
 def _shortest(
-    instance: Instance, base: ProgramKey, tours: dict[Name, int], parts, a: Name, shared: Shared
+    instance: Instance, base: ProgramKey, tours: dict[Name, int], parts, a: Name, shared: Shared, cancelled
 ) -> AgentPlan | None:
     """One shortest plan of the agent alone (with its query parts); None if none within its effort."""
     own = _own(parts, (a,))
     known = shared.alone
     if (a, own) not in known:
-        result = _program(instance, base, tours, (a,), 0).solve(own, DECIDE)
+        result = _program(instance, base, tours, (a,), 0, cancelled).solve(own, DECIDE)
         known[a, own] = result.plan.of(a) if result.found else None
     return known[a, own]
 
 
-def _loss(instance: Instance, base: ProgramKey, tours: dict[Name, int], parts, a: Name, b: Name) -> int:
+def _loss(
+    instance: Instance, base: ProgramKey, tours: dict[Name, int], parts, a: Name, b: Name, cancelled
+) -> int | None:
     """How many steps over their tours the two agents need alone on the floor (with their query
-    parts), up to MOST_LOSS; a bound its effort does not decide ends the count there."""
+    parts), up to MOST_LOSS; a bound its effort does not decide ends the count there. None where
+    the session was ``cancelled`` between its programs."""
     for loss in range(MOST_LOSS):
-        program = _program(instance, base, tours, (a, b), loss)
+        if cancelled():
+            return None
+        program = _program(instance, base, tours, (a, b), loss, cancelled)
         if program.solve(_own(parts, (a, b)), DECIDE).status != Status.UNSATISFIABLE:
             return loss
     return MOST_LOSS

@@ -86,8 +86,6 @@ class ScriptRunner:
             return Output(entry.line, entry.text, error=entry.error)
         statement = entry.statement
         assert statement is not None  # a line without an error has its statement
-        if self.session is not None:
-            self.session.resume()
         try:
             return self._execute(entry.line, statement)
         except InputError as exc:

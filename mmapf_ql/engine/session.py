@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mmapf_ql import interrupt
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import strategy
 from mmapf_ql.engine.answer import Answer
@@ -51,7 +52,8 @@ class Session:
         self.pool = pool or ProgramPool()
         self.shared = self.pool.shared(instance, Shared)
         self._cancelled = False
-        self.chosen = strategy.choose(instance)  # the horizon program, or bounded programs (large floors)
+        self._chosen: Strategy | None = None  # strategy.choose's, on first use (a real floor's windows take a second)
+        self._loaded = instance  # what it chooses for: the instance as loaded
         self.steps: list[Step] = []
         self.last_alternative: tuple[Query, Plan] | None = None
         self.given_plan: Plan | None = None
@@ -62,6 +64,13 @@ class Session:
             self.use_plan(plan)
 
     # ---- state ---------------------------------------------------------------------------
+    @property
+    def chosen(self) -> Strategy:
+        """The horizon program, or bounded programs (large floors): ``strategy.choose``'s, once."""
+        if self._chosen is None:
+            self._chosen = strategy.choose(self._loaded)
+        return self._chosen
+
     @property
     def strategy(self) -> Strategy:
         """The programs in effect: the option's (``set strategy``), or under auto ``choose``'s."""
@@ -103,6 +112,15 @@ class Session:
     def _set_current(self, plan: Plan | None) -> None:
         self._current, self._current_known = plan, True
         self.current_status = Status.GIVEN if plan is not None else Status.UNSATISFIABLE
+
+    @property
+    def plan_known(self) -> bool:
+        """Whether the current plan is known without solving (given, or solved already)."""
+        return self._current_known
+
+    def known_plan(self) -> Plan | None:
+        """The current plan where it is known without solving; None otherwise."""
+        return self._current if self._current_known else None
 
     def current_plan(self) -> Plan | None:
         """The plan queries are about: the given plan, else the optimum of Π (computed once per
@@ -231,7 +249,8 @@ class Session:
         )
 
     def solve(self, request: SolveRequest) -> SolveResult:
-        return strategy.solve(self.context(), request)
+        with interrupt.watching(self.stopping):  # the geometry between solves stops for an interrupt too
+            return strategy.solve(self.context(), request)
 
     def ground(self, relaxations: list[frozenset[Group]]) -> None:
         """The horizon programs these relaxations need, and the one that searches along a plan,
@@ -242,7 +261,8 @@ class Session:
         strategy.guide_program(ctx)
 
     def _optimum(self) -> SolveResult:
-        return strategy.optimum(self.context())
+        with interrupt.watching(self.stopping):
+            return strategy.optimum(self.context())
 
     def interrupt(self) -> None:
         """Stop the running solve and the rest of the current operation (from another thread)."""
@@ -253,6 +273,10 @@ class Session:
     def resume(self) -> None:
         """Clear an interruption before the next operation."""
         self._cancelled = False
+
+    def stopping(self) -> bool:
+        """Whether the session was interrupted: its programs' searches poll this."""
+        return self._cancelled
 
     def cached(self, query: Query) -> Answer | None:
         """The answer to ``query`` in the current state if it is known, without solving."""

@@ -94,14 +94,14 @@ def horizon_program(ctx: Context, relaxed: frozenset[Group] = frozenset()) -> Gr
             f"{exc}: raise it (--memory-limit, set memory-limit), shorten the horizon, "
             "or let the bounded programs answer (set strategy auto)"
         ) from None
-    return ctx.pool.get(ctx.instance, program, ctx.options.threads)
+    return ctx.program(program)
 
 
 def guide_program(ctx: Context) -> GroundedProgram:
     """A copy of the hard horizon program for the searches along a plan: their heuristic would
     perturb the shared program that every later question asks (docs/decisions.md, "A plan at the
     lower bound, along the current one")."""
-    return ctx.pool.get(ctx.instance, replace(ctx.options.key(), guide=True), ctx.options.threads)
+    return ctx.program(replace(ctx.options.key(), guide=True))
 
 
 def _horizon(ctx: Context, request: SolveRequest, conflicts, lower_bound, along) -> SolveResult:

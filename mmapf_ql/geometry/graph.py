@@ -7,7 +7,7 @@ agents on the same floor shares the same distances.
 
 from __future__ import annotations
 
-from mmapf_ql import budget
+from mmapf_ql import budget, interrupt
 from mmapf_ql.model import Instance, Name
 from mmapf_ql.restriction import NONE, Restriction
 
@@ -42,6 +42,7 @@ class Graph:
         (its vertices and edges; its times are the windows' business)."""
         key = (source, reverse, crossings, restriction.vertices, restriction.edges)
         if key not in self._distances:
+            interrupt.check()
             layers = 1 if not crossings else crossings + 1
             vertices = len(self.instance.vertices)
             budget.require(

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 
+from mmapf_ql import interrupt
 from mmapf_ql.geometry.graph import UNREACHABLE, Graph
 from mmapf_ql.model import Agent, Name
 from mmapf_ql.restriction import NONE, Restriction
@@ -70,6 +71,7 @@ class Tours:
             restriction.charges,
         )
         if key not in self._charged:
+            interrupt.check()
             self._charged[key] = self._charged_search(agent, stops, restriction)
         found = self._charged[key]
         return UNREACHABLE if restriction.longest is not None and found > restriction.longest else found
@@ -133,6 +135,7 @@ class Tours:
             restriction.stations(self.graph.instance),
         )
         if key not in self._breaking:
+            interrupt.check()
             self._breaking[key] = self._breaking_search(agent, stops, costs, budget, restriction)
         return self._breaking[key]
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import bisect
 
+from mmapf_ql import interrupt
 from mmapf_ql.geometry.graph import UNREACHABLE, Graph
 from mmapf_ql.model import Agent, Name
 from mmapf_ql.restriction import NONE, Restriction
@@ -40,6 +41,7 @@ class Windows:
         what they hold, not the floor's size."""
         key = (agent, crossings, to_goal, restriction.vertices, restriction.edges)
         if key not in self._orders:
+            interrupt.check()
             early = self.graph.distances(agent.start, crossings=crossings, restriction=restriction)
             late = (
                 self.graph.distances(agent.goal, reverse=True, crossings=crossings, restriction=restriction)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import clingo
 
@@ -69,12 +69,20 @@ def opt_bound(levels: Sequence[int], width: int) -> str:
     return "opt," + ",".join(str(c) for c in (*levels, *[1 << 30] * (width - len(levels))))
 
 
-def wait(handle: clingo.SolveHandle, time_limit: float | None) -> bool:
-    """Wait for the search in short slices, so Ctrl-C is noticed; False when the limit ran out."""
+SLICE_SECONDS = 0.05
+"""How long a wait for the search lasts before it looks at Ctrl-C, the time limit and ``stop``."""
+
+
+def wait(handle: clingo.SolveHandle, time_limit: float | None, stop: Callable[[], bool] | None = None) -> bool:
+    """Wait for the search in short slices, so Ctrl-C and ``stop`` (a cancel that came before the
+    search started, or between its phases) are noticed; False when the limit ran out or ``stop``
+    said so."""
     deadline = time.perf_counter() + time_limit if time_limit is not None else None
     while True:
-        step = 0.2 if deadline is None else max(0.0, min(0.2, deadline - time.perf_counter()))
+        step = SLICE_SECONDS if deadline is None else max(0.0, min(SLICE_SECONDS, deadline - time.perf_counter()))
         if handle.wait(step):
             return True
         if deadline is not None and time.perf_counter() >= deadline:
+            return False
+        if stop is not None and stop():
             return False

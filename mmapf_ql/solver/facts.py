@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from mmapf_ql import interrupt
 from mmapf_ql.geometry import geometry
 from mmapf_ql.model import INTRANSIT, STAY, Instance, Name, Plan
 from mmapf_ql.solver.key import ProgramKey, default_weights
@@ -42,6 +43,7 @@ def windows(instance: Instance, key: ProgramKey) -> dict[Name, list[tuple[Name, 
     to_goal = Group.GOAL not in key.relaxed
     out: dict[Name, list[tuple[Name, int, int]]] = {}
     for a in key.free(instance):
+        interrupt.check()  # a real floor's windows take a second: a cancel need not wait for them
         r = key.restriction(a.id)
         if key.bounds is None:  # the horizon program: every agent as the relaxation allows
             spans = [g.windows.of(a, instance.horizon, relaxed_crossings, to_goal, r)]

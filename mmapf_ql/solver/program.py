@@ -90,6 +90,7 @@ class GroundedProgram:
         self._handle: clingo.SolveHandle | None = None
         self._prove = False
         self._owner: object = None
+        self._stop: Callable[[], bool] | None = None  # the owner's ``stopping``, while it solves
         self.calls = 0
 
     # ---- query parts -------------------------------------------------------------------
@@ -114,15 +115,16 @@ class GroundedProgram:
         along: Callable[[], SolveResult | None] | None = None,
     ) -> SolveResult:
         """Solve with the given query parts on. ``owner``: who may interrupt this solve (the
-        session that asked; programs are shared). ``along``: a search for a plan at the lower
+        session that asked; programs are shared); where it has ``stopping()``, the search stops
+        as soon as that says so, even when the interrupt came before the search began. ``along``: a search for a plan at the lower
         bound along ``search.near`` in another program (``at_lower_bound``), tried when the
         closest plan is not proven at once, before the proof search."""
         with self._solving:
-            self._prove, self._owner = search.prove, owner
+            self._prove, self._owner, self._stop = search.prove, owner, getattr(owner, "stopping", None)
             try:
                 return self._solve(set(parts), search, progress, along)
             finally:
-                self._owner = None
+                self._owner, self._stop = None, None
 
     def at_lower_bound(
         self,
@@ -141,7 +143,7 @@ class GroundedProgram:
         optimum costs more). Where the optimum is the bound, such a plan is a few steps from
         ``near`` (docs/decisions.md, "A plan at the lower bound, along the current one")."""
         with self._solving:
-            self._owner = owner
+            self._owner, self._stop = owner, getattr(owner, "stopping", None)
             try:
                 started = time.perf_counter()
                 self._switch(set(parts))
@@ -154,7 +156,7 @@ class GroundedProgram:
                 return replace(self._closest([], result, near, progress), seconds=time.perf_counter() - started)
             finally:
                 self._follow(None)
-                self._owner = None
+                self._owner, self._stop = None, None
 
     def _flip(self, now: set, wanted: set, symbol: Callable) -> set:
         """Externals ``now`` true become ``wanted``: only the changes are assigned (all start false)."""
@@ -298,7 +300,7 @@ class GroundedProgram:
             with self._lock:
                 self._handle = handle
             try:
-                finished = wait(handle, time_limit)
+                finished = wait(handle, time_limit, self._stop)
                 if not finished:
                     handle.cancel()
                 return finished, handle.get()

@@ -198,7 +198,8 @@ def _exact(ctx: Context, parts, stop: float | None, near: Plan | None, lower_bou
 
 def _losses(ctx: Context, parts, agent_tours: dict[Name, int], stop: float | None) -> Losses:
     """What disjoint pairs of agents lose, alone on the floor (remembered per instance)."""
-    return losses(ctx.instance, key(ctx, frozenset(), parts), agent_tours, parts, ctx.shared, lambda: passed(stop))
+    stopped = lambda: passed(stop) or ctx.cancelled()  # noqa: E731  # a cancel ends the pairs' loop too
+    return losses(ctx.instance, key(ctx, frozenset(), parts), agent_tours, parts, ctx.shared, stopped, ctx.cancelled)
 
 
 def _repair(ctx: Context, parts, plan: Plan, stop: float | None, spent: Spent) -> SolveResult | None:

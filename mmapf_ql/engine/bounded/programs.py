@@ -60,7 +60,7 @@ def run(
         program, parts = _holding(ctx, program, parts)
     size = check_fits(instance, program, ctx.options.memory_mb)
     log.debug("program: relaxed %s, %d triples, bounds %s", sorted(program.relaxed), size, program.bounds)
-    grounded = ctx.pool.get(instance, program, ctx.options.threads)
+    grounded = ctx.program(program, instance)
     left = None if deadline is None else max(0.01, deadline - time.perf_counter())
     search = Search(program.fixed, ties, near, decide, True, conflicts, lower_bound, left)
     return grounded.solve(parts, search, ctx.progress, ctx.owner)
