@@ -14,8 +14,12 @@ import hmac
 import json
 import logging
 import os
+import queue
 import socket
+import sys
 import threading
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import BinaryIO
 
@@ -43,8 +47,11 @@ class FrameReader:
     def __init__(self, stream: BinaryIO, max_bytes: int = MAX_MESSAGE_BYTES):
         self.stream, self.max_bytes = stream, max_bytes
         self.pending = b""
+        self.before_read: Callable[[], None] | None = None  # called before each read (a deadline)
 
     def _raw(self, n: int) -> bytes:
+        if self.before_read is not None:
+            self.before_read()
         return self.stream.read1(n) if hasattr(self.stream, "read1") else self.stream.read(n)
 
     def _read(self, n: int) -> bytes:
@@ -184,6 +191,8 @@ def _structure(protocol, body: bytes):
     msg_id = _request_id(data)
     if not isinstance(data, dict) or data.get("jsonrpc") != "2.0":
         return Refused(-32600, "invalid request: not a JSON-RPC 2.0 object"), msg_id
+    if data.get("id") is not None and msg_id is None and "method" in data:  # an object, an array, a bool
+        return Refused(-32600, "invalid request: the id must be a number or a string"), None
     if "method" in data and not isinstance(data["method"], str):
         return Refused(-32600, "invalid request: the method is not a string"), msg_id
     if "method" not in data and "id" not in data:
@@ -196,7 +205,14 @@ def _structure(protocol, body: bytes):
         return Refused(-32602, f"invalid params for {method}"), msg_id
 
 
-async def _pump(server, frames: FrameReader) -> None:
+EXIT = "exit"
+SHUTDOWN_REFUSED = Refused(-32600, "invalid request: the server is shutting down (only exit is accepted)")
+
+
+async def _pump(server, frames: FrameReader) -> int | None:
+    """Hand the client's messages to pygls until EOF (None) or ``exit`` (the exit code: 0 after
+    shutdown, else 1, as LSP says). ``exit`` is taken here, not by pygls, whose SystemExit from
+    inside the event loop logged a traceback for every pending callback (18,915 of them)."""
     protocol = server.protocol
     loop = asyncio.get_running_loop()
     queue: asyncio.Queue = asyncio.Queue()
@@ -224,27 +240,49 @@ async def _pump(server, frames: FrameReader) -> None:
             if msg_id is not None or message.code != -32602:  # a notification gets no answer
                 _send_error(protocol, message, msg_id)
             continue
+        method = getattr(message, "method", None)
+        if method == EXIT:
+            return 0 if protocol._shutdown else 1
+        if protocol._shutdown and msg_id is not None and method is not None:  # pygls would answer nothing
+            _send_error(protocol, SHUTDOWN_REFUSED, msg_id)
+            continue
         try:
             protocol.handle_message(message)
         except Exception:  # a message pygls cannot take must not end the server
             log.exception("could not handle a message")
             _send_error(protocol, Refused(-32600, "invalid request"), msg_id)
+    return None
 
 
 def serve_stdio(server, stdin: BinaryIO, stdout: BinaryIO, max_bytes: int = MAX_MESSAGE_BYTES) -> None:
+    """Serve until ``exit`` or EOF; then stop every document's work and leave within
+    ``STOP_SECONDS`` (a solve that does not stop in time, an abandoned grounding, goes with the
+    process: the client that wanted it is gone)."""
     server.protocol.set_writer(_StreamWriter(stdout))
     try:
-        asyncio.run(_pump(server, FrameReader(stdin, max_bytes)))
-    except SystemExit as done:  # the client's `exit`: leave now, the reader thread holds stdin
-        server.close()
-        logging.shutdown()
-        os._exit(done.code if isinstance(done.code, int) else 0)
+        code = asyncio.run(_pump(server, FrameReader(stdin, max_bytes)))
+    except SystemExit as done:  # pygls's own exit, should it come another way
+        code = done.code if isinstance(done.code, int) else 0
+    leave(server, code or 0)
+
+
+def leave(server, code: int) -> None:
+    """End the process: the server's work interrupted, a moment to stop, the logs flushed."""
     server.close()
+    server.wait_stopped()
+    logging.shutdown()
+    with contextlib.suppress(Exception):
+        sys.stdout.flush()
+        sys.stderr.flush()
+    os._exit(code)  # the reader thread holds stdin; threads still solving go with the process
 
 
 AUTH_SECONDS = 10.0
-"""How long a TCP client has to authenticate before it is disconnected (one client at a time:
-an idle connection must not lock the editor out)."""
+"""How long a TCP client has to authenticate, in all (not per read: a client sending a byte every
+few seconds is cut off too), before it is refused (-32001) and disconnected."""
+MAX_AUTHENTICATING = 8
+"""Connections authenticating at once; each on a thread of its own, so an idle one never keeps a
+real editor waiting. Past this many, a new connection is refused at once."""
 
 
 def _initialization_options(message: object) -> InitializationOptions:
@@ -253,36 +291,72 @@ def _initialization_options(message: object) -> InitializationOptions:
     return InitializationOptions.structure(params.get("initializationOptions") if isinstance(params, dict) else None)
 
 
-def _authenticated(frames: FrameReader, conn: socket.socket, token: str) -> bool:
-    """The first message must be ``initialize`` with ``initializationOptions.token``. It is put
-    back for the server to read; anything else is refused with an error and the connection closed."""
-    conn.settimeout(AUTH_SECONDS)
+def _same_token(given: str | None, token: str) -> bool:
+    """Whether the client's token is the server's, compared in constant time. A token that is no
+    UTF-8 text (a lone surrogate, "\\ud800", which the JSON reader lets through) is no token."""
+    if given is None:
+        return False
+    try:
+        return hmac.compare_digest(given.encode("utf-8"), token.encode("utf-8"))
+    except UnicodeEncodeError:
+        return False
+
+
+AUTH_REFUSED = Refused(
+    -32001, "authentication required: send the server's token as initializationOptions.token in initialize"
+)
+
+
+def _refuse(conn: socket.socket, refused: Refused, msg_id=None) -> None:
+    with contextlib.suppress(OSError):
+        conn.settimeout(1.0)
+        conn.sendall(_error_frame(refused, msg_id))
+
+
+def _authenticated(frames: FrameReader, conn: socket.socket, token: str, seconds: float = AUTH_SECONDS) -> bool:
+    """The first message must be ``initialize`` with ``initializationOptions.token``, within
+    ``seconds`` in all. It is put back for the server to read; anything else, or nothing in time,
+    is refused with -32001 and the connection closed. Nothing a client sends raises out of here."""
+    deadline = time.monotonic() + seconds
+
+    def in_time() -> None:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise TimeoutError("the client did not authenticate in time")
+        conn.settimeout(left)
+
+    frames.before_read = in_time
     try:
         body = frames.next()
-    except OSError:
+    except (OSError, ValueError):  # the deadline, a reset, a broken stream
+        _refuse(conn, Refused(-32001, f"{AUTH_REFUSED.message}, within {seconds:g} s"))
         return False
     finally:
-        conn.settimeout(None)
+        frames.before_read = None
+        with contextlib.suppress(OSError):
+            conn.settimeout(None)
     if not isinstance(body, bytes):
+        _refuse(conn, AUTH_REFUSED)
         return False
     try:
         message = json.loads(body)
     except (ValueError, RecursionError):
         message = None
-    given = _initialization_options(message).token
-    if given is None or not hmac.compare_digest(given.encode(), token.encode()):
-        refused = Refused(
-            -32001, "authentication required: send the server's token as initializationOptions.token in initialize"
-        )
-        with contextlib.suppress(OSError):
-            conn.sendall(_error_frame(refused, _request_id(message)))
+    try:
+        given = _initialization_options(message).token
+    except Exception:  # options no client should send: no token
+        given = None
+    if not _same_token(given, token):
+        _refuse(conn, AUTH_REFUSED, _request_id(message))
         return False
     frames.pending = _frame(body) + frames.pending
     return True
 
 
 def serve_tcp(server, host: str, port: int, token: str, max_bytes: int = MAX_MESSAGE_BYTES, ready=None) -> None:
-    """One client at a time on a loopback address, each authenticated by ``token``."""
+    """One client at a time on a loopback address, each authenticated by ``token``. Connections
+    are accepted and authenticated on threads of their own (``MAX_AUTHENTICATING`` at once), so
+    idle or slow ones never hold the slot; authenticated clients are served in turn."""
     if host not in ("127.0.0.1", "localhost", "::1"):
         raise ValueError(f"the server listens on loopback only, not on {host}")
     if not 0 <= port < 65536:
@@ -291,17 +365,54 @@ def serve_tcp(server, host: str, port: int, token: str, max_bytes: int = MAX_MES
         log.info("listening on %s:%s", host, listener.getsockname()[1])
         if ready:
             ready(listener.getsockname()[1])
-        while True:
-            conn, peer = listener.accept()
-            log.info("client %s connected", peer)
+        clients: queue.Queue[tuple[socket.socket, FrameReader, object]] = queue.Queue()
+        slots = threading.BoundedSemaphore(MAX_AUTHENTICATING)
+
+        def authenticate(conn: socket.socket, peer) -> None:
             try:
                 frames = FrameReader(conn.makefile("rb"), max_bytes)
-                if not _authenticated(frames, conn, token):
-                    log.warning("client %s did not authenticate: disconnected", peer)
-                    continue
-                server.protocol.set_writer(_SocketWriter(conn))
-                asyncio.run(_pump(server, frames))
+                if _authenticated(frames, conn, token):
+                    clients.put((conn, frames, peer))
+                    return
+                log.warning("client %s did not authenticate: disconnected", peer)
+            except Exception:  # nothing a client sends may end the server
+                log.exception("authenticating client %s failed", peer)
             finally:
-                with contextlib.suppress(OSError):  # the reader's file object keeps the socket open past close()
-                    conn.shutdown(socket.SHUT_RDWR)
-                conn.close()
+                slots.release()
+            _close(conn)
+
+        def accept() -> None:
+            while True:
+                try:
+                    conn, peer = listener.accept()
+                except OSError:
+                    return
+                log.info("client %s connected", peer)
+                if not slots.acquire(blocking=False):
+                    _refuse(conn, Refused(-32001, "too many connections are authenticating: try again"))
+                    _close(conn)
+                    continue
+                threading.Thread(target=authenticate, args=(conn, peer), name="lsp-auth", daemon=True).start()
+
+        threading.Thread(target=accept, name="lsp-accept", daemon=True).start()
+        while True:
+            conn, frames, peer = clients.get()
+            code = None
+            try:
+                server.protocol.set_writer(_SocketWriter(conn))
+                code = asyncio.run(_pump(server, frames))
+            except SystemExit as done:
+                code = done.code if isinstance(done.code, int) else 0
+            finally:
+                _close(conn)
+                server.disconnected()  # its documents' work stops; the warm groundings stay
+                log.info("client %s disconnected", peer)
+            if code is not None:  # the client's exit ends the server, as LSP says
+                leave(server, code)
+
+
+def _close(conn: socket.socket) -> None:
+    with contextlib.suppress(OSError):  # the reader's file object keeps the socket open past close()
+        conn.shutdown(socket.SHUT_RDWR)
+    with contextlib.suppress(OSError):
+        conn.close()
