@@ -130,17 +130,15 @@ def static_diagnostics(doc: Document) -> Checked:
 
 
 def plan_hints(doc: Document) -> list[types.Diagnostic]:
-    """Hints for questions that do not describe the plan they are asked about. Runs on the
-    solver thread: the current plan may need one solve; no question is answered here."""
+    """Hints for questions that do not describe the plan they are asked about, where that plan is
+    known without solving (given, or solved already: by a question, or by the idle preparation,
+    after which the diagnostics are published again). Opening or editing a script never solves."""
     hints = []
     for step in doc.replay(solve=False):
         st = step.entry.statement
         if not isinstance(st, Query) or st.type == QueryId.QU or step.session is None:
             continue
-        try:
-            plan = step.output.answer.current if step.output and step.output.answer else step.session.current_plan()
-        except InputError:
-            continue
+        plan = step.output.answer.current if step.output and step.output.answer else step.session.known_plan()
         if plan is not None and (note := does_not_apply(st, plan)):
             hints.append(_diagnostic(span_range(st.span, step.entry.line), note, types.DiagnosticSeverity.Hint))
     return hints
@@ -154,6 +152,8 @@ class Diagnostics(Feature):
     def __init__(self, server: MmqServer, files: InstanceFiles, preparation: Preparation):
         self.server, self.files, self.preparation = server, files, preparation
         self._debounce: dict[str, asyncio.TimerHandle] = {}
+        self._republishing: set[asyncio.Future] = set()
+        preparation.on_prepared.append(self._republish)
 
     def _send(self, doc: Document, diagnostics: list[types.Diagnostic]) -> None:
         self.server.text_document_publish_diagnostics(
@@ -171,14 +171,21 @@ class Diagnostics(Feature):
         self.files.publish(uri, checked.files)
         if any(d.severity == types.DiagnosticSeverity.Error for d in found):
             return
-        try:
-            hints = await self.server.in_solver(doc, lambda: plan_hints(doc))
+        try:  # no solving, and never queued behind a solve: a busy document gets its hints later
+            none: list[types.Diagnostic] = []
+            hints = await self.server.if_idle(doc, lambda: plan_hints(doc), none)
         except Exception:  # hints are a nicety; a failure is logged, the diagnostics stand
             log.exception("computing plan hints failed")
             return
         if hints and self.server.documents.get(uri) is doc and doc.text == text:  # not edited meanwhile
             self._send(doc, found + hints)
         self.preparation.prepare(doc)
+
+    def _republish(self, uri: str) -> None:
+        """The preparation made a current plan known: the plan hints can be given now."""
+        task = asyncio.ensure_future(self.publish(uri))
+        self._republishing.add(task)  # held until done: a task nobody holds may be collected
+        task.add_done_callback(self._republishing.discard)
 
     async def on_open(self, uri: str) -> None:
         await self.publish(uri)

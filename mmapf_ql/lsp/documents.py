@@ -11,8 +11,10 @@ import threading
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from mmapf_ql.engine.answer import Answer
+from mmapf_ql.engine.context import Cancelled
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.engine.script import Output, ScriptRunner
 from mmapf_ql.engine.session import Session
@@ -52,7 +54,8 @@ class Document:
         self._instances: dict[Path, tuple[tuple[float, ...], InstanceSource]] = {}  # with its files' mtimes
         self._sessions: dict[Path, Session] = {}
         self.progress: Progress | None = None
-        self.preparing = False  # the lock is held by a background preparation, which gives way
+        self.operation: Any = None  # the lsp.server.Operation holding the lock (a request, the preparation)
+        self._stopped = False  # interrupted: the operation under way stops at its next line or solve
         self.update(text, version)
 
     def update(self, text: str, version: int | None = None) -> None:
@@ -105,6 +108,8 @@ class Document:
         else:
             session = self._sessions[path.resolve()] = Session(instance, options=options, pool=self.pool)
         session.progress = self._report
+        if self._stopped:  # interrupted while the instance was read: before any solve
+            session.interrupt()
         return session
 
     def _report(self, models, cost, elapsed) -> None:
@@ -112,8 +117,21 @@ class Document:
             self.progress(models, cost, elapsed)
 
     def interrupt(self) -> None:
+        """Stop the operation under way (a request, the preparation): its running solve and
+        everything after it, at the next line, solve or grounding it waits for (Cancelled)."""
+        self._stopped = True
         for session in list(self._sessions.values()):
             session.interrupt()
+
+    def resume(self) -> None:
+        """Clear an interruption: the next operation starts (under the document's lock)."""
+        self._stopped = False
+        for session in list(self._sessions.values()):
+            session.resume()
+
+    @property
+    def stopped(self) -> bool:
+        return self._stopped
 
     # ---- evaluation ----------------------------------------------------------------------
     def replay(self, upto: int | None = None, solve: bool = True) -> Iterator[Step]:
@@ -124,6 +142,8 @@ class Document:
         for entry in self.lines:
             if upto is not None and entry.line > upto:
                 return
+            if self._stopped:
+                raise Cancelled()
             st = entry.statement
             if not solve and isinstance(st, (Query, Assume, Show)):
                 query = st if isinstance(st, Query) else None
@@ -140,17 +160,19 @@ class Document:
             last = step
         return last if last is not None and last.entry.line == line else None
 
-    def prepare(self) -> SolveResult | None:
+    def prepare(self) -> tuple[SolveResult, bool] | None:
         """Π's optimum for the first question not answered yet (``Session.prepare``), solved while
-        the editor is idle; None where there is nothing to solve. Its errors are the question's to
-        report; a request that needs the document stops it (Cancelled, ``MmqServer.in_solver``)."""
+        the server is idle, and whether that made the current plan known (the plan hints need
+        it); None where there is nothing to solve. Its errors are the question's to report; any
+        request stops it (Cancelled, ``MmqServer.in_solver``)."""
         last = None
         for step in self.replay(solve=False):
             last = step
         if last is None or last.output is not None or last.session is None:
             return None
+        known = last.session.plan_known
         try:
-            return last.session.prepare()
+            return last.session.prepare(), not known
         except InputError:
             return None
 

@@ -16,11 +16,11 @@ from mmapf_ql.engine.script import ScriptRunner
 from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats.plans import plan_to_json
-from mmapf_ql.lsp.documents import Document
+from mmapf_ql.lsp.documents import Document, Step
 from mmapf_ql.lsp.params import EXPLAIN, SOLVE, STATE, ExplainParams, SessionParams, Target
 from mmapf_ql.lsp.server import MmqServer
 from mmapf_ql.model import Plan
-from mmapf_ql.query import Query, parse_query, print_query
+from mmapf_ql.query import Load, Query, UsePlan, parse_query, print_query
 from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.query.printer import quote
 
@@ -39,9 +39,20 @@ def target_document(ls: MmqServer, params: Target) -> Document:
     return ls.documents[key]
 
 
+def replayed(doc: Document, line: int | None) -> list[Step]:
+    """The steps up to ``line`` (1-based; None: all), solving what they ask. A ``load`` or
+    ``plan`` line that failed is the request's error: an answer about another instance or plan
+    than the one named would be wrong without a word."""
+    steps = list(doc.replay(line))
+    for step in steps:
+        if isinstance(step.entry.statement, (Load, UsePlan)) and step.output and step.output.error is not None:
+            raise step.output.error
+    return steps
+
+
 def session_before(doc: Document, line: int | None) -> Session:
     """The session after the lines up to ``line`` (1-based; None: all), solving what they ask."""
-    steps = list(doc.replay(line))
+    steps = replayed(doc, line)
     session = steps[-1].session if steps else None
     if session is None:
         raise InputError("the document loads no instance above that line")
@@ -69,7 +80,8 @@ async def explain_at(ls: MmqServer, doc: Document, line: int | None, text: str |
 
     def work() -> Record:
         if text is None:
-            step = doc.evaluate(line) if line is not None else None
+            steps = replayed(doc, line) if line is not None else []
+            step = steps[-1] if steps and steps[-1].entry.line == line else None
             output = step.output if step is not None else None
         else:
             upto = line if line is not None else (doc.lines[-1].line if doc.lines else 0)

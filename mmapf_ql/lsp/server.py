@@ -25,7 +25,7 @@ from pygls.exceptions import JsonRpcInvalidParams
 from pygls.lsp.server import LanguageServer
 from pygls.protocol import LanguageServerProtocol
 
-from mmapf_ql import __version__
+from mmapf_ql import __version__, interrupt
 from mmapf_ql.engine.context import Cancelled
 from mmapf_ql.lsp.documents import Document
 from mmapf_ql.lsp.params import CUSTOM_PARAMS, Request
@@ -35,8 +35,38 @@ LANGUAGE_ID = "mmapf-ql"
 EXPLAIN_COMMAND = "mmapf-ql.explain"
 SHOW_PLAN_COMMAND = "mmapf-ql.showPlan"
 T = TypeVar("T")
-YIELD_SECONDS = 0.05  # how often a request waiting for a document stops its background preparation
-SOLVER_THREADS = 4  # one document at a time each; a grounding abandoned by a cancel keeps its thread a while
+YIELD_SECONDS = 0.05  # how often a request waiting for a document looks again (at its cancel, the preparation)
+SOLVER_THREADS = 4  # one document at a time each (an abandoned grounding ends on a thread of its own)
+VIEW_THREADS = 2  # what needs no solving (lenses, inlay hints, plan hints): never in the requests' way
+STOP_SECONDS = 1.0  # how long an ending server (EOF, exit) waits for its interrupted work before it leaves
+
+
+class Operation:
+    """One piece of work that holds a document's lock: a request, or the idle preparation
+    (``background``). Cancelling it interrupts the document only while it is the one running."""
+
+    def __init__(self, background: bool = False):
+        self.background = background
+        self.cancelled = threading.Event()
+
+    def cancel(self, doc: Document) -> None:
+        self.cancelled.set()  # first, so that the operation sees it if it starts after the check below
+        if doc.operation is self:
+            doc.interrupt()
+
+    def enter(self, doc: Document) -> None:
+        """Under the document's lock: become its running operation, unless cancelled already."""
+        if self.cancelled.is_set():
+            raise Cancelled()
+        doc.operation = self
+        doc.resume()
+        if self.cancelled.is_set():  # cancelled between the check and becoming the running one
+            doc.interrupt()
+            raise Cancelled()
+
+    @staticmethod
+    def leave(doc: Document) -> None:
+        doc.operation = None
 
 
 def uri_to_path(uri: str) -> Path | None:
@@ -68,7 +98,14 @@ class MmqServer(LanguageServer):
         self.pool = ProgramPool()
         self.documents: dict[str, Document] = {}
         self.solver = ThreadPoolExecutor(max_workers=SOLVER_THREADS, thread_name_prefix="solver")
+        self.views = ThreadPoolExecutor(max_workers=VIEW_THREADS, thread_name_prefix="views")
         self.on_close: list[Callable[[], None]] = []  # features' clean-ups (a picture folder)
+        self.on_request: list[Callable[[], None]] = []  # a request starts: the idle preparation gives way
+        self.on_idle: list[Callable[[], None]] = []  # the last request ended
+        self.on_cancel: list[Callable[[Document], None]] = []  # a request on this document was cancelled
+        self.requests = 0  # requests running or waiting for a document
+        self.last_request = 0.0  # when the last one ended (time.monotonic)
+        self._activity = threading.Lock()
 
     # ---- documents -------------------------------------------------------------------------
     def document(self, uri: str) -> Document:
@@ -96,58 +133,110 @@ class MmqServer(LanguageServer):
             self.workspace_code_lens_refresh(None)
 
     def close(self) -> None:
-        for doc in self.documents.values():
-            doc.interrupt()
-        self.solver.shutdown(wait=False, cancel_futures=True)
+        """The client is gone (EOF, exit, a TCP hang-up): stop every document's work."""
         for close in self.on_close:
             close()
+        for doc in list(self.documents.values()):
+            doc.interrupt()
+        self.solver.shutdown(wait=False, cancel_futures=True)
+        self.views.shutdown(wait=False, cancel_futures=True)
+
+    def disconnected(self) -> None:
+        """A TCP client hung up: its documents' work stops and they are forgotten (the next
+        client opens its own); the warm groundings stay."""
+        for doc in list(self.documents.values()):
+            doc.interrupt()
+        self.documents.clear()
+
+    def wait_stopped(self, seconds: float = STOP_SECONDS) -> bool:
+        """Whether every solver thread came back within ``seconds`` of ``close``."""
+        deadline = time.monotonic() + seconds
+        threads = [*getattr(self.solver, "_threads", ()), *getattr(self.views, "_threads", ())]
+        for thread in threads:
+            thread.join(max(0.0, deadline - time.monotonic()))
+        return not any(t.is_alive() for t in threads)
+
+    def _request_started(self) -> None:
+        with self._activity:
+            self.requests += 1
+        for started in self.on_request:
+            started()
+
+    def _request_ended(self) -> None:
+        with self._activity:
+            self.requests -= 1
+            self.last_request = time.monotonic()
+            idle = self.requests == 0
+        if idle:
+            for call in self.on_idle:
+                call()
 
     # ---- running solver work ---------------------------------------------------------------
     async def if_idle(self, doc: Document, work: Callable[[], T], busy: T) -> T:
-        """``work`` on a solver thread, or ``busy`` at once while the document is solving. For
-        views of what is already known (lenses, inlay hints, refactorings): they neither queue
-        behind a solve nor hold a solver thread waiting for one, and the answer that solve
-        brings refreshes them (answered)."""
+        """``work`` on a views thread, or ``busy`` at once while the document is solving. For
+        views of what is already known (lenses, inlay hints, refactorings, plan hints): they
+        neither queue behind a solve nor take a thread a request needs, and the answer that
+        solve brings refreshes them (answered)."""
 
         def unless_locked() -> T:
             if not doc.lock.acquire(blocking=False):
                 return busy
+            operation = Operation()
             try:
-                return work()
+                operation.enter(doc)
+                with interrupt.watching(lambda: doc.stopped):
+                    return work()
+            except Cancelled:
+                return busy
             finally:
+                Operation.leave(doc)
                 doc.lock.release()
 
-        return await asyncio.get_running_loop().run_in_executor(self.solver, unless_locked)
+        return await asyncio.get_running_loop().run_in_executor(self.views, unless_locked)
 
     async def in_solver(
         self, doc: Document, work: Callable[[], Any], title: str | None = None, token: types.ProgressToken | None = None
     ) -> Any:
         """Run ``work`` under the document's lock on the solver thread, reporting progress.
-        A cancelled request interrupts clingo and is answered with RequestCancelled."""
+        A cancelled request interrupts clingo (or stops waiting for a grounding, or for the
+        document) and is answered with RequestCancelled; the idle preparation gives way to it."""
         loop = asyncio.get_running_loop()
-        reporter = await self._progress(title, token) if title else None
-
-        def locked() -> Any:
-            while not doc.lock.acquire(timeout=YIELD_SECONDS):
-                if doc.preparing:  # a request goes first (its question needs Π's optimum anyway)
-                    doc.interrupt()
-            doc.progress = reporter.threadsafe(loop) if reporter else None
-            try:
-                return work()
-            finally:
-                doc.progress = None
-                doc.lock.release()
-
+        self._request_started()
+        operation = Operation()
         try:
-            return await loop.run_in_executor(self.solver, locked)
-        except asyncio.CancelledError:
-            doc.interrupt()
-            raise
-        except Cancelled:
-            raise asyncio.CancelledError() from None
+            reporter = await self._progress(title, token) if title else None
+
+            def locked() -> Any:
+                while not doc.lock.acquire(timeout=YIELD_SECONDS):
+                    if operation.cancelled.is_set():
+                        raise Cancelled()
+                    running = doc.operation
+                    if running is not None and running.background:  # a request goes first
+                        running.cancel(doc)
+                try:
+                    operation.enter(doc)
+                    doc.progress = reporter.threadsafe(loop) if reporter else None
+                    with interrupt.watching(lambda: doc.stopped):
+                        return work()
+                finally:
+                    doc.progress = None
+                    Operation.leave(doc)
+                    doc.lock.release()
+
+            try:
+                return await loop.run_in_executor(self.solver, locked)
+            except asyncio.CancelledError:
+                operation.cancel(doc)
+                for cancelled in self.on_cancel:
+                    cancelled(doc)
+                raise
+            except Cancelled:
+                raise asyncio.CancelledError() from None
+            finally:
+                if reporter:
+                    reporter.end()
         finally:
-            if reporter:
-                reporter.end()
+            self._request_ended()
 
     async def _progress(self, title: str, token: types.ProgressToken | None) -> _Reporter | None:
         caps = self.client_capabilities.window

@@ -12,7 +12,7 @@ from mmapf_ql.errors import InputError
 from mmapf_ql.lsp.documents import Document
 from mmapf_ql.lsp.params import ShowPlanArguments
 from mmapf_ql.lsp.pictures import Pictures
-from mmapf_ql.lsp.requests import question_at, run, session_before
+from mmapf_ql.lsp.requests import question_at, replayed, run, session_before
 from mmapf_ql.lsp.server import SHOW_PLAN_COMMAND, MmqServer
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.picture import animation_html, answer_svg, plan_svg
@@ -43,7 +43,8 @@ def _shown(pictures: Pictures, instance: Instance, title: str, svg: str, plan: P
 
 
 def answer_picture(pictures: Pictures, doc: Document, line: int) -> ShownPlan:
-    step = doc.evaluate(line)
+    steps = replayed(doc, line)
+    step = steps[-1] if steps and steps[-1].entry.line == line else None
     if step is None or step.output is None or step.session is None:
         raise InputError(f"line {line} could not be evaluated")
     if step.output.error is not None:
