@@ -18,14 +18,17 @@ import select
 import signal
 import socket
 import stat
+import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from mmapf_ql import interrupt
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.engine.script import ScriptRunner
 from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats import load_instance
+from mmapf_ql.interrupt import Cancelled
 from mmapf_ql.picture import answer_svg
 from mmapf_ql.pipe import rpc
 from mmapf_ql.query.parser import parse_line
@@ -33,6 +36,15 @@ from mmapf_ql.solver import ProgramPool
 
 log = logging.getLogger("mmapf_ql.daemon")
 MAX_SOCKET_PATH = 107  # sun_path holds 108 bytes with the final NUL
+MAX_QUEUED = 64
+"""Requests read ahead of the one running, per client: past them, the daemon stops reading the
+client (it waits for its replies to be read), so a client that floods and never reads holds a
+bounded amount of the daemon's memory (it grew from 37 to 370 MB)."""
+MAX_BUFFERED = 1 << 20
+"""Bytes of replies and notifications waiting for a client to read them: progress notifications
+past this are dropped (the replies wait: ``drain``)."""
+STOP_SECONDS = 1.0
+"""How long a daemon told to stop (SIGTERM, SIGINT) waits for its interrupted solves."""
 
 
 class Client:
@@ -42,16 +54,23 @@ class Client:
         self.daemon, self.send = daemon, send
         self.runner: ScriptRunner | None = None
         self.sessions: list[Session] = []
+        self.gone = False  # hung up: its work stops (interrupt.watching, Session.interrupt)
 
     def open_session(self, path: Path, options: SessionOptions) -> Session:
         session = Session(load_instance(path), options=options, pool=self.daemon.pool, progress=self.progress)
         self.sessions.append(session)
+        if self.gone:  # it hung up while the instance was read
+            session.interrupt()
         return session
 
     def progress(self, models, cost, elapsed) -> None:
         self.send(rpc.notification("progress", {"models": models, "cost": list(cost), "elapsed": elapsed}))
 
     def call(self, method: str, params) -> dict:
+        with interrupt.watching(lambda: self.gone):
+            return self._call(method, params)
+
+    def _call(self, method: str, params) -> dict:
         if not isinstance(params, dict):
             raise InputError("params must be a map")
         if method == "open":
@@ -80,7 +99,8 @@ class Client:
         raise InputError(f"unknown method {method!r} (open, line)")
 
     def close(self) -> None:
-        for session in self.sessions:
+        self.gone = True
+        for session in list(self.sessions):
             session.interrupt()
 
 
@@ -88,32 +108,47 @@ class Daemon:
     def __init__(self, workers: int = 4):
         self.pool = ProgramPool()
         self.executor = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="daemon-solver")
+        self.clients: set[Client] = set()
 
     async def handle(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
         """Frames are read ahead while a call runs, so a client that hangs up is noticed at once
         and its solve stopped; a client that only half-closes still gets its answers."""
         loop = asyncio.get_running_loop()
 
-        def send(data: bytes) -> None:  # callable from solver threads
-            loop.call_soon_threadsafe(writer.write, data)
+        def notify(data: bytes) -> None:
+            if writer.transport.get_write_buffer_size() < MAX_BUFFERED:  # else the client is not reading
+                writer.write(data)
+
+        def send(data: bytes) -> None:  # callable from solver threads: progress notifications
+            loop.call_soon_threadsafe(notify, data)
 
         client = Client(self, send)
+        self.clients.add(client)
         decoder = rpc.unpacker()
         inbox: asyncio.Queue = asyncio.Queue()
         gone = asyncio.Event()
+
+        def hang_up() -> None:
+            gone.set()
+            client.close()  # interrupts this client's solves, and no one else's
 
         async def read() -> None:
             try:
                 while data := await reader.read(1 << 16):
                     for message in rpc.frames(decoder, data):
+                        while inbox.qsize() >= MAX_QUEUED:  # it does not read its replies: stop reading it
+                            await asyncio.sleep(0.1)
+                            if _hung_up(writer):
+                                hang_up()
+                                inbox.put_nowait(None)
+                                return
                         inbox.put_nowait(message)
             except rpc.FrameError as exc:
                 inbox.put_nowait(exc)
             except (ConnectionError, asyncio.IncompleteReadError):
                 pass
             if _hung_up(writer):
-                gone.set()
-                client.close()  # interrupts this client's solves, and no one else's
+                hang_up()
             inbox.put_nowait(None)
 
         reading = asyncio.ensure_future(read())
@@ -134,6 +169,7 @@ class Daemon:
         finally:
             reading.cancel()
             client.close()
+            self.clients.discard(client)
             try:
                 await writer.drain()
                 writer.close()
@@ -148,12 +184,25 @@ class Daemon:
             return None, await asyncio.get_running_loop().run_in_executor(self.executor, client.call, method, params)
         except InputError as exc:
             return {"message": _said(exc, client.runner.file if client.runner else None)}, None
+        except Cancelled:  # the client hung up, or the daemon is stopping: nobody to tell
+            return {"message": "cancelled: the daemon is stopping, or the client hung up"}, None
         except Exception as exc:
             log.exception("call %s failed", method)
             return {"message": f"internal error: {exc.__class__.__name__}: {exc}"}, None
 
     def close(self) -> None:
+        """Stop every client's work (SIGTERM, SIGINT): their solves are interrupted."""
+        for client in list(self.clients):
+            client.close()
         self.executor.shutdown(wait=False, cancel_futures=True)
+
+    def wait_stopped(self, seconds: float = STOP_SECONDS) -> bool:
+        """Whether the solver threads came back within ``seconds`` of ``close``."""
+        deadline = time.monotonic() + seconds
+        threads = list(getattr(self.executor, "_threads", ()))
+        for thread in threads:
+            thread.join(max(0.0, deadline - time.monotonic()))
+        return not any(t.is_alive() for t in threads)
 
 
 def _said(error: InputError, script: str | None) -> str:
@@ -223,8 +272,13 @@ async def serve(path: Path, ready=None) -> None:
             await stop.wait()
     finally:
         daemon.close()
+        stopped = daemon.wait_stopped()
         try:
             if path.stat().st_ino == made:  # a daemon started after us may own the path now
                 path.unlink()
         except OSError:
             pass
+        if not stopped:  # a grounding that clingo cannot stop: it goes with the process
+            log.warning("solves still running after %g s: leaving without them", STOP_SECONDS)
+            logging.shutdown()
+            os._exit(0)
