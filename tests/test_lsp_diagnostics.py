@@ -56,3 +56,17 @@ async def test_diagnostics_carry_the_document_version(client: LanguageClient):
     change_doc(client, uri, SCENARIO1 + "why does agent 8 wait at 8\n", 7)
     published = await client.wait_for_notification(types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
     assert published.version == 7 and "unknown agent 8" in published.diagnostics[0].message
+
+
+@pytest.mark.asyncio
+@pytest.mark.parametrize("name, words", [("x" * 300 + ".toml", "too long"), ("a\u0000b.toml", "NUL byte")])
+async def test_a_load_the_system_cannot_take_is_a_diagnostic(client: LanguageClient, name, words):
+    """A NUL byte or a 300-character name published nothing (an unretrieved ValueError or
+    OSError), and hover then gave -32603."""
+    uri = open_doc(client, f'load "{name}"\nwhy does agent 1 wait at 8\n', "badload.mmq")
+    found = await diagnostics_for(client, uri, lambda ds: any(words in d.message for d in ds))
+    assert next(d for d in found if words in d.message).range.start.line == 0
+    hover = await client.text_document_hover_async(
+        types.HoverParams(text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=1, character=4))
+    )
+    assert hover is None or "Traceback" not in str(hover.contents)

@@ -231,3 +231,77 @@ def test_tcp_takes_a_token_that_is_not_a_string_for_no_token(tcp_server):
     with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:
         conn.sendall(frame(message))
         assert read_frame(conn.makefile("rb"))["result"]["serverInfo"]["name"] == "mmapf-ql"
+
+
+# ---- issue 38: ids, requests after shutdown, TCP tokens and slow clients ----------------------
+
+
+def test_a_request_with_an_id_that_is_no_number_or_string_gets_invalid_request(server):
+    """An id that is an object or an array got no reply at all (an array: -32603)."""
+    for bad in ({"a": 1}, [1], True):
+        server.stdin.write(frame({"jsonrpc": "2.0", "id": bad, "method": "shutdown"}))
+    server.stdin.write(frame({"jsonrpc": "2.0", "id": 20, "method": "textDocument/completion", "params": {}}))
+    server.stdin.flush()
+    got = responses_until(server, 20)
+    refused = [m for m in got if m["id"] is None]
+    assert len(refused) == 3 and all(m["error"]["code"] == -32600 for m in refused)
+
+
+def test_requests_after_shutdown_get_invalid_request(server):
+    """pygls answered nothing after shutdown: a client waiting for its answer hung."""
+    server.stdin.write(frame({"jsonrpc": "2.0", "id": 30, "method": "shutdown"}))
+    for msg_id, method in ((31, "textDocument/hover"), (32, "mmapf/state"), (33, "shutdown")):
+        server.stdin.write(frame({"jsonrpc": "2.0", "id": msg_id, "method": method, "params": {}}))
+    server.stdin.write(frame({"jsonrpc": "2.0", "method": "textDocument/didClose", "params": {}}))
+    server.stdin.flush()
+    got = responses_until(server, 33)
+    assert got[0] == {"jsonrpc": "2.0", "id": 30, "result": None}
+    assert [(m["id"], m["error"]["code"]) for m in got[1:]] == [(31, -32600), (32, -32600), (33, -32600)]
+    server.stdin.write(frame({"jsonrpc": "2.0", "method": "exit"}))
+    server.stdin.flush()
+    assert server.wait(timeout=10) == 0
+
+
+def test_a_lone_surrogate_token_does_not_end_the_tcp_server(tcp_server):
+    """The token "\\ud800" made the server exit 2 with "'utf-8' codec can't encode character"."""
+    import socket
+
+    message = json.dumps(_initialize("x")).replace('"token": "x"', '"token": "\\ud800"').encode()
+    with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:
+        conn.sendall(frame(message))
+        assert read_frame(conn.makefile("rb"))["error"]["code"] == -32001
+    with socket.create_connection(("127.0.0.1", tcp_server), timeout=10) as conn:  # and it serves on
+        conn.sendall(frame(_initialize("s3cret-token")))
+        assert read_frame(conn.makefile("rb"))["result"]["serverInfo"]["name"] == "mmapf-ql"
+
+
+def test_slow_and_idle_tcp_clients_never_hold_the_slot(tcp_server, monkeypatch):
+    """A client sending a byte every 4 s held the only slot for 37 s, three idle connections
+    delayed a real editor by 30 s, and a refused idle client got no -32001."""
+    import socket
+    import threading
+    import time
+
+    idle = [socket.create_connection(("127.0.0.1", tcp_server)) for _ in range(3)]
+    slow = socket.create_connection(("127.0.0.1", tcp_server))
+
+    def drip() -> None:
+        for byte in b"Content-Length: 300\r\n\r\n":
+            try:
+                slow.send(bytes([byte]))
+            except OSError:
+                return
+            time.sleep(1.0)
+
+    threading.Thread(target=drip, daemon=True).start()
+    time.sleep(0.5)
+    started = time.monotonic()
+    with socket.create_connection(("127.0.0.1", tcp_server), timeout=30) as editor:
+        editor.sendall(frame(_initialize("s3cret-token")))
+        assert read_frame(editor.makefile("rb"))["result"]["serverInfo"]["name"] == "mmapf-ql"
+        assert time.monotonic() - started < 5.0  # it waited 30 s behind idle ones
+    for conn in (slow, *idle):  # each refused within the 10 s, in all, with -32001
+        conn.settimeout(15)
+        assert read_frame(conn.makefile("rb"))["error"]["code"] == -32001
+        assert time.monotonic() - started < 14
+        conn.close()

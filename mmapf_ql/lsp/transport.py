@@ -197,6 +197,8 @@ def _structure(protocol, body: bytes):
         return Refused(-32600, "invalid request: the method is not a string"), msg_id
     if "method" not in data and "id" not in data:
         return Refused(-32600, "invalid request: no method"), None
+    if protocol._shutdown and data.get("method", EXIT) != EXIT:  # pygls would answer nothing
+        return SHUTDOWN_REFUSED, msg_id
     try:
         return protocol.structure_message(data), msg_id
     except Exception as exc:  # cattrs' validation errors, pygls's JsonRpcInvalidParams
@@ -237,15 +239,12 @@ async def _pump(server, frames: FrameReader) -> int | None:
         message, msg_id = _structure(protocol, item)
         if isinstance(message, Refused):
             log.warning("refused a message: %s", message.message)
-            if msg_id is not None or message.code != -32602:  # a notification gets no answer
+            if msg_id is not None or not (message.code == -32602 or message is SHUTDOWN_REFUSED):  # a notification gets none
                 _send_error(protocol, message, msg_id)
             continue
         method = getattr(message, "method", None)
         if method == EXIT:
             return 0 if protocol._shutdown else 1
-        if protocol._shutdown and msg_id is not None and method is not None:  # pygls would answer nothing
-            _send_error(protocol, SHUTDOWN_REFUSED, msg_id)
-            continue
         try:
             protocol.handle_message(message)
         except Exception:  # a message pygls cannot take must not end the server
