@@ -71,12 +71,16 @@ def _solver_args(
         p.add_argument("--ties", type=int, default=3, help="equally minimal violation sets to report")
     if threads:
         p.add_argument("--threads", type=int, default=1, help="clingo solver threads")
+    _memory_arg(p)
+
+
+def _memory_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--memory-limit",
         type=float,
         metavar="MB",
-        help="megabytes one program may take "
-        "(default: 1650, at most half the machine's); larger programs are refused before grounding",
+        help="megabytes the process may take (default: 1650, at most half the machine's): reading, "
+        "the floor, its geometry and each grounding are estimated first and refused past it",
     )
 
 
@@ -114,6 +118,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("plan", help=PLANS)
     _flip_arg(p)
     p.add_argument("--json", action="store_true")
+    _memory_arg(p)
     p.set_defaults(run=cmd_check)
 
     p = sub.add_parser("explain", help="answer questions about a plan")
@@ -207,6 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
         "faint, and a large floor cropped to their paths",
     )
     p.add_argument("--output", "-o", help="the file to write (default: the instance's name, .svg or .html)")
+    _memory_arg(p)
     p.set_defaults(run=cmd_render)
 
     p = sub.add_parser("convert", help="write an instance as ASP facts, or a plan in a planner's format")
@@ -219,5 +225,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="the plan's format (default json); without --plan, asprilo writes the instance as asprilo Md facts",
     )
     p.add_argument("--output", "-o", help="the file to write (default: standard output)")
+    _memory_arg(p)
     p.set_defaults(run=cmd_convert)
     return parser

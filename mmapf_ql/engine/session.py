@@ -12,6 +12,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 
+from mmapf_ql import interrupt
 from mmapf_ql.check import check_plan
 from mmapf_ql.engine import native, strategy
 from mmapf_ql.engine.answer import Answer
@@ -56,7 +57,8 @@ class Session:
         self._cancelled = False
         self._deadline: float | None = None  # when the running operation's budget ends
         self._depth = 0  # operations running (a question's current plan is part of the question)
-        self.chosen = strategy.choose(instance)  # the horizon program, or bounded programs (large floors)
+        self._chosen: Strategy | None = None  # strategy.choose's, on first use (a real floor's windows take a second)
+        self._loaded = instance  # what it chooses for: the instance as loaded
         self.steps: list[Step] = []
         self.last_alternative: tuple[Query, Plan] | None = None
         self.given_plan: Plan | None = None
@@ -67,6 +69,13 @@ class Session:
             self.use_plan(plan)
 
     # ---- state ---------------------------------------------------------------------------
+    @property
+    def chosen(self) -> Strategy:
+        """The horizon program, or bounded programs (large floors): ``strategy.choose``'s, once."""
+        if self._chosen is None:
+            self._chosen = strategy.choose(self._loaded)
+        return self._chosen
+
     @property
     def strategy(self) -> Strategy:
         """The programs in effect: the option's (``set strategy``), or under auto ``choose``'s."""
@@ -108,6 +117,15 @@ class Session:
     def _set_current(self, plan: Plan | None) -> None:
         self._current, self._current_known = plan, True
         self.current_status = Status.GIVEN if plan is not None else Status.UNSATISFIABLE
+
+    @property
+    def plan_known(self) -> bool:
+        """Whether the current plan is known without solving (given, or solved already)."""
+        return self._current_known
+
+    def known_plan(self) -> Plan | None:
+        """The current plan where it is known without solving; None otherwise."""
+        return self._current if self._current_known else None
 
     def current_plan(self) -> Plan | None:
         """The plan queries are about: the given plan, else the optimum of Π (computed once per
@@ -271,7 +289,7 @@ class Session:
         )
 
     def solve(self, request: SolveRequest) -> SolveResult:
-        with self.budget():
+        with self.budget(), interrupt.watching(self.stopping):  # the geometry between solves stops too
             return strategy.solve(self.context(request.share), request)
 
     def ground(self, relaxations: list[frozenset[Group]]) -> None:
@@ -283,7 +301,8 @@ class Session:
         strategy.guide_program(ctx)
 
     def _optimum(self) -> SolveResult:
-        return strategy.optimum(self.context())
+        with interrupt.watching(self.stopping):
+            return strategy.optimum(self.context())
 
     def interrupt(self) -> None:
         """Stop the running solve and the rest of the current operation (from another thread)."""
@@ -295,6 +314,10 @@ class Session:
     def resume(self) -> None:
         """Clear an interruption before the next operation."""
         self._cancelled = False
+
+    def stopping(self) -> bool:
+        """Whether the session was interrupted: its programs' searches poll this."""
+        return self._cancelled
 
     def cached(self, query: Query) -> Answer | None:
         """The answer to ``query`` in the current state if it is known, without solving."""

@@ -15,9 +15,9 @@ from pathlib import Path
 from typing import Any
 
 from mmapf_ql.errors import InputError
-from mmapf_ql.files import read_text
+from mmapf_ql.files import is_file, read_text
 from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location, MapRow
-from mmapf_ql.formats.grid import build_floor
+from mmapf_ql.formats.grid import build_floor, check_floor
 from mmapf_ql.formats.validate import validate
 from mmapf_ql.limits import MAX_HORIZON
 from mmapf_ql.model import STAY, Agent, Grid, Instance
@@ -89,6 +89,9 @@ def _read_map(path: Path) -> _Map:
         raise InputError(
             "a .map file starts with 'type octile', 'height H', 'width W', 'map'", file=str(path), line=1
         ) from None
+    if height < 1 or width < 1:
+        raise InputError(f"the map is {height} × {width}: a map has rows and columns", file=str(path), line=1)
+    check_floor(height, width, str(path))
     rows = lines[i + 1 : i + 1 + height]
     if len(rows) != height:
         raise InputError(f"the map has {len(rows)} rows, the header says {height}", file=str(path))
@@ -110,9 +113,9 @@ def _read_map(path: Path) -> _Map:
 
 def _scenario_path(path: Path, scen: str | Path | None) -> Path:
     scen_path = Path(scen) if scen else path.with_suffix(path.suffix + ".scen")
-    if not scen_path.is_file():
+    if not is_file(scen_path):
         scen_path = path.with_suffix(".scen")
-    if not scen_path.is_file():
+    if not is_file(scen_path):
         raise InputError(f"scenario file not found for {path.name} (give --scen)", file=str(path))
     return scen_path
 

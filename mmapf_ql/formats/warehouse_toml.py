@@ -11,7 +11,7 @@ from typing import Any
 from mmapf_ql.errors import InputError
 from mmapf_ql.files import read_text
 from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location, MapRow
-from mmapf_ql.formats.grid import build_floor
+from mmapf_ql.formats.grid import build_floor, check_floor
 from mmapf_ql.formats.validate import validate
 from mmapf_ql.model import GOAL_RULES, LEAVE, NORMAL, SLOW, STAY, Agent, Edge, Instance, Name, parse_name
 
@@ -30,6 +30,8 @@ def read_toml(path: Path) -> InstanceSource:
     """The instance, and the lines that define its agents and map rows (a benchmark floor's
     are in its map and scenario files)."""
     text = read_text(path, "instance file")
+    if len(text) > PRESCAN_CHARS:
+        _prescan(text, str(path))
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -53,6 +55,21 @@ def read_toml(path: Path) -> InstanceSource:
     except _TomlError as exc:
         raise InputError(exc.message, file=str(path), line=_line_of(text, exc.needle)) from None
     return InstanceSource(instance, _definitions(text, str(path), instance))
+
+
+PRESCAN_CHARS = 1 << 20
+"""Above this size, the map's rows and columns are counted before the TOML is parsed (parsing 4 MB
+takes a second): a map too large for the limits is refused at once."""
+_MAP = re.compile(r'^map\s*=\s*"""\n?(.*?)"""', re.MULTILINE | re.DOTALL)
+
+
+def _prescan(text: str, file: str) -> None:
+    found = _MAP.search(text)
+    if found is None:
+        return
+    rows = [row for row in found.group(1).splitlines() if row.strip()]
+    if rows:
+        check_floor(len(rows), len(rows[0].replace(" ", "")), file)
 
 
 def _definitions(text: str, file: str, instance: Instance) -> Definitions:
@@ -122,6 +139,14 @@ def _require(data: dict, key: str, kind: type, where: str) -> Any:
     return value
 
 
+def _tables(data: dict, key: str) -> list[dict]:
+    """An array of tables (``[[agent]]``, ``[[edge]]``), empty where it is not given."""
+    value = data.get(key, [])
+    if not isinstance(value, list) or not all(isinstance(t, dict) for t in value):
+        raise _TomlError(f"{key} is an array of tables: write each as [[{key}]] with its keys below it", key)
+    return value
+
+
 def _benchmark(data: dict, path: Path) -> InstanceSource:
     """A floor that is a Moving AI map and scenario (paths relative to the TOML file), with what
     the benchmark leaves out: how many agents, the horizon, batteries, stations, the goal rule.
@@ -165,6 +190,7 @@ def _instance(data: dict, default_name: str) -> Instance:
     if not rows:
         raise _TomlError("the map has no rows", "map")
     cols = len(rows[0])
+    check_floor(len(rows), cols)
     cells: dict[str, set[int]] = {kind: set() for kind in LEGEND.values()}
     for r, row in enumerate(rows, 1):
         if len(row) != cols:
@@ -194,7 +220,7 @@ def _instance(data: dict, default_name: str) -> Instance:
         raise _TomlError(f"{where}: a cell is a number or [row, col], not {value!r}")
 
     modes = {(e.src, e.dst): e.mode for e in floor.edges}
-    for i, override in enumerate(data.get("edge", []), 1):
+    for i, override in enumerate(_tables(data, "edge"), 1):
         where = f"edge #{i}"
         x, y = cell(override.get("from"), where), cell(override.get("to"), where)
         if (x, y) not in modes:
@@ -207,7 +233,7 @@ def _instance(data: dict, default_name: str) -> Instance:
             modes[(y, x)] = mode
 
     agents: list[Agent] = []
-    for table in data.get("agent", []):
+    for table in _tables(data, "agent"):
         raw_id = table.get("id")
         if isinstance(raw_id, bool) or not isinstance(raw_id, (int, str)):
             raise _TomlError("every [[agent]] needs an id (a number or an ASP constant)", "[[agent]]")
@@ -218,6 +244,9 @@ def _instance(data: dict, default_name: str) -> Instance:
         where = f"agent {agent_id}"
         if agent_id in {a.id for a in agents}:
             raise _TomlError(f"{where} is defined twice")
+        waypoints = table.get("waypoints", [])
+        if not isinstance(waypoints, list):
+            raise _TomlError(f"{where}: waypoints is a list of cells, such as [7] or [[2, 3], 9]", "waypoints")
         battery = table.get("battery", max_battery)
         if isinstance(battery, bool) or not isinstance(battery, int) or not 0 <= battery <= max_battery:
             raise _TomlError(f"{where}: battery must be an integer in 0..{max_battery}")
@@ -227,7 +256,7 @@ def _instance(data: dict, default_name: str) -> Instance:
                 start=cell(table.get("start"), f"{where}: start"),
                 goal=cell(table.get("goal"), f"{where}: goal"),
                 battery=battery,
-                waypoints=tuple(cell(w, f"{where}: waypoint") for w in table.get("waypoints", [])),
+                waypoints=tuple(cell(w, f"{where}: waypoint") for w in waypoints),
             )
         )
     if not agents:

@@ -17,8 +17,9 @@ from lsprotocol import types
 
 from mmapf_ql.engine.applies import does_not_apply
 from mmapf_ql.errors import InputError
+from mmapf_ql.files import checked_path, is_file
 from mmapf_ql.formats.plans import load_plan
-from mmapf_ql.lsp.documents import MAX_DOCUMENT_CHARS, Document
+from mmapf_ql.lsp.documents import Document
 from mmapf_ql.lsp.fixes import Fix, as_data, name_fixes, syntax_fix
 from mmapf_ql.lsp.instance_files import InstanceFiles
 from mmapf_ql.lsp.preparation import Preparation
@@ -88,14 +89,8 @@ def _query_problems(entry: ScriptLine, query: Query, instance: Instance) -> list
 def static_diagnostics(doc: Document) -> Checked:
     """Everything that needs no solving: syntax, files, names."""
     found = Checked()
-    if doc.too_large:
-        found.diagnostics.append(
-            _diagnostic(
-                line_range(1),
-                f"the script is {len(doc.text) >> 20} MB; the server reads scripts "
-                f"of up to {MAX_DOCUMENT_CHARS >> 20} MB (split it, or run it with mmapf-ql run)",
-            )
-        )
+    if doc.refused is not None:
+        found.diagnostics.append(_diagnostic(line_range(1), doc.refused))
         return found
     instance = None
     for entry in doc.lines:
@@ -104,8 +99,9 @@ def static_diagnostics(doc: Document) -> Checked:
             continue
         st = entry.statement
         if isinstance(st, (Load, UsePlan)):
-            path = (doc.base / st.path).resolve()
+            path = doc.base / st.path
             try:
+                path = checked_path(path, "instance file" if isinstance(st, Load) else "plan file").resolve()
                 if isinstance(st, Load):
                     instance = None
                     instance = doc.instance_of(path)
@@ -113,9 +109,9 @@ def static_diagnostics(doc: Document) -> Checked:
                     load_plan(path, instance)
                 found.files.setdefault(path, None)
             except InputError as exc:
-                where = Path(exc.file).resolve() if exc.file else path
-                if where.is_file():  # a missing file has no URI to publish on: the script line says it
-                    found.files[where] = exc
+                where = Path(exc.file) if exc.file else path
+                if is_file(where):  # a missing file has no URI to publish on: the script line says it
+                    found.files[where.resolve()] = exc
                 found.diagnostics.append(_diagnostic(span_range(st.span, entry.line), exc.brief()))
             continue
         query = st if isinstance(st, Query) else st.query if isinstance(st, Assume) else None
@@ -134,17 +130,15 @@ def static_diagnostics(doc: Document) -> Checked:
 
 
 def plan_hints(doc: Document) -> list[types.Diagnostic]:
-    """Hints for questions that do not describe the plan they are asked about. Runs on the
-    solver thread: the current plan may need one solve; no question is answered here."""
+    """Hints for questions that do not describe the plan they are asked about, where that plan is
+    known without solving (given, or solved already: by a question, or by the idle preparation,
+    after which the diagnostics are published again). Opening or editing a script never solves."""
     hints = []
     for step in doc.replay(solve=False):
         st = step.entry.statement
         if not isinstance(st, Query) or st.type == QueryId.QU or step.session is None:
             continue
-        try:
-            plan = step.output.answer.current if step.output and step.output.answer else step.session.current_plan()
-        except InputError:
-            continue
+        plan = step.output.answer.current if step.output and step.output.answer else step.session.known_plan()
         if plan is not None and (note := does_not_apply(st, plan)):
             hints.append(_diagnostic(span_range(st.span, step.entry.line), note, types.DiagnosticSeverity.Hint))
     return hints
@@ -158,6 +152,8 @@ class Diagnostics(Feature):
     def __init__(self, server: MmqServer, files: InstanceFiles, preparation: Preparation):
         self.server, self.files, self.preparation = server, files, preparation
         self._debounce: dict[str, asyncio.TimerHandle] = {}
+        self._republishing: set[asyncio.Future] = set()
+        preparation.on_prepared.append(self._republish)
 
     def _send(self, doc: Document, diagnostics: list[types.Diagnostic]) -> None:
         self.server.text_document_publish_diagnostics(
@@ -175,14 +171,21 @@ class Diagnostics(Feature):
         self.files.publish(uri, checked.files)
         if any(d.severity == types.DiagnosticSeverity.Error for d in found):
             return
-        try:
-            hints = await self.server.in_solver(doc, lambda: plan_hints(doc))
+        try:  # no solving, and never queued behind a solve: a busy document gets its hints later
+            none: list[types.Diagnostic] = []
+            hints = await self.server.if_idle(doc, lambda: plan_hints(doc), none)
         except Exception:  # hints are a nicety; a failure is logged, the diagnostics stand
             log.exception("computing plan hints failed")
             return
         if hints and self.server.documents.get(uri) is doc and doc.text == text:  # not edited meanwhile
             self._send(doc, found + hints)
         self.preparation.prepare(doc)
+
+    def _republish(self, uri: str) -> None:
+        """The preparation made a current plan known: the plan hints can be given now."""
+        task = asyncio.ensure_future(self.publish(uri))
+        self._republishing.add(task)  # held until done: a task nobody holds may be collected
+        task.add_done_callback(self._republishing.discard)
 
     async def on_open(self, uri: str) -> None:
         await self.publish(uri)

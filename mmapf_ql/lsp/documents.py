@@ -11,17 +11,20 @@ import threading
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from mmapf_ql.engine.answer import Answer
+from mmapf_ql.engine.context import Cancelled
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.engine.script import Output, ScriptRunner
 from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
+from mmapf_ql.files import checked_path
 from mmapf_ql.formats import read_instance
 from mmapf_ql.formats.definitions import InstanceSource
 from mmapf_ql.model import Instance
 from mmapf_ql.query import Assume, Load, Query, Show, parse_script
-from mmapf_ql.query.parser import ScriptLine
+from mmapf_ql.query.parser import ScriptLine, script_too_long
 from mmapf_ql.solver import ProgramPool, Progress, SolveResult
 
 MAX_DOCUMENT_CHARS = 1 << 20
@@ -32,7 +35,7 @@ document gets one diagnostic and no features, instead of a server busy parsing i
 def _stamps(files: tuple[str, ...]) -> tuple[float, ...]:
     try:
         return tuple(Path(f).stat().st_mtime for f in files)
-    except OSError:
+    except (OSError, ValueError):
         return ()
 
 
@@ -51,7 +54,8 @@ class Document:
         self._instances: dict[Path, tuple[tuple[float, ...], InstanceSource]] = {}  # with its files' mtimes
         self._sessions: dict[Path, Session] = {}
         self.progress: Progress | None = None
-        self.preparing = False  # the lock is held by a background preparation, which gives way
+        self.operation: Any = None  # the lsp.server.Operation holding the lock (a request, the preparation)
+        self._stopped = False  # interrupted: the operation under way stops at its next line or solve
         self.update(text, version)
 
     def update(self, text: str, version: int | None = None) -> None:
@@ -62,7 +66,17 @@ class Document:
 
     @property
     def too_large(self) -> bool:
-        return len(self.text) > MAX_DOCUMENT_CHARS
+        return self.refused is not None
+
+    @property
+    def refused(self) -> str | None:
+        """Why the server does not read this script (a diagnostic says it), or None."""
+        if len(self.text) > MAX_DOCUMENT_CHARS:
+            return (
+                f"the script is {len(self.text) >> 20} MB; the server reads scripts "
+                f"of up to {MAX_DOCUMENT_CHARS >> 20} MB (split it, or run it with mmapf-ql run)"
+            )
+        return script_too_long(self.text)
 
     @property
     def lines(self) -> list[ScriptLine]:
@@ -79,11 +93,9 @@ class Document:
     def source_of(self, path: Path) -> InstanceSource:
         """The instance in a file and where it defines its names, read again only when one of its
         files changed (a benchmark floor's TOML names a map and a scenario)."""
-        path = path.resolve()
+        path = checked_path(path, "instance file").resolve()
         known = self._instances.get(path)
         if known is None or known[0] != _stamps(known[1].definitions.files):
-            if not path.is_file():
-                raise InputError(f"instance file not found: {path}")
             source = read_instance(path)
             known = self._instances[path] = (_stamps(source.definitions.files), source)
         return known[1]
@@ -96,6 +108,8 @@ class Document:
         else:
             session = self._sessions[path.resolve()] = Session(instance, options=options, pool=self.pool)
         session.progress = self._report
+        if self._stopped:  # interrupted while the instance was read: before any solve
+            session.interrupt()
         return session
 
     def _report(self, models, cost, elapsed) -> None:
@@ -103,8 +117,21 @@ class Document:
             self.progress(models, cost, elapsed)
 
     def interrupt(self) -> None:
+        """Stop the operation under way (a request, the preparation): its running solve and
+        everything after it, at the next line, solve or grounding it waits for (Cancelled)."""
+        self._stopped = True
         for session in list(self._sessions.values()):
             session.interrupt()
+
+    def resume(self) -> None:
+        """Clear an interruption: the next operation starts (under the document's lock)."""
+        self._stopped = False
+        for session in list(self._sessions.values()):
+            session.resume()
+
+    @property
+    def stopped(self) -> bool:
+        return self._stopped
 
     # ---- evaluation ----------------------------------------------------------------------
     def replay(self, upto: int | None = None, solve: bool = True) -> Iterator[Step]:
@@ -115,6 +142,8 @@ class Document:
         for entry in self.lines:
             if upto is not None and entry.line > upto:
                 return
+            if self._stopped:
+                raise Cancelled()
             st = entry.statement
             if not solve and isinstance(st, (Query, Assume, Show)):
                 query = st if isinstance(st, Query) else None
@@ -131,17 +160,19 @@ class Document:
             last = step
         return last if last is not None and last.entry.line == line else None
 
-    def prepare(self) -> SolveResult | None:
+    def prepare(self) -> tuple[SolveResult, bool] | None:
         """Π's optimum for the first question not answered yet (``Session.prepare``), solved while
-        the editor is idle; None where there is nothing to solve. Its errors are the question's to
-        report; a request that needs the document stops it (Cancelled, ``MmqServer.in_solver``)."""
+        the server is idle, and whether that made the current plan known (the plan hints need
+        it); None where there is nothing to solve. Its errors are the question's to report; any
+        request stops it (Cancelled, ``MmqServer.in_solver``)."""
         last = None
         for step in self.replay(solve=False):
             last = step
         if last is None or last.output is not None or last.session is None:
             return None
+        known = last.session.plan_known
         try:
-            return last.session.prepare()
+            return last.session.prepare(), not known
         except InputError:
             return None
 

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import os
+from mmapf_ql.memory_limit import DEFAULT_MEMORY_MB
 
 TRIPLE_BYTES = 11_000
 """clingo's memory per window triple (agent, time, vertex), grounded and solved: measured on the
 warehouse floor with 50 agents (93,000 triples, 1.0 GB)."""
-RAM_MB = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") // 1_000_000
-DEFAULT_MEMORY_MB = min(1650, RAM_MB // 2)
-"""What one program may take by default (``--memory-limit``, ``set memory-limit``): with Python's
-share, under the 2 GB a real floor's answers are promised in, and never over half the machine."""
+# What a process may take by default (``--memory-limit``, ``set memory-limit``), and the machine's
+# memory: mmapf_ql/memory_limit.py, which the readers and the geometry share.
 
 
 def triples_within(memory_mb: float) -> int:

@@ -67,7 +67,7 @@ def run(
     warm = ctx.pool.warm(instance, program, threads)
     size = check_fits(instance, program, ctx.options.memory_mb, None if warm else left)
     log.debug("program: relaxed %s, %d triples, bounds %s", sorted(program.relaxed), size, program.bounds)
-    grounded = ctx.pool.get(instance, program, threads)
+    grounded = ctx.program(program, instance)
     left = None if deadline is None else max(0.01, deadline - time.perf_counter())
     search = Search(program.fixed, ties, near, decide, True, conflicts, lower_bound, left)
     return grounded.solve(parts, search, ctx.progress, ctx.owner)
