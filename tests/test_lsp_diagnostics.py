@@ -67,6 +67,8 @@ async def test_a_load_the_system_cannot_take_is_a_diagnostic(client: LanguageCli
     found = await diagnostics_for(client, uri, lambda ds: any(words in d.message for d in ds))
     assert next(d for d in found if words in d.message).range.start.line == 0
     hover = await client.text_document_hover_async(
-        types.HoverParams(text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=1, character=4))
+        types.HoverParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=1, character=4)
+        )
     )
     assert hover is None or "Traceback" not in str(hover.contents)

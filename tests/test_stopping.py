@@ -4,8 +4,9 @@ Measured as CPU time of the server process (/proc/PID/stat, every thread), not w
 the cancel the process goes quiet. Each test is a reproduction an outside probe ran, against the
 real server or daemon and the real solver.
 
-The heavy work is a real floor: random-32-32-10 with 50 agents and LaCAM's plan, whose questions
-take 20 s of CPU (bounded searches: a hundred programs, pairs of agents, many solves)."""
+The heavy work is a real floor: random-32-32-10 with 50 agents and LaCAM's plan, asked with
+clingo's bounded programs and no time limit, where a question takes 30 s of CPU (a hundred
+programs, pairs of agents, many solves; the native core answers it in a second)."""
 
 from __future__ import annotations
 
@@ -27,7 +28,9 @@ from test_lsp_transport import frame, read_frame
 REAL = ROOT / "bench" / "real"
 PLAN50 = REAL / "plans" / "lacam-random-32-32-10-random-1-N50.txt"
 QUESTION = "why does agent 1 visit 2"
-"""On the 50-agent floor with LaCAM's plan: 20 s of CPU, most of it many small solves."""
+HEAVY = "set strategy bounded\nset time-limit none\n"
+"""With these, QUESTION on the 50-agent floor with LaCAM's plan takes 30 s of CPU, most of it many
+small solves."""
 TICK = os.sysconf("SC_CLK_TCK")
 QUIET = 0.15
 """CPU seconds a quiet process may spend in one second (its loops, a log line)."""
@@ -161,8 +164,11 @@ def after_groundings(log: Path, timeout: float = 30.0) -> float:
     return time.monotonic() - started
 
 
-def _explain(floor: Path) -> dict:
-    return {"instance": str(floor), "plan": str(PLAN50), "query": QUESTION}
+def _explain(server: Server, floor: Path) -> dict:
+    """mmapf/explain's params for the heavy question, on a document of its own."""
+    uri = floor.with_name(f"heavy-{len(server.messages)}.mmq").as_uri()
+    server.open(uri, f'load "{floor}"\nplan "{PLAN50}"\n{HEAVY}')
+    return {"uri": uri, "query": QUESTION}
 
 
 # ---- a cancel ---------------------------------------------------------------------------------
@@ -173,7 +179,8 @@ def test_a_cancel_stops_a_bounded_search_within_a_second(server, floor50, after)
     """A cancel was answered in 1-3 ms while the CPU stayed at 99 %, and the next request on the
     same document was unanswered after 90 s: the bounded search looped over many solves and never
     looked for a cancel between them."""
-    server.request("heavy", "mmapf/explain", _explain(floor50))
+    heavy = _explain(server, floor50)
+    server.request("heavy", "mmapf/explain", heavy)
     busy_for(server.pid, after)
     cancelled = server.cancel("heavy")
     answered, reply = server.response("heavy", timeout=5)
@@ -181,7 +188,7 @@ def test_a_cancel_stops_a_bounded_search_within_a_second(server, floor50, after)
     after_groundings(server.log)  # clingo cannot stop a grounding: the one under way ends on its own
     time.sleep(1.0)
     assert cpu_over(server.pid, 1.0) < QUIET, "still working a second after the cancel"
-    asked = server.request("next", "mmapf/state", {"instance": str(floor50), "plan": str(PLAN50)})
+    asked = server.request("next", "mmapf/state", {"uri": heavy["uri"]})
     answered, reply = server.response("next", timeout=30)
     assert reply["result"]["instance"] == "r50" and answered - asked < 2.0
 
@@ -230,8 +237,8 @@ def test_a_cancel_during_a_grounding_abandons_it(server, tmp_path):
 
 def test_didclose_stops_the_documents_work(server, floor50, tmp_path):
     uri = (tmp_path / "r50.mmq").as_uri()
-    server.open(uri, f'load "{floor50}"\nplan "{PLAN50}"\n{QUESTION}\n')
-    server.hover("heavy", uri, 2)
+    server.open(uri, f'load "{floor50}"\nplan "{PLAN50}"\n{HEAVY}{QUESTION}\n')
+    server.hover("heavy", uri, 4)
     busy_for(server.pid, 5.0)
     server.send({"jsonrpc": "2.0", "method": "textDocument/didClose", "params": {"textDocument": {"uri": uri}}})
     after_groundings(server.log)
@@ -244,7 +251,7 @@ def test_didclose_stops_the_documents_work(server, floor50, tmp_path):
 
 def test_eof_during_a_solve_ends_the_server_within_a_second(server, floor50):
     """With stdin at EOF during a solve the server was still alive after 300 s at 100 % CPU."""
-    server.request("heavy", "mmapf/explain", _explain(floor50))
+    server.request("heavy", "mmapf/explain", _explain(server, floor50))
     busy_for(server.pid, 4.0)
     closed = time.monotonic()
     server.proc.stdin.close()
@@ -254,7 +261,7 @@ def test_eof_during_a_solve_ends_the_server_within_a_second(server, floor50):
 
 def test_exit_without_shutdown_ends_the_server_at_once_without_tracebacks(server, floor50):
     """`exit` without `shutdown` took 4.6 s and wrote 18,915 tracebacks (9 MB) to the log."""
-    server.request("heavy", "mmapf/explain", _explain(floor50))
+    server.request("heavy", "mmapf/explain", _explain(server, floor50))
     busy_for(server.pid, 4.0)
     sent = server.send({"jsonrpc": "2.0", "method": "exit"})
     assert server.proc.wait(timeout=30) == 1  # exit before shutdown: 1, as LSP says
@@ -272,7 +279,7 @@ def test_opening_heavy_scripts_starts_no_solve_and_a_cheap_question_is_answered(
     Now opening solves nothing; only the idle preparation does, one document at a time, and it
     gives way to any request."""
     for n in range(4):
-        server.open((tmp_path / f"heavy{n}.mmq").as_uri(), f'load "{floor50}"\n{QUESTION}\n')
+        server.open((tmp_path / f"heavy{n}.mmq").as_uri(), f'load "{floor50}"\n{HEAVY}{QUESTION}\n')
     busy_for(server.pid, 3.0)
     tour = EXAMPLES.joinpath("tour.mmq")
     server.open(tour.as_uri(), tour.read_text())
@@ -300,14 +307,18 @@ def test_the_preparation_yields_to_a_request_within_50_ms():
     moments of a bounded search."""
     from mmapf_ql.engine import Session
     from mmapf_ql.engine.context import Cancelled
+    from mmapf_ql.engine.options import SessionOptions
     from mmapf_ql.formats import load_instance
+    from mmapf_ql.vocabulary import Strategy
     from mmapf_ql.formats.plans import load_plan
 
     instance = load_instance(REAL / "random-32-32-10.map", scen=str(REAL / "random-32-32-10-random-1.scen"), agents=50)
     instance = instance.with_horizon(100)
     waits = []
     for after in (0.5, 2.0, 3.0, 4.0, 5.0, 7.0):
-        session = Session(instance, load_plan(PLAN50, instance))
+        session = Session(
+            instance, load_plan(PLAN50, instance), SessionOptions(time_limit=None, strategy=Strategy.BOUNDED)
+        )
         ended: list[float] = []
 
         def prepare(session=session, ended=ended) -> None:
@@ -352,6 +363,8 @@ def _open_heavy(client, floor: Path) -> None:
     client.call("open", {"base": str(floor.parent)})
     client.call("line", {"line": 1, "text": f'load "{floor}"'})
     client.call("line", {"line": 2, "text": f'plan "{PLAN50}"'})
+    for line, text in enumerate(HEAVY.splitlines(), start=3):
+        client.call("line", {"line": line, "text": text})
 
 
 def test_a_client_that_hangs_up_stops_its_solve_within_a_second(tmp_path, floor50):
@@ -364,7 +377,7 @@ def test_a_client_that_hangs_up_stops_its_solve_within_a_second(tmp_path, floor5
     try:
         a = DaemonClient(path)
         _open_heavy(a, floor50)
-        a.sock.sendall(msgpack.packb([0, 99, "line", {"line": 3, "text": QUESTION}]))
+        a.sock.sendall(msgpack.packb([0, 99, "line", {"line": 5, "text": QUESTION}]))
         busy_for(proc.pid, 4.0)
         a.sock.close()
         after_groundings(path.with_suffix(".log"))
@@ -383,7 +396,7 @@ def test_sigterm_during_a_solve_ends_the_daemon_within_a_second(tmp_path, floor5
     proc = _daemon(path)
     client = DaemonClient(path)
     _open_heavy(client, floor50)
-    client.sock.sendall(msgpack.packb([0, 99, "line", {"line": 3, "text": QUESTION}]))
+    client.sock.sendall(msgpack.packb([0, 99, "line", {"line": 5, "text": QUESTION}]))
     busy_for(proc.pid, 4.0)
     sent = time.monotonic()
     proc.send_signal(signal.SIGTERM)

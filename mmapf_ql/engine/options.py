@@ -8,10 +8,10 @@ from typing import TypeGuard
 from mmapf_ql.constraints import CONSTRAINT
 from mmapf_ql.errors import InputError
 from mmapf_ql.limits import DEFAULT_BUDGET, MAX_TIME_LIMIT, is_whole
+from mmapf_ql.memory_limit import DEFAULT_MEMORY_MB, RAM_MB
 from mmapf_ql.model import GOAL_RULES
 from mmapf_ql.query.ast import SetOption
 from mmapf_ql.solver.key import OBJECTIVES, ProgramKey, default_weights
-from mmapf_ql.memory_limit import DEFAULT_MEMORY_MB, RAM_MB
 from mmapf_ql.vocabulary import Group, Objective, Strategy
 
 

@@ -235,7 +235,9 @@ class FactReader:
                 total += count
                 if total > MAX_FACTS:
                     raise self.fail(tok, f"the file stands for more than {MAX_FACTS:,} facts (from here on)")
-        memory_limit.require(stage, total * memory_limit.FACT_BYTES / 1e6, f"the file's {total:,} facts", file=self.file)
+        memory_limit.require(
+            stage, total * memory_limit.FACT_BYTES / 1e6, f"the file's {total:,} facts", file=self.file
+        )
         for i, (kind, pred, args, tok) in enumerate(found):
             found[i] = None  # each statement's memory goes as its facts come
             if kind != "fact":

@@ -21,7 +21,10 @@ class Graph:
     def __init__(self, instance: Instance):
         memory_limit.require(
             "the geometry",
-            (len(instance.vertices) * memory_limit.ADJACENCY_VERTEX_BYTES + len(instance.edges) * memory_limit.ADJACENCY_EDGE_BYTES)
+            (
+                len(instance.vertices) * memory_limit.ADJACENCY_VERTEX_BYTES
+                + len(instance.edges) * memory_limit.ADJACENCY_EDGE_BYTES
+            )
             / 1e6,
             f"the adjacency lists of {len(instance.vertices):,} vertices and {len(instance.edges):,} edges",
         )

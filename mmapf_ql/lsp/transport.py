@@ -239,7 +239,9 @@ async def _pump(server, frames: FrameReader) -> int | None:
         message, msg_id = _structure(protocol, item)
         if isinstance(message, Refused):
             log.warning("refused a message: %s", message.message)
-            if msg_id is not None or not (message.code == -32602 or message is SHUTDOWN_REFUSED):  # a notification gets none
+            if msg_id is not None or not (
+                message.code == -32602 or message is SHUTDOWN_REFUSED
+            ):  # a notification gets none
                 _send_error(protocol, message, msg_id)
             continue
         method = getattr(message, "method", None)
