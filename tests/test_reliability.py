@@ -445,7 +445,8 @@ def test_a_device_is_never_replaced():
 
 def test_a_solve_stopped_by_the_memory_limit_says_so():
     """`solve --memory-limit 300 --time-limit 60` said "no plan found within the time limit" after
-    15.9 s: it was the memory budget."""
+    15.9 s: it was the memory budget. (The makespan objective: clingo's programs, which the memory
+    budget stops; the native core needs far less than 45 MB for the sum of costs.)"""
     done = run_cli(
         "solve",
         str(REAL / "random-32-32-10.map"),
@@ -455,6 +456,8 @@ def test_a_solve_stopped_by_the_memory_limit_says_so():
         "50",
         "--horizon",
         "100",
+        "--objective",
+        "makespan",
         "--memory-limit",
         "45",
         "--time-limit",
