@@ -79,3 +79,60 @@
 #external query(qp5,a,x,y,s).
 :- query(qp5,a,x,y,s), move(a,s,x,y).
 :- query(qp5,a,x,y,s), slow(a,s,x,y).
+
+% =====================================================================================
+%  Beyond the paper (SEMANTICS.md section 6): what an agent must do. The contrastive and
+%  foil types are made of these and the paper's parts (mmapf_ql/query/types.py): "why does
+%  a visit x rather than y" is qp2(a,x) and visit(a,y). visit, at, traverse and follow are
+%  also the native core's names (mmapf_ql/cbs), which answers them on large floors.
+% =====================================================================================
+
+% ---- visit: a occupies x at some time (QN1) -----------------------------------------
+#program visit(a,x).
+#external query(visit,a,x).
+:- query(visit,a,x), not visit(a,x).
+
+% ---- at: a is at x at s (QN2) --------------------------------------------------------
+#program at(a,x,s).
+#external query(at,a,x,s).
+:- query(at,a,x,s), not plan(a,s,x).
+
+% ---- traverse: a traverses the edge (x,y) at some time, normal or slow (QN6) --------
+#program traverse(a,x,y).
+#external query(traverse,a,x,y).
+traverses(a,x,y) :- move(a,T,x,y).
+traverses(a,x,y) :- slow(a,T,x,y).
+:- query(traverse,a,x,y), not traverses(a,x,y).
+
+% ---- follow: a is at x_i at time i for i = 0..k (QF2). The path is packed as a nested
+%      tuple p = (x0,(x1,(...,(xk,())))) by mmapf_ql/solver/codec.py: a part has a fixed
+%      number of parameters, a path any length. rest(a,p,I,R): R is the path from x_I on.
+#program follow(a,p).
+#external query(follow,a,p).
+rest(a,p,0,p).
+rest(a,p,I+1,R) :- rest(a,p,I,(_,R)).
+:- query(follow,a,p), rest(a,p,I,(X,_)), not plan(a,I,X).
+
+% ---- wait: a waits at x at some time (QN3) -------------------------------------------
+#program wait(a,x).
+#external query(wait,a,x).
+waits(a,x) :- plan(a,T,x), plan(a,T+1,x), vertex(x).
+:- query(wait,a,x), not waits(a,x).
+
+% ---- wait_at: a waits at x at s (QN4) ------------------------------------------------
+#program wait_at(a,x,s).
+#external query(wait_at,a,x,s).
+:- query(wait_at,a,x,s), not plan(a,s,x).
+:- query(wait_at,a,x,s), not plan(a,s+1,x).
+
+% ---- charge_at: a charges at x at some time (QN5; QR4's foil) -------------------------
+#program charge_at(a,x).
+#external query(charge_at,a,x).
+charges(a,x) :- charge(a,T), plan(a,T,x).
+:- query(charge_at,a,x), not charges(a,x).
+
+% ---- move_at: a starts traversing (x,y) at s (QR3 on a slow edge; on a normal edge it is
+%      at(a,y,s+1), which the native core takes) ------------------------------------------
+#program move_at(a,x,y,s).
+#external query(move_at,a,x,y,s).
+:- query(move_at,a,x,y,s), not move(a,s,x,y), not slow(a,s,x,y).

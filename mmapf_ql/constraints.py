@@ -79,8 +79,8 @@ _PAIR_AT: tuple[Argument, ...] = ("agent", "agent", "time", "location")
 _PAIR_ON_EDGE: tuple[Argument, ...] = ("agent", "agent", "time", "location", "to")
 _ALONE_AT: tuple[Argument, ...] = ("agent", "time", "location")
 _ALONE: tuple[Argument, ...] = ("agent", "location")
-_NOT_WAITS = frozenset({Family.CHARGE, Family.PATH, Family.UNSAT})
-_NOT_CHARGES = frozenset({Family.WAIT, Family.PATH, Family.UNSAT})
+_NOT_WAITS = frozenset({Family.CHARGE, Family.PATH, Family.UNSAT, Family.CHANGE})
+_NOT_CHARGES = frozenset({Family.WAIT, Family.PATH, Family.UNSAT, Family.CHANGE})
 
 GROUPS: tuple[ConstraintGroup, ...] = (
     ConstraintGroup(

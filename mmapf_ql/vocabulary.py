@@ -13,7 +13,8 @@ from enum import StrEnum
 
 
 class QueryId(StrEnum):
-    """The paper's 14 query types (SEMANTICS.md section 3)."""
+    """The paper's 14 query types (SEMANTICS.md section 3) and the contrastive, plan-foil,
+    what-if and minimal-change types beyond it (section 6)."""
 
     QW1 = "QW1"
     QW2 = "QW2"
@@ -29,6 +30,33 @@ class QueryId(StrEnum):
     QP4 = "QP4"
     QP5 = "QP5"
     QU = "QU"
+    # why did something not happen
+    QN1 = "QN1"
+    QN2 = "QN2"
+    QN3 = "QN3"
+    QN4 = "QN4"
+    QN5 = "QN5"
+    QN6 = "QN6"
+    # "rather than", "instead of"
+    QR1 = "QR1"
+    QR2 = "QR2"
+    QR3 = "QR3"
+    QR4 = "QR4"
+    QR5 = "QR5"
+    # a foil plan, a foil path
+    QF1 = "QF1"
+    QF2 = "QF2"
+    # what-if changes to the instance (kept in the session)
+    WI1 = "WI1"
+    WI2 = "WI2"
+    WI3 = "WI3"
+    WI4 = "WI4"
+    WI5 = "WI5"
+    WI6 = "WI6"
+    WI7 = "WI7"
+    WI8 = "WI8"
+    # the fewest infrastructure changes that would allow an event (its record's type: QM-<inner id>)
+    QM = "QM"
 
 
 class Family(StrEnum):
@@ -39,6 +67,7 @@ class Family(StrEnum):
     CHARGE = "charge"
     PATH = "path"
     UNSAT = "unsat"
+    CHANGE = "change"  # a what-if: it changes the instance, not the plan (SEMANTICS.md 6)
 
 
 class Group(StrEnum):
@@ -83,6 +112,14 @@ class Outcome(StrEnum):
     NO_SOLUTION = "no-solution"
     SOLVABLE = "solvable"
     UNKNOWN = "unknown"
+    # SEMANTICS.md 6: a foil plan (QF1), a what-if change (WI), a minimal change (QM)
+    VALID = "valid"
+    INVALID = "invalid"
+    UNCHANGED = "unchanged"
+    REPLANNED = "replanned"
+    NONE_NEEDED = "none-needed"
+    CHANGES = "changes"
+    NONE_FOUND = "none-found"
 
 
 class Comparison(StrEnum):
@@ -101,6 +138,7 @@ class ProgramKind(StrEnum):
     ANY_PLAN = "any-plan"
     OBSTACLES_HARD = "obstacles-hard"
     OBSTACLES_ONLY = "obstacles-only"
+    FOIL_PLAN = "foil-plan"  # QF1: what the independent checker finds in the foil plan
 
 
 class Objective(StrEnum):

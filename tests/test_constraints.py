@@ -14,14 +14,15 @@ from clingo.ast import ASTType, Transformer, parse_files
 from conftest import example
 from mmapf_ql.constraints import CONSTRAINTS, GROUPS
 from mmapf_ql.engine import Session, SessionOptions
-from mmapf_ql.engine.request import part
+from mmapf_ql.engine.request import part, parts
 from mmapf_ql.formats import load_instance
 from mmapf_ql.formats.plans import load_plan
 from mmapf_ql.query import parse_query
 from mmapf_ql.query.parser import line_parser
-from mmapf_ql.query.types import QUERY_TYPES
+from mmapf_ql.query.types import QUERY_TYPES, TEMPLATES
 from mmapf_ql.resources import encoding
 from mmapf_ql.solver import GroundedProgram, ProgramKey, Search
+from mmapf_ql.solver.codec import PACKED
 from mmapf_ql.vocabulary import Family, Group, Outcome, Strategy
 
 ENCODINGS = ("mmapf.lp", "queries.lp", "closeness.lp", "objective_soc.lp", "objective_makespan.lp")
@@ -93,22 +94,64 @@ def test_the_relevant_groups_are_semantics_section_4s():
     assert by_family[Family.PATH] == by_family[Family.UNSAT] == set(Group)
 
 
+def _arity(template: str, fields: tuple[str, ...]) -> int:
+    """A part's parameters: its fields, or the agent and the packed rest (solver/codec.py)."""
+    return 2 if template in PACKED else len(fields)
+
+
 def test_every_query_type_has_its_template_part_and_grammar_rule():
     parts = {
         (s.name, len(s.parameters))
         for s in statements("queries.lp")
         if s.ast_type == ASTType.Program and s.name != "base"
     }
-    assert parts == {(t.template, len(t.fields)) for t in QUERY_TYPES.values() if t.family != Family.UNSAT}
-    rules = {str(r.expansion[0].name) for r in line_parser().rules if r.origin.name == "question"}
-    assert rules == {t.template for t in QUERY_TYPES.values()}
+    used = {(template, _arity(template, fields)) for t in QUERY_TYPES.values() for template, fields in t.spec}
+    assert parts == used | {("move_at", 4)}  # QR3 on a slow edge (on a normal one: at)
+    assert {name for name, _ in parts} == set(TEMPLATES)
+    assert all(t.spec == ((t.template, t.fields),) for t in QUERY_TYPES.values() if t.paper and t.id != "QU")
+    rules = set()
+    for r in line_parser().rules:
+        if r.origin.name in ("question", "why_question"):
+            rules |= {str(r.expansion[0].name)} - {"why_question"}
+    assert rules == {t.rule for t in QUERY_TYPES.values()}
+    events = {str(r.origin.name)[3:] for r in line_parser().rules if str(r.origin.name).startswith("ev_")}
+    assert events == {t.rule for t in QUERY_TYPES.values() if t.event}
 
 
-@pytest.mark.parametrize("kind", QUERY_TYPES.values(), ids=lambda t: t.id)
+SPECIAL = {"QF1", "QF2", "WI6", "QM"}  # a file, a path, a field of the agent, an inner question
+
+
+@pytest.mark.parametrize("kind", [t for t in QUERY_TYPES.values() if t.id not in SPECIAL], ids=lambda t: t.id)
 def test_the_parser_fills_each_types_fields_from_its_sentence(kind):
-    values = {"agent": 3, "place": "dock_a", "to": 14, "time": 5, "count": 2}
-    query = parse_query(kind.canonical.format(**values, steps="steps", times="times"))
+    values = {"agent": 3, "place": "dock_a", "to": 14, "time": 5, "count": 6, "foil": 2, "what": "slow"}
+    values["foil"] = "aisle" if kind.id in ("QR1", "QR2", "QR3", "QR4") else 2
+    text = kind.canonical.format(**values, steps="steps", times="times", path="", file="")
+    query = parse_query(text)
     assert query.type == kind.id and query.args == tuple(values[f] for f in kind.fields)
+
+
+@pytest.mark.parametrize(
+    "text,args",
+    [
+        ('why not plan "a b.json"', ("a b.json",)),
+        ("why does not agent 3 follow dock_a 14 14", (3, ("dock_a", 14, 14))),
+        ("what if agent 3 had battery 4", (3, "battery", None, 4)),
+        ("what if agent 3 had no waypoint dock_a", (3, "no-waypoint", "dock_a", None)),
+    ],
+)
+def test_the_parser_fills_the_special_fields(text, args):
+    assert parse_query(text).args == args
+    assert parse_query(text).kind.canonical.split()[0] in ("why", "what")
+
+
+@pytest.mark.parametrize("kind", [t for t in QUERY_TYPES.values() if t.event], ids=lambda t: t.id)
+def test_every_event_of_what_would_let_is_its_types_hard_constraint(kind):
+    values = {"agent": 3, "place": "dock_a", "to": 14, "time": 5, "count": 6, "foil": 2, "path": "dock_a 14"}
+    values["foil"] = "aisle" if kind.id in ("QR1", "QR2", "QR3", "QR4") else 2
+    text = "what would let agent 3 " + kind.event.format(**values, steps="steps", times="times")
+    query = parse_query(text)
+    assert query.type == "QM" and query.inner.type == kind.id and query.type_id == f"QM-{kind.id}"
+    assert parts(query) == parts(query.inner)
 
 
 def test_records_write_plain_strings():

@@ -24,7 +24,34 @@ async def test_completion_offers_keywords_agents_and_places(client: LanguageClie
             text_document=types.TextDocumentIdentifier(uri=uri), position=types.Position(line=7, character=4)
         )
     )
-    assert {i.label for i in result.items} == {"does", "doesn't", "is", "must"}
+    assert {i.label for i in result.items} == {"does", "doesn't", "is", "must", "not"}  # "why not plan ..."
+
+
+@pytest.mark.asyncio
+async def test_completion_offers_the_words_of_contrastive_and_what_if_questions(client: LanguageClient):
+    lines = [
+        "why does agent 2 visit 7 ",
+        "why does agent 2 visit 7 rather ",
+        "what ",
+        "what if 9 were ",
+        "what if agent 2 ",
+    ]
+    uri = open_doc(client, SCENARIO + "\n".join(lines) + "\n", "contrast.mmq")
+
+    async def labels(row: int) -> set[str]:
+        result = await client.text_document_completion_async(
+            types.CompletionParams(
+                text_document=types.TextDocumentIdentifier(uri=uri),
+                position=types.Position(line=7 + row, character=len(lines[row])),
+            )
+        )
+        return {i.label for i in result.items}
+
+    assert {"rather", "instead", "at"} <= await labels(0)
+    assert await labels(1) == {"than"}
+    assert await labels(2) == {"if", "would"}
+    assert {"blocked", "free", "a", "an"} <= await labels(3)
+    assert {"started", "had", "were", "is"} <= await labels(4)
 
 
 @pytest.mark.asyncio

@@ -30,17 +30,21 @@
   :type 'boolean)
 
 (defconst mmapf-ql--keywords
-  '("why" "does" "doesnt" "doesn't" "did" "didnt" "didn't" "must" "not" "is" "was" "there")
+  '("why" "does" "doesnt" "doesn't" "did" "didnt" "didn't" "must" "not" "is" "was" "there"
+    "what" "if" "would" "happen" "let")
   "The words that open a question.")
 
 (defconst mmapf-ql--words
   '("the" "instance" "have" "follow" "a" "no" "solution" "from" "to" "at" "for" "less"
-    "fewer" "smaller" "shorter" "than" "whose" "length" "plan" "time" "times" "step" "steps" "timestep" "any")
+    "fewer" "smaller" "shorter" "than" "whose" "length" "plan" "time" "times" "step" "steps" "timestep" "any"
+    "rather" "instead" "of" "were" "an" "obstacle" "charger" "edge" "slow" "normal" "its" "goal" "battery"
+    "waypoint" "horizon")
   "The other words of questions.")
 
 (defconst mmapf-ql--actions
   '("wait" "stay" "charge" "visit" "pass" "through" "move" "go" "travel"
-    "waiting" "staying" "charging" "visiting" "passing" "moving" "going" "travelling" "traveling")
+    "waiting" "staying" "charging" "visiting" "passing" "moving" "going" "travelling" "traveling"
+    "arrive" "arriving" "started" "had" "blocked" "free")
   "What a question asks about.")
 
 (defconst mmapf-ql--commands

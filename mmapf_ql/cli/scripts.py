@@ -47,7 +47,7 @@ def cmd_parse(args: argparse.Namespace) -> int:
         if args.json:
             record = {"line": entry.line, "text": print_statement(st)}
             if isinstance(st, Query):
-                record.update(type=st.type, args=dict(zip(st.kind.fields, st.args, strict=True)))
+                record.update(type=st.type_id, args=st.fields_json())
             record["span"] = {"line": st.span.line, "column": st.span.column, "end_column": st.span.end_column}
             print(json.dumps(record))
         else:

@@ -20,7 +20,7 @@ from mmapf_ql.engine.answer import Alternative, Answer, Counterfactual, Gap, Sta
 from mmapf_ql.engine.applies import does_not_apply
 from mmapf_ql.engine.narrate import narrate
 from mmapf_ql.engine.options import SessionOptions
-from mmapf_ql.engine.request import SolveRequest, part
+from mmapf_ql.engine.request import SolveRequest, parts
 from mmapf_ql.engine.revise import revise
 from mmapf_ql.model import Cost, Instance, Plan, Violation
 from mmapf_ql.query.ast import Query
@@ -87,7 +87,7 @@ def _explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
         answer.alternative = Alternative(Comparison.SAME, current.cost, current)
         answer.explanation = narrate(answer, query, session.options)
         return answer, current
-    active = (*session.kept_parts(), part(query))
+    active = (*session.kept_parts(), *parts(query, session.instance))
     objective = session.options.objective
     hard = session.solve(SolveRequest(parts=active, near=current, share=HARD_SHARE))
     stats.add(hard)

@@ -5,15 +5,39 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mmapf_ql.model import Plan
+from mmapf_ql.model import NORMAL, Instance, Plan
 from mmapf_ql.query.ast import Query
 from mmapf_ql.solver import QueryPart, SolveResult
-from mmapf_ql.vocabulary import Group
+from mmapf_ql.vocabulary import Group, QueryId
+
+
+def parts(query: Query, instance: Instance | None = None) -> tuple[QueryPart, ...]:
+    """A question's hard constraint as program parts (query/types.py's ``spec``): a paper type's
+    one template with its arguments, a contrastive type's several (QR1: qp2 and visit), QM's its
+    event's, none for QU, QF1 and the what-if changes. QR3 on a normal edge (known from the
+    instance) is at(a,y,s+1) rather than move_at: the same constraint, which the native core takes."""
+    if query.type == QueryId.QM:
+        return parts(query.inner, instance) if query.inner is not None else ()
+    out = []
+    for template, fields in query.kind.spec:
+        args: list = []
+        for field in fields:
+            if field.endswith("*"):
+                args += getattr(query, field[:-1])
+            elif field.endswith("+1"):
+                args.append(getattr(query, field[:-2]) + 1)
+            else:
+                args.append(getattr(query, field))
+        if template == "move_at" and instance is not None and instance.edge_modes.get(tuple(args[1:3])) == NORMAL:
+            template, args = "at", [args[0], args[2], args[3] + 1]
+        out.append(QueryPart(template, tuple(args)))
+    return tuple(out)
 
 
 def part(query: Query) -> QueryPart:
-    """A question's hard constraint: its type's template, with its arguments."""
-    return QueryPart(query.kind.template, query.args)
+    """A paper type's hard constraint: its one template, with its arguments."""
+    (found,) = parts(query)
+    return found
 
 
 @dataclass(frozen=True)

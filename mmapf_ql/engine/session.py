@@ -19,7 +19,7 @@ from mmapf_ql.engine.context import Cancelled, Context
 from mmapf_ql.engine.explain import explain
 from mmapf_ql.engine.memo import Shared
 from mmapf_ql.engine.options import SessionOptions
-from mmapf_ql.engine.request import SolveRequest, part
+from mmapf_ql.engine.request import SolveRequest, parts
 from mmapf_ql.errors import InputError
 from mmapf_ql.model import Instance, Plan
 from mmapf_ql.query.ast import Query, SetOption
@@ -77,7 +77,7 @@ class Session:
         return tuple(step.query for step in self.steps)
 
     def kept_parts(self) -> list[QueryPart]:
-        return [part(q) for q in self.kept]
+        return [p for q in self.kept for p in parts(q, self.instance)]
 
     def use_plan(self, plan: Plan) -> None:
         """Take a given plan as the current one; it must be a valid plan of the instance."""
@@ -186,7 +186,7 @@ class Session:
         otherwise the plan stays."""
         with self.budget():
             current = self.current_plan()
-            active = (*self.kept_parts(), part(query))
+            active = (*self.kept_parts(), *parts(query, self.instance))
             check = self.solve(SolveRequest(parts=active, fixed=current)) if current is not None else None
             if check is not None and not check.found and check.status != Status.UNSATISFIABLE:
                 raise InputError(

@@ -27,7 +27,10 @@ class Fix:
 
 def syntax_fix(line: int, text: str, suggestion: Suggestion) -> Fix:
     old = text[suggestion.column - 1 : suggestion.end_column - 1].strip()
-    title = f"Replace '{old}' with '{suggestion.text}'" if suggestion.text else f"Remove '{old}'"
+    if not old:
+        title = f"Insert '{suggestion.text.strip()}'"
+    else:
+        title = f"Replace '{old}' with '{suggestion.text}'" if suggestion.text else f"Remove '{old}'"
     return Fix(title, types.TextEdit(line_range(line, suggestion.column, suggestion.end_column), suggestion.text))
 
 

@@ -37,15 +37,25 @@ def given(value: Name | None) -> Name:
 
 @dataclass(frozen=True)
 class Query:
-    """One question; the fields besides ``type`` are those the type uses."""
+    """One question (or a what-if change); the fields besides ``type`` are those the type uses."""
 
     type: QueryId
     agent: Name | None = None
     place: Name | None = None  # x (the edge's start for QP4/QP5)
     to: Name | None = None  # y
     time: int | None = None  # s
-    count: int | None = None  # n steps, m charges or l length
+    count: int | None = None  # n steps, m charges, l length (QR5's arrival), a battery or a horizon (WI)
     span: Span | None = _span()
+    foil: Name | None = None  # what "rather than" names: QR1/QR4's y, QR2's z, QR3's y, QR5's k
+    path: tuple[Name, ...] | None = None  # QF2's x0 ... xk
+    file: str | None = None  # QF1's plan file, as written (relative to the script)
+    what: str | None = None  # WI5's mode (slow, normal); WI6's field (start, goal, battery, waypoint, no-waypoint)
+    inner: Query | None = None  # QM's event, as the question whose hard constraint it is
+
+    @property
+    def type_id(self) -> str:
+        """The record's ``type``: the type's id, or ``QM-<inner id>`` (SEMANTICS.md 6)."""
+        return f"QM-{self.inner.type}" if self.type == QueryId.QM and self.inner is not None else str(self.type)
 
     @property
     def kind(self) -> QueryType:
@@ -58,8 +68,10 @@ class Query:
 
     def words(self) -> dict[str, object]:
         """Values for the type's sentence templates."""
+        from mmapf_ql.query.types import WI6_FIELDS  # the catalogue imports nothing of the AST
+
         plural = self.count != 1
-        return {
+        words: dict[str, object] = {
             "agent": self.agent,
             "place": self.place,
             "to": self.to,
@@ -67,7 +79,37 @@ class Query:
             "count": self.count,
             "steps": "steps" if plural else "step",
             "times": "times" if plural else "time",
+            "foil": self.foil,
+            "path": " ".join(map(str, self.path or ())),
+            "file": quote(self.file or ""),
+            "what": self.what,
         }
+        if self.type == QueryId.WI6 and self.what in WI6_FIELDS:
+            words["field"] = WI6_FIELDS[self.what].format(**words)
+        if self.inner is not None:
+            words["event"] = self.inner.event()
+        return words
+
+    def event(self) -> str:
+        """The hard constraint as "what would let agent a ..." says it."""
+        return self.kind.event.format(**self.words())
+
+    def fields_json(self) -> dict[str, object]:
+        """The type's fields as plain data (``parse --json``)."""
+        out: dict[str, object] = {}
+        for name in self.kind.fields:
+            value = getattr(self, name)
+            if isinstance(value, Query):
+                value = {"type": str(value.type), "args": value.fields_json()}
+            elif isinstance(value, tuple):
+                value = list(value)
+            out[name] = value
+        return out
+
+
+def quote(path: str) -> str:
+    """A path as the language writes it: in double quotes, backslash and quote escaped."""
+    return '"' + path.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
 @dataclass(frozen=True)

@@ -33,8 +33,9 @@ from mmapf_ql.query.ast import (
     Undo,
     UsePlan,
 )
-from mmapf_ql.query.types import BY_TEMPLATE
+from mmapf_ql.query.types import BY_RULE, QueryType, sentence_order
 from mmapf_ql.resources import grammar
+from mmapf_ql.vocabulary import QueryId
 
 
 @dataclass(frozen=True)
@@ -85,9 +86,33 @@ def _span(meta, line: int) -> Span:
 @dataclass(frozen=True)
 class _Value:
     """A piece of a question that carries one of its type's fields (an agent, a place, a time, a
-    count); the pieces come in the order of ``QueryType.fields``."""
+    count); the pieces come in the order of ``QueryType.fields``, except those that name their
+    field (the foil, a path, a plan file, a what-if's mode or field)."""
 
-    value: Name
+    value: Any
+    field: str | None = None
+
+
+def _values(children) -> list[_Value]:
+    """The pieces among a rule's children, those of its sub-rules (lists) flattened in."""
+    out: list[_Value] = []
+    for c in children:
+        if isinstance(c, _Value):
+            out.append(c)
+        elif isinstance(c, list):
+            out += _values(c)
+        elif isinstance(c, Token) and c.type == "STRING":
+            out.append(_Value(_string(c), "file"))
+    return out
+
+
+def _fields(kind: QueryType, children, event: bool = False) -> dict[str, Any]:
+    """A type's fields from the pieces of its sentence: named ones by name, the rest in the order
+    the sentence names them (its canonical sentence, or its event's)."""
+    pieces = _values(children)
+    named = {p.field: p.value for p in pieces if p.field is not None}
+    ordered = [f for f in sentence_order(kind, event) if f not in named]
+    return {**dict(zip(ordered, (p.value for p in pieces if p.field is None), strict=False)), **named}
 
 
 class _ToAst(Transformer):
@@ -115,15 +140,40 @@ class _ToAst(Transformer):
     def length_bound(self, children) -> _Value:
         return children[-1]
 
+    def path(self, children) -> _Value:
+        return _Value(tuple(c.value for c in children if isinstance(c, _Value)), "path")
+
+    def edge_mode(self, children) -> _Value:
+        return _Value(str(children[0]).lower(), "what")
+
+    def _agent_change(what: str):  # type: ignore[misc]  # WI6's pieces: which field, and its new value
+        def piece(self, children) -> list[_Value]:
+            values = [c for c in children if isinstance(c, _Value)]
+            return [_Value(what, "what"), *(_Value(v.value, "count" if what == "battery" else "place") for v in values)]
+
+        return piece
+
+    new_start = _agent_change("start")
+    new_goal = _agent_change("goal")
+    new_battery = _agent_change("battery")
+    new_waypoint = _agent_change("waypoint")
+    no_waypoint = _agent_change("no-waypoint")
+
+    @v_args(meta=True)
+    def qm(self, meta, children):
+        agent = next(c.value for c in children if isinstance(c, _Value))
+        inner = next(c for c in children if isinstance(c, Query))
+        return Query(QueryId.QM, agent=agent, inner=replace(inner, agent=agent), span=_span(meta, self.line))
+
     def __default__(self, data, children, meta):
-        """A query type's rule (named by its template): its pieces' values are its fields."""
-        kind = BY_TEMPLATE.get(data)
+        """A query type's rule (named by the type): its pieces' values are its fields; an event of
+        "what would let ..." (``ev_`` and the type's rule) is the question whose constraint it is."""
+        event = data.startswith("ev_")
+        kind = BY_RULE.get(data[3:] if event else data)
         if kind is None:  # words that carry nothing (negation, time_word, any_time)
             return super().__default__(data, children, meta)
-        fields: dict[str, Any] = dict(
-            zip(kind.fields, (c.value for c in children if isinstance(c, _Value)), strict=False)
-        )
-        return Query(kind.id, span=_span(meta, self.line), **fields)
+        fields = _fields(kind, children, event)
+        return Query(kind.id, span=None if event else _span(meta, self.line), **fields)
 
     @v_args(meta=True)
     def query(self, meta, children):
@@ -136,6 +186,8 @@ class _ToAst(Transformer):
     @v_args(meta=True)
     def plan_file(self, meta, children):
         return UsePlan(_string(children[-1]), span=_span(meta, self.line))
+
+    kept_query = query
 
     @v_args(meta=True)
     def assume(self, meta, children):
@@ -218,6 +270,11 @@ _SLIPS = {
         "why doesn't robot have a plan shorter than 5",
         "why does the robot wait at 8",
         "why is agent waiting at 8",
+        "what if agent were not there",
+        "what if robot started at 5",
+        "what if agent had battery 5",
+        "what would let agent visit 9",
+        "why doesn't agent visit 9",
     ],
     "trailing-word": [
         "why does agent 2 wait at 8 please",
@@ -228,6 +285,10 @@ _SLIPS = {
         "why does the instance have no solution now",
         "why does agent a wait at b now",
         "why does agent a visit b now",
+        "what if 9 were blocked now",
+        "why does agent 2 visit 7 rather than 9 now",
+        "what if agent 2 were not there now",
+        'why not plan "a.json" now',
     ],
 }
 
@@ -277,6 +338,7 @@ PATTERN_WORDS = {
     "WAITING": ("waiting",),  # "staying"
     "VISITING": ("visiting",),  # "passing through"
     "MOVING": ("moving",),  # "going", "travelling"
+    "CHARGER": ("station", "charger", "charging station"),
 }
 _WORDS = {  # terminal → how the error message names it, where that is not a word of it
     "INT": "a number",
@@ -338,6 +400,17 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
     fix = None
     if label == "missing-agent" and last in ("agent", "robot"):
         message = f"expected an agent id after '{before[-1]}' (a number or a name)"
+    elif last == "rather" and word.lower() == "then" and "'than'" in expected:
+        message = "say 'rather than', not 'rather then'"
+        fix = Suggestion(column, end, "than")
+    elif last in ("rather", "instead") and word and (missing := {"rather": "than", "instead": "of"}[last]):
+        message = f"expected '{missing}' after '{before[-1]}'"
+        fix = Suggestion(column, column, f"{missing} ")
+    elif word.lower() in ("blocked", "free") and "'were'" in expected:
+        message = f"say 'were {word}' (what if ... were {word.lower()})"
+        fix = Suggestion(column, column, "were ")
+    elif [w.lower() for w in before] == ["assume"] and word.lower() == "what":
+        message = "assume keeps a why question's constraint; a what-if change is kept by itself"
     elif word.lower() in ("in", "on") and "'at'" in expected:
         message = f"say 'at', not '{word}'"
         fix = Suggestion(column, end, "at")

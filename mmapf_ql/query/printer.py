@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-from mmapf_ql.query.ast import Accept, Assume, Load, Query, Reset, SetOption, Show, Statement, Undo, UsePlan
+from mmapf_ql.query.ast import Accept, Assume, Load, Query, Reset, SetOption, Show, Statement, Undo, UsePlan, quote
 
-
-def quote(path: str) -> str:
-    """The inverse of the parser's string reading: only backslash and quote are escaped."""
-    return '"' + path.replace("\\", "\\\\").replace('"', '\\"') + '"'
+__all__ = ["print_query", "print_statement", "quote"]
 
 
 def print_query(query: Query) -> str:

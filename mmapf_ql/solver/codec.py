@@ -23,6 +23,19 @@ def from_symbol(symbol: clingo.Symbol) -> Name:
     return symbol.name
 
 
+PACKED = frozenset({"follow"})
+"""Templates with any number of arguments (``follow(a,x0,...,xk)``, as the native core takes it):
+clingo's program parts have a fixed number of parameters, so the arguments after the agent are
+packed into one nested tuple (x0,(x1,(...,(xk,())))) that encodings/queries.lp walks."""
+
+
+def _packed(names) -> clingo.Symbol:
+    packed = clingo.Tuple_([])
+    for name in reversed(names):
+        packed = clingo.Tuple_([to_symbol(name), packed])
+    return packed
+
+
 @dataclass(frozen=True)
 class QueryPart:
     """A constraint template instance: the encoding's ``#program part(args)``, switched on by its
@@ -32,8 +45,15 @@ class QueryPart:
     args: tuple[Name, ...]
 
     @property
+    def symbols(self) -> list[clingo.Symbol]:
+        """The part's arguments as the encoding's parameters (a packed template's rest in one)."""
+        if self.part in PACKED:
+            return [to_symbol(self.args[0]), _packed(self.args[1:])]
+        return [to_symbol(a) for a in self.args]
+
+    @property
     def external(self) -> clingo.Symbol:
-        return clingo.Function("query", [clingo.Function(self.part), *map(to_symbol, self.args)])
+        return clingo.Function("query", [clingo.Function(self.part), *self.symbols])
 
 
 def decode(symbols: Sequence[clingo.Symbol], agents: Sequence[Name]) -> tuple[Plan, tuple[Violation, ...]]:

@@ -97,7 +97,7 @@ class GroundedProgram:
     def ensure(self, parts: Iterable[QueryPart]) -> None:
         missing = [p for p in parts if p not in self._grounded]
         if missing:
-            self.ctl.ground([(p.part, [to_symbol(a) for a in p.args]) for p in missing])
+            self.ctl.ground([(p.part, p.symbols) for p in missing])
             self._grounded.update(missing)
 
     def size(self) -> dict[str, int]:

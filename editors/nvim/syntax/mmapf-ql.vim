@@ -3,11 +3,13 @@ if exists('b:current_syntax')
   finish
 endif
 syntax case ignore
-syntax keyword mmqQuestion why does doesnt did didnt must not is was there
+syntax keyword mmqQuestion why does doesnt did didnt must not is was there what if would happen let
 syntax match mmqQuestion "\<\(does\|did\)n['’]t\>"
 syntax keyword mmqAction wait stay charge visit pass through move go travel have need follow
 syntax keyword mmqAction waiting staying charging visiting passing moving going travelling traveling
+syntax keyword mmqAction arrive arriving started had blocked free
 syntax keyword mmqWord the instance a no solution from to at for less fewer smaller shorter than whose length time times step steps timestep any
+syntax keyword mmqWord rather instead of were an obstacle charger edge slow normal its goal battery waypoint horizon
 syntax keyword mmqName agent robot cell location vertex station nextgroup=mmqId skipwhite
 syntax match mmqId "\<[A-Za-z0-9_]\+\>" contained
 syntax match mmqCommand "^\s*\<\(load\|plan\|assume\|accept\|undo\|reset\|show\|set\)\>"

@@ -9,7 +9,7 @@ from dataclasses import replace
 
 from mmapf_ql.engine.context import Context
 from mmapf_ql.model import Instance, Name, Plan
-from mmapf_ql.query.types import BY_TEMPLATE
+from mmapf_ql.query.types import template_restriction
 from mmapf_ql.restriction import NONE, Restriction
 from mmapf_ql.solver import Bounds, ProgramKey, QueryPart, Search, SolveResult
 from mmapf_ql.solver.estimate import TooSlow, check_fits
@@ -24,10 +24,10 @@ HORIZON_TRIPLES = 40_000
 
 
 def restrictions(parts) -> dict[Name, Restriction]:
-    """What the query parts rule out for their agents before any solving."""
+    """What the query parts rule out for their agents, and force them to do, before any solving."""
     out: dict[Name, Restriction] = {}
     for p in parts:
-        r = BY_TEMPLATE[p.part].restriction(p.args)
+        r = template_restriction(p.part, p.args)
         if r is not None:
             out[p.args[0]] = out.get(p.args[0], NONE) & r
     return out
