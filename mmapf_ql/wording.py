@@ -13,6 +13,7 @@ _FAULTS = {  # what only the plan checker finds (no program derives it), over ag
     "charge_off_station": "agent {a} charges at step {t} away from a charging station",
     "missing_agent": "agent {a} has no plan",
     "unknown_agent": "the plan names agent {a}, which the instance does not have",
+    "assumption": "agent {a}'s plan breaks a constraint the session keeps",
 }
 
 

@@ -108,7 +108,7 @@ def agreement(
 @dataclass
 class Answer:
     query: str  # the canonical sentence
-    type: QueryId
+    type: QueryId | str  # the type's id; a minimal-change question's is "QM-<inner id>"
     outcome: Outcome
     explanation: str = ""
     alternative: Alternative | None = None
@@ -119,6 +119,9 @@ class Answer:
     at_goal: str = LEAVE  # the instance's goal rule: every plan and cost above is under it
     gap: Gap | None = None  # what the first unproven search proved (None: every search proved its answer)
     comparison_proven: bool = True  # the alternative's comparison holds for the best plan too
+    change: dict | None = None  # a what-if's change (SEMANTICS.md 6: WI1-WI8)
+    changes: list[dict] | None = None  # a minimal-change question's changes, each as a what-if's (QM)
+    foil_optimum: int | None = None  # QF1: the first objective level of Π's optimum (None: not proven)
 
     @property
     def outcome_proven(self) -> bool:
@@ -142,6 +145,10 @@ class Answer:
             "optimal": self.optimal,
             "stats": self.stats.to_json(),
         }
+        if self.change is not None:
+            out["change"] = self.change
+        if self.changes is not None:
+            out["changes"] = self.changes
         if not self.optimal:
             if self.gap is not None:
                 out["bounds"] = self.gap.to_json()

@@ -17,7 +17,7 @@ from typing import Protocol
 
 from mmapf_ql.constraints import CONSTRAINT, CONSTRAINTS
 from mmapf_ql.engine.answer import Alternative, Answer, Counterfactual, Gap, Stats
-from mmapf_ql.engine.applies import does_not_apply
+from mmapf_ql.engine.applies import does_not_apply, keeps
 from mmapf_ql.engine.narrate import narrate
 from mmapf_ql.engine.options import SessionOptions
 from mmapf_ql.engine.request import SolveRequest, parts
@@ -42,6 +42,14 @@ class Asked(Protocol):
     def current_optimal(self) -> bool: ...
 
     def kept_parts(self) -> list[QueryPart]: ...
+
+    def solve(self, request: SolveRequest) -> SolveResult: ...
+
+
+class Solves(Protocol):
+    """What the relaxed programs need: the options and a solve (a what-if's changed session too)."""
+
+    options: SessionOptions
 
     def solve(self, request: SolveRequest) -> SolveResult: ...
 
@@ -81,7 +89,8 @@ def _explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
         return answer, None
     current = session.require_plan()
     answer.current = current
-    if does_not_apply(query, current) is not None and session.current_optimal():
+    kept = does_not_apply(query, current) is not None if query.kind.paper else keeps(query, current, session.instance)
+    if kept and session.current_optimal():
         # the current plan keeps the question's constraint, and nothing beats it: it is Π_h's optimum
         answer.outcome = Outcome.ALTERNATIVE
         answer.alternative = Alternative(Comparison.SAME, current.cost, current)
@@ -105,7 +114,7 @@ def _explain(session: Asked, query: Query) -> tuple[Answer, Plan | None]:
         answer.outcome = Outcome.NECESSARY
         relevant = query.kind.relevant
         seen = None  # the revised current plan is a plan of the relaxed program too
-        if query.kind.family in (Family.WAIT, Family.CHARGE):
+        if query.kind.paper and query.kind.family in (Family.WAIT, Family.CHARGE):
             revised = revise(current, query)
             if revised is not None:
                 fixed = session.solve(SolveRequest(relevant, active, fixed=revised, share=FIXED_SHARE))
@@ -142,15 +151,22 @@ def _explain_unsat(session: Asked, answer: Answer, stats: Stats) -> None:
         answer.outcome, answer.solution = Outcome.SOLVABLE, hard.plan
     elif hard.status == Status.UNSATISFIABLE:
         answer.outcome = Outcome.NO_SOLUTION
-        for relaxed, program, share in (
-            (ALL_RELEVANT - {Group.OBSTACLE}, ProgramKind.OBSTACLES_HARD, QU_SHARES[1]),
-            (frozenset({Group.OBSTACLE}), ProgramKind.OBSTACLES_ONLY, QU_SHARES[2]),
-        ):
-            answer.counterfactuals += _minimal_sets(session, answer, relaxed, active, program, None, share=share)
+        explain_no_solution(session, answer, active)
+
+
+def explain_no_solution(session: Solves, answer: Answer, active: tuple[QueryPart, ...]) -> None:
+    """QU's counterfactuals of a program without a plan: Π_w1 (obstacles hard: what must break)
+    and Π_w2 (only obstacles relaxed: which to remove), each a share of the time left. A what-if
+    that leaves no solution (engine/whatif.py) says the same."""
+    for relaxed, program, share in (
+        (ALL_RELEVANT - {Group.OBSTACLE}, ProgramKind.OBSTACLES_HARD, QU_SHARES[1]),
+        (frozenset({Group.OBSTACLE}), ProgramKind.OBSTACLES_ONLY, QU_SHARES[2]),
+    ):
+        answer.counterfactuals += _minimal_sets(session, answer, relaxed, active, program, None, share=share)
 
 
 def _minimal_sets(
-    session: Asked,
+    session: Solves,
     answer: Answer,
     relaxed: frozenset[Group],
     active: tuple[QueryPart, ...],

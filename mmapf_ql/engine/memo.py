@@ -36,3 +36,6 @@ class Shared:
     """By (agent, its query parts): one shortest plan of the agent alone (pairs.py)."""
     unrestricted: dict[ProgramKey, None] = field(default_factory=dict)
     """The bounded programs without restrictions the sessions ran, the most recent last."""
+    changes: dict[tuple, tuple[Answer, Plan | None, Status]] = field(default_factory=dict)
+    """What-if answers, by (change, kept steps, current plan, options) on the floor before the
+    change: the answer, the plan current after it and how it came about (engine/whatif.py)."""

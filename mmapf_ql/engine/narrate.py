@@ -24,7 +24,8 @@ def _groups(relevant: frozenset[Group]) -> str:
     return join_clauses([GROUP[g].words for g in sorted(relevant)])
 
 
-def _cost_change(new: Cost, old: Cost, objective: Objective) -> str:
+def cost_change(new: Cost, old: Cost, objective: Objective) -> str:
+    """The first level of the objective where two costs differ, in words ("sum of costs 9 instead of 7")."""
     order = _COST_WORDS if objective == Objective.SOC else (_COST_WORDS[1], _COST_WORDS[2], _COST_WORDS[0])
     for field, words in order:
         a, b = getattr(new, field), getattr(old, field)
@@ -33,11 +34,84 @@ def _cost_change(new: Cost, old: Cost, objective: Objective) -> str:
     return ""
 
 
+def _third_person(phrase: str) -> str:
+    """ "visit 7 rather than 6" -> "visits 7 rather than 6"; "not visit 10" -> "does not visit 10"."""
+    if phrase.startswith("not "):
+        return f"does {phrase}"
+    verb, _, rest = phrase.partition(" ")
+    return f"{verb}s {rest}" if rest else f"{verb}s"
+
+
+def _more(new: Cost, old: Cost, objective: Objective) -> str:
+    """How much more the first differing level of the objective costs: "2 more", "1 more charge"."""
+    first = (new.sum_of_costs - old.sum_of_costs) if objective == Objective.SOC else (new.makespan - old.makespan)
+    if first:
+        return f"{first} more"
+    extra = new.charges - old.charges
+    return f"{extra} more charge{'s' if extra != 1 else ''}"
+
+
+def _foil(answer: Answer, query: Query, options) -> str:
+    """SEMANTICS.md 6's questions (what did not happen, rather than, a foil path): what the agent
+    does, and why not the foil: what the best plan with the foil costs, or what it would break."""
+    words = query.words()
+    agent = f"Agent {query.agent}"
+    did = _third_person(query.kind.observation.format(**words))
+    foil = query.kind.denial.format(**words)
+    stopped = stopped_at(answer, options)
+    if answer.outcome == Outcome.NECESSARY:
+        return _necessary(answer, query, f"{agent} {did} because no plan can {foil}", stopped)
+    if answer.outcome != Outcome.ALTERNATIVE:
+        return f"No answer: the search stopped at {stopped} before it found a plan or proved there is none.{gap_sentence(answer)}"
+    alt, current = answer.alternative, answer.current
+    assert alt is not None and current is not None  # explain() sets both with the outcome
+    change = cost_change(alt.cost, current.cost, options.objective)
+    if alt.plan == current:
+        return f"Actually, in the current plan agent {query.agent} does {foil}, and no plan is better: it is the alternative."
+    if alt.comparison == Comparison.WORSE:
+        cond = "the best plan that does costs" if query.type.startswith("QN") or query.type == "QF2" else ""
+        reason = cond or f"with {_foil_words(query)} the best plan costs"
+        text = (
+            f"{agent} {did} because {reason} {_more(alt.cost, current.cost, options.objective)} ({change}); here it is."
+        )
+        if not answer.optimal:
+            text += (
+                f" {'A better one may exist' if not answer.comparison_proven else 'Every such plan is worse'}: that this"
+                f" one is the best is not proven (the search stopped at {stopped}).{gap_sentence(answer)}"
+            )
+        return text
+    quality = (
+        "as good as the current one" if alt.comparison == Comparison.SAME else f"better than the current one ({change})"
+    )
+    text = f"{agent} could {foil} with a plan {quality}; here it is."
+    if not answer.optimal:
+        text += f" That none is better is not proven (the search stopped at {stopped}).{gap_sentence(answer)}"
+    return text
+
+
+def _foil_words(query: Query) -> str:
+    """What "rather than" names, as "with ..." says it."""
+    match query.type:
+        case "QR1":
+            return str(query.foil)
+        case "QR2":
+            return f"the move to {query.foil}"
+        case "QR3":
+            return f"the move to {query.foil} at step {query.time}"
+        case "QR4":
+            return f"the charge at {query.foil}"
+        case "QR5":
+            return f"the arrival by step {query.foil}"
+    return "it"
+
+
 def narrate(answer: Answer, query: Query, options) -> str:
+    if not query.kind.paper:
+        return _foil(answer, query, options)
     words = query.words()
     observation = query.kind.observation.format(**words)
     agent = f"agent {query.agent}"
-    stopped = _stopped(answer, options)
+    stopped = stopped_at(answer, options)
     match answer.outcome:
         case Outcome.ALTERNATIVE:
             alt, current = answer.alternative, answer.current
@@ -48,7 +122,7 @@ def narrate(answer: Answer, query: Query, options) -> str:
                     "the current plan is the alternative."
                 )
             quality = _QUALITY[alt.comparison]
-            change = _cost_change(alt.cost, current.cost, options.objective)
+            change = cost_change(alt.cost, current.cost, options.objective)
             text = (
                 f"Actually, {agent} does not have to {observation}. Here is an alternative plan that is "
                 f"{quality}{f' ({change})' if change else ''}."
@@ -63,7 +137,7 @@ def narrate(answer: Answer, query: Query, options) -> str:
                 )
             else:
                 found = f"So a plan {'better than' if alt.comparison == Comparison.BETTER else 'at least as good as'} the current one exists; that none is better is not proven"
-            return f"{text} {found} (the search stopped at {stopped}).{_gap(answer)}"
+            return f"{text} {found} (the search stopped at {stopped}).{gap_sentence(answer)}"
         case Outcome.NECESSARY:
             return _necessary(answer, query, f"{agent[0].upper()}{agent[1:]} has to {observation}", stopped)
         case Outcome.SOLVABLE:
@@ -73,18 +147,19 @@ def narrate(answer: Answer, query: Query, options) -> str:
                 else f"a plan (not proven optimal: the search stopped at {stopped})."
             )
         case Outcome.NO_SOLUTION:
-            return _no_solution(answer, stopped)
-    return f"No answer: the search stopped at {stopped} before it found a plan or proved there is none.{_gap(answer)}"
+            return no_solution(answer, stopped)
+    return f"No answer: the search stopped at {stopped} before it found a plan or proved there is none.{gap_sentence(answer)}"
 
 
-def _stopped(answer: Answer, options) -> str:
+def stopped_at(answer: Answer, options) -> str:
+    """What cut the answer's search, in words."""
     if answer.stats.stopped == Stop.MEMORY:
         return "the memory budget (the program it needed was too large to ground)"
     limit = options.time_limit
     return f"the question's budget of {limit:g} s" if limit else "an interruption"
 
 
-def _gap(answer: Answer) -> str:
+def gap_sentence(answer: Answer) -> str:
     """What the bounds of the first unproven search say, as a sentence (with a space before it)."""
     gap = answer.gap
     if gap is None:
@@ -142,12 +217,13 @@ def _necessary(answer: Answer, query: Query, subject: str, stopped: str) -> str:
     if not found[0].proven:
         sentences.append(
             f"These are the fewest violations found before the search stopped at {stopped}; "
-            f"that fewer are impossible is not proven.{_gap(answer)}"
+            f"that fewer are impossible is not proven.{gap_sentence(answer)}"
         )
     return " ".join(sentences)
 
 
-def _no_solution(answer: Answer, stopped: str) -> str:
+def no_solution(answer: Answer, stopped: str) -> str:
+    """QU's explanation of an instance without a solution: what breaks, which obstacles to remove."""
     hard = [c for c in answer.counterfactuals if c.program == ProgramKind.OBSTACLES_HARD]
     only = [c for c in answer.counterfactuals if c.program == ProgramKind.OBSTACLES_ONLY]
     parts = []

@@ -25,6 +25,7 @@ class SessionOptions:
     keep: bool = True  # an alternative's constraint is kept and it becomes the current plan
     strategy: Strategy = Strategy.AUTO
     memory_limit: float | None = DEFAULT_MEMORY_MB  # megabytes one program may take (estimated before grounding)
+    change_budget: int = 3  # the most changes of the floor "what would let ..." looks for (SEMANTICS.md 6)
 
     def __post_init__(self) -> None:
         """Every way in (``set``, the CLI, a daemon's ``open``, a snapshot) is checked here, so
@@ -48,6 +49,8 @@ class SessionOptions:
                 f"the memory limit is a number of megabytes from 1 to {RAM_MB:,} (this machine's), "
                 f"not {self.memory_limit!r}"
             )
+        if not is_whole(self.change_budget, 0, MAX_CHANGES):
+            raise InputError(f"the change budget is a whole number from 0 to {MAX_CHANGES}, not {self.change_budget!r}")
         if self.strategy not in tuple(Strategy):
             raise InputError(f"the strategy is {', '.join(Strategy)}, not {self.strategy!r}")
         object.__setattr__(self, "strategy", Strategy(self.strategy))
@@ -78,6 +81,8 @@ class SessionOptions:
                 return replace(self, strategy=Strategy(str(value)))
             case "memory-limit":  # a number from the parser; __post_init__ checks its range
                 return replace(self, memory_limit=float(value))
+            case "change-budget":
+                return replace(self, change_budget=int(value))
             case "at-goal":  # a rule of the instance, not an option: Session.set_option applies it
                 if value not in GOAL_RULES:
                     raise InputError(f"set at-goal takes {' or '.join(GOAL_RULES)}, not {value!r}")
@@ -126,6 +131,7 @@ class SessionOptions:
             "keep": self.keep,
             "strategy": str(self.strategy),
             "memory_limit": self.memory_limit,
+            "change_budget": self.change_budget,
             "weights": [list(entry) for entry in self.weights],
         }
 
@@ -145,7 +151,7 @@ class SessionOptions:
         return cls(**fields)
 
 
-MAX_TIES, MAX_THREADS, MAX_WEIGHT = 1000, 64, 1_000_000
+MAX_TIES, MAX_THREADS, MAX_WEIGHT, MAX_CHANGES = 1000, 64, 1_000_000, 20
 
 
 def _number(value: object) -> TypeGuard[float]:

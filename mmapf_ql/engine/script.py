@@ -21,7 +21,7 @@ from mmapf_ql.query import ast, parse_script, print_query, print_statement
 from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.query.semantic import check_query
 from mmapf_ql.solver import Progress
-from mmapf_ql.vocabulary import Status
+from mmapf_ql.vocabulary import QueryId, Status
 
 
 @dataclass
@@ -104,6 +104,10 @@ class ScriptRunner:
                 session = self._need_session()
                 session.use_plan(load_plan(self.base / path, session.instance))
                 out.text = f"current plan from {path}:\n{plan_table(session.require_plan())}"
+            case ast.Query(type=QueryId.QF1):
+                session = self._need_session()
+                foil = load_plan(self.base / (st.file or ""), session.instance)
+                out.answer = session.explain(st, foil=foil)
             case ast.Query():
                 out.answer = self._need_session().explain(st)
             case ast.Assume(query=query):
@@ -124,10 +128,14 @@ class ScriptRunner:
                 plan = self._need_session().accept()
                 out.text = f"accepted; the current plan is now:\n{plan_table(plan)}"
             case ast.Undo():
-                out.text = f"undone: {print_query(self._need_session().undo())}"
+                session = self._need_session()
+                undone = session.undo()
+                out.text = f"undone: {print_query(undone)}"
+                if undone.kind.change:
+                    out.text += " (the floor is as before it; the plan before it is current again)"
             case ast.Reset():
                 self._need_session().reset()
-                out.text = "reset: no constraints kept"
+                out.text = "reset: no constraints or changes kept"
             case ast.Show(what=what):
                 out.text = self._show(what)
             case ast.SetOption():
@@ -152,13 +160,23 @@ class ScriptRunner:
                 f"charges {plan.cost.charges}):\n{plan_table(plan)}"
             )
         if what in ("assumptions", "state"):
-            kept = session.kept
+            kept = session.kept  # constraints and what-if changes, in the order they were kept
             parts.append(
                 "assumptions: none"
                 if not kept
-                else "assumptions:\n" + "\n".join(f"  {i}. {print_query(q)}" for i, q in enumerate(kept, 1))
+                else "assumptions:\n"
+                + "\n".join(
+                    f"  {i}. {print_query(q)}{'  (a change of the instance)' if q.kind.change else ''}"
+                    for i, q in enumerate(kept, 1)
+                )
             )
         if what == "state":
             parts.append(f"options: {session.options.to_json()}")
             parts.append(f"at-goal: {session.instance.at_goal}")
+            changes = session.changes
+            parts.append(
+                "floor changes: none"
+                if not changes
+                else "floor changes: " + "; ".join(print_query(q).removeprefix("what if ") for q in changes)
+            )
         return "\n".join(parts)

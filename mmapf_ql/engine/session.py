@@ -13,7 +13,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 from mmapf_ql.check import check_plan
-from mmapf_ql.engine import native, strategy
+from mmapf_ql.engine import foil as foil_plan
+from mmapf_ql.engine import minimal, native, strategy, whatif
 from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.context import Cancelled, Context
 from mmapf_ql.engine.explain import explain
@@ -33,10 +34,16 @@ __all__ = ["Cancelled", "Session", "Step"]
 
 @dataclass(frozen=True)
 class Step:
-    """One kept constraint and the plan that was current before it."""
+    """One kept constraint, or one what-if change of the instance, and the plan that was current
+    before it (and how that plan came about)."""
 
     query: Query
     previous: Plan | None
+    status: Status | None = None
+
+    @property
+    def change(self) -> bool:
+        return self.query.kind.change
 
 
 class Session:
@@ -49,6 +56,7 @@ class Session:
         pool: ProgramPool | None = None,
     ):
         self.instance = instance
+        self.base = instance  # the instance before the kept what-if changes
         self.options = options or SessionOptions()
         self.progress = progress
         self.pool = pool or ProgramPool()
@@ -74,29 +82,60 @@ class Session:
 
     @property
     def kept(self) -> tuple[Query, ...]:
+        """Every kept step in order: the constraints and the what-if changes."""
         return tuple(step.query for step in self.steps)
 
+    @property
+    def constraints(self) -> tuple[Query, ...]:
+        """The kept constraints (Π's own), in order."""
+        return tuple(step.query for step in self.steps if not step.change)
+
+    @property
+    def changes(self) -> tuple[Query, ...]:
+        """The kept what-if changes of the instance, in order."""
+        return tuple(step.query for step in self.steps if step.change)
+
     def kept_parts(self) -> list[QueryPart]:
-        return [p for q in self.kept for p in parts(q, self.instance)]
+        return [p for q in self.constraints for p in parts(q, self.instance)]
 
     def use_plan(self, plan: Plan) -> None:
-        """Take a given plan as the current one; it must be a valid plan of the instance."""
+        """Take a given plan as the current one; it must be a valid plan of the instance (as the
+        what-if changes left it: the plan is about that floor, which becomes the session's own)."""
         self._valid(plan, "the plan")
         self.given_plan = plan
         self.steps.clear()
+        self.base = self.instance
         self._set_current(plan)
 
-    def restore(self, given: Plan | None, steps: list[tuple[Query, Plan | None]], current: Plan | None) -> None:
+    def restore(
+        self, given: Plan | None, steps: list[tuple[Query, Plan | None, Status | None]], current: Plan | None
+    ) -> None:
         """The state a snapshot saved, trusted no more than user input: every plan must be a valid
-        plan of the instance and every kept question must be about it."""
+        plan of the instance and every kept question must be about it; a what-if change is made
+        again."""
         if given is not None:
             self.use_plan(given)
-        for query, previous in steps:
+        for query, previous, status in steps:
             check_query(query, self.instance)
             self._valid(previous, "a kept step's plan")
-            self.steps.append(Step(query, previous))
+            self.steps.append(Step(query, previous, status))
+            if query.kind.change:
+                self._floor(whatif.apply(self.instance, query))
         self._valid(current, "the current plan")
         self._set_current(current)
+
+    def _floor(self, instance: Instance) -> None:
+        """Ask about this instance from now on (a what-if change, its undo)."""
+        self.instance = instance
+        self.shared = self.pool.shared(instance, Shared)
+        self.chosen = strategy.choose(instance)
+
+    def _rebuilt(self) -> Instance:
+        """The base instance with the kept what-if changes made, in order."""
+        instance = self.base
+        for query in self.changes:
+            instance = whatif.apply(instance, query)
+        return instance
 
     def _valid(self, plan: Plan | None, which: str, instance: Instance | None = None) -> None:
         instance = instance or self.instance
@@ -169,8 +208,8 @@ class Session:
         if self.given_plan is not None:
             for which, plan in (("given", self.given_plan), ("current", self._current)):
                 self._valid(plan, f"the {which} plan", instance)
-        self.instance = instance
-        self.shared = self.pool.shared(instance, Shared)
+        self.base = self.base.with_at_goal(rule)
+        self._floor(instance)
         if self.given_plan is None:
             self._current_known = False
 
@@ -214,14 +253,20 @@ class Session:
 
     def undo(self) -> Query:
         if not self.steps:
-            raise InputError("nothing to undo: no constraint is kept")
+            raise InputError("nothing to undo: no constraint or change is kept")
         step = self.steps.pop()
+        if step.change:
+            self._floor(self._rebuilt())
         self._set_current(step.previous)
+        if step.status is not None:  # a what-if's: how the plan before it came about
+            self.current_status = step.status
         return step.query
 
     def reset(self) -> None:
         self.steps.clear()
         self.last_alternative = None
+        if self.instance is not self.base:
+            self._floor(self.base)
         if self.given_plan is not None:
             self._set_current(self.given_plan)
         else:
@@ -300,11 +345,49 @@ class Session:
         """The answer to ``query`` in the current state if it is known, without solving."""
         if query.type != QueryId.QU and not self._current_known:
             return None
-        hit = self.shared.answers.get((query, self.kept, self._current, self.options))
+        memo = self.shared.changes if query.kind.change else self.shared.answers
+        hit = memo.get((query, self.kept, self._current, self.options))
         return hit[0] if hit else None
 
-    def explain(self, query: Query) -> Answer:
-        """Answer a query and, for an alternative, keep its constraint if the options say so."""
+    def what_if(self, query: Query) -> Answer:
+        """A what-if change (SEMANTICS.md 6): kept like an assumption, so that later questions are
+        about the changed floor; the answer says what it does to the current plan, and the new
+        optimum (or no plan) becomes current. ``undo`` takes it back."""
+        check_query(query, self.instance)
+        changed = whatif.apply(self.instance, query)
+        with self.budget():
+            before = self.current_plan()
+            status, optimal = self.current_status, self.current_optimal()
+            key = (query, self.kept, before, self.options)
+            known = self.shared.changes.get(key)
+            instance = self.instance
+            self.steps.append(Step(query, before, status))
+            self._floor(changed)
+            try:
+                if known is None:
+                    started = time.perf_counter()
+                    known = whatif.answer(self, query, before, optimal, instance)
+                    known[0].stats.seconds = time.perf_counter() - started
+            except BaseException:  # nothing changes unless the change was answered
+                self.steps.pop()
+                self._floor(instance)
+                raise
+        self.pool.shared(instance, Shared).changes[key] = known
+        answer, plan, now = known
+        self._set_current(plan)
+        self.current_status = now if plan is not None else (Status.UNSATISFIABLE if now.proven else Status.UNKNOWN)
+        return answer
+
+    def explain(self, query: Query, foil: Plan | None = None) -> Answer:
+        """Answer a query and, for an alternative, keep its constraint if the options say so. A
+        what-if change is kept whatever the answer; a foil plan (QF1, ``foil``) and a minimal
+        change (QM) change nothing."""
+        if query.kind.change:
+            return self.what_if(query)
+        if query.type == QueryId.QF1:
+            return self._about_foil(query, foil)
+        if query.type == QueryId.QM:
+            return self._minimal(query)
         current = self.current_plan() if query.type != QueryId.QU else self._current
         key = (query, self.kept, current, self.options)
         answers = self.shared.answers
@@ -317,6 +400,28 @@ class Session:
             if self.options.keep:
                 self.keep(query, alternative)
         return answer
+
+    def _about_foil(self, query: Query, foil: Plan | None) -> Answer:
+        if foil is None:
+            raise InputError("why not plan: the foil plan was not read (the script runner reads it)")
+        key = (query, foil, self.kept, self.current_plan(), self.options)
+        answers = self.shared.answers
+        if key not in answers:
+            with self.budget():
+                answers[key] = (foil_plan.explain(self, query, foil), None)
+        return answers[key][0]
+
+    def _minimal(self, query: Query) -> Answer:
+        key = (query, self.kept, self.current_plan(), self.options)
+        answers = self.shared.answers
+        if key not in answers:
+            with self.budget():
+                answers[key] = (minimal.explain(self, query), None)
+        return answers[key][0]
+
+    def optimum(self) -> SolveResult:
+        """Π's optimum in the current state (solved once, shared)."""
+        return self._optimum()
 
     def ground_sizes(self) -> dict[str, dict[str, int]]:
         return {",".join(sorted(p.key.relaxed)) or "hard": p.size() for p in self.pool.programs(self.instance)}

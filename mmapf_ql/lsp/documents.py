@@ -91,7 +91,7 @@ class Document:
     def open_session(self, path: Path, options: SessionOptions) -> Session:
         instance = self.instance_of(path)
         session = self._sessions.get(path.resolve())
-        if session is not None and session.instance is instance:
+        if session is not None and session.base is instance:  # what-if changes are undone by the restart
             session.restart(options)
         else:
             session = self._sessions[path.resolve()] = Session(instance, options=options, pool=self.pool)

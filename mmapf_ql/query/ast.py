@@ -187,5 +187,6 @@ OPTIONS = {  # option → (needs a constraint name, value kind, description)
         "which programs answer: chosen by size, the horizon program, bounded ones, or the native core",
     ),
     "memory-limit": (False, "number", "megabytes one program may take; a larger one is refused before grounding"),
+    "change-budget": (False, "int", "the most changes of the floor 'what would let ...' looks for"),
 }
 CONSTRAINT_NAMES = tuple(c.name for c in CONSTRAINTS)

@@ -46,10 +46,13 @@ def new_control(threads: int = 1, guide: bool = False) -> clingo.Control:
     return clingo.Control(args, logger=_clingo_log, message_limit=100)
 
 
-def load_encodings(ctl: clingo.Control, objective: Objective) -> None:
-    """The mMAPF encodings, loaded as files so that clingo's messages name them."""
+def load_encodings(ctl: clingo.Control, objective: Objective, changes: bool = False) -> None:
+    """The mMAPF encodings, loaded as files so that clingo's messages name them (and the
+    minimal-change encoding for such a program)."""
     for name in ("mmapf.lp", f"objective_{objective}.lp", "queries.lp", "closeness.lp"):
         ctl.load(str(encoding(name)))
+    if changes:
+        ctl.load(str(encoding("changes.lp")))
 
 
 def phases(bounded: bool, anytime: bool) -> tuple[tuple[str, float], ...]:

@@ -144,7 +144,8 @@ def _bounds(instance: Instance, key: ProgramKey, spans: dict[Name, list[tuple[Na
                 for i, w in enumerate(stops)
                 if not seen >> i & 1
             ]
-        for s in sorted(instance.charging, key=str):  # for "never charges at s" (queries.lp, QC1)
+        built = instance.charging if key.changes is None else key.changes.built  # a minimal-change program's own
+        for s in sorted(built, key=str):  # for "never charges at s" (queries.lp, QC1)
             for crossings in (0, 1) if Group.OBSTACLE in relaxed else (0,):
                 reach = g.facts.battery_reach(a, instance.charging - {s}, crossings)
                 out += [f"beyond({a.id},{s},{v},{crossings})." for v in vertices if v not in reach]
@@ -168,6 +169,10 @@ def program_facts(instance: Instance, key: ProgramKey) -> str:
             if key.relaxed:
                 loose = dict(key.bounds.loose)
                 out += [f"strict({a.id})." for a in key.free(instance) if a.id not in loose]
+    if key.changes is not None:  # what the floor was (encodings/changes.lp)
+        out += [f"removable({x})." for x in sorted(key.changes.removable, key=str)]
+        out += [f"slowEdge({x},{y}). mode({x},{y},s)." for x, y in key.changes.slow]
+        out += [f"built({x})." for x in sorted(key.changes.built, key=str)]
     out += [f"relax({g})." for g in sorted(key.relaxed)]
     out += [f"weight({c},{w},{p})." for c, w, p in (key.weights or default_weights())]
     return "\n".join(out) + "\n"

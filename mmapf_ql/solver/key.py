@@ -31,6 +31,17 @@ class Bounds:
 
 
 @dataclass(frozen=True)
+class Changes:
+    """A minimal-change program (encodings/changes.lp): what the floor was before every change
+    was made in the instance it is grounded on. ``removable``: its obstacles; ``slow``: its slow
+    edges; ``built``: its stations."""
+
+    removable: frozenset[Name] = frozenset()
+    slow: tuple[tuple[Name, Name], ...] = ()
+    built: frozenset[Name] = frozenset()
+
+
+@dataclass(frozen=True)
 class ProgramKey:
     """What a grounding depends on besides the instance: one Control per distinct key."""
 
@@ -42,6 +53,7 @@ class ProgramKey:
     restrictions: tuple[tuple[Name, Restriction], ...] = ()  # known from the program's query parts
     fixed: Plan | None = None  # these agents' windows are exactly their plans (the paper's Π_c)
     guide: bool = False  # a copy searched along a plan (GroundedProgram.at_lower_bound), apart from the shared one
+    changes: Changes | None = None  # a minimal-change program: what the floor was (encodings/changes.lp)
 
     def restriction(self, agent: Name) -> Restriction:
         return dict(self.restrictions).get(agent, NONE)

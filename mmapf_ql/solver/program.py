@@ -73,7 +73,7 @@ class GroundedProgram:
         self.instance, self.key = instance, key
         began = time.perf_counter()
         self.ctl = new_control(threads, key.guide)
-        load_encodings(self.ctl, key.objective)
+        load_encodings(self.ctl, key.objective, key.changes is not None)
         # the facts are generated from a validated Instance (facts.py), never read from a file
         self.ctl.add("facts", [], program_facts(instance, key))
         self.ctl.add("base", [], f"#const t={instance.horizon}. #const b={instance.max_battery}.")

@@ -45,6 +45,11 @@ def impossible(instance: Instance, agent: Agent, r: Restriction, relaxed: frozen
     "never visits its start" and "not at its start at 0" are never kept, whatever is relaxed."""
     if agent.start in r.vertices or (0, agent.start) in r.absent:
         return True
+    if Group.OBSTACLE not in relaxed:  # it starts on an obstacle, or must reach one (a what-if's block)
+        must = {agent.start} | ({agent.goal} if Group.GOAL not in relaxed else set())
+        must |= set(agent.waypoints) if Group.WAYPOINT not in relaxed else set()
+        if must & instance.obstacles:
+            return True
     g = geometry(instance)
     crossings = None if Group.OBSTACLE in relaxed else 0
     free_goal = Group.GOAL in relaxed
