@@ -122,6 +122,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", metavar="FILE", help="continue a stopped report from its JSON lines")
     p.add_argument("--agent", action="append", default=[], help="only this agent's events; repeat for more")
     p.add_argument(
+        "--what-if",
+        action="append",
+        default=[],
+        metavar="CHANGE",
+        help="ask every question on the floor with this change ('9 were blocked', as after 'what if'); repeat for more",
+    )
+    p.add_argument(
+        "--script", help="also ask a script's questions (contrastive, foil, what would let ...) of the same plan"
+    )
+    p.add_argument(
         "--type",
         action="append",
         default=[],

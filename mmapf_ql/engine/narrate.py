@@ -284,32 +284,43 @@ class Shown:
     violations: tuple[Violation, ...] = ()
 
 
+def _alternative_titles(answer: Answer) -> tuple[str, str]:
+    """What an answer's alternative is called: a plan for the question, the changed floor's new
+    plan (a what-if), the foil itself (QF1), the plan with the changes (QM)."""
+    kind = str(answer.type)
+    comparison = answer.alternative.comparison if answer.alternative else ""
+    if kind.startswith("WI"):
+        return "The new plan on the changed floor (* differs from the current plan):", f"New plan ({comparison})"
+    if kind == "QF1":
+        return "The foil plan (* differs from the current plan):", f"Foil plan ({comparison})"
+    if kind.startswith("QM") and answer.changes:
+        return "The plan with the changes (* differs from the current plan):", f"With the changes ({comparison})"
+    if kind.startswith("QM"):
+        return "A plan on the floor as it is (* differs from the current plan):", f"No change needed ({comparison})"
+    return "Alternative plan (* differs from the current plan):", f"Alternative plan ({comparison})"
+
+
+def _counterfactual_titles(answer: Answer, cf: Counterfactual) -> tuple[str, str]:
+    if cf.program == ProgramKind.FOIL_PLAN:
+        return "The foil plan (* marks a violation):", "Foil plan (invalid)"
+    if str(answer.type).startswith("WI") and cf.program == ProgramKind.CURRENT_PLAN:
+        return "The current plan on the changed floor (* marks what it breaks):", "Current plan, changed floor"
+    return f"Counterfactual ({cf.program}; * marks a violation):", f"Counterfactual ({cf.program})"
+
+
 def shown_plans(answer: Answer) -> list[Shown]:
     shown = []
     if answer.alternative:
         alt = answer.alternative
-        shown.append(
-            Shown(
-                "Alternative plan (* differs from the current plan):",
-                f"Alternative plan ({alt.comparison})",
-                alt.plan,
-                tuple(differences(alt.plan, answer.current)),
-            )
-        )
+        title, caption = _alternative_titles(answer)
+        shown.append(Shown(title, caption, alt.plan, tuple(differences(alt.plan, answer.current))))
     if answer.solution:
         shown.append(Shown("A plan:", "A plan", answer.solution))
     for cf in answer.counterfactuals:
         if cf.plan is not None and cf.violations:
             marks = tuple((a, v.time) for v in cf.violations for a in v.agents if v.time is not None)
-            shown.append(
-                Shown(
-                    f"Counterfactual ({cf.program}; * marks a violation):",
-                    f"Counterfactual ({cf.program})",
-                    cf.plan,
-                    marks,
-                    cf.violations,
-                )
-            )
+            title, caption = _counterfactual_titles(answer, cf)
+            shown.append(Shown(title, caption, cf.plan, marks, cf.violations))
     return shown
 
 

@@ -344,7 +344,11 @@ class Session:
     def cached(self, query: Query) -> Answer | None:
         """The answer to ``query`` in the current state if it is known, without solving."""
         if query.type != QueryId.QU and not self._current_known:
-            return None
+            known = self.shared.optima.get((tuple(self.kept_parts()), self.options))
+            if known is None:  # the current plan would need solving
+                return None
+            self._set_current(known.plan)  # what current_plan() would take, solved already
+            self.current_status = known.status
         memo = self.shared.changes if query.kind.change else self.shared.answers
         hit = memo.get((query, self.kept, self._current, self.options))
         return hit[0] if hit else None

@@ -19,6 +19,10 @@ def short_violation(v: Violation) -> str:
 
 
 def hint_label(answer: Answer) -> str:
+    if answer.changes:  # "→ changes, better: 6 free, 11 free"
+        changes = ", ".join(c["text"].removeprefix("what if ").removeprefix("there were ") for c in answer.changes)
+        comparison = f", {answer.alternative.comparison}" if answer.alternative else ""
+        return f"→ {answer.outcome}{comparison}: {changes.replace(' were ', ' ')}"
     if answer.alternative is not None:
         return f"→ {answer.outcome}, {answer.alternative.comparison}"
     first = next((c.violations[0] for c in answer.counterfactuals if c.violations), None)

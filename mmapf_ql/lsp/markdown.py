@@ -10,6 +10,8 @@ from mmapf_ql.model import Instance
 def answer_markdown(answer: Answer) -> str:
     outcome = answer.outcome + (f" ({answer.alternative.comparison})" if answer.alternative else "")
     out = [f"**{outcome}** · `{answer.type}` · {answer.query}", "", answer.explanation]
+    if answer.changes:  # a minimal change's changes, each as the what-if it is
+        out += ["", "Changes: " + "; ".join(f"`{c['text']}`" for c in answer.changes)]
     for title, table in plan_blocks(answer):
         out += ["", f"*{title}*", "```", table, "```"]
     s = answer.stats

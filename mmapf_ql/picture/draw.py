@@ -20,7 +20,11 @@ TITLE = 24  # pixels above the floor for the panel's caption
 AGENT_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f")
 OBSTACLE, CHARGING, SLOW, FREE, GRID_LINE = "#222222", "#f5c800", "#e0413a", "#ffffff", "#c8c8c8"
 VIOLATION = "#c8007a"  # magenta: apart from every agent colour, the slow red and the charging yellow
-DRAWN = frozenset(CONSTRAINT)
+CHANGE = "#009e9e"  # teal: a what-if's or a minimal change's change of the floor
+FAULTS = {"non_edge": Drawing.EDGE, "start": Drawing.CELL, "charge_off_station": Drawing.CELL}
+"""What the plan checker alone finds that has a place on the floor (a foil plan's, a what-if's
+current plan's): a step along no edge of that mode, a plan off its start, a charge off a station."""
+DRAWN = frozenset(CONSTRAINT) | frozenset(FAULTS)
 """The violations a picture can mark: each constraint's has a place on the floor (the plan
 checker's other findings, such as a plan beyond the horizon, have none)."""
 
@@ -319,7 +323,9 @@ class Panel:
 
     def violations(self, violations: tuple[Violation, ...]) -> None:
         for v in violations:
-            if v.constraint not in DRAWN:
+            if v.constraint not in DRAWN or v.location is None or not self.instance.has_vertex(v.location):
+                continue
+            if FAULTS.get(v.constraint) == Drawing.EDGE and (v.to is None or not self.instance.has_vertex(v.to)):
                 continue
             g = add(
                 self.body,
@@ -337,7 +343,7 @@ class Panel:
         assert v.location is not None
         ring: dict[str, object] = dict(fill="none", stroke=VIOLATION, stroke_width=3.5)
         step = f"step {v.time}"
-        drawing = CONSTRAINT[v.constraint].drawing
+        drawing = CONSTRAINT[v.constraint].drawing if v.constraint in CONSTRAINT else FAULTS[v.constraint]
         if drawing == Drawing.CELL:
             x, y = self.centre(v.location)
             add(g, "circle", cx=x, cy=y, r=CELL * 0.5 - 1, **ring)
@@ -384,6 +390,85 @@ class Panel:
             font_size=10,
             font_weight="bold",
             fill=VIOLATION,
+            text_anchor="middle",
+            stroke="#fff",
+            stroke_width=3,
+            paint_order="stroke",
+        )
+
+
+def _change_label(change: dict) -> str:
+    match change.get("kind"):
+        case "block":
+            return "blocked"
+        case "free":
+            return "freed"
+        case "add-station":
+            return "+ station"
+        case "remove-station":
+            return "- station"
+        case "edge-mode":
+            return str(change.get("mode"))
+        case "agent":
+            return {
+                "start": f"agent {change['agent']}'s start",
+                "goal": f"agent {change['agent']}'s goal",
+                "waypoint": f"+ waypoint of {change['agent']}",
+                "no-waypoint": f"- waypoint of {change['agent']}",
+            }.get(str(change.get("what")), "")
+    return ""
+
+
+def draw_changes(panel: Panel, changes: list[dict]) -> None:
+    """A what-if's or a minimal change's changes, marked on the floor in teal: a dashed square
+    round a cell that is blocked, freed, given or rid of a station (or is an agent's new start,
+    goal or waypoint), a band along an edge whose mode changes, each with its word."""
+    g = add(panel.body, "g", class_="changes")
+    for change in changes:
+        place, to = change.get("place"), change.get("to")
+        label = _change_label(change)
+        if place is None or not panel.instance.has_vertex(place) or not label:
+            continue
+        mark = add(g, "g", class_="change", data_kind=change.get("kind"), data_place=place)
+        add(mark, "title", change.get("text", label))
+        x, y = panel.centre(place)
+        if to is not None and panel.instance.has_vertex(to):
+            (x1, y1) = panel.centre(to)
+            add(
+                mark,
+                "line",
+                x1=x,
+                y1=y,
+                x2=x1,
+                y2=y1,
+                stroke=CHANGE,
+                stroke_width=12,
+                stroke_opacity=0.6,
+                stroke_linecap="round",
+            )
+            x, y = (x + x1) / 2, (y + y1) / 2
+        else:
+            add(
+                mark,
+                "rect",
+                x=x - CELL / 2 + 3,
+                y=y - CELL / 2 + 3,
+                width=CELL - 6,
+                height=CELL - 6,
+                fill="none",
+                stroke=CHANGE,
+                stroke_width=3.5,
+                stroke_dasharray="5 3",
+            )
+        add(
+            mark,
+            "text",
+            label,
+            x=x,
+            y=y + CELL / 2 - 4,
+            font_size=9,
+            font_weight="bold",
+            fill=CHANGE,
             text_anchor="middle",
             stroke="#fff",
             stroke_width=3,

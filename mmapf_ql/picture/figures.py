@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from mmapf_ql.engine.answer import Answer
 from mmapf_ql.engine.narrate import shown_plans
 from mmapf_ql.model import STAY, Instance, Name, Plan, Violation
-from mmapf_ql.picture.draw import Panel, agent_colour
+from mmapf_ql.picture.draw import Panel, agent_colour, draw_changes
 from mmapf_ql.picture.layout import Layout, Point, layout_of
 from mmapf_ql.picture.svg import add, document, to_string
 
@@ -25,6 +25,8 @@ class PanelSpec:
     highlight: bool = False  # halo the marks (differences from the current plan)
     violations: tuple[Violation, ...] = ()
     note: str = ""  # said under the caption when there is no plan to draw
+    floor: Instance | None = None  # the floor this panel shows, if not the figure's (a minimal change's)
+    changes: tuple[dict, ...] = ()  # changes of the floor to mark (a what-if's, a minimal change's)
 
 
 @dataclass
@@ -56,8 +58,9 @@ def figure(instance: Instance, specs: list[PanelSpec], heading: str = "") -> Fig
     for i, spec in enumerate(specs):
         x = MARGIN + (i % columns) * (width + GAP)
         y = top + (i // columns) * (height + GAP)
-        panel = Panel(root, instance, layout, x, y, spec.caption)
+        panel = Panel(root, spec.floor or instance, layout, x, y, spec.caption)
         panel.floor()
+        draw_changes(panel, list(spec.changes))
         if spec.plan is not None:
             panel.plan(spec.plan, spec.marks, spec.highlight)
         panel.agents()
@@ -100,14 +103,32 @@ def plan_svg(
 
 
 def answer_svg(instance: Instance, answer: Answer) -> Figure:
-    """The current plan first (when there is one), then every plan the answer shows."""
+    """The current plan first (when there is one), then every plan the answer shows. A what-if's
+    panels show the changed floor (``instance``, the session's after it) with the change marked,
+    the current plan there with what it breaks; a minimal change's plan is drawn on the floor
+    with its changes made and marked; a foil plan stands beside the current one."""
     specs = []
-    if answer.current is not None:
-        specs.append(PanelSpec("Current plan", answer.current))
-    for shown in shown_plans(answer):
+    marked = (answer.change,) if answer.change is not None else ()
+    broken = answer.change is not None and any(
+        c.program == "current-plan" and c.violations for c in answer.counterfactuals
+    )
+    if answer.current is not None and not broken:  # a what-if's broken current plan is drawn with what it breaks
+        specs.append(PanelSpec("Current plan", answer.current, changes=marked))
+    changed = _changed_floor(instance, answer)
+    plans = shown_plans(answer)
+    if answer.change is not None:  # a what-if: the current plan on the changed floor first, then the new one
+        plans.sort(key=lambda s: s.plan is (answer.alternative.plan if answer.alternative else None))
+    for shown in plans:
+        alternative = answer.alternative is not None and shown.plan is answer.alternative.plan
         specs.append(
             PanelSpec(
-                shown.caption, shown.plan, shown.marks, highlight=not shown.violations, violations=shown.violations
+                shown.caption,
+                shown.plan,
+                shown.marks,
+                highlight=not shown.violations,
+                violations=shown.violations,
+                floor=changed if alternative and changed is not None else None,
+                changes=marked + (tuple(answer.changes or ()) if alternative else ()),
             )
         )
     for cf in answer.counterfactuals:
@@ -116,8 +137,20 @@ def answer_svg(instance: Instance, answer: Answer) -> Figure:
                 PanelSpec(f"Counterfactual ({cf.program})", note="no plan, even with these constraints relaxed")
             )
     if not specs:
-        specs.append(PanelSpec("The floor"))
+        specs.append(PanelSpec("The floor", changes=marked))
     heading = f"{answer.query}: {answer.outcome}" + (
         f" ({answer.alternative.comparison})" if answer.alternative else ""
     )
     return figure(instance, specs, heading)
+
+
+def _changed_floor(instance: Instance, answer: Answer) -> Instance | None:
+    """A minimal change's floor: ``instance`` with the answer's changes made (None: no changes)."""
+    if not answer.changes:
+        return None
+    from mmapf_ql.engine.whatif import apply  # the picture draws what the engine changes
+    from mmapf_ql.query import parse_query
+
+    for change in answer.changes:
+        instance = apply(instance, parse_query(change["text"]))
+    return instance

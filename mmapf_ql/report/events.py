@@ -29,7 +29,8 @@ class Question:
 
     @property
     def event(self) -> str:
-        return EVENTS[self.query.type]
+        """The event's name, or a script's question's type (``report --script``: QR1, QM-QW1, ...)."""
+        return EVENTS.get(self.query.type) or self.query.type_id
 
     @property
     def text(self) -> str:
@@ -63,3 +64,11 @@ def questions(
             found.append(Query(DETOUR, p.agent, count=p.length))
     kept = [q for q in found if not types or q.type in types]
     return tuple(Question(i, q) for i, q in enumerate(kept))
+
+
+def asked(events: tuple[Question, ...], queries: list[Query]) -> tuple[Question, ...]:
+    """The events, then a script's questions (``report --script``), numbered on; a question the
+    events ask already is asked once."""
+    seen = {q.query for q in events}
+    extra = [q for q in dict.fromkeys(queries) if q not in seen]
+    return events + tuple(Question(len(events) + i, q) for i, q in enumerate(extra))

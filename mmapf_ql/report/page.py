@@ -32,6 +32,7 @@ REASON_COLOURS = {
     "error": "#e377c2",
 }
 EVENT_COLOURS = dict(zip(EVENTS.values(), ("#1f77b4", "#17becf", "#ff7f0e", "#d62728", "#2ca02c"), strict=True))
+ASKED_COLOUR = "#7f7f7f"  # a script's question (report --script)
 NO_STATE = (
     "Each question is asked of the same plan, with no state carried from one to the next: "
     "an alternative found for one question is not kept for the others (a script chains its "
@@ -60,7 +61,13 @@ class Row:
             return "error"
         if self.record.get("alternative") is not None:
             return "not needed"
-        groups = sorted({GROUP_OF[v["constraint"]] for c in self.record["counterfactuals"] for v in c["violations"]})
+        groups = sorted(
+            {
+                GROUP_OF.get(v["constraint"], v["constraint"])
+                for c in self.record["counterfactuals"]
+                for v in c["violations"]
+            }
+        )
         return ", ".join(groups) if groups else "unexplained"
 
     @property
@@ -73,7 +80,9 @@ def _summary(rows: list[Row]) -> str:
     reasons = sorted({r.reason for r in rows} - {"not needed"})
     head = "".join(f"<th>{html.escape(h)}</th>" for h in ["event", "questions", *outcomes, *reasons])
     body = []
-    for event in [e for e in EVENTS.values() if any(r.question.event == e for r in rows)]:
+    for event in dict.fromkeys(
+        [*(e for e in EVENTS.values() if any(r.question.event == e for r in rows)), *(r.question.event for r in rows)]
+    ):
         mine = [r for r in rows if r.question.event == event]
         by_outcome, by_reason = Counter(r.outcome for r in mine), Counter(r.reason for r in mine)
         cells = [len(mine), *(by_outcome[o] for o in outcomes), *(by_reason[w] for w in reasons)]
@@ -141,7 +150,7 @@ def _times(rows: list[Row]) -> str:
         h = max(1.0, (height - 20) * r.seconds / longest)
         parts.append(
             f'<rect x="{pad + i * bar:.1f}" y="{height - h:.1f}" width="{max(bar - 1, 1):.1f}" '
-            f'height="{h:.1f}" fill="{EVENT_COLOURS[r.question.event]}">'
+            f'height="{h:.1f}" fill="{EVENT_COLOURS.get(r.question.event, ASKED_COLOUR)}">'
             f"<title>{html.escape(r.question.text)}: {r.seconds:.3f} s</title></rect>"
         )
     parts.append(f'<text x="{pad}" y="{height + 14}" font-size="11">questions in report order</text></svg>')
@@ -197,15 +206,31 @@ def _select(name: str, values) -> str:
     return f'<select id="{name}"><option value="">every {name}</option>{options}</select>'
 
 
-def report_html(instance: Instance, plan: Plan, rows: list[Row]) -> str:
-    cost = plan.cost
+def _changes(changes: list[dict]) -> str:
+    """The what-if changes the report's floor was made with (``report --what-if``), and their answers."""
+    if not changes:
+        return ""
+    items = "".join(
+        f"<li><b>{html.escape(c['query'])}</b> ({html.escape(c['outcome'])}): {html.escape(c['explanation'])}</li>"
+        for c in changes
+    )
+    return f'<p class="note" id="whatif">Every question is asked on the floor as these changes leave it:</p><ul>{items}</ul>'
+
+
+def report_html(instance: Instance, plan: Plan | None, rows: list[Row], changes: list[dict] | None = None) -> str:
     title = f"Report: {instance.name or 'instance'}"
+    if plan is None:
+        about = f"{len(instance.agents)} agents, no plan"
+    else:
+        cost = plan.cost
+        about = (
+            f"{len(instance.agents)} agents, sum of costs {cost.sum_of_costs}, "
+            f"makespan {cost.makespan}, {cost.charges} charges"
+        )
     body = _BODY.format(
-        heading=html.escape(
-            f"{title}: {len(instance.agents)} agents, sum of costs {cost.sum_of_costs}, "
-            f"makespan {cost.makespan}, {cost.charges} charges; {len(rows)} events"
-        ),
+        heading=html.escape(f"{title}: {about}; {len(rows)} events"),
         note=html.escape(NO_STATE),
+        changes=_changes(changes or []),
         summary=_summary(rows),
         heatmap=_heat_map(instance, rows),
         times=_times(rows),
@@ -230,6 +255,7 @@ _STYLE = """  body { margin: 16px; color: #222; }
 """
 _BODY = """<h1>{heading}</h1>
 <p class="note" id="nostate">{note}</p>
+{changes}
 <h2>Summary</h2>
 {summary}
 <h2>Where robots wait, and why</h2>

@@ -42,6 +42,7 @@ class Job:
     options: SessionOptions  # keep=False: no question leaves state for the next
     questions: tuple[Query, ...]
     pictures: bool = True
+    foils: tuple[Plan | None, ...] = ()  # a foil plan per question (QF1, report --script), None for the others
 
 
 @dataclass(frozen=True)
@@ -104,8 +105,9 @@ class Answerer:
 
     def _answer(self, index: int) -> Result:
         query = self.job.questions[index]
+        foil = self.job.foils[index] if index < len(self.job.foils) else None
         try:
-            answer = self.session.explain(query)
+            answer = self.session.explain(query, foil=foil)
         except InputError as exc:
             return Result(index, error_line(query, exc.message), worker=os.getppid())
         svg = None
