@@ -113,17 +113,12 @@ rest(a,p,0,p).
 rest(a,p,I+1,R) :- rest(a,p,I,(_,R)).
 :- query(follow,a,p), rest(a,p,I,(X,_)), not plan(a,I,X).
 
-% ---- wait: a waits at x at some time (QN3) -------------------------------------------
+% ---- wait: a waits at x at some time (QN3; QN4, "a waits at x at s", is at(a,x,s) and
+%      at(a,x,s+1), which the native core takes) ------------------------------------------
 #program wait(a,x).
 #external query(wait,a,x).
 waits(a,x) :- plan(a,T,x), plan(a,T+1,x), vertex(x).
 :- query(wait,a,x), not waits(a,x).
-
-% ---- wait_at: a waits at x at s (QN4) ------------------------------------------------
-#program wait_at(a,x,s).
-#external query(wait_at,a,x,s).
-:- query(wait_at,a,x,s), not plan(a,s,x).
-:- query(wait_at,a,x,s), not plan(a,s+1,x).
 
 % ---- charge_at: a charges at x at some time (QN5; QR4's foil) -------------------------
 #program charge_at(a,x).

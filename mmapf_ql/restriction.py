@@ -65,10 +65,12 @@ class Restriction:
     @property
     def least_waits(self) -> int:
         """The fewest steps its plans spend waiting: waits at different places, or at different
-        times, are different steps."""
-        if not self.waits:
-            return 0
-        return max(len({x for _, x in self.waits}), len({s for s, _ in self.waits if s is not None}))
+        times, are different steps; being at x at s and at s + 1 is a wait at s."""
+        timed = {(s, x) for s, x in self.present if (s + 1, x) in self.present} | {
+            (s, x) for s, x in self.waits if s is not None
+        }
+        places = {x for _, x in self.waits} | {x for _, x in timed}
+        return max(len(places), len({s for s, _ in timed}))
 
     @property
     def latest(self) -> int:

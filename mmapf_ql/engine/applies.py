@@ -153,8 +153,6 @@ def part_holds(part: QueryPart, plan: Plan, horizon: int) -> bool:
             return all(at(i) == x for i, x in enumerate(steps))
         case "wait", (x,):
             return any(w == x for _, w in waits)
-        case "wait_at", (x, s):
-            return (s, x) in waits
         case "charge_at", (x,):
             return any(y == x for _, y in charged)
         case "move_at", (x, y, s):

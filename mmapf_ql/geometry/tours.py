@@ -18,6 +18,51 @@ from mmapf_ql.vocabulary import Group
 MOST_ORDERS = 6
 """Up to this many waypoints every visiting order is tried; past it a tour is only bounded."""
 
+Stop = tuple[Name, Name, int]
+"""A place a tour must pass: where it enters, where it leaves, the steps in between (a waypoint
+or a forced visit: (x, x, 0); a forced wait: (x, x, 1); a forced edge: (x, y, 1 or 2))."""
+
+
+def _start(agent: Agent) -> Stop:
+    return (agent.start, agent.start, 0)
+
+
+def _forced_stops(graph: Graph, r: Restriction, stopped: set[Name]) -> list[Stop]:
+    """The stops a restriction forces beyond the ``stopped`` places (its waypoints): an edge it
+    must take (UNREACHABLE steps where there is no such edge), a place it must wait at, a place
+    it must visit or be at at some time."""
+    if not r.forced:
+        return []
+    edges = [
+        (x, y, next((d for z, d in graph.forward.get(x, ()) if z == y), UNREACHABLE))
+        for x, y in sorted(r.traverses, key=str)
+    ]
+    waits = sorted({x for _, x in r.waits}, key=str)
+    covered = stopped | set(waits) | {v for e in r.traverses for v in e}
+    visits = sorted((r.visits | {x for _, x in r.present}) - covered, key=str)
+    return edges + [(x, x, 1) for x in waits] + [(x, x, 0) for x in visits if x not in stopped]
+
+
+def _extra_waits(r: Restriction, stops: list[Stop]) -> int:
+    """The forced waits the stops do not count already (waits at one place at several times, or
+    at a place it must be at at two times in a row)."""
+    return max(0, r.least_waits - sum(1 for e, o, c in stops if e == o and c == 1))
+
+
+def _timed(r: Restriction, agent: Agent, far) -> int:
+    """What being at x at s says of the plan's length: it gets from its start to x by s, from
+    each such place to the next by the next's time (else UNREACHABLE), and on from x to its goal
+    after s (a plan ends no earlier than the latest time it must be somewhere)."""
+    if not r.present and not r.waits:
+        return 0
+    timed = sorted(r.present)
+    for (s, x), (s2, y) in itertools.pairwise(timed):
+        if (s == s2 and x != y) or (s2 > s and far(x, y) > s2 - s):
+            return UNREACHABLE
+    if timed and far(agent.start, timed[0][1]) > timed[0][0]:
+        return UNREACHABLE
+    return max([r.latest] + [s + far(x, agent.goal) for s, x in timed])
+
 
 class Tours:
     def __init__(self, graph: Graph):
@@ -30,25 +75,38 @@ class Tours:
     ) -> int:
         """The shortest walk from the agent's start (through all its waypoints, in the best
         order, if ``waypoints``) to its goal, each leg standing on at most ``crossings`` obstacle
-        cells: no plan that reaches its goal (and visits its waypoints) is shorter.
-        UNREACHABLE when there is none."""
-        stops = list(dict.fromkeys(agent.waypoints)) if waypoints else []
-        dist = {p: self.graph.distances(p, crossings=crossings, restriction=restriction) for p in [agent.start, *stops]}
+        cells: no plan that reaches its goal (and visits its waypoints) is shorter. What the
+        restriction forces counts too, whatever ``waypoints`` says (a query constraint is never
+        relaxed): a forced visit is a stop like a waypoint, a forced edge a stop entered at one
+        end and left at the other, a forced wait a stop that costs a step, and being at x at s
+        means getting there by s and on to the goal after. UNREACHABLE when there is none."""
+        stops = [(w, w, 0) for w in dict.fromkeys(agent.waypoints)] if waypoints else []
+        forced = _forced_stops(self.graph, restriction, {w for w, _, _ in stops})
+        walls = restriction.vertices | (self.graph.instance.obstacles if crossings == 0 else frozenset())
+        if any(c >= UNREACHABLE or e in walls or o in walls for e, o, c in forced):
+            return UNREACHABLE  # a forced edge that is not one, or a forced place it may not stand on
+        stops += forced
+        ends = list(dict.fromkeys([agent.start, *(o for _, o, _ in stops), *(x for _, x in restriction.present)]))
+        dist = {p: self.graph.distances(p, crossings=crossings, restriction=restriction) for p in ends}
         far = lambda a, b: dist[a].get(b, UNREACHABLE)  # noqa: E731
         if len(stops) <= MOST_ORDERS:
             best = min(
                 (
-                    sum(far(a, b) for a, b in zip((agent.start, *order), (*order, agent.goal), strict=True))
+                    sum(far(a[1], b[0]) + b[2] for a, b in zip((_start(agent), *order), order, strict=False))
+                    + far(order[-1][1] if order else agent.start, agent.goal)
                     for order in itertools.permutations(stops)
                 ),
                 default=far(agent.start, agent.goal),
             )
         else:  # too many orders to try: the farthest single detour is still a bound
-            best = max([far(agent.start, agent.goal)] + [far(agent.start, w) + far(w, agent.goal) for w in stops])
-        best = min(best, UNREACHABLE)
+            best = max(
+                [far(agent.start, agent.goal)] + [far(agent.start, e) + c + far(o, agent.goal) for e, o, c in stops]
+            )
+        best = min(best + _extra_waits(restriction, stops), UNREACHABLE)
+        best = max(best, _timed(restriction, agent, far))
         if restriction.longest is not None and best > restriction.longest:
             return UNREACHABLE
-        return best
+        return min(best, UNREACHABLE)
 
     def charged(self, agent: Agent, restriction: Restriction = NONE) -> int:
         """The shortest plan that also keeps the battery above 0, charging where it can (obstacles
@@ -57,8 +115,9 @@ class Tours:
         floor with batteries. UNREACHABLE when there is none within the horizon."""
         plain = self.shortest(agent, 0, True, restriction)
         stops = list(dict.fromkeys(agent.waypoints))
+        forced = _forced_stops(self.graph, restriction, set(stops))
         if (
-            plain >= UNREACHABLE or plain <= agent.battery or len(stops) > MOST_ORDERS
+            plain >= UNREACHABLE or plain <= agent.battery or len(stops) + len(forced) > MOST_ORDERS
         ):  # no charge needed, or too many orders
             return plain
         key = (
@@ -68,32 +127,51 @@ class Tours:
             restriction.longest,
             restriction.stations(self.graph.instance),
             restriction.charges,
+            restriction.visits,
+            restriction.present,
+            restriction.traverses,
+            restriction.waits,
         )
         if key not in self._charged:
-            self._charged[key] = self._charged_search(agent, stops, restriction)
+            self._charged[key] = max(plain, self._charged_search(agent, stops, restriction))
         found = self._charged[key]
         return UNREACHABLE if restriction.longest is not None and found > restriction.longest else found
 
     def _charged_search(self, agent: Agent, stops: list[Name], restriction: Restriction) -> int:
         """Breadth first over time, per (vertex, waypoints visited, charges so far) the highest
         level it can have: a higher level at the same time is never worse, so that is all a state
-        needs. Without a limit on charges (the count stays 0) it always charges on a station."""
+        needs. Without a limit on charges (the count stays 0) it always charges on a station.
+        What the restriction forces are more bits of "visited" (a place, an edge taken, a wait
+        made), and a place it must be at at a time leaves only the states there at that time."""
         instance = self.graph.instance
         bit = {w: 1 << i for i, w in enumerate(stops)}
-        done = (1 << len(stops)) - 1
+        places = sorted((restriction.visits | {x for _, x in restriction.present}) - set(stops), key=str)
+        bit.update({x: 1 << (len(stops) + i) for i, x in enumerate(places)})
+        first = len(stops) + len(places)
+        edge_bit = {e: 1 << (first + i) for i, e in enumerate(sorted(restriction.traverses, key=str))}
+        first += len(edge_bit)
+        wait_bit = {x: 1 << (first + i) for i, x in enumerate(sorted({x for _, x in restriction.waits}, key=str))}
+        at = dict(restriction.present)
+        done = (1 << (first + len(wait_bit))) - 1
+        latest = max(restriction.latest, 0)
         walls = instance.obstacles | restriction.vertices
         stations = restriction.stations(instance)
         limit = restriction.charges
         layers: list[dict[tuple[Name, int, int], int]] = [{} for _ in range(instance.horizon + 2)]
-        layers[0][agent.start, bit.get(agent.start, 0), 0] = agent.battery
+        if at.get(0, agent.start) == agent.start:
+            layers[0][agent.start, bit.get(agent.start, 0), 0] = agent.battery
 
         def reach(t: int, state: tuple[Name, int, int], level: int) -> None:
             # an empty battery ends the plan: only on the goal, with every waypoint visited
-            if t <= instance.horizon and (level > 0 or state[:2] == (agent.goal, done)):
+            if (
+                t <= instance.horizon
+                and (level > 0 or state[:2] == (agent.goal, done))
+                and at.get(t, state[0]) == state[0]
+            ):
                 layers[t][state] = max(level, layers[t].get(state, -1))
 
         for t in range(instance.horizon + 1):
-            if any(state[:2] == (agent.goal, done) for state in layers[t]):
+            if t >= latest and any(state[:2] == (agent.goal, done) for state in layers[t]):
                 return t
             for (x, seen, k), level in layers[t].items():
                 if level == 0:
@@ -105,14 +183,15 @@ class Tours:
                 else:
                     choices = [(level - 1, k)] + ([(instance.max_battery, k + 1)] if k < limit else [])
                 for after, used in choices:
-                    reach(t + 1, (x, seen, used), after)
+                    reach(t + 1, (x, seen | wait_bit.get(x, 0), used), after)
                     for y, duration in self.graph.forward[x]:
                         if y in walls or (x, y) in restriction.edges:
                             continue
+                        moved = seen | bit.get(y, 0) | edge_bit.get((x, y), 0)
                         if duration == 1:
-                            reach(t + 1, (y, seen | bit.get(y, 0), used), after)
-                        elif after > 0:  # in transit it must not run out either
-                            reach(t + 2, (y, seen | bit.get(y, 0), used), after - 1)
+                            reach(t + 1, (y, moved, used), after)
+                        elif after > 0 and t + 1 not in at:  # in transit it must not run out, nor be due anywhere
+                            reach(t + 2, (y, moved, used), after - 1)
         return UNREACHABLE
 
     def breaking(self, agent: Agent, costs: dict[Group, int], budget: int, restriction: Restriction = NONE) -> int:

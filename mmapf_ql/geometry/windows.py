@@ -32,7 +32,42 @@ class Windows:
             cap = min(cap, restriction.longest)
         order = self._slack_order(agent, crossings, to_goal, restriction)
         cells = order[: bisect.bisect_right(order, (cap, UNREACHABLE))]
-        return {v: (early, cap - late) for _, _, v, early, late in cells}
+        spans = {v: (early, cap - late) for _, _, v, early, late in cells}
+        if restriction.forced:
+            spans = self._forced(agent, cap, crossings, to_goal, restriction, spans)
+        return spans
+
+    def _forced(
+        self, agent: Agent, cap: int, crossings: int | None, to_goal: bool, r: Restriction, spans: dict[Name, Span]
+    ) -> dict[Name, Span]:
+        """The spans a plan that does what the restriction forces leaves: with every place p it
+        must pass, a vertex v is on its way before p (from the start to v to p, and on to the
+        goal) or after it (to p, then to v), and at a time each of those allows; where it must be
+        at p at s, before means by s less the way from v to p, after means from s plus the way
+        back. A vertex neither allows is left out. Each place alone prunes soundly, so all do."""
+        g = self.graph
+        start = g.distances(agent.start, crossings=crossings, restriction=r)
+        goal = g.distances(agent.goal, reverse=True, crossings=crossings, restriction=r) if to_goal else {}
+        rest = (lambda v: goal.get(v, UNREACHABLE)) if to_goal else (lambda v: 0)
+        out = dict(spans)
+        for p in sorted(r.places, key=str):
+            to_p = g.distances(p, reverse=True, crossings=crossings, restriction=r)  # v -> p
+            from_p = g.distances(p, crossings=crossings, restriction=r)  # p -> v
+            times = [s for s, x in r.present if x == p]
+            at = times[0] if len(times) == 1 else None  # it is at p at that time (else: at some time)
+            reached = start.get(p, UNREACHABLE) if at is None else max(at, start.get(p, UNREACHABLE))
+            pruned = {}
+            for v, (lo, hi) in out.items():
+                before = (
+                    lo,
+                    min(hi, cap - to_p.get(v, UNREACHABLE) - rest(p) if at is None else at - to_p.get(v, UNREACHABLE)),
+                )
+                after = (max(lo, reached + from_p.get(v, UNREACHABLE)), hi)
+                kept = [b for b in (before, after) if b[0] <= b[1]]
+                if kept:
+                    pruned[v] = (min(b[0] for b in kept), max(b[1] for b in kept))
+            out = pruned
+        return out
 
     def _slack_order(self, agent: Agent, crossings: int | None, to_goal: bool, restriction: Restriction) -> list:
         """The vertices the agent can reach, by the shortest plan through them (start to there to

@@ -92,19 +92,27 @@ def _foils(plan: Plan, instance: Instance) -> Iterator[Query]:
                 yield Query(QueryId.QN6, a, x, z)
                 yield Query(QueryId.QR2, a, x, y, foil=z)
         for x in cells:
-            off = [e.dst for e in instance.successors.get(x, ()) if (x, e.dst) not in taken]
+            off = [
+                e.dst
+                for e in instance.successors.get(x, ())
+                if (x, e.dst) not in taken and e.dst not in instance.obstacles
+            ]
             if off:
                 yield Query(QueryId.QN6, a, x, off[0])
                 break
         for t, x in waits[:1] or [(0, path[0])]:  # a wait it makes, or its start (it need not wait there)
-            for e in instance.successors.get(x, ())[:1]:
-                yield Query(QueryId.QR3, a, x, time=t, foil=e.dst)
+            for y in [e.dst for e in instance.successors.get(x, ()) if e.dst not in instance.obstacles][:1]:
+                yield Query(QueryId.QR3, a, x, time=t, foil=y)
         if p.length > 0:
             yield Query(QueryId.QR5, a, count=p.length, foil=p.length - 1)
         if len(cells) > 2:
             steps = list(path[: min(len(path), 4)])
             if INTRANSIT not in steps:
-                nbrs = [e.dst for e in instance.successors.get(steps[0], ()) if e.dst != steps[1] and not e.slow]
+                nbrs = [
+                    e.dst
+                    for e in instance.successors.get(steps[0], ())
+                    if e.dst != steps[1] and not e.slow and e.dst not in instance.obstacles
+                ]
                 if nbrs:
                     yield Query(QueryId.QF2, a, path=(steps[0], nbrs[0]))
                 yield Query(QueryId.QF2, a, path=(steps[0], steps[0], *steps[1:3]))

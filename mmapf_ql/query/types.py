@@ -167,7 +167,7 @@ QUERY_TYPES: dict[QueryId, QueryType] = {
            "wait at {place}", parts=_p("wait agent place"), event="wait at {place}"),
         _t(Q.QN4, W, "agent place time", "why does not agent {agent} wait at {place} at {time}",
            "not wait at {place} at step {time}", "wait at {place} at step {time}",
-           parts=_p("wait_at agent place time"), event="wait at {place} at {time}"),
+           parts=_p("at agent place time", "at agent place time+1"), event="wait at {place} at {time}"),
         _t(Q.QN5, C, "agent place", "why does not agent {agent} charge at {place}", "not charge at {place}",
            "charge at {place}", parts=_p("charge_at agent place"), event="charge at {place}"),
         _t(Q.QN6, P, "agent place to", "why does not agent {agent} move from {place} to {to}",
@@ -240,9 +240,6 @@ TEMPLATES: dict[str, Callable[[tuple], Restriction | None]] = {
     "traverse": lambda args: Restriction(traverses=frozenset({(args[1], args[2])})),  # a traverses (x,y)
     "follow": lambda args: Restriction(present=frozenset(enumerate(args[1:]))),  # a is at x_i at time i
     "wait": lambda args: Restriction(waits=frozenset({(None, args[1])})),  # wait(a,x): a waits at x
-    "wait_at": lambda args: Restriction(  # wait_at(a,x,s): a waits at x at s
-        present=frozenset({(args[2], args[1]), (args[2] + 1, args[1])}), waits=frozenset({(args[2], args[1])})
-    ),
     "charge_at": lambda args: Restriction(visits=frozenset({args[1]})),  # a charges at x at some time
     "move_at": lambda args: Restriction(  # move_at(a,x,y,s): a starts traversing (x,y) at s
         present=frozenset({(args[3], args[1])}), traverses=frozenset({(args[1], args[2])})
