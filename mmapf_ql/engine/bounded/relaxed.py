@@ -93,7 +93,11 @@ def solve(
     if within is not None and not all(within.cap(a) >= instance.horizon for a in budget.lb):
         bounds = within
     if budget.breakers_only():
-        result = _breakers(ctx, relaxed, parts, ties, stop, budget, spent, within)
+        try:
+            result = _breakers(ctx, relaxed, parts, ties, stop, budget, spent, within)
+        except TooLarge as exc:  # the time was up before it was grounded (a question's last program)
+            best = spent.best or SolveResult(Status.UNKNOWN)
+            return spent.final(replace(best, stopped=exc.stop, bound=budget.lower))
         if result is not None:
             return result
     while True:
