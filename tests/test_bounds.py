@@ -69,6 +69,15 @@ def test_the_fast_parse_is_the_parse_with_positions():
         "why does agent 1 visit 2147483648",
         "why does agent 1 visit 0007",
         "why does agent r2d2 visit x-5",
+        "what would let agent 1 visit 9",  # SEMANTICS.md 6: a rule of its own, events, foils, changes
+        "why does agent 2 visit 7 rather than 9",
+        "why doesn't robot 1 visit 9",
+        "what if cell 9 were blocked",
+        "what if agent 1 started at 4",
+        'why not plan "mine.json"',
+        "why doesn't robot 1 follow 11, 7, 6",
+        "why does robot 1 go from 4 to 5 instead of 6",
+        "what would let agent 2 follow 3 4 5",
     ]
     for number, raw in enumerate([*text.splitlines(), *extra], 1):
         try:

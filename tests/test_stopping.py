@@ -309,8 +309,8 @@ def test_the_preparation_yields_to_a_request_within_50_ms():
     from mmapf_ql.engine.context import Cancelled
     from mmapf_ql.engine.options import SessionOptions
     from mmapf_ql.formats import load_instance
-    from mmapf_ql.vocabulary import Strategy
     from mmapf_ql.formats.plans import load_plan
+    from mmapf_ql.vocabulary import Strategy
 
     instance = load_instance(REAL / "random-32-32-10.map", scen=str(REAL / "random-32-32-10-random-1.scen"), agents=50)
     instance = instance.with_horizon(100)

@@ -172,6 +172,8 @@ def answer_focus(instance: Instance, answer) -> Focus:
         return everyone(instance)
     if query is None:
         return Focus(agents, changed=thin, steps=frozenset(steps), palette=_palette(instance))
+    if query.kind.change:  # a what-if's place is marked as its change (draw_changes), not as asked
+        return Focus(agents, asked, thin, steps=frozenset(steps), palette=_palette(instance))
     return Focus(agents, asked, thin, query.place, query.to, query.time, frozenset(steps), _palette(instance))
 
 

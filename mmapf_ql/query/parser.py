@@ -14,6 +14,7 @@ from typing import Any
 
 from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken, VisitError
+from lark.tree import Meta
 
 from mmapf_ql.errors import InputError, caret
 from mmapf_ql.limits import too_large
@@ -33,8 +34,9 @@ from mmapf_ql.query.ast import (
     Undo,
     UsePlan,
 )
-from mmapf_ql.query.types import BY_TEMPLATE
+from mmapf_ql.query.types import BY_RULE, QueryType, sentence_order
 from mmapf_ql.resources import grammar
+from mmapf_ql.vocabulary import QueryId
 
 
 @dataclass(frozen=True)
@@ -81,7 +83,7 @@ def _fast_parser() -> Lark:
         parser="lalr",
         propagate_positions=False,
         maybe_placeholders=False,
-        transformer=_InlineAst(),
+        transformer=_inline_ast(),
     )
 
 
@@ -99,16 +101,41 @@ def _name(tok: Token) -> Name:
     return _int(tok) if tok.type == "INT" else str(tok)
 
 
-def _span(meta, line: int) -> Span:
-    return Span(line, meta.column, line, meta.end_column)
+def _span(meta, line: int) -> Span | None:
+    """None where the parser keeps no positions (``_fast_parser``: spans come from the line)."""
+    return None if meta.empty else Span(line, meta.column, line, meta.end_column)
 
 
 @dataclass(frozen=True)
 class _Value:
     """A piece of a question that carries one of its type's fields (an agent, a place, a time, a
-    count); the pieces come in the order of ``QueryType.fields``."""
+    count); the pieces come in the order of ``QueryType.fields``, except those that name their
+    field (the foil, a path, a plan file, a what-if's mode or field)."""
 
-    value: Name
+    value: Any
+    field: str | None = None
+
+
+def _values(children) -> list[_Value]:
+    """The pieces among a rule's children, those of its sub-rules (lists) flattened in."""
+    out: list[_Value] = []
+    for c in children:
+        if isinstance(c, _Value):
+            out.append(c)
+        elif isinstance(c, list):
+            out += _values(c)
+        elif isinstance(c, Token) and c.type == "STRING":
+            out.append(_Value(_string(c), "file"))
+    return out
+
+
+def _fields(kind: QueryType, children, event: bool = False) -> dict[str, Any]:
+    """A type's fields from the pieces of its sentence: named ones by name, the rest in the order
+    the sentence names them (its canonical sentence, or its event's)."""
+    pieces = _values(children)
+    named = {p.field: p.value for p in pieces if p.field is not None}
+    ordered = [f for f in sentence_order(kind, event) if f not in named]
+    return {**dict(zip(ordered, (p.value for p in pieces if p.field is None), strict=False)), **named}
 
 
 class _ToAst(Transformer):
@@ -136,15 +163,40 @@ class _ToAst(Transformer):
     def length_bound(self, children) -> _Value:
         return children[-1]
 
+    def path(self, children) -> _Value:
+        return _Value(tuple(c.value for c in children if isinstance(c, _Value)), "path")
+
+    def edge_mode(self, children) -> _Value:
+        return _Value(str(children[0]).lower(), "what")
+
+    def _agent_change(what: str):  # type: ignore[misc]  # WI6's pieces: which field, and its new value
+        def piece(self, children) -> list[_Value]:
+            values = [c for c in children if isinstance(c, _Value)]
+            return [_Value(what, "what"), *(_Value(v.value, "count" if what == "battery" else "place") for v in values)]
+
+        return piece
+
+    new_start = _agent_change("start")
+    new_goal = _agent_change("goal")
+    new_battery = _agent_change("battery")
+    new_waypoint = _agent_change("waypoint")
+    no_waypoint = _agent_change("no-waypoint")
+
+    @v_args(meta=True)
+    def qm(self, meta, children):
+        agent = next(c.value for c in children if isinstance(c, _Value))
+        inner = next(c for c in children if isinstance(c, Query))
+        return Query(QueryId.QM, agent=agent, inner=replace(inner, agent=agent), span=_span(meta, self.line))
+
     def __default__(self, data, children, meta):
-        """A query type's rule (named by its template): its pieces' values are its fields."""
-        kind = BY_TEMPLATE.get(data)
+        """A query type's rule (named by the type): its pieces' values are its fields; an event of
+        "what would let ..." (``ev_`` and the type's rule) is the question whose constraint it is."""
+        event = data.startswith("ev_")
+        kind = BY_RULE.get(data[3:] if event else data)
         if kind is None:  # words that carry nothing (negation, time_word, any_time)
             return super().__default__(data, children, meta)
-        fields: dict[str, Any] = dict(
-            zip(kind.fields, (c.value for c in children if isinstance(c, _Value)), strict=False)
-        )
-        return Query(kind.id, span=_span(meta, self.line), **fields)
+        fields = _fields(kind, children, event)
+        return Query(kind.id, span=None if event else _span(meta, self.line), **fields)
 
     @v_args(meta=True)
     def query(self, meta, children):
@@ -157,6 +209,8 @@ class _ToAst(Transformer):
     @v_args(meta=True)
     def plan_file(self, meta, children):
         return UsePlan(_string(children[-1]), span=_span(meta, self.line))
+
+    kept_query = query
 
     @v_args(meta=True)
     def assume(self, meta, children):
@@ -183,58 +237,27 @@ class _ToAst(Transformer):
         return _set_option(children[1], children[2:], _span(meta, self.line))
 
 
-class _InlineAst(Transformer):
-    """``_ToAst`` without spans, called by the parser as it reduces (``_fast_parser``)."""
+def _inline_ast() -> Transformer:
+    """``_ToAst`` for lark's inline transformer (``_fast_parser``), which passes its callbacks no
+    positions: each callback that takes them gets an empty one (no span: spans come from the
+    line, ``_placed``), and each question's rule calls ``__default__`` with its name, which an
+    inline transformer never does."""
 
-    agent = _ToAst.agent
-    place_name = _ToAst.place_name
-    place = _ToAst.place
-    at_time = _ToAst.at_time
-    at_step = _ToAst.at_step
-    count = _ToAst.count
-    length_bound = _ToAst.length_bound
+    def question(name: str):
+        return lambda self, children: _ToAst.__default__(self, name, children, Meta())
 
-    def start(self, children):
-        return None  # a blank or comment line (a statement is inlined)
+    def without_positions(base):
+        return lambda self, children: base(self, Meta(), children)
 
-    def query(self, children):
-        return children[0]
-
-    def load(self, children):
-        return Load(_string(children[-1]))
-
-    def plan_file(self, children):
-        return UsePlan(_string(children[-1]))
-
-    def assume(self, children):
-        return Assume(children[-1])
-
-    def accept(self, children):
-        return Accept()
-
-    def undo(self, children):
-        return Undo()
-
-    def reset(self, children):
-        return Reset()
-
-    def show(self, children):
-        return Show(str(children[-1]).lower())
-
-    def set(self, children):
-        return _set_option(children[1], children[2:], None)
-
-
-def _question(kind):
-    def build(self, children) -> Query:
-        fields = dict(zip(kind.fields, (c.value for c in children if isinstance(c, _Value)), strict=False))
-        return Query(kind.id, **fields)
-
-    return build
-
-
-for _template, _kind in BY_TEMPLATE.items():
-    setattr(_InlineAst, _template, _question(_kind))
+    callbacks: dict[str, Any] = {"start": lambda self, children: None}  # a blank or comment line
+    for rule in BY_RULE:
+        callbacks[rule] = question(rule)
+        callbacks[f"ev_{rule}"] = question(f"ev_{rule}")
+    for name, found in _ToAst.__dict__.items():  # a rule of its own (qm) before __default__, as lark does
+        if not name.startswith("_"):
+            base = getattr(found, "base_func", None)  # v_args(meta=True)
+            callbacks[name] = without_positions(base) if base is not None else found
+    return type("_InlineAst", (_ToAst,), callbacks)(0)
 
 
 def _string(tok: Token) -> str:
@@ -293,6 +316,11 @@ _SLIPS = {
         "why doesn't robot have a plan shorter than 5",
         "why does the robot wait at 8",
         "why is agent waiting at 8",
+        "what if agent were not there",
+        "what if robot started at 5",
+        "what if agent had battery 5",
+        "what would let agent visit 9",
+        "why doesn't agent visit 9",
     ],
     "trailing-word": [
         "why does agent 2 wait at 8 please",
@@ -303,6 +331,10 @@ _SLIPS = {
         "why does the instance have no solution now",
         "why does agent a wait at b now",
         "why does agent a visit b now",
+        "what if 9 were blocked now",
+        "why does agent 2 visit 7 rather than 9 now",
+        "what if agent 2 were not there now",
+        'why not plan "a.json" now',
     ],
 }
 
@@ -352,6 +384,7 @@ PATTERN_WORDS = {
     "WAITING": ("waiting",),  # "staying"
     "VISITING": ("visiting",),  # "passing through"
     "MOVING": ("moving",),  # "going", "travelling"
+    "CHARGER": ("station", "charger", "charging station"),
 }
 _WORDS = {  # terminal → how the error message names it, where that is not a word of it
     "INT": "a number",
@@ -440,6 +473,17 @@ def _friendly(exc: UnexpectedInput, text: str, line: int, file: str | None) -> Q
     fix = None
     if label == "missing-agent" and last in ("agent", "robot"):
         message = f"expected an agent id after '{before[-1]}' (a number or a name)"
+    elif last == "rather" and word.lower() == "then" and "'than'" in expected:
+        message = "say 'rather than', not 'rather then'"
+        fix = Suggestion(column, end, "than")
+    elif last in ("rather", "instead") and word and (missing := {"rather": "than", "instead": "of"}[last]):
+        message = f"expected '{missing}' after '{before[-1]}'"
+        fix = Suggestion(column, column, f"{missing} ")
+    elif word.lower() in ("blocked", "free") and "'were'" in expected:
+        message = f"say 'were {word}' (what if ... were {word.lower()})"
+        fix = Suggestion(column, column, "were ")
+    elif [w.lower() for w in before] == ["assume"] and word.lower() == "what":
+        message = "assume keeps a why question's constraint; a what-if change is kept by itself"
     elif word.lower() in ("in", "on") and "'at'" in expected:
         message = f"say 'at', not '{word}'"
         fix = Suggestion(column, end, "at")
@@ -511,12 +555,23 @@ def _shape(shape: str) -> Statement | None:
 
 
 def _fill_query(query: Query, values: dict[int, int]) -> Query:
-    changed: dict[str, Any] = {
-        f: values[v]
-        for f in ("agent", "place", "to", "time", "count")
-        if isinstance(v := getattr(query, f), int) and v in values
-    }
-    return replace(query, **changed) if changed else query
+    changed = {f: _filled(v, values) for f in _NUMBERED if (v := getattr(query, f)) is not None}
+    return replace(query, **{f: v for f, v in changed.items() if v != getattr(query, f)})
+
+
+_NUMBERED = ("agent", "place", "to", "time", "count", "foil", "path", "inner")
+"""The fields of a query that may hold a line's numbers: a foil may be an edge, a path places, a
+minimal change's event a query of its own."""
+
+
+def _filled(value: Any, values: dict[int, int]) -> Any:
+    if isinstance(value, Query):
+        return _fill_query(value, values)
+    if isinstance(value, tuple):
+        return tuple(_filled(v, values) for v in value)
+    if isinstance(value, int) and not isinstance(value, bool):
+        return values.get(value, value)
+    return value
 
 
 def _fill(statement: Statement, values: dict[int, int]) -> Statement:

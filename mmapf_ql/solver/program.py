@@ -74,7 +74,7 @@ class GroundedProgram:
         self.instance, self.key = instance, key
         began = time.perf_counter()
         self.ctl = new_control(threads, key.guide)
-        load_encodings(self.ctl, key.objective)
+        load_encodings(self.ctl, key.objective, key.changes is not None)
         # the facts are generated from a validated Instance (facts.py), never read from a file
         self.ctl.add("facts", [], program_facts(instance, key))
         self.ctl.add("base", [], f"#const t={instance.horizon}. #const b={instance.max_battery}.")
@@ -100,7 +100,7 @@ class GroundedProgram:
     def ensure(self, parts: Iterable[QueryPart]) -> None:
         missing = [p for p in parts if p not in self._grounded]
         if missing:
-            self.ctl.ground([(p.part, [to_symbol(a) for a in p.args]) for p in missing])
+            self.ctl.ground([(p.part, p.symbols) for p in missing])
             self._grounded.update(missing)
 
     def size(self) -> dict[str, int]:
