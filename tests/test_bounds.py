@@ -150,12 +150,24 @@ BOMB = (
 for; it ran `convert` for 101 s into MemoryError at a 6 GB cap."""
 
 
+SMALL = BOMB.replace("2000", "2")
+"""The bomb's shape with two vertices: the baseline, a process that starts, reads and ends."""
+AT_ONCE = 0.5
+"""CPU seconds a refusal may take beyond the same command on a small input (the bombs took 100 s)."""
+
+
+def refused_at_once(done: Measured, baseline: Measured) -> None:
+    assert baseline.returncode == 0, baseline.stderr
+    assert done.cpu < baseline.cpu + AT_ONCE and done.peak_mb < 150, (done, baseline)
+
+
 def test_a_700_byte_range_bomb_is_refused_at_once(tmp_path):
-    bomb = tmp_path / "bomb.lp"
+    bomb, small = tmp_path / "bomb.lp", tmp_path / "small.lp"
     bomb.write_text(BOMB)
+    small.write_text(SMALL)
     done = measured("convert", str(bomb))
     assert done.returncode == 2 and "more than 20,000,000 facts" in done.stderr and "bomb.lp:7:1" in done.stderr
-    assert done.cpu < 1.0 and done.peak_mb < 150, done
+    refused_at_once(done, measured("convert", str(small)))
 
 
 def test_a_snapshot_holding_the_bomb_is_refused_at_once(tmp_path):
@@ -165,21 +177,20 @@ def test_a_snapshot_holding_the_bomb_is_refused_at_once(tmp_path):
     from mmapf_ql.formats import load_instance
 
     state = msgpack.unpackb(snapshot.dumps(Session(load_instance(EXAMPLES / "scenario1.toml"))))
-    state["instance"] = BOMB
-    packed = tmp_path / "bomb.msgpack"
-    packed.write_bytes(msgpack.packb(state))
     script = tmp_path / "s.mmq"
     script.write_text("show state\n")
-    done = measured("run", str(script), "--restore", str(packed))
+    (tmp_path / "small.msgpack").write_bytes(msgpack.packb(state))
+    (tmp_path / "bomb.msgpack").write_bytes(msgpack.packb({**state, "instance": BOMB}))
+    done = measured("run", str(script), "--restore", str(tmp_path / "bomb.msgpack"))
     assert done.returncode == 2 and "more than 20,000,000 facts" in done.stderr
-    assert done.cpu < 1.0 and done.peak_mb < 150, done
+    refused_at_once(done, measured("run", str(script), "--restore", str(tmp_path / "small.msgpack")))
 
 
 def test_a_2000_by_2000_toml_map_is_refused_at_once(tmp_path):
     """A 4 MB TOML passed the 4 M-vertex limit and ran into MemoryError at 5.8 GB after 108 s."""
     done = measured("solve", str(_grid_toml(tmp_path / "huge.toml", 2000)))
     assert done.returncode == 2 and "building the floor: a 2,000 × 2,000 map" in done.stderr, done.stderr
-    assert done.cpu < 1.0 and done.peak_mb < 150, done
+    refused_at_once(done, measured("solve", str(_grid_toml(tmp_path / "small.toml", 2))))
 
 
 def test_the_memory_limit_refuses_a_floor_before_building_it(tmp_path):
