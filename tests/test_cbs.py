@@ -81,6 +81,14 @@ def breaks(plan: Plan, instance: Instance, template: str, args: tuple) -> bool:
             return (s, x, y) in moves
         case "limit", (l,):
             return length > l
+        case "visit", (x,):  # SEMANTICS.md 6: what an agent must do
+            return x not in path
+        case "at", (x, s):
+            return at(s) != x
+        case "traverse", (x, y):
+            return all((mx, my) != (x, y) for _, mx, my in moves)
+        case "follow", steps:
+            return any(at(i) != x for i, x in enumerate(steps))
     raise AssertionError(f"unknown template {template}")
 
 
@@ -131,6 +139,7 @@ def parts(draw, instance: Instance) -> list[tuple[str, tuple]]:
         template = draw(
             st.sampled_from(
                 ["qw1", "qw2", "qw3", "qw4", "qc1", "qc2", "qc3", "qc4", "qp1", "qp2", "qp3", "qp4", "qp5", "limit"]
+                + ["visit", "at", "traverse", "follow"]
             )
         )
         s, n = draw(times), draw(st.integers(0, 3))
@@ -149,6 +158,10 @@ def parts(draw, instance: Instance) -> list[tuple[str, tuple]]:
             "qp4": (edge.src, edge.dst) if draw(st.booleans()) else (x, y),
             "qp5": (edge.src, edge.dst, s),
             "limit": (draw(st.integers(0, instance.horizon)),),
+            "visit": (x,),
+            "at": (x, s),
+            "traverse": (edge.src, edge.dst) if draw(st.booleans()) else (x, y),
+            "follow": tuple(draw(st.lists(st.sampled_from(cells), min_size=1, max_size=3))),
         }[template]
         out.append((template, (a, *args)))
     return out
@@ -338,3 +351,12 @@ def test_supports_says_what_the_core_takes():
     assert not cbs.supports(instance, [("nonsense", (1,))])
     assert not cbs.supports(instance, [("qp2", (1, "nowhere"))])
     assert not cbs.supports(instance, [("qp2", (99, 3))])
+
+
+def test_a_step_pinned_by_two_constraints_has_no_plan():
+    """A kept `at` and a `follow` through another place at the same step: the path overwrote
+    the kept place, and the core answered with a plan that breaks it."""
+    corridor = load_instance(EXAMPLES / "corridor.toml")
+    for query in ([("at", (1, 2, 2)), ("follow", (1, 1, 1, 1))], [("follow", (1, 1, 2)), ("follow", (1, 1, 1))]):
+        assert cbs.solve(corridor, query).status == Status.UNSATISFIABLE
+        agree(corridor, query)

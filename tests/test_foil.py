@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from conftest import ROOT, example, run_cli
+from conftest import EXAMPLES, ROOT, example, run_cli
 from mmapf_ql.engine import Session, SessionOptions
 from mmapf_ql.engine.script import ScriptRunner
 from mmapf_ql.formats import load_instance
@@ -117,3 +117,17 @@ def test_the_cli_reads_the_foil_relative_to_the_script(tmp_path):
     records = [json.loads(line) for line in done.stdout.splitlines()]
     assert records[2]["outcome"] == "valid"
     assert done.returncode == 1 and "missing.json" in done.stderr
+
+
+def test_answers_after_a_foil_plan_are_known_without_solving(tmp_path):
+    """QF1's answers are kept with their foil: the replay that solves nothing looked them up
+    without it, missed, and stopped there, so no later line reached lenses or inlay hints."""
+    from mmapf_ql.lsp.documents import Document
+    from mmapf_ql.solver import ProgramPool
+
+    script = tmp_path / "foil.mmq"
+    text = f'load "{EXAMPLES / "m1.toml"}"\nwhy not plan "{EXAMPLES / "m1-plan.json"}"\nwhy does agent 1 wait at 8\n'
+    doc = Document(script.as_uri(), script, text, ProgramPool())
+    assert doc.known_answers() == {}
+    doc.evaluate(3)
+    assert sorted(doc.known_answers()) == [2, 3]

@@ -302,6 +302,15 @@ def test_a_submission_names_its_map_and_scenario(random10):
     assert done.returncode == 2 and "names random-32-32-10.map" in done.stderr and "not in" in done.stderr
 
 
+@pytest.mark.parametrize("name, words", [("../../x", "must name files"), ("x" * 300, "which is not in")])
+def test_a_submissions_map_name_stays_in_its_folder(write, name, words):
+    """A map_name of 300 characters was a traceback (File name too long), and ../../x reached
+    outside the folder."""
+    submission = {"map_name": name, "scen_type": "random", "type_id": 1, "solution_plan": ["r"]}
+    done = run_cli("check", str(REAL), str(write("sub.json", json.dumps(submission))))
+    assert done.returncode == 2 and words in done.stderr and "Traceback" not in done.stderr, done.stderr
+
+
 TINY_STRINGS = "rr\nll\nrr\n"  # the plan of TINY_EECBS
 
 

@@ -465,3 +465,11 @@ def test_a_solve_stopped_by_the_memory_limit_says_so():
     )
     assert done.returncode == 1
     assert "within the memory limit of 45 MB" in done.stderr and "time limit" not in done.stderr
+
+
+def test_a_fifo_named_as_an_instance_is_refused_not_waited_on(tmp_path):
+    """`mkfifo inst.lp; mmapf-ql check inst.lp p.json` hung: the asprilo sniffing opened it."""
+    fifo = tmp_path / "inst.lp"
+    os.mkfifo(fifo)
+    code, err = main("check", str(fifo), str(example("m1-plan.json")))
+    assert code == 2 and "not a regular file" in err

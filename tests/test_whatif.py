@@ -392,3 +392,13 @@ def test_the_runner_reads_what_ifs_from_scripts():
     assert outputs[0].answer.outcome == "replanned"
     assert outputs[1].text.startswith("undone: what if 12 were free")
     assert outputs[2].error is not None and "nothing to undo" in outputs[2].error.message
+
+
+def test_a_what_ifs_optimum_is_the_next_questions_and_not_solved_again():
+    """The what-if solved Π on the changed floor and dropped it: the next question solved it again
+    (on a large floor, a second full search)."""
+    session = Session(load_instance(example("corridor.toml")), options=SessionOptions(keep=False))
+    answer = session.explain(parse_query("what if 12 were free"))
+    assert answer.outcome == "replanned" and answer.optimal
+    known = session.shared.optima.get((tuple(session.kept_parts()), session.options))
+    assert known is not None and known.optimal and known.plan == session.current_plan()

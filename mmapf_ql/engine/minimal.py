@@ -22,7 +22,7 @@ from typing import Protocol
 from mmapf_ql.engine.answer import Alternative, Answer, Gap
 from mmapf_ql.engine.applies import keeps
 from mmapf_ql.engine.bounded.programs import restrictions
-from mmapf_ql.engine.context import Context
+from mmapf_ql.engine.context import Cancelled, Context
 from mmapf_ql.engine.explain import compare
 from mmapf_ql.engine.narrate import cost_change, stopped_at
 from mmapf_ql.engine.options import SessionOptions
@@ -174,8 +174,12 @@ def _fewest(session: Changeable, instance: Instance, active, current: Plan) -> S
         check_fits(changed, key, options.memory_mb, ctx.time_left())
     except TooLarge as exc:
         return SolveResult(Status.UNKNOWN, stopped=exc.stop)
-    program = ctx.pool.get(changed, key, options.threads)
-    return program.solve(program_parts, Search(near=current, time_limit=ctx.time_left()), ctx.progress, ctx.owner)
+    program = ctx.program(key, changed)  # an interruption stops the waiting for its grounding
+    result = program.solve(program_parts, Search(near=current, time_limit=ctx.time_left()), ctx.progress, ctx.owner)
+    if result.status == Status.INTERRUPTED:  # stopped, not answered: nothing to keep
+        raise Cancelled()
+    ctx.check()
+    return result
 
 
 # ---- words ---------------------------------------------------------------------------------

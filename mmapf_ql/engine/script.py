@@ -17,6 +17,7 @@ from mmapf_ql.engine.session import Session
 from mmapf_ql.errors import InputError
 from mmapf_ql.formats import load_instance
 from mmapf_ql.formats.plans import load_plan, plan_table
+from mmapf_ql.model import Plan
 from mmapf_ql.query import ast, parse_script, print_query, print_statement
 from mmapf_ql.query.parser import ScriptLine
 from mmapf_ql.query.semantic import check_query
@@ -88,6 +89,12 @@ class ScriptRunner:
             raise InputError('no instance loaded: start the script with load "warehouse.toml"')
         return self.session
 
+    def foil(self, query: ast.Query) -> Plan | None:
+        """A QF1 question's foil plan, read beside the script (None for any other question)."""
+        if query.type != QueryId.QF1:
+            return None
+        return load_plan(self.base / (query.file or ""), self._need_session().instance)
+
     def _execute(self, line: int, st) -> Output:
         out = Output(line, print_statement(st))
         match st:
@@ -103,9 +110,7 @@ class ScriptRunner:
                 session.use_plan(load_plan(self.base / path, session.instance))
                 out.text = f"current plan from {path}:\n{plan_table(session.require_plan())}"
             case ast.Query(type=QueryId.QF1):
-                session = self._need_session()
-                foil = load_plan(self.base / (st.file or ""), session.instance)
-                out.answer = session.explain(st, foil=foil)
+                out.answer = self._need_session().explain(st, foil=self.foil(st))
             case ast.Query():
                 out.answer = self._need_session().explain(st)
             case ast.Assume(query=query):

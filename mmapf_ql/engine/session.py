@@ -349,6 +349,12 @@ class Session:
         with interrupt.watching(self.stopping):
             return strategy.optimum(self.context())
 
+    def found_optimum(self, result: SolveResult) -> None:
+        """Π's optimum in the current state, found by another search than ``optimum`` (a
+        what-if's): kept as if ``optimum`` had found it. Anything less proves nothing."""
+        if result.optimal and result.plan is not None:
+            self.shared.optima.setdefault((tuple(self.kept_parts()), self.options), result)
+
     def interrupt(self) -> None:
         """Stop the running solve and the rest of the current operation (from another thread)."""
         self._cancelled = True
@@ -364,8 +370,9 @@ class Session:
         """Whether the session was interrupted: its programs' searches poll this."""
         return self._cancelled
 
-    def cached(self, query: Query) -> Answer | None:
-        """The answer to ``query`` in the current state if it is known, without solving."""
+    def cached(self, query: Query, foil: Plan | None = None) -> Answer | None:
+        """The answer to ``query`` (with QF1's ``foil`` plan) in the current state if it is
+        known, without solving."""
         if query.type != QueryId.QU and not self._current_known:
             known = self.shared.optima.get((tuple(self.kept_parts()), self.options))
             if known is None:  # the current plan would need solving
@@ -373,8 +380,14 @@ class Session:
             self._set_current(known.plan)  # what current_plan() would take, solved already
             self.current_status = known.status
         memo = self.shared.changes if query.kind.change else self.shared.answers
-        hit = memo.get((query, self.kept, self._current, self.options))
+        hit = memo.get(self._answer_key(query, self._current, foil))
         return hit[0] if hit else None
+
+    def _answer_key(self, query: Query, current: Plan | None, foil: Plan | None = None) -> tuple:
+        """Where an answer is kept: a foil plan's answer depends on the foil too."""
+        if foil is not None:
+            return (query, foil, self.kept, current, self.options)
+        return (query, self.kept, current, self.options)
 
     def what_if(self, query: Query) -> Answer:
         """A what-if change (SEMANTICS.md 6): kept like an assumption, so that later questions are
@@ -385,7 +398,7 @@ class Session:
         with self.budget():
             before = self.current_plan()
             status, optimal = self.current_status, self.current_optimal()
-            key = (query, self.kept, before, self.options)
+            key = self._answer_key(query, before)
             known = self.shared.changes.get(key)
             instance = self.instance
             self.steps.append(Step(query, before, status))
@@ -416,7 +429,7 @@ class Session:
         if query.type == QueryId.QM:
             return self._minimal(query)
         current = self.current_plan() if query.type != QueryId.QU else self._current
-        key = (query, self.kept, current, self.options)
+        key = self._answer_key(query, current)
         answers = self.shared.answers
         if key not in answers:
             with self.budget():
@@ -431,7 +444,7 @@ class Session:
     def _about_foil(self, query: Query, foil: Plan | None) -> Answer:
         if foil is None:
             raise InputError("why not plan: the foil plan was not read (the script runner reads it)")
-        key = (query, foil, self.kept, self.current_plan(), self.options)
+        key = self._answer_key(query, self.current_plan(), foil)
         answers = self.shared.answers
         if key not in answers:
             with self.budget():
@@ -439,7 +452,7 @@ class Session:
         return answers[key][0]
 
     def _minimal(self, query: Query) -> Answer:
-        key = (query, self.kept, self.current_plan(), self.options)
+        key = self._answer_key(query, self.current_plan())
         answers = self.shared.answers
         if key not in answers:
             with self.budget():

@@ -44,6 +44,8 @@ class Changed(Protocol):
 
     def solve(self, request: SolveRequest) -> SolveResult: ...
 
+    def found_optimum(self, result: SolveResult) -> None: ...
+
 
 KINDS = {  # the record's change.kind, by type
     QueryId.WI1: "block",
@@ -171,6 +173,7 @@ def answer(
     else:
         result = session.solve(SolveRequest(parts=tuple(kept), near=current, share=HARD_SHARE))
         record.stats.add(result)
+        session.found_optimum(result)  # the next question's lower bound, not solved again
     if not result.proven and result.bound is not None:
         upper = result.plan.cost.key(objective)[0] if result.plan is not None else None
         record.gap = Gap("sum_of_costs" if objective == Objective.SOC else "makespan", result.bound, upper)

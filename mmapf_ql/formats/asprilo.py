@@ -35,7 +35,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from mmapf_ql.errors import InputError, caret
-from mmapf_ql.files import read_text
+from mmapf_ql.files import is_file, read_text
 from mmapf_ql.formats.assignment import assign
 from mmapf_ql.formats.definitions import Definitions, InstanceSource, Location
 from mmapf_ql.formats.grid import build_floor
@@ -66,7 +66,10 @@ def looks_like_asprilo(text: str) -> bool:
 
 
 def is_asprilo_instance(path: Path) -> bool:
-    """An ``.lp`` file whose first fact is ``init(object(...``."""
+    """An ``.lp`` file whose first fact is ``init(object(...``. (Not a regular file: no, and
+    the reader says why; a FIFO would block here.)"""
+    if not is_file(path):
+        return False
     try:
         with path.open(encoding="utf-8", errors="replace") as stream:
             head = stream.read(1 << 16)

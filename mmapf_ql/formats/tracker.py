@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from mmapf_ql.errors import InputError, caret
-from mmapf_ql.files import read_text
+from mmapf_ql.files import is_file, read_text
 from mmapf_ql.formats.gridplan import count_message, jump, need_grid, plain_paths
 from mmapf_ql.limits import MAX_HORIZON
 from mmapf_ql.model import AgentPlan, Grid, Instance, Name, Plan
@@ -395,10 +395,16 @@ def named_instance(plan_file: Path, folder: Path) -> tuple[Path, Path, int] | No
     if len(subs) != 1 or subs[0].scenario is None:
         return None
     sub = subs[0]
-    map_path = folder / f"{sub.fields['map_name']}.map"
-    scen_path = folder / str(sub.scenario)
+    names = (f"{sub.fields['map_name']}.map", str(sub.scenario))
+    if any(Path(name).name != name or name.startswith(".") for name in names):  # files in the folder, not paths
+        raise InputError(
+            f"the submission's map_name and scenario must name files, not {' or '.join(map(repr, names))}",
+            file=str(plan_file),
+            line=sub.line,
+        )
+    map_path, scen_path = (folder / name for name in names)
     for path in (map_path, scen_path):
-        if not path.is_file():
+        if not is_file(path):
             raise InputError(
                 f"the submission names {path.name} (map_name, scen_type, type_id), which is not in {folder}",
                 file=str(plan_file),

@@ -22,7 +22,7 @@ from mmapf_ql.errors import InputError
 from mmapf_ql.files import checked_path
 from mmapf_ql.formats import read_instance
 from mmapf_ql.formats.definitions import InstanceSource
-from mmapf_ql.model import Instance
+from mmapf_ql.model import Instance, Plan
 from mmapf_ql.query import Assume, Load, Query, Show, parse_script
 from mmapf_ql.query.parser import ScriptLine, script_too_long
 from mmapf_ql.solver import ProgramPool, Progress, SolveResult
@@ -147,7 +147,11 @@ class Document:
             st = entry.statement
             if not solve and isinstance(st, (Query, Assume, Show)):
                 query = st if isinstance(st, Query) else None
-                if runner.session is None or query is None or runner.session.cached(query) is None:
+                if (
+                    runner.session is None
+                    or query is None
+                    or runner.session.cached(query, _foil(runner, query)) is None
+                ):
                     yield Step(entry, None, runner.session)
                     return
             out = runner.run_line(entry)
@@ -205,4 +209,13 @@ class Document:
         for entry in self.lines:
             if entry.line == line:
                 return entry
+        return None
+
+
+def _foil(runner: ScriptRunner, query: Query) -> Plan | None:
+    """A QF1 line's foil plan, to find its answer; None where it cannot be read (the line's
+    error, when it is run)."""
+    try:
+        return runner.foil(query)
+    except InputError:
         return None

@@ -81,11 +81,11 @@ def run(args: Namespace, instance: Instance) -> int:
         memory_limit=args.memory_limit,
     )
     session = Session(instance, plan, options)  # a plan that breaks the rules is refused here, with what it breaks
+    page, answers = _paths(args)
     changes = []
     for text in args.what_if:  # the floor every question is asked on (SEMANTICS.md 6's what-ifs)
         changes.append(session.explain(_change(text)).to_json())
     instance, plan = session.instance, session.current_plan()
-    page, answers = _paths(args)
     if plan is None:  # the changes leave no plan: nothing to ask, the page says why
         write_atomic(page, report_html(instance, None, [], changes))
         print(f"mmapf-ql: the changed floor has no plan ({changes[-1]['outcome']}); wrote {page}", file=sys.stderr)

@@ -89,6 +89,16 @@ impl Rules {
     }
 
     /// Adds one query part; `args` are the template's arguments after the agent.
+    /// The agent is at `v` at step `s` (an `at`, a step of a `follow`): a step pinned to two
+    /// places, by two constraints or one path, leaves no plan.
+    fn pin(&mut self, s: u32, v: u32) {
+        if self.must_at.get(&s).is_some_and(|&w| w != v) {
+            self.infeasible = Some(format!("at two places at {s}"));
+        }
+        self.must_at.insert(s, v);
+        self.min_len = self.min_len.max(s);
+    }
+
     pub fn add(&mut self, template: &str, args: &[i64], horizon: u32) -> Result<(), String> {
         let need = |k: usize| -> Result<(), String> {
             if args.len() == k {
@@ -215,15 +225,7 @@ impl Rules {
             "at" => {
                 need(2)?;
                 match tm(1) {
-                    Some(s) => {
-                        if let Some(&x) = self.must_at.get(&s) {
-                            if x != vx(0) {
-                                self.infeasible = Some(format!("at two places at {s}"));
-                            }
-                        }
-                        self.must_at.insert(s, vx(0));
-                        self.min_len = self.min_len.max(s);
-                    }
+                    Some(s) => self.pin(s, vx(0)),
                     None => self.infeasible = Some(format!("at(.., {}) is beyond the horizon", args[1])),
                 }
             }
@@ -233,8 +235,7 @@ impl Rules {
                         self.infeasible = Some("the path to follow is longer than the horizon".into());
                         break;
                     }
-                    self.must_at.insert(i as u32, x as u32);
-                    self.min_len = self.min_len.max(i as u32);
+                    self.pin(i as u32, x as u32);
                 }
             }
             "traverse" => {
