@@ -138,8 +138,10 @@ def parts(draw, instance: Instance) -> list[tuple[str, tuple]]:
         edge = draw(st.sampled_from(instance.edges))
         template = draw(
             st.sampled_from(
-                ["qw1", "qw2", "qw3", "qw4", "qc1", "qc2", "qc3", "qc4", "qp1", "qp2", "qp3", "qp4", "qp5", "limit"]
-                + ["visit", "at", "traverse", "follow"]
+                [
+                    *("qw1", "qw2", "qw3", "qw4", "qc1", "qc2", "qc3", "qc4", "qp1", "qp2", "qp3", "qp4", "qp5"),
+                    *("limit", "visit", "at", "traverse", "follow"),
+                ]
             )
         )
         s, n = draw(times), draw(st.integers(0, 3))
