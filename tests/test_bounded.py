@@ -37,6 +37,7 @@ from mmapf_ql.solver.facts import window_size, windows
 from mmapf_ql.vocabulary import Group, Objective, Strategy
 
 sys.path.insert(0, str(ROOT / "bench"))
+from family_floors import family_floors
 from generate import FAMILIES, FamilySpec, generate
 
 REAL = ROOT / "bench" / "real"
@@ -54,18 +55,7 @@ def summary(session: Session, answer) -> tuple:
     return agreement(answer, session.options.objective, session.options.penalty), answer.optimal
 
 
-small_floors = st.builds(
-    FamilySpec,
-    rows=st.integers(3, 4),
-    cols=st.integers(3, 5),
-    agents=st.integers(2, 3),
-    obstacles=st.integers(0, 2),
-    stations=st.integers(0, 1),
-    slow_edges=st.integers(0, 2),
-    waypoints=st.integers(0, 1),
-    battery=st.integers(5, 12),
-    slack=st.integers(1, 4),
-)
+small_floors = family_floors(slack=(1, 4))
 
 
 @settings(

@@ -29,6 +29,7 @@ from mmapf_ql.query.semantic import problems
 from mmapf_ql.vocabulary import Group, Outcome
 
 sys.path.insert(0, str(ROOT / "bench"))
+from family_floors import family_floors
 from generate import FamilySpec, generate
 
 
@@ -55,18 +56,7 @@ def check_against_reference(session: Session, q: Query) -> None:
     assert list(cf.plan.cost.key(objective)) == soft[1:3], q
 
 
-small_floors = st.builds(
-    FamilySpec,
-    rows=st.integers(3, 4),
-    cols=st.integers(3, 5),
-    agents=st.integers(2, 3),
-    obstacles=st.integers(0, 2),
-    stations=st.integers(0, 1),
-    slow_edges=st.integers(0, 2),
-    waypoints=st.integers(0, 1),
-    battery=st.integers(5, 12),
-    slack=st.integers(1, 3),
-)
+small_floors = family_floors()
 STRATEGIES = ["auto", "horizon", "bounded"] + (["native"] if cbs.available() else [])
 
 

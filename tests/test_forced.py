@@ -29,20 +29,10 @@ from mmapf_ql.solver import Bounds, ProgramKey
 from mmapf_ql.solver.facts import window_size, windows
 
 sys.path.insert(0, str(ROOT / "bench"))
-from generate import FamilySpec, generate
+from family_floors import family_floors
+from generate import generate
 
-floors = st.builds(
-    FamilySpec,
-    rows=st.integers(3, 4),
-    cols=st.integers(3, 5),
-    agents=st.integers(1, 3),
-    obstacles=st.integers(0, 2),
-    stations=st.integers(0, 2),
-    slow_edges=st.integers(0, 3),
-    waypoints=st.integers(0, 1),
-    battery=st.integers(4, 12),
-    slack=st.integers(1, 4),
-)
+floors = family_floors(agents=(1, 3), stations=(0, 2), slow_edges=(0, 3), battery=(4, 12), slack=(1, 4))
 
 
 @settings(

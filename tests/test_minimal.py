@@ -25,7 +25,8 @@ from mmapf_ql.query.semantic import problems
 from mmapf_ql.vocabulary import QueryId
 
 sys.path.insert(0, str(ROOT / "bench"))
-from generate import FamilySpec, generate
+from family_floors import family_floors
+from generate import generate
 
 
 def changed_floor(instance, record: dict):
@@ -132,18 +133,7 @@ def _no_costlier(extra: str, current) -> str:
     suppress_health_check=[HealthCheck.too_slow],
 )
 @given(
-    spec=st.builds(
-        FamilySpec,
-        rows=st.integers(3, 4),
-        cols=st.integers(3, 4),
-        agents=st.integers(2, 3),
-        obstacles=st.integers(1, 3),
-        stations=st.integers(0, 1),
-        slow_edges=st.integers(0, 2),
-        waypoints=st.integers(0, 1),
-        battery=st.integers(8, 14),
-        slack=st.integers(1, 3),
-    ),
+    spec=family_floors(cols=(3, 4), obstacles=(1, 3), battery=(8, 14)),
     seed=st.integers(0, 10_000),
     rule=st.sampled_from(["leave", "stay"]),
     pick=st.integers(0, 10_000),

@@ -29,7 +29,8 @@ from mmapf_ql.query.semantic import QueryError, problems
 from mmapf_ql.vocabulary import QueryId
 
 sys.path.insert(0, str(ROOT / "bench"))
-from generate import FamilySpec, generate
+from family_floors import family_floors
+from generate import generate
 
 
 def corridor(**options) -> Session:
@@ -292,18 +293,7 @@ def _changes(instance, rnd: int) -> list[Query]:
     suppress_health_check=[HealthCheck.too_slow],
 )
 @given(
-    spec=st.builds(
-        FamilySpec,
-        rows=st.integers(3, 4),
-        cols=st.integers(3, 5),
-        agents=st.integers(2, 3),
-        obstacles=st.integers(0, 2),
-        stations=st.integers(0, 1),
-        slow_edges=st.integers(0, 2),
-        waypoints=st.integers(0, 1),
-        battery=st.integers(5, 12),
-        slack=st.integers(1, 3),
-    ),
+    spec=family_floors(),
     seed=st.integers(0, 10_000),
     rule=st.sampled_from(["leave", "stay"]),
     pick=st.integers(0, 10_000),

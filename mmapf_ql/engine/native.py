@@ -49,11 +49,9 @@ def least_penalty(ctx: Context, request: SolveRequest) -> int:
     return min(table[c.name] for c in broken_by(request.relaxed))
 
 
-def solve_relaxed(ctx: Context, request: SolveRequest, lower_bound: int = 0) -> SolveResult:
-    """The relaxed program's fewest violations (by weight), then the sum of plan lengths and
-    charges, with up to ``request.ties`` answers that violate other things; stopped: the proven
-    lower bound on the penalty, and the best plan known (the core's, or ``request.seen``)."""
-    left = ctx.time_left()
+def _core(ctx: Context, request: SolveRequest, **search):
+    """One search of the core for the request's parts, which the session's interrupt cancels
+    (``interrupt``) and its progress follows."""
     token = cbs.cancel_token()
     with _lock:
         _running[id(token)] = (ctx.owner, token)
@@ -62,19 +60,31 @@ def solve_relaxed(ctx: Context, request: SolveRequest, lower_bound: int = 0) -> 
         found = cbs.solve(
             ctx.instance,
             [(p.part, p.args) for p in request.parts],
-            time_limit=left,
             cancel=token,
             progress=_progress(ctx),
             memory_mb=int(ctx.options.memory_mb),
-            relaxed=request.relaxed,
-            weights=ctx.options.weights,
-            ties=request.ties,
-            penalty_lower_bound=lower_bound,
+            **search,
         )
     finally:
         with _lock:
             _running.pop(id(token), None)
     ctx.check()
+    return found
+
+
+def solve_relaxed(ctx: Context, request: SolveRequest, lower_bound: int = 0) -> SolveResult:
+    """The relaxed program's fewest violations (by weight), then the sum of plan lengths and
+    charges, with up to ``request.ties`` answers that violate other things; stopped: the proven
+    lower bound on the penalty, and the best plan known (the core's, or ``request.seen``)."""
+    found = _core(
+        ctx,
+        request,
+        time_limit=ctx.time_left(),
+        relaxed=request.relaxed,
+        weights=ctx.options.weights,
+        ties=request.ties,
+        penalty_lower_bound=lower_bound,
+    )
     stopped = Stop.MEMORY if found.stop == "memory" else Stop.TIME
     if found.plan is None:
         if found.status == Status.UNKNOWN and request.seen is not None and request.seen.found:
@@ -101,25 +111,13 @@ def solve(ctx: Context, request: SolveRequest, lower_bound: int = 0, proof_share
     ``proof_share``: the share of the time left the search for a proof takes, the rest its
     prioritised planning for a plan, if the proof did not come."""
     left = ctx.time_left()
-    token = cbs.cancel_token()
-    with _lock:
-        _running[id(token)] = (ctx.owner, token)
-    try:
-        ctx.check()
-        found = cbs.solve(
-            ctx.instance,
-            [(p.part, p.args) for p in request.parts],
-            time_limit=None if left is None else left * proof_share,
-            anytime=0.0 if left is None else left * (1 - proof_share),
-            lower_bound=lower_bound,
-            cancel=token,
-            progress=_progress(ctx),
-            memory_mb=int(ctx.options.memory_mb),
-        )
-    finally:
-        with _lock:
-            _running.pop(id(token), None)
-    ctx.check()
+    found = _core(
+        ctx,
+        request,
+        time_limit=None if left is None else left * proof_share,
+        anytime=0.0 if left is None else left * (1 - proof_share),
+        lower_bound=lower_bound,
+    )
     cost = (found.cost.sum_of_costs, found.cost.charges, 0) if found.cost is not None else ()
     stopped = Stop.MEMORY if found.stop == "memory" else Stop.TIME
     status = found.status
