@@ -446,7 +446,8 @@ def test_a_device_is_never_replaced():
 def test_a_solve_stopped_by_the_memory_limit_says_so():
     """`solve --memory-limit 300 --time-limit 60` said "no plan found within the time limit" after
     15.9 s: it was the memory budget. (The makespan objective: clingo's programs, which the memory
-    budget stops; the native core needs far less than 45 MB for the sum of costs.)"""
+    budget stops at 150 MB, above the 45 MB a process holds after reading the floor; the native core
+    needs far less for the sum of costs.)"""
     done = run_cli(
         "solve",
         str(REAL / "random-32-32-10.map"),
@@ -459,12 +460,12 @@ def test_a_solve_stopped_by_the_memory_limit_says_so():
         "--objective",
         "makespan",
         "--memory-limit",
-        "45",
+        "150",
         "--time-limit",
         "60",
     )
     assert done.returncode == 1
-    assert "within the memory limit of 45 MB" in done.stderr and "time limit" not in done.stderr
+    assert "within the memory limit of 150 MB" in done.stderr and "time limit" not in done.stderr
 
 
 def test_a_fifo_named_as_an_instance_is_refused_not_waited_on(tmp_path):
