@@ -4,6 +4,7 @@ encoding, options and algorithm as mmapf-ql, so outcomes and optimal costs must 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 
 from mmapf_ql.engine.session import Session
@@ -17,9 +18,11 @@ class FreshPool(ProgramPool):
         super().__init__()
         self.last: dict[frozenset[str], GroundedProgram] = {}  # kept only so ground_sizes() can report them
 
-    def get(self, instance, key: ProgramKey, threads: int = 1) -> GroundedProgram:
+    def get(
+        self, instance, key: ProgramKey, threads: int = 1, cancelled: Callable[[], bool] | None = None
+    ) -> GroundedProgram:
         if key.bounds is not None or key.fixed is not None or key.restrictions or key.guide:
-            return super().get(instance, key, threads)
+            return super().get(instance, key, threads, cancelled)
         program = GroundedProgram(instance, replace(key, pruning=False), threads)
         self.last[key.relaxed] = program
         return program

@@ -222,3 +222,19 @@ def test_a_case_end_to_end_and_a_peer_that_disagrees(tmp_path, capsys):
     assert real.main(argv) == 1
     out = capsys.readouterr().out
     assert "!! room-32-32-4 random-1 N10: EECBS's optimum 300, ours 305 (H=63)" in out
+
+
+def test_the_seed_style_baseline_answers_as_the_engine():
+    """bench/run.py's baseline grounds every program anew through its own pool: the pool's
+    interface must stay the engine's (a changed ``get`` broke `make bench-quick`)."""
+    from baseline import BaselineSession
+    from mmapf_ql.engine import Session
+    from mmapf_ql.engine.answer import agreement
+    from mmapf_ql.formats import load_instance
+    from mmapf_ql.query import parse_query
+
+    instance = load_instance(ROOT / "examples" / "scenario1.toml")
+    query = parse_query("why does robot 2 wait at cell 8")
+    ours, seed = (cls(instance).explain(query) for cls in (Session, BaselineSession))
+    options = Session(instance).options
+    assert agreement(ours, options.objective, options.penalty) == agreement(seed, options.objective, options.penalty)
