@@ -104,18 +104,9 @@ def _overview(
     add(g, "text", "The whole floor", x=0, y=16, font_size=12, font_weight="bold", fill="#555")
     body = add(g, "g", transform="translate(0,24)")
     add(body, "rect", x=0, y=0, width=layout.width * s, height=layout.height * s, fill="#fff", stroke="#ccc")
-    runs: dict[float, list[list[float]]] = {}
-    for v in sorted(instance.obstacles, key=lambda v: layout.points[v][::-1]):
-        cx, cy = layout.points[v]
-        row = runs.setdefault(cy, [])
-        if row and row[-1][1] == cx - 1:
-            row[-1][1] = cx
-        else:
-            row.append([cx, cx])
     d = "".join(
         f"M{a * s:.1f} {cy * s:.1f}h{(b - a + 1) * s:.1f}v{s:.1f}h{-(b - a + 1) * s:.1f}z"
-        for cy, row in runs.items()
-        for a, b in row
+        for cy, a, b in layout.row_runs(instance.obstacles)
     )
     add(body, "path", d=d or "M0 0", fill=OBSTACLE, fill_opacity=0.45)
     for p in plan or ():

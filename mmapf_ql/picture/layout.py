@@ -4,7 +4,7 @@ layers by distance from a peripheral vertex, ordered to keep edges short (no dep
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from mmapf_ql.model import Instance, Name
@@ -20,6 +20,18 @@ class Layout:
     width: int
     height: int
     grid: bool
+
+    def row_runs(self, cells: Iterable[Name]) -> list[tuple[float, float, float]]:
+        """The cells as runs of neighbours along their rows, (y, first x, last x), top to
+        bottom: one rectangle a run draws a large floor's obstacles in few path commands."""
+        runs: list[list[float]] = []
+        for v in sorted((v for v in cells if v in self.points), key=lambda v: self.points[v][::-1]):
+            x, y = self.points[v]
+            if runs and runs[-1][0] == y and runs[-1][2] == x - 1:
+                runs[-1][2] = x
+            else:
+                runs.append([y, x, x])
+        return [(y, a, b) for y, a, b in runs]
 
 
 def layout_of(instance: Instance) -> Layout:

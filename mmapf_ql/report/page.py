@@ -160,20 +160,14 @@ def _region(layout, points) -> tuple[int, int, int, int] | None:
 def _cells_path(layout, cells, cell: float, crop, fill: str) -> str:
     """These cells as one path of row runs (in the crop's coordinates)."""
     x0, y0, cols, rows = crop or (0, 0, layout.width, layout.height)
-    runs: dict[float, list[list[float]]] = {}
-    for v in sorted((v for v in cells if v in layout.points), key=lambda v: layout.points[v][::-1]):
-        x, y = layout.points[v]
-        if not (x0 <= x < x0 + cols and y0 <= y < y0 + rows):
-            continue
-        row = runs.setdefault(y, [])
-        if row and row[-1][1] == x - 1:
-            row[-1][1] = x
-        else:
-            row.append([x, x])
+    inside = (
+        v
+        for v in cells
+        if v in layout.points and x0 <= layout.points[v][0] < x0 + cols and y0 <= layout.points[v][1] < y0 + rows
+    )
     d = "".join(
         f"M{(a - x0) * cell:.1f} {(y - y0) * cell:.1f}h{(b - a + 1) * cell - 1:.1f}v{cell - 1:.1f}h{-((b - a + 1) * cell - 1):.1f}z"
-        for y, row in runs.items()
-        for a, b in row
+        for y, a, b in layout.row_runs(inside)
     )
     return f'<path d="{d}" fill="{fill}"/>' if d else ""
 
