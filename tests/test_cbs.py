@@ -87,6 +87,8 @@ def breaks(plan: Plan, instance: Instance, template: str, args: tuple) -> bool:
             return at(s) != x
         case "traverse", (x, y):
             return all((mx, my) != (x, y) for _, mx, my in moves)
+        case "wait", (x,):
+            return all(w != x for _, w in waits)
         case "follow", steps:
             return any(at(i) != x for i, x in enumerate(steps))
     raise AssertionError(f"unknown template {template}")
@@ -140,7 +142,7 @@ def parts(draw, instance: Instance) -> list[tuple[str, tuple]]:
             st.sampled_from(
                 [
                     *("qw1", "qw2", "qw3", "qw4", "qc1", "qc2", "qc3", "qc4", "qp1", "qp2", "qp3", "qp4", "qp5"),
-                    *("limit", "visit", "at", "traverse", "follow"),
+                    *("limit", "visit", "at", "traverse", "wait", "follow"),
                 ]
             )
         )
@@ -163,6 +165,7 @@ def parts(draw, instance: Instance) -> list[tuple[str, tuple]]:
             "visit": (x,),
             "at": (x, s),
             "traverse": (edge.src, edge.dst) if draw(st.booleans()) else (x, y),
+            "wait": (x,),
             "follow": tuple(draw(st.lists(st.sampled_from(cells), min_size=1, max_size=3))),
         }[template]
         out.append((template, (a, *args)))
@@ -246,6 +249,20 @@ def test_the_optimum_is_the_engines(instance):
 def test_the_optimum_under_query_constraints_is_the_engines(data):
     instance = data.draw(floors())
     agree(instance, data.draw(parts(instance)))
+
+
+@SLOW_OK
+@given(st.data())
+def test_a_wait_somewhere_is_the_engines(data):
+    """QN3's template (``wait``: a waits at x at some time), with another agent's wait beside it:
+    the low level marks a wait with its traverse flags, and ``traverse`` (x, x) stays impossible."""
+    instance = data.draw(floors())
+    cells, ids = list(instance.vertices), list(instance.agent_ids)
+    query = [("wait", (data.draw(st.sampled_from(ids)), data.draw(st.sampled_from(cells)))) for _ in range(2)]
+    if data.draw(st.booleans()):
+        a, x = query[0][1]
+        query.append(("traverse", (a, x, x)))
+    agree(instance, query)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])

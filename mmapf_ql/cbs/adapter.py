@@ -35,6 +35,7 @@ VERTEX_ARGS: dict[str, tuple[int, ...]] = {
     "visit": (0,),
     "at": (0,),
     "traverse": (0, 1),
+    "wait": (0,),
 }
 """The templates the core takes, each with which of its arguments (after the agent) are vertices;
 ``follow`` (all vertices) and ``limit_soc`` (no agent: a bound on the sum) besides."""
@@ -42,7 +43,7 @@ TEMPLATES = frozenset(VERTEX_ARGS) | {"follow", "limit_soc"}
 MAX_WAYPOINTS = 16
 """The low level's state holds the waypoints seen as a 16-bit mask."""
 MAX_MONITORS = 24
-"""qw3/qw4 windows and traverse constraints share the automaton's 24 flag bits."""
+"""qw3/qw4 windows and traverse and wait constraints share the automaton's 24 flag bits."""
 
 _STATUS = {
     "optimal": Status.OPTIMAL,
@@ -135,7 +136,7 @@ def supports(
             return False
         if any(not isinstance(x, int) for i, x in enumerate(rest) if i not in spots):
             return False
-        if template in ("qw3", "qw4", "traverse"):
+        if template in ("qw3", "qw4", "traverse", "wait"):
             monitors[args[0]] = monitors.get(args[0], 0) + 1
         if template == "visit":
             visits[args[0]].add(rest[0])

@@ -70,7 +70,20 @@ fn fingerprint(cons: &[Constraint]) -> u64 {
     })
 }
 
-impl Problem<'_> {
+impl<'a> Problem<'a> {
+    pub fn new(ctx: Ctx<'a>, agents: Vec<AgentData>, stop: &'a Stopper, relax: Option<Relax>) -> Problem<'a> {
+        Problem {
+            ctx,
+            agents,
+            stop,
+            bytes: RefCell::new(0),
+            stats: RefCell::new(Stats::default()),
+            distances: RefCell::new(Default::default()),
+            mdds: RefCell::new(Default::default()),
+            relax,
+        }
+    }
+
     pub fn distance_to(&self, target: u32, blocked: Option<&crate::hash::FxSet<u32>>) -> Rc<Vec<u32>> {
         let tag = blocked.map_or(u32::MAX, |b| b.iter().copied().min().unwrap_or(u32::MAX - 1));
         if let Some(d) = self.distances.borrow().get(&(target, tag)) {

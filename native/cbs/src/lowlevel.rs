@@ -7,7 +7,7 @@ use crate::control::Stopper;
 use crate::floor::Floor;
 use crate::hash::{uv, uvt, vt, FxMap};
 use crate::heuristic::UNREACHABLE;
-use crate::problem::{AgentData, Path, Table, INTRANSIT, NEVER};
+use crate::problem::{AgentData, Path, Table, INTRANSIT, NEVER, WAITS};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -349,7 +349,8 @@ impl<'a> Search<'a> {
             };
             let ch = s.ch + charged as u32;
             if wait_ok {
-                if let Some(auto) = self.enter(s.auto, t + 1, x) {
+                let auto0 = if self.tr_full == 0 { s.auto } else { self.traversed(s.auto, x, WAITS) };
+                if let Some(auto) = self.enter(auto0, t + 1, x) {
                     f(St { pos: x, t: t + 1, level: self.clamp(l1, t + 1), mask: s.mask, auto, ch, paid: false }, charged, false);
                 }
             }

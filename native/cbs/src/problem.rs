@@ -12,6 +12,9 @@ use std::sync::Arc;
 
 pub const INTRANSIT: u32 = u32::MAX;
 pub const NEVER: u32 = u32::MAX;
+/// The far end of a wait in `must_traverse` (no vertex): wait(x) is traverse(x, WAITS), so that
+/// traverse(x, x), which no edge serves, stays impossible.
+pub const WAITS: u32 = u32::MAX - 2;
 
 #[derive(Clone, Debug)]
 pub struct AgentSpec {
@@ -65,7 +68,7 @@ pub struct Rules {
     pub max_len: u32,                // qp1 (l - 1), limit (l)
     pub min_len: u32,                // `at` constraints: the plan lasts until s
     pub must_at: FxMap<u32, u32>,    // at(x, s): on x at s
-    pub must_traverse: Vec<(u32, u32)>, // traverse(x, y): at some time
+    pub must_traverse: Vec<(u32, u32)>, // traverse(x, y), wait(x) as (x, WAITS): at some time
     pub visits: Vec<u32>,            // visit(x): at some time (folded into the waypoints)
     pub infeasible: Option<String>,
 }
@@ -241,6 +244,10 @@ impl Rules {
             "traverse" => {
                 need(2)?;
                 self.must_traverse.push((vx(0), vx(1)));
+            }
+            "wait" => {
+                need(1)?;
+                self.must_traverse.push((vx(0), WAITS));
             }
             _ => return Err(format!("unknown query template {template:?}")),
         }

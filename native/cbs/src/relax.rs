@@ -25,7 +25,7 @@ use crate::floor::Floor;
 use crate::hash::{uv, uvt, vt, FxMap, FxSet};
 use crate::heuristic::{Heuristic, HeuristicKey, UNREACHABLE};
 use crate::lowlevel::{CatView, Search, St};
-use crate::problem::{AgentData, Path, INTRANSIT, NEVER};
+use crate::problem::{AgentData, Path, INTRANSIT, NEVER, WAITS};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::sync::Arc;
@@ -376,7 +376,8 @@ impl<'a> RSearch<'a> {
             let paid1 = a.tracked && l1 == 0 && st.level == 0;
             let ch = st.ch + charged as u32;
             if wait_ok {
-                if let Some(auto) = s.enter(st.auto, t + 1, x) {
+                let auto0 = if s.tr_full == 0 { st.auto } else { s.traversed(st.auto, x, WAITS) };
+                if let Some(auto) = s.enter(auto0, t + 1, x) {
                     let s2 = St { pos: x, t: t + 1, level: s.clamp(l1, t + 1), mask: st.mask, auto, ch, paid: paid1 };
                     f(s2, charged, false, base + self.obs(x));
                 }

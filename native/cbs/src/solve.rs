@@ -8,7 +8,6 @@ use crate::hash::FxSet;
 use crate::lowlevel::Ctx;
 use crate::problem::{AgentData, AgentSpec, Path, Rules};
 use crate::relax::{Atom, Relax};
-use std::cell::RefCell;
 use std::rc::Rc;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -192,16 +191,7 @@ pub fn solve(
         })
         .collect();
     let relaxed = req.relax.is_some();
-    let pb = Problem {
-        ctx: Ctx { floor, horizon: req.horizon, stay: req.stay },
-        agents,
-        stop: &stop,
-        bytes: RefCell::new(0),
-        stats: RefCell::new(Stats::default()),
-        distances: RefCell::new(Default::default()),
-        mdds: RefCell::new(Default::default()),
-        relax: req.relax.clone(),
-    };
+    let pb = Problem::new(Ctx { floor, horizon: req.horizon, stay: req.stay }, agents, &stop, req.relax.clone());
     let base = vec![Vec::new(); k];
     let mut cbs = Cbs::new(&pb, (0..k).collect(), base, req.options.clone(), upper);
     if let Some(n) = req.node_limit {
@@ -262,16 +252,7 @@ pub fn solve(
             }
             if req.anytime > 0.0 {
                 let fresh = Stopper::new(Arc::new(AtomicBool::new(false)), Some(req.anytime), memory_cap);
-                let pb2 = Problem {
-                    ctx: Ctx { floor, horizon: req.horizon, stay: req.stay },
-                    agents: pb.agents,
-                    stop: &fresh,
-                    bytes: RefCell::new(0),
-                    stats: RefCell::new(Stats::default()),
-                    distances: RefCell::new(Default::default()),
-                    mdds: RefCell::new(Default::default()),
-                    relax: None,
-                };
+                let pb2 = Problem::new(Ctx { floor, horizon: req.horizon, stay: req.stay }, pb.agents, &fresh, None);
                 let order: Vec<usize> = (0..k).collect();
                 if let Ok(Some(paths)) = prioritized(&pb2, &order, upper) {
                     let soc: u64 = paths.iter().map(|p| p.cost().0).sum();
