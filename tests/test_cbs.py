@@ -265,6 +265,58 @@ def test_a_wait_somewhere_is_the_engines(data):
     agree(instance, query)
 
 
+@st.composite
+def crossings(draw) -> Instance:
+    """Open grids (at most two obstacles, to make doorways) whose agents all head the same way,
+    from the top-left band to the bottom-right one: rectangle reasoning's home ground, with its
+    anchors on MDD singletons where an obstacle funnels an agent."""
+    rows, cols = draw(st.integers(3, 5)), draw(st.integers(3, 5))
+    cell = lambda r, c: r * cols + c + 1  # noqa: E731
+    inner = [cell(r, c) for r in range(1, rows - 1) for c in range(1, cols - 1)]
+    obstacles = set(draw(st.lists(st.sampled_from(inner), max_size=2))) if inner else set()
+    top = [cell(r, c) for r in range(rows) for c in range(cols) if r + c <= 1 and cell(r, c) not in obstacles]
+    top += [cell(r, c) for r in range(rows) for c in range(cols) if r + c == 2 and cell(r, c) not in obstacles]
+    bottom = [cell(r, c) for r in range(rows) for c in range(cols) if r + c >= rows + cols - 4]
+    bottom = [x for x in bottom if x not in obstacles]
+    floor = build_floor(rows, cols, obstacles, set(), set())
+    rule = draw(st.sampled_from([LEAVE, STAY]))
+    n = draw(st.integers(2, min(4, len(top), len(bottom))))
+    starts = draw(st.lists(st.sampled_from(top), min_size=n, max_size=n, unique=True))
+    goals = draw(st.lists(st.sampled_from(bottom), min_size=n, max_size=n, unique=rule == STAY))
+    agents = tuple(Agent(i + 1, starts[i], goals[i], 100) for i in range(n))
+    horizon = rows + cols + n + 2
+    return Instance(
+        floor.vertices,
+        floor.edges,
+        floor.obstacles,
+        floor.charging,
+        agents,
+        horizon,
+        100,
+        floor.grid,
+        "crossing",
+        rule,
+    )
+
+
+@SLOW_OK
+@given(crossings())
+def test_the_optimum_across_an_open_floor_is_the_engines(instance):
+    agree(instance, [], proof_limit=2.0)  # a ring around an obstacle can deadlock (see agree)
+
+
+def test_rectangles_anchored_on_mdd_singletons_are_used():
+    """The crossings above do reach the anchored rectangles (else their agreement says nothing
+    about them): over a fixed sample, some rectangle split is anchored past a start."""
+    from hypothesis import find
+
+    def anchored(instance: Instance) -> bool:
+        return cbs.solve(instance, [], time_limit=10).stats.get("anchored_rectangles", 0) > 0
+
+    instance = find(crossings(), anchored, settings=settings(max_examples=400, database=None))
+    agree(instance, [])
+
+
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(dumbbells())
 def test_the_optimum_through_a_corridor_is_the_engines(instance):

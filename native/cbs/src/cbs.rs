@@ -114,12 +114,16 @@ pub struct Stats {
     pub mdds: u64,
     pub sub_searches: u64,
     pub bypasses: u64,
+    /// Pair plans from WDG sub-searches taken by a node (bypassing by pairs).
+    pub adoptions: u64,
     pub cardinal: u64,
     pub semi: u64,
     pub non: u64,
     pub target_splits: u64,
     pub corridor_splits: u64,
     pub rectangle_splits: u64,
+    /// Rectangle splits with an anchor that is not a start (an MDD singleton).
+    pub anchored_rectangles: u64,
     pub accepted: u64,
     pub frozen: u64,
 }
@@ -166,7 +170,19 @@ struct Node {
 
 type Key = (u64, u64, u64, u32, u32, u32);
 
+/// Two agents and conflict-free plans for them that cost what their paths cost now.
+type PairPlan = (u32, u32, Rc<Path>, Rc<Path>);
+
 impl Node {
+    /// The node takes this path for agent a (a bypass: it obeys the node's constraints, at the
+    /// same cost).
+    fn take(&mut self, a: u32, p: Rc<Path>) {
+        match self.paths.iter_mut().find(|(b, _)| *b == a) {
+            Some(slot) => slot.1 = p,
+            None => self.paths.push((a, p)),
+        }
+    }
+
     /// (penalty, sum of lengths, charges): lower bounds of every plan of the subtree (below its
     /// floor, of those that pay it: the others are another node's).
     fn f(&self) -> (u64, u64, u64) {
@@ -596,12 +612,14 @@ impl<'p, 'a> Cbs<'p, 'a> {
             }
             if self.opts.wdg && !self.nodes[id as usize].h_done {
                 let h = self.wdg(&view, &found)?;
+                self.nodes[id as usize].h_done = true;
+                let Some((h, free)) = h else {
+                    return Ok(Step::Done); // some pair has no plan: the subtree is empty
+                };
                 let node = &mut self.nodes[id as usize];
-                node.h_done = true;
-                match h {
-                    None => return Ok(Step::Done), // some pair has no plan: the subtree is empty
-                    Some(h) => node.h = node.h.max(h),
-                }
+                node.h = node.h.max(h);
+                let adopted = !self.relaxed && self.adopt(id, &view, free);
+                let node = &self.nodes[id as usize];
                 let f = node.f();
                 if f.1 > self.upper {
                     return Ok(Step::Done);
@@ -612,6 +630,9 @@ impl<'p, 'a> Cbs<'p, 'a> {
                         self.open.push(Reverse(k));
                         return Ok(Step::Done);
                     }
+                }
+                if adopted {
+                    continue; // its conflicts changed
                 }
             }
             self.expanded += 1;
@@ -684,10 +705,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
                 let (a, p) = changed.pop().unwrap();
                 let node = &mut self.nodes[id as usize];
                 *self.pb.bytes.borrow_mut() += p.bytes();
-                match node.paths.iter_mut().find(|(b, _)| *b == a) {
-                    Some(slot) => slot.1 = p,
-                    None => node.paths.push((a, p)),
-                }
+                node.take(a, p);
                 node.conflicts = conflicts;
                 self.pb.stats.borrow_mut().bypasses += 1;
                 return Ok(true);
@@ -719,7 +737,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
         Ok(false)
     }
 
-    fn mdd(&mut self, view: &View, a: u32) -> Result<Rc<Mdd>, ()> {
+    fn mdd(&self, view: &View, a: u32) -> Result<Rc<Mdd>, ()> {
         let cons = &view.cons[a as usize];
         let key = (self.ids[a as usize], fingerprint(cons), cons.len());
         if let Some(m) = self.pb.mdds.borrow().get(&key) {
@@ -731,7 +749,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
         let p = &view.paths[a as usize];
         let m = Rc::new(s.mdd(p.len(), p.charges.len() as u32, self.pb.stop).ok_or(())?);
         self.pb.stats.borrow_mut().mdds += 1;
-        *self.pb.bytes.borrow_mut() += m.single.len() * 4 + 64;
+        *self.pb.bytes.borrow_mut() += m.bytes();
         self.pb.mdds.borrow_mut().insert(key, m.clone());
         Ok(m)
     }
@@ -854,8 +872,14 @@ impl<'p, 'a> Cbs<'p, 'a> {
         if self.opts.rectangle && symmetry {
             if let Kind::Vertex { v, t } = c.kind {
                 let (p1, p2) = (&view.paths[a as usize], &view.paths[b as usize]);
-                if let Some([c1, c2]) = crate::rectangle::split(self.pb.ctx.floor, v, t, p1, p2) {
-                    self.pb.stats.borrow_mut().rectangle_splits += 1;
+                // MDDs only for plain agents (rectangle.rs: their state is their vertex and time)
+                let mdd = |x: u32| if self.agent(x).plain { self.mdd(view, x).ok() } else { None };
+                let (m1, m2) = (mdd(a), mdd(b));
+                if let Some(r) = crate::rectangle::split(self.pb.ctx.floor, v, t, p1, p2, [m1.as_deref(), m2.as_deref()]) {
+                    let mut st = self.pb.stats.borrow_mut();
+                    st.rectangle_splits += 1;
+                    st.anchored_rectangles += r.anchored as u64;
+                    let [c1, c2] = r.barriers;
                     return vec![c1.into_iter().map(|c| (a, c)).collect(), c2.into_iter().map(|c| (b, c)).collect()];
                 }
             }
@@ -920,11 +944,51 @@ impl<'p, 'a> Cbs<'p, 'a> {
     /// pair has no joint plan, so the node's subtree holds none. Relaxed programs (frozen nodes):
     /// only pairs that keep every constraint of their own and accepted no collision between them
     /// (a hard pair); the others count 0.
-    fn wdg(&mut self, view: &View, found: &[Conflict]) -> Result<Option<u64>, ()> {
+    /// Bypassing by pairs: where a pair's sub-search found plans for the two agents, free of
+    /// conflicts between them, that cost each what its path costs now, the node takes them if
+    /// that leaves it fewer conflicts. They obey the node's constraints (the sub-search's root
+    /// had them), so the node stands for the same plans. True: it took some.
+    fn adopt(&mut self, id: u32, view: &View, free: Vec<PairPlan>) -> bool {
+        if !self.opts.bypass || free.is_empty() {
+            return false;
+        }
+        let mut paths = view.paths.clone();
+        let mut least = self.nodes[id as usize].conflicts;
+        for (a, b, pa, pb) in free {
+            let old = [paths[a as usize].clone(), paths[b as usize].clone()];
+            paths[a as usize] = pa;
+            paths[b as usize] = pb;
+            let n = self.conflicts_of(&paths, &view.accepted, usize::MAX).len() as u32;
+            if n < least {
+                least = n;
+            } else {
+                [paths[a as usize], paths[b as usize]] = old;
+            }
+        }
+        if least == self.nodes[id as usize].conflicts {
+            return false;
+        }
+        let node = &mut self.nodes[id as usize];
+        for (a, p) in paths.into_iter().enumerate() {
+            if Rc::ptr_eq(&p, &view.paths[a]) {
+                continue;
+            }
+            *self.pb.bytes.borrow_mut() += p.bytes();
+            node.take(a as u32, p);
+        }
+        node.conflicts = least;
+        self.pb.stats.borrow_mut().adoptions += 1;
+        true
+    }
+
+    /// The WDG heuristic, and the conflict-free plans the pair sub-searches found at no extra
+    /// cost (each pair's, as (a, b, a's path, b's path)).
+    fn wdg(&mut self, view: &View, found: &[Conflict]) -> Result<Option<(u64, Vec<PairPlan>)>, ()> {
         let mut pairs: Vec<(u32, u32)> = found.iter().map(|c| (c.a.min(c.b), c.a.max(c.b))).collect();
         pairs.sort_unstable();
         pairs.dedup();
         let mut edges: Vec<(u32, u32, u64)> = Vec::new();
+        let mut free: Vec<PairPlan> = Vec::new();
         for (a, b) in pairs {
             if self.relaxed
                 && (view.paths[a as usize].pen > 0 || view.paths[b as usize].pen > 0 || view.acc_pairs.contains(&(a, b)))
@@ -935,9 +999,10 @@ impl<'p, 'a> Cbs<'p, 'a> {
             let w = match self.wdg_memo.get(&key) {
                 Some(&w) => w,
                 None => {
-                    let w = self.pair_weight(view, a, b)?;
+                    let (w, plans) = self.pair_weight(view, a, b)?;
                     self.wdg_memo.insert(key, w);
                     *self.pb.bytes.borrow_mut() += 48;
+                    free.extend(plans.map(|[pa, pb]| (a, b, pa, pb)));
                     w
                 }
             };
@@ -947,10 +1012,12 @@ impl<'p, 'a> Cbs<'p, 'a> {
                 Some(w) => edges.push((a, b, w)),
             }
         }
-        Ok(Some(min_vertex_cover(&edges)))
+        Ok(Some((min_vertex_cover(&edges), free)))
     }
 
-    fn pair_weight(&mut self, view: &View, a: u32, b: u32) -> Result<Option<u64>, ()> {
+    /// The pair's least extra cost under their constraints (None: no plan), and its plans where
+    /// that is 0 and they cost each agent what its path costs now.
+    fn pair_weight(&mut self, view: &View, a: u32, b: u32) -> Result<(Option<u64>, Option<[Rc<Path>; 2]>), ()> {
         let (pa, pb_) = (view.paths[a as usize].clone(), view.paths[b as usize].clone());
         let own = pa.cost().0 + pb_.cost().0;
         let opts = Options { wdg: false, ..self.opts.clone() };
@@ -976,13 +1043,18 @@ impl<'p, 'a> Cbs<'p, 'a> {
         drop(sub);
         *self.pb.bytes.borrow_mut() = before;
         match out {
-            Outcome::Solved { best, .. } => Ok(Some(best.soc - own)),
-            Outcome::Infeasible => Ok(None),
+            Outcome::Solved { best, .. } => {
+                let [pa, pb_] = [&view.paths[a as usize], &view.paths[b as usize]];
+                let same = best.paths[0].cost() == pa.cost() && best.paths[1].cost() == pb_.cost();
+                let plans = same.then(|| [best.paths[0].clone(), best.paths[1].clone()]);
+                Ok((Some(best.soc - own), plans))
+            }
+            Outcome::Infeasible => Ok((None, None)),
             Outcome::Stopped { lb, .. } => {
                 if self.pb.stop.stopped() {
                     Err(())
                 } else {
-                    Ok(Some(lb.saturating_sub(own)))
+                    Ok((Some(lb.saturating_sub(own)), None))
                 }
             }
         }

@@ -178,12 +178,23 @@ pub const MULTI: u32 = u32::MAX - 1;
 /// path has at t, or MULTI.
 pub struct Mdd {
     pub single: Vec<u32>,
+    /// The vertices of the paths at each time, sorted (rectangle reasoning's barriers).
+    pub levels: Vec<Vec<u32>>,
 }
 
 impl Mdd {
     #[inline]
     pub fn only(&self, t: u32) -> u32 {
         *self.single.get(t as usize).unwrap_or(&MULTI)
+    }
+
+    /// Whether some path of the MDD is on v at t.
+    pub fn has(&self, t: u32, v: u32) -> bool {
+        self.levels.get(t as usize).is_some_and(|l| l.binary_search(&v).is_ok())
+    }
+
+    pub fn bytes(&self) -> usize {
+        self.single.len() * 4 + self.levels.iter().map(|l| l.len() * 4 + 24).sum::<usize>() + 64
     }
 }
 
@@ -537,7 +548,7 @@ impl<'a> Search<'a> {
             }
         }
         if !any {
-            return Some(Mdd { single: vec![MULTI; len as usize + 1] });
+            return Some(Mdd { single: vec![MULTI; len as usize + 1], levels: vec![Vec::new(); len as usize + 1] });
         }
         // edges were appended in order of their source's time: sweep them backwards
         for &(i, j, _) in edges.iter().rev() {
@@ -553,10 +564,16 @@ impl<'a> Search<'a> {
                 single[t] = MULTI;
             }
         };
+        let mut levels: Vec<Vec<u32>> = vec![Vec::new(); len as usize + 1];
         for (i, s) in states.iter().enumerate() {
             if alive[i] {
                 put(s.t as usize, s.pos, &mut single);
+                levels[s.t as usize].push(s.pos);
             }
+        }
+        for l in levels.iter_mut() {
+            l.sort_unstable();
+            l.dedup();
         }
         for &(i, j, slow) in &edges {
             if slow && alive[i as usize] && alive[j as usize] {
@@ -568,6 +585,6 @@ impl<'a> Search<'a> {
                 *s = MULTI;
             }
         }
-        Some(Mdd { single })
+        Some(Mdd { single, levels })
     }
 }

@@ -240,6 +240,8 @@ impl PyFloor {
         stats.set_item("target_splits", s.target_splits)?;
         stats.set_item("corridor_splits", s.corridor_splits)?;
         stats.set_item("rectangle_splits", s.rectangle_splits)?;
+        stats.set_item("anchored_rectangles", s.anchored_rectangles)?;
+        stats.set_item("adoptions", s.adoptions)?;
         stats.set_item("accepted", s.accepted)?;
         stats.set_item("frozen", s.frozen)?;
         d.set_item("stats", stats)?;

@@ -19,8 +19,26 @@
 //! or query constraints. R and C are taken from where the current paths stop moving
 //! monotonically (the rectangle's far corner), falling back to v itself; the split is used only
 //! where each barrier cuts its agent's current path.
+//!
+//! Anchors (after the MDD-based rectangles of CBSH, "RM"). Nothing above needs the start to be at
+//! time 0: an anchor (s, k), a place every plan of the subtree that meets the barrier holds,
+//! serves as well, the barrier's times counted from k. With anchors at times k1 <= k2, s1 must be
+//! above-right of s2, weakly (s1.r <= s2.r, s1.c >= s2.c, not the same cell): at k2 a2 is on s2
+//! and a1's column is >= s1.c >= s2.c, so on their common anti-diagonal a1 is not below a2
+//! (f <= 0; f = 0 is already a collision), and the argument runs from k2 (from k1 if k2 < k1,
+//! by rows); both barriers come after max(k1, k2) (B1's cells lie at rows >= s2.r, columns >=
+//! s1.c, B2's the same). For a plain agent (no battery levels,
+//! waypoints or query monitors: its search state is its vertex and time) with its MDD of the
+//! paths of its current length L under the node's constraints: if (s, k) is a singleton of the
+//! MDD and the barrier is cut down to its cells in the MDD, then any plan of the subtree on a
+//! barrier cell (b, T) holds (s, k). Take a path of the MDD through (b, T); the plan up to T and
+//! that path from T on is again a path of length L under the node's constraints (every
+//! constraint is on a vertex or an edge at a time, or on the length), so it is in the MDD, so it
+//! is on s at k, and k < T. The anchor of each agent is its earliest singleton from which its
+//! path runs monotonically to v; a start needs no cut.
 
 use crate::floor::Floor;
+use crate::lowlevel::Mdd;
 use crate::problem::{Constraint, Path, INTRANSIT};
 
 /// (row, col) of vertex i on the grid.
@@ -47,9 +65,13 @@ fn exit(p: &Path, t: u32, cols: u32, dr: i64, dc: i64) -> (i64, i64) {
 }
 
 /// The barrier cells (oriented coordinates) and times for a1 along row `row`, columns from
-/// `from` to `to` (oriented), reached from s at Manhattan time.
+/// `from` to `to` (oriented), reached from s (at time `at`) at Manhattan time; with an MDD, only
+/// its cells.
+#[allow(clippy::too_many_arguments)]
 fn barrier(
     s: (i64, i64),
+    at: u32,
+    cut: Option<&Mdd>,
     fixed: i64,
     from: i64,
     to: i64,
@@ -69,7 +91,10 @@ fn barrier(
         if t < 0 {
             continue;
         }
-        out.push(((gr as u32) * cols + gc as u32, t as u32));
+        let (v, t) = ((gr as u32) * cols + gc as u32, at + t as u32);
+        if cut.is_none_or(|m| m.has(t, v)) {
+            out.push((v, t));
+        }
     }
     out
 }
@@ -78,9 +103,29 @@ fn hits(p: &Path, b: &[(u32, u32)]) -> bool {
     b.iter().any(|&(v, t)| p.pos.get(t as usize) == Some(&v))
 }
 
-/// The rectangle split for a vertex conflict of agents with paths p1, p2 on v at t: the two
-/// barriers (agent 0 = the caller's a, 1 = b) as vertex constraints, or None.
-pub fn split(floor: &Floor, v: u32, t: u32, p1: &Path, p2: &Path) -> Option<[Vec<Constraint>; 2]> {
+/// The agent's anchor: the earliest time from which its path runs to v (at t) monotonically in
+/// orientation o, on its start or (with its MDD) on a singleton.
+fn anchor(p: &Path, v: (i64, i64), t: u32, cols: u32, o: &dyn Fn((i64, i64)) -> (i64, i64), mdd: Option<&Mdd>) -> Option<u32> {
+    (0..t).find(|&k| {
+        let x = p.pos[k as usize];
+        if x == INTRANSIT || !(k == 0 || mdd.is_some_and(|m| m.only(k) == x)) {
+            return false;
+        }
+        let s = o(rc(cols, x));
+        v.0 >= s.0 && v.1 >= s.1 && (v.0 - s.0) + (v.1 - s.1) == (t - k) as i64
+    })
+}
+
+/// A rectangle split: the two barriers (agent 0 = the caller's a, 1 = b) as vertex constraints,
+/// and whether an anchor is not a start.
+pub struct Split {
+    pub barriers: [Vec<Constraint>; 2],
+    pub anchored: bool,
+}
+
+/// The rectangle split for a vertex conflict of agents with paths p1, p2 on v at t, or None.
+/// `mdds`: each agent's MDD where it is plain (its anchors may then be singletons).
+pub fn split(floor: &Floor, v: u32, t: u32, p1: &Path, p2: &Path, mdds: [Option<&Mdd>; 2]) -> Option<Split> {
     let (rows, cols) = floor.grid?;
     if !floor.grid_edges || t == 0 {
         return None;
@@ -88,15 +133,19 @@ pub fn split(floor: &Floor, v: u32, t: u32, p1: &Path, p2: &Path) -> Option<[Vec
     for (dr, dc) in [(1i64, 1i64), (1, -1), (-1, 1), (-1, -1)] {
         let o = |(r, c): (i64, i64)| (r * dr, c * dc);
         let vv = o(rc(cols, v));
-        let sa = o(rc(cols, p1.pos[0]));
-        let sb = o(rc(cols, p2.pos[0]));
-        let ok = |s: (i64, i64)| vv.0 >= s.0 && vv.1 >= s.1 && (vv.0 - s.0) + (vv.1 - s.1) == t as i64;
-        if !ok(sa) || !ok(sb) || sa.0 == sb.0 {
+        let (Some(ka), Some(kb)) = (anchor(p1, vv, t, cols, &o, mdds[0]), anchor(p2, vv, t, cols, &o, mdds[1])) else {
+            continue;
+        };
+        let sa = o(rc(cols, p1.pos[ka as usize]));
+        let sb = o(rc(cols, p2.pos[kb as usize]));
+        // name them: "one" is above-right of "two", weakly (on one row the right one, on one
+        // column the upper one); anchors on one anti-diagonal (starts at time 0) are so strictly
+        let swap = (sb.0, -sb.1) < (sa.0, -sa.1);
+        let (s1, s2, k1, k2, q1, q2, m1, m2) =
+            if swap { (sb, sa, kb, ka, p2, p1, mdds[1], mdds[0]) } else { (sa, sb, ka, kb, p1, p2, mdds[0], mdds[1]) };
+        if s1 == s2 || s1.0 > s2.0 || s1.1 < s2.1 {
             continue;
         }
-        // name them: top (smaller oriented row) is "one", the other "two"
-        let swap = sa.0 > sb.0;
-        let (s1, s2, q1, q2) = if swap { (sb, sa, p2, p1) } else { (sa, sb, p1, p2) };
         let x1 = o(exit(q1, t, cols, dr, dc));
         let x2 = o(exit(q2, t, cols, dr, dc));
         let mut candidates = Vec::with_capacity(2);
@@ -104,15 +153,17 @@ pub fn split(floor: &Floor, v: u32, t: u32, p1: &Path, p2: &Path) -> Option<[Vec
             candidates.push((x2.0, x1.1));
         }
         candidates.push(vv);
+        let (cut1, cut2) = ((k1 > 0).then_some(m1).flatten(), (k2 > 0).then_some(m2).flatten());
         for (rr, cc) in candidates {
-            let b1 = barrier(s1, rr, s1.1, cc, true, (dr, dc), rows, cols);
-            let b2 = barrier(s2, cc, s2.0, rr, false, (dr, dc), rows, cols);
+            let b1 = barrier(s1, k1, cut1, rr, s1.1, cc, true, (dr, dc), rows, cols);
+            let b2 = barrier(s2, k2, cut2, cc, s2.0, rr, false, (dr, dc), rows, cols);
             if b1.is_empty() || b2.is_empty() || !hits(q1, &b1) || !hits(q2, &b2) {
                 continue;
             }
             let c1: Vec<Constraint> = b1.iter().map(|&(v, t)| Constraint::Vertex { v, t }).collect();
             let c2: Vec<Constraint> = b2.iter().map(|&(v, t)| Constraint::Vertex { v, t }).collect();
-            return Some(if swap { [c2, c1] } else { [c1, c2] });
+            let barriers = if swap { [c2, c1] } else { [c1, c2] };
+            return Some(Split { barriers, anchored: k1 > 0 || k2 > 0 });
         }
     }
     None
