@@ -40,7 +40,7 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Options {
-        Options { prioritize: true, bypass: true, wdg: true, target: true, corridor: true, rectangle: true, sub_nodes: 256 }
+        Options { prioritize: true, bypass: true, wdg: true, target: true, corridor: true, rectangle: true, sub_nodes: 32 }
     }
 }
 
