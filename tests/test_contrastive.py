@@ -204,7 +204,8 @@ def test_qr3_on_a_normal_edge_is_the_native_cores_at(scenario1):
     q = parse_query("why does agent 1 wait at 3 at 2 rather than move to 4")
     assert [p.part for p in parts(q, slow)] == ["at", "move_at"]
     assert cbs.supports(instance, [("at", (2, 8, 0)), ("visit", (1, 6)), ("follow", (1, 11, 7))]) == cbs.available()
-    assert not cbs.supports(instance, [("wait", (1, 6))])  # the core has no wait template (yet)
+    assert cbs.supports(instance, [("wait", (1, 6))]) == cbs.available()  # QN3's template (stop 44)
+    assert not cbs.supports(instance, [("charge_at", (1, 6))])  # the core has no charge_at template
 
 
 def test_keeping_a_foil_constraint_builds_on_it():
