@@ -94,6 +94,12 @@ def breaks(plan: Plan, instance: Instance, template: str, args: tuple) -> bool:
     raise AssertionError(f"unknown template {template}")
 
 
+def on_floor(floor, agents, horizon: int, max_battery: int, name: str, rule: str) -> Instance:
+    """An instance on a built floor (``formats.grid.build_floor``)."""
+    fields = (floor.vertices, floor.edges, floor.obstacles, floor.charging, tuple(agents))
+    return Instance(*fields, horizon, max_battery, floor.grid, name, rule)
+
+
 @st.composite
 def floors(draw) -> Instance:
     rows, cols = draw(st.integers(2, 4)), draw(st.integers(2, 4))
@@ -114,18 +120,7 @@ def floors(draw) -> Instance:
         waypoints = tuple(dict.fromkeys(draw(st.lists(st.sampled_from(free), max_size=2))))
         battery = draw(st.integers(1, max_battery)) if draw(st.booleans()) else max_battery
         agents.append(Agent(i + 1, starts[i], goals[i], battery, waypoints))
-    return Instance(
-        floor.vertices,
-        floor.edges,
-        floor.obstacles,
-        floor.charging,
-        tuple(agents),
-        horizon,
-        max_battery,
-        floor.grid,
-        "random",
-        rule,
-    )
+    return on_floor(floor, agents, horizon, max_battery, "random", rule)
 
 
 @st.composite
@@ -197,19 +192,7 @@ def dumbbells(draw) -> Instance:
         start = starts_l.pop() if from_left else starts_r.pop()
         goal = goals_r.pop() if from_left else goals_l.pop()
         agents.append(Agent(i + 1, start, goal, 100))
-    horizon = cols + height + 2 * n + 2
-    return Instance(
-        floor.vertices,
-        floor.edges,
-        floor.obstacles,
-        floor.charging,
-        tuple(agents),
-        horizon,
-        100,
-        floor.grid,
-        "dumbbell",
-        rule,
-    )
+    return on_floor(floor, agents, cols + height + 2 * n + 2, 100, "dumbbell", rule)
 
 
 def agree(instance: Instance, query: list[tuple[str, tuple]], proof_limit: float | None = None) -> None:
@@ -283,20 +266,8 @@ def crossings(draw) -> Instance:
     n = draw(st.integers(2, min(4, len(top), len(bottom))))
     starts = draw(st.lists(st.sampled_from(top), min_size=n, max_size=n, unique=True))
     goals = draw(st.lists(st.sampled_from(bottom), min_size=n, max_size=n, unique=rule == STAY))
-    agents = tuple(Agent(i + 1, starts[i], goals[i], 100) for i in range(n))
-    horizon = rows + cols + n + 2
-    return Instance(
-        floor.vertices,
-        floor.edges,
-        floor.obstacles,
-        floor.charging,
-        agents,
-        horizon,
-        100,
-        floor.grid,
-        "crossing",
-        rule,
-    )
+    agents = [Agent(i + 1, starts[i], goals[i], 100) for i in range(n)]
+    return on_floor(floor, agents, rows + cols + n + 2, 100, "crossing", rule)
 
 
 @SLOW_OK
