@@ -257,10 +257,10 @@ def crossings(draw) -> Instance:
     cell = lambda r, c: r * cols + c + 1  # noqa: E731
     inner = [cell(r, c) for r in range(1, rows - 1) for c in range(1, cols - 1)]
     obstacles = set(draw(st.lists(st.sampled_from(inner), max_size=2))) if inner else set()
-    top = [cell(r, c) for r in range(rows) for c in range(cols) if r + c <= 1 and cell(r, c) not in obstacles]
-    top += [cell(r, c) for r in range(rows) for c in range(cols) if r + c == 2 and cell(r, c) not in obstacles]
-    bottom = [cell(r, c) for r in range(rows) for c in range(cols) if r + c >= rows + cols - 4]
-    bottom = [x for x in bottom if x not in obstacles]
+    band = lambda near: [  # noqa: E731
+        cell(r, c) for r in range(rows) for c in range(cols) if near(r + c) and cell(r, c) not in obstacles
+    ]
+    top, bottom = band(lambda d: d <= 2), band(lambda d: d >= rows + cols - 4)
     floor = build_floor(rows, cols, obstacles, set(), set())
     rule = draw(st.sampled_from([LEAVE, STAY]))
     n = draw(st.integers(2, min(4, len(top), len(bottom))))

@@ -1044,8 +1044,8 @@ impl<'p, 'a> Cbs<'p, 'a> {
         *self.pb.bytes.borrow_mut() = before;
         match out {
             Outcome::Solved { best, .. } => {
-                let [pa, pb_] = [&view.paths[a as usize], &view.paths[b as usize]];
-                let same = best.paths[0].cost() == pa.cost() && best.paths[1].cost() == pb_.cost();
+                let now = |x: u32| view.paths[x as usize].cost();
+                let same = best.paths[0].cost() == now(a) && best.paths[1].cost() == now(b);
                 let plans = same.then(|| [best.paths[0].clone(), best.paths[1].clone()]);
                 Ok((Some(best.soc - own), plans))
             }

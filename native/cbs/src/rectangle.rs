@@ -27,14 +27,15 @@
 //! and a1's column is >= s1.c >= s2.c, so on their common anti-diagonal a1 is not below a2
 //! (f <= 0; f = 0 is already a collision), and the argument runs from k2 (from k1 if k2 < k1,
 //! by rows); both barriers come after max(k1, k2) (B1's cells lie at rows >= s2.r, columns >=
-//! s1.c, B2's the same). For a plain agent (no battery levels,
-//! waypoints or query monitors: its search state is its vertex and time) with its MDD of the
-//! paths of its current length L under the node's constraints: if (s, k) is a singleton of the
-//! MDD and the barrier is cut down to its cells in the MDD, then any plan of the subtree on a
-//! barrier cell (b, T) holds (s, k). Take a path of the MDD through (b, T); the plan up to T and
-//! that path from T on is again a path of length L under the node's constraints (every
-//! constraint is on a vertex or an edge at a time, or on the length), so it is in the MDD, so it
-//! is on s at k, and k < T. The anchor of each agent is its earliest singleton from which its
+//! s1.c, B2's the same).
+//!
+//! For a plain agent (no battery levels, waypoints or query monitors: its search state is its
+//! vertex and time) with its MDD of the paths of length L under the node's constraints (its
+//! current length when the MDD was built): if (s, k) is a singleton of the MDD and the barrier
+//! is cut down to its cells in the MDD, then any plan of the subtree on a barrier cell (b, T)
+//! holds (s, k). Take a path of the MDD through (b, T); the plan up to T and that path from T on
+//! is again a path of length L under the node's constraints (every constraint is on a vertex or
+//! an edge at a time, or on the length), so it is in the MDD, so it is on s at k, and k < T. The anchor of each agent is its earliest singleton from which its
 //! path runs monotonically to v; a start needs no cut.
 
 use crate::floor::Floor;
