@@ -276,16 +276,29 @@ def test_the_optimum_across_an_open_floor_is_the_engines(instance):
     agree(instance, [], proof_limit=2.0)  # a ring around an obstacle can deadlock (see agree)
 
 
-def test_rectangles_anchored_on_mdd_singletons_are_used():
-    """The crossings above do reach the anchored rectangles (else their agreement says nothing
-    about them): over a fixed sample, some rectangle split is anchored past a start."""
+def reached(strategy, stat: str) -> Instance:
+    """An instance of the strategy on which the core's search does use the technique the stat
+    counts (else the strategy's agreement with the engine says nothing about it)."""
     from hypothesis import find
 
-    def anchored(instance: Instance) -> bool:
-        return cbs.solve(instance, [], time_limit=10).stats.get("anchored_rectangles", 0) > 0
+    def uses(instance: Instance) -> bool:
+        return cbs.solve(instance, [], time_limit=10).stats.get(stat, 0) > 0
 
-    instance = find(crossings(), anchored, settings=settings(max_examples=400, database=None))
-    agree(instance, [])
+    return find(strategy, uses, settings=settings(max_examples=400, database=None, deadline=None))
+
+
+def test_rectangles_anchored_on_mdd_singletons_are_used():
+    agree(reached(crossings(), "anchored_rectangles"), [])
+
+
+def test_corridor_splits_are_used():
+    agree(reached(dumbbells(), "corridor_splits"), [])
+
+
+def test_groups_take_in_the_agents_a_free_pair_meets():
+    """The heuristic's groups (a conflict-free pair whose joint plan meets a third agent asks a
+    sub-search of the three) are drawn by the crossings, and the optimum stays the engine's."""
+    agree(reached(crossings(), "group_growths"), [])
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -367,7 +380,8 @@ def test_every_technique_can_be_switched_off_and_the_optimum_stays():
         {"bypass": 0},
         {"wdg": 0},
         {"target": 0},
-        dict.fromkeys(("prioritize", "bypass", "wdg", "target"), 0),
+        {"group_max": 0},
+        dict.fromkeys(("prioritize", "bypass", "wdg", "target", "group_max"), 0),
     ):
         got = cbs.solve(instance, [], options=flags)
         assert got.status == Status.OPTIMAL and got.cost.sum_of_costs == 64 and got.cost.charges == 5

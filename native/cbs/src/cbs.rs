@@ -36,11 +36,26 @@ pub struct Options {
     pub rectangle: bool,
     /// Node limit of each WDG sub-search (its lower bound counts when it is reached).
     pub sub_nodes: u64,
+    /// The largest group of agents whose joint extra cost the heuristic asks a sub-search for
+    /// (below 3: pairs only); see `Cbs::groups`.
+    pub group_max: usize,
+    /// Node limit of each group sub-search.
+    pub group_nodes: u64,
 }
 
 impl Default for Options {
     fn default() -> Options {
-        Options { prioritize: true, bypass: true, wdg: true, target: true, corridor: true, rectangle: true, sub_nodes: 32 }
+        Options {
+            prioritize: true,
+            bypass: true,
+            wdg: true,
+            target: true,
+            corridor: true,
+            rectangle: true,
+            sub_nodes: 32,
+            group_max: 8,
+            group_nodes: 64,
+        }
     }
 }
 
@@ -124,6 +139,9 @@ pub struct Stats {
     pub rectangle_splits: u64,
     /// Rectangle splits with an anchor that is not a start (an MDD singleton).
     pub anchored_rectangles: u64,
+    /// Group sub-searches (`Cbs::groups`), and how often a group took agents in.
+    pub group_searches: u64,
+    pub group_growths: u64,
     pub accepted: u64,
     pub frozen: u64,
 }
@@ -172,6 +190,20 @@ type Key = (u64, u64, u64, u32, u32, u32);
 
 /// Two agents and conflict-free plans for them that cost what their paths cost now.
 type PairPlan = (u32, u32, Rc<Path>, Rc<Path>);
+
+/// A sub-search's answer: the agents' least extra cost over their paths (None: no plan), and
+/// their plans where it solved them.
+type Weight = (Option<u64>, Option<Vec<Rc<Path>>>);
+
+/// The branches of a split: per branch, the constraints it adds and to whom.
+type Branches = Vec<Vec<(u32, Constraint)>>;
+
+/// What symmetry reasoning made of a conflict.
+#[derive(Clone, Copy)]
+enum Symmetry {
+    Rectangle { anchored: bool },
+    Corridor,
+}
 
 impl Node {
     /// The node takes this path for agent a (a bypass: it obeys the node's constraints, at the
@@ -231,7 +263,10 @@ pub struct Cbs<'p, 'a> {
     node_limit: u64,
     pub expanded: u64,
     pub generated: u64,
-    wdg_memo: FxMap<(u32, u32, u32, u32), Option<u64>>,
+    /// Pair weights by the two agents' (agent, owner) and, where the weight is 0, the pair's plans.
+    wdg_memo: FxMap<(u32, u32, u32, u32), (Option<u64>, Option<[Rc<Path>; 2]>)>,
+    /// Group weights (`Cbs::groups`) by the sorted (agent, owner) of its agents.
+    group_memo: FxMap<Vec<(u32, u32)>, Weight>,
     /// Set when this search is a sub-search: its node count is not the caller's.
     sub: bool,
     /// This search is the relaxed program's (a WDG sub-search of it is a hard search).
@@ -259,6 +294,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
             expanded: 0,
             generated: 0,
             wdg_memo: FxMap::default(),
+            group_memo: FxMap::default(),
             sub: false,
             relaxed: pb.relax.is_some(),
             incumbent: None,
@@ -787,21 +823,33 @@ impl<'p, 'a> Cbs<'p, 'a> {
         if !self.opts.prioritize {
             return Ok(*found.iter().min_by_key(|c| c.time()).unwrap());
         }
-        let mut best: Option<((u32, u32, u32), Conflict)> = None;
+        // cardinal, semi-cardinal, non-cardinal; among equals EECBS's order: target, corridor,
+        // rectangle, plain (a rectangle's or a corridor's split cuts more of both agents'
+        // plans), then the earliest. The kind is asked only of the best class's conflicts.
+        let mut classes: Vec<(u32, &Conflict)> = Vec::with_capacity(found.len());
         for c in found {
-            let ca = self.cardinal_for(view, c, true)?;
-            let cb = self.cardinal_for(view, c, false)?;
-            let class = 2 - ca as u32 - cb as u32;
+            let class = 2 - self.cardinal_for(view, c, true)? as u32 - self.cardinal_for(view, c, false)? as u32;
+            if class == 0 && matches!(c.kind, Kind::Target { .. }) {
+                classes = vec![(class, c)];
+                break;
+            }
+            classes.push((class, c));
+        }
+        let least = classes.iter().map(|(k, _)| *k).min().unwrap();
+        let mut best: Option<((u32, u32, u32), Conflict)> = None;
+        for (class, c) in classes.into_iter().filter(|(k, _)| *k == least) {
             let rank = match c.kind {
                 Kind::Target { .. } => 0,
-                _ => 1,
+                _ if self.relaxed => 3,
+                _ => match self.symmetric(view, c) {
+                    Some((Symmetry::Corridor, _)) => 1,
+                    Some((Symmetry::Rectangle { .. }, _)) => 2,
+                    None => 3,
+                },
             };
             let k = (class, rank, c.time());
             if best.as_ref().is_none_or(|(bk, _)| k < *bk) {
                 best = Some((k, *c));
-            }
-            if class == 0 && rank == 0 {
-                break;
             }
         }
         let (k, c) = best.unwrap();
@@ -864,42 +912,69 @@ impl<'p, 'a> Cbs<'p, 'a> {
         out
     }
 
-    /// The two branches of a hard search's split (also a relaxed program's, for a pair with no
-    /// collision in any plan of the subtree). `symmetry`: rectangle and corridor reasoning may
-    /// apply (both agents keep every constraint of their own).
-    fn hard_branches(&self, view: &View, c: &Conflict, symmetry: bool) -> Vec<Vec<(u32, Constraint)>> {
+    /// The split symmetry reasoning gives the conflict, if any: which kind, and the branches
+    /// (both agents must keep every constraint of their own).
+    fn symmetric(&self, view: &View, c: &Conflict) -> Option<(Symmetry, Branches)> {
         let (a, b) = (c.a, c.b);
-        if self.opts.rectangle && symmetry {
+        let (p1, p2) = (&view.paths[a as usize], &view.paths[b as usize]);
+        let floor = self.pb.ctx.floor;
+        if self.opts.rectangle {
             if let Kind::Vertex { v, t } = c.kind {
-                let (p1, p2) = (&view.paths[a as usize], &view.paths[b as usize]);
                 // MDDs only for plain agents (rectangle.rs: their state is their vertex and time)
-                let mdd = |x: u32| if self.agent(x).plain { self.mdd(view, x).ok() } else { None };
+                let mdd = |x: u32| {
+                    if self.agent(x).plain {
+                        self.mdd(view, x).ok()
+                    } else {
+                        None
+                    }
+                };
                 let (m1, m2) = (mdd(a), mdd(b));
-                if let Some(r) = crate::rectangle::split(self.pb.ctx.floor, v, t, p1, p2, [m1.as_deref(), m2.as_deref()]) {
-                    let mut st = self.pb.stats.borrow_mut();
-                    st.rectangle_splits += 1;
-                    st.anchored_rectangles += r.anchored as u64;
+                if let Some(r) = crate::rectangle::split(floor, v, t, p1, p2, [m1.as_deref(), m2.as_deref()]) {
                     let [c1, c2] = r.barriers;
-                    return vec![c1.into_iter().map(|c| (a, c)).collect(), c2.into_iter().map(|c| (b, c)).collect()];
+                    let branches = vec![c1.into_iter().map(|c| (a, c)).collect(), c2.into_iter().map(|c| (b, c)).collect()];
+                    return Some((Symmetry::Rectangle { anchored: r.anchored }, branches));
                 }
             }
         }
-        if self.opts.corridor && symmetry {
+        if self.opts.corridor {
             let spot = match c.kind {
                 Kind::Vertex { v, t } => Some((vec![v], t)),
                 Kind::Edge { u, v, t } => Some((vec![u, v], t)),
                 _ => None,
             };
             if let Some((vs, t)) = spot {
-                let floor = self.pb.ctx.floor;
-                let (p1, p2) = (&view.paths[a as usize], &view.paths[b as usize]);
-                let mut dist = |e: u32, blocked: Option<&crate::hash::FxSet<u32>>| self.pb.distance_to(e, blocked);
+                let mut blocks: [Option<crate::corridor::Blocks>; 2] = [None, None];
+                let mut arrive = |i: usize, e: u32, blocked: Option<&crate::hash::FxSet<u32>>, cap: u32| {
+                    let x = [a, b][i] as usize;
+                    let bl = blocks[i].get_or_insert_with(|| crate::corridor::Blocks::of(view.cons[x].iter()));
+                    bl.arrival(floor, view.paths[x].pos[0], e, &self.pb.distance_to(e, blocked), cap)
+                };
                 for v in vs {
-                    if let Some([(_, c1), (_, c2)]) = crate::corridor::split(floor, v, t, p1, p2, &mut dist) {
-                        self.pb.stats.borrow_mut().corridor_splits += 1;
-                        return vec![vec![(a, c1)], vec![(b, c2)]];
+                    if let Some([(_, c1), (_, c2)]) = crate::corridor::split(floor, v, t, p1, p2, &mut arrive) {
+                        return Some((Symmetry::Corridor, vec![vec![(a, c1)], vec![(b, c2)]]));
                     }
                 }
+            }
+        }
+        None
+    }
+
+    /// The two branches of a hard search's split (also a relaxed program's, for a pair with no
+    /// collision in any plan of the subtree). `symmetry`: rectangle and corridor reasoning may
+    /// apply (both agents keep every constraint of their own).
+    fn hard_branches(&self, view: &View, c: &Conflict, symmetry: bool) -> Branches {
+        let (a, b) = (c.a, c.b);
+        if symmetry {
+            if let Some((kind, branches)) = self.symmetric(view, c) {
+                let mut st = self.pb.stats.borrow_mut();
+                match kind {
+                    Symmetry::Rectangle { anchored } => {
+                        st.rectangle_splits += 1;
+                        st.anchored_rectangles += anchored as u64;
+                    }
+                    Symmetry::Corridor => st.corridor_splits += 1,
+                }
+                return branches;
             }
         }
         match c.kind {
@@ -989,66 +1064,173 @@ impl<'p, 'a> Cbs<'p, 'a> {
         pairs.dedup();
         let mut edges: Vec<(u32, u32, u64)> = Vec::new();
         let mut free: Vec<PairPlan> = Vec::new();
-        for (a, b) in pairs {
+        let mut zero: FxMap<(u32, u32), [Rc<Path>; 2]> = FxMap::default();
+        for &(a, b) in &pairs {
             if self.relaxed
                 && (view.paths[a as usize].pen > 0 || view.paths[b as usize].pen > 0 || view.acc_pairs.contains(&(a, b)))
             {
                 continue;
             }
             let key = (a, view.owner[a as usize], b, view.owner[b as usize]);
-            let w = match self.wdg_memo.get(&key) {
-                Some(&w) => w,
+            let (w, plans) = match self.wdg_memo.get(&key) {
+                Some(got) => got.clone(),
                 None => {
                     let (w, plans) = self.pair_weight(view, a, b)?;
-                    self.wdg_memo.insert(key, w);
-                    *self.pb.bytes.borrow_mut() += 48;
-                    free.extend(plans.map(|[pa, pb]| (a, b, pa, pb)));
-                    w
+                    *self.pb.bytes.borrow_mut() += 48 + plans.as_ref().map_or(0, |[p, q]| p.bytes() + q.bytes());
+                    free.extend(plans.iter().map(|[pa, pb]| (a, b, pa.clone(), pb.clone())));
+                    self.wdg_memo.insert(key, (w, plans.clone()));
+                    (w, plans)
                 }
             };
             match w {
                 None => return Ok(None),
-                Some(0) => {}
+                Some(0) => {
+                    if let Some(p) = plans {
+                        zero.insert((a, b), p);
+                    }
+                }
                 Some(w) => edges.push((a, b, w)),
             }
         }
-        Ok(Some((min_vertex_cover(&edges), free)))
+        let cover = min_vertex_cover(&edges);
+        if self.sub || self.relaxed || self.opts.group_max < 3 {
+            return Ok(Some((cover, free)));
+        }
+        Ok(self.groups(view, &pairs, &zero)?.map(|extra| (cover + extra, free)))
+    }
+
+    /// Groups (after independence detection, Standley 2010): a pair in conflict with no one
+    /// else, whose joint plan (the WDG's) costs nothing extra but meets agents in no conflict of
+    /// the node, takes those in, and a sub-search of the group gives its extra cost (exact, or
+    /// its lower bound where the node limit stops it); it grows again while the group's plans
+    /// meet more, up to `group_max` agents. That sees what no pair does: three agents each pair
+    /// of which is free, the three not. The groups are disjoint from each other and from the
+    /// other pairs, and every agent's path is optimal under its constraints, so their extra
+    /// costs add to the pairs' vertex cover. None: a group has no plan, so the subtree holds none.
+    fn groups(
+        &mut self,
+        view: &View,
+        pairs: &[(u32, u32)],
+        zero: &FxMap<(u32, u32), [Rc<Path>; 2]>,
+    ) -> Result<Option<u64>, ()> {
+        let k = view.paths.len();
+        let mut used = vec![false; k];
+        let mut seen = vec![0u32; k];
+        for &(a, b) in pairs {
+            for x in [a, b] {
+                seen[x as usize] += 1;
+                used[x as usize] = true;
+            }
+        }
+        let mut extra = 0u64;
+        for &(a, b) in pairs {
+            let Some(pair) = zero.get(&(a, b)) else {
+                continue;
+            };
+            if seen[a as usize] > 1 || seen[b as usize] > 1 {
+                continue;
+            }
+            let (mut g, mut plans, mut best) = (vec![a, b], pair.to_vec(), 0u64);
+            loop {
+                let met = self.met(view, &g, &plans, &used);
+                if met.is_empty() || g.len() + met.len() > self.opts.group_max {
+                    break;
+                }
+                for x in met {
+                    used[x as usize] = true;
+                    g.push(x);
+                }
+                g.sort_unstable();
+                self.pb.stats.borrow_mut().group_growths += 1;
+                let key: Vec<(u32, u32)> = g.iter().map(|&x| (x, view.owner[x as usize])).collect();
+                let (w, p) = match self.group_memo.get(&key) {
+                    Some(got) => got.clone(),
+                    None => {
+                        let got = self.group_weight(view, &g)?;
+                        *self.pb.bytes.borrow_mut() +=
+                            64 + got.1.as_ref().map_or(0, |ps| ps.iter().map(|p| p.bytes()).sum());
+                        self.group_memo.insert(key, got.clone());
+                        got
+                    }
+                };
+                let Some(w) = w else {
+                    return Ok(None);
+                };
+                best = best.max(w);
+                let Some(p) = p else { break };
+                plans = p;
+            }
+            extra += best;
+        }
+        Ok(Some(extra))
+    }
+
+    /// The agents outside the group, in no group yet, that its plans `ps` (in g's order) meet.
+    fn met(&self, view: &View, g: &[u32], ps: &[Rc<Path>], used: &[bool]) -> Vec<u32> {
+        let mut paths = view.paths.clone();
+        for (&x, p) in g.iter().zip(ps) {
+            paths[x as usize] = p.clone();
+        }
+        let mut out: Vec<u32> = Vec::new();
+        for c in self.conflicts_of(&paths, &view.accepted, usize::MAX) {
+            let (ia, ib) = (g.binary_search(&c.a).is_ok(), g.binary_search(&c.b).is_ok());
+            if ia != ib {
+                let x = if ia { c.b } else { c.a };
+                if !used[x as usize] {
+                    out.push(x);
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
     }
 
     /// The pair's least extra cost under their constraints (None: no plan), and its plans where
     /// that is 0 and they cost each agent what its path costs now.
     fn pair_weight(&mut self, view: &View, a: u32, b: u32) -> Result<(Option<u64>, Option<[Rc<Path>; 2]>), ()> {
-        let (pa, pb_) = (view.paths[a as usize].clone(), view.paths[b as usize].clone());
-        let own = pa.cost().0 + pb_.cost().0;
         let opts = Options { wdg: false, ..self.opts.clone() };
+        let (w, plans) = self.sub_search(view, &[a, b], opts, self.opts.sub_nodes)?;
+        let now = |x: u32| view.paths[x as usize].cost();
+        let free = plans
+            .filter(|p| w == Some(0) && p[0].cost() == now(a) && p[1].cost() == now(b))
+            .map(|p| [p[0].clone(), p[1].clone()]);
+        Ok((w, free))
+    }
+
+    /// The group's least extra cost under their constraints (None: no plan), and its plans where
+    /// the sub-search solved it.
+    fn group_weight(&mut self, view: &View, g: &[u32]) -> Result<Weight, ()> {
+        self.pb.stats.borrow_mut().group_searches += 1;
+        let opts = Options { wdg: false, ..self.opts.clone() };
+        self.sub_search(view, g, opts, self.opts.group_nodes)
+    }
+
+    /// A sub-search of these agents alone, from their paths and under their constraints: their
+    /// least extra cost over those paths (None: no plan; a lower bound where the node limit
+    /// stopped it) and, where it solved them, their plans.
+    fn sub_search(&mut self, view: &View, g: &[u32], opts: Options, limit: u64) -> Result<Weight, ()> {
+        let given: Vec<Rc<Path>> = g.iter().map(|&x| view.paths[x as usize].clone()).collect();
+        let own: u64 = given.iter().map(|p| p.cost().0).sum();
         let upper = if self.upper == u64::MAX {
             u64::MAX
         } else {
             let rest: u64 = view.paths.iter().map(|p| p.cost().0).sum::<u64>() - own;
             self.upper.saturating_sub(rest)
         };
-        let mut sub = Cbs::new(
-            self.pb,
-            vec![self.ids[a as usize], self.ids[b as usize]],
-            vec![view.cons[a as usize].clone(), view.cons[b as usize].clone()],
-            opts,
-            upper,
-        );
+        let ids = g.iter().map(|&x| self.ids[x as usize]).collect();
+        let cons = g.iter().map(|&x| view.cons[x as usize].clone()).collect();
+        let mut sub = Cbs::new(self.pb, ids, cons, opts, upper);
         sub.sub = true;
-        sub.relaxed = false; // a pair that keeps its constraints: a hard search
-        sub.set_node_limit(self.opts.sub_nodes);
+        sub.relaxed = false; // agents that keep their constraints: a hard search
+        sub.set_node_limit(limit);
         self.pb.stats.borrow_mut().sub_searches += 1;
         let before = *self.pb.bytes.borrow();
-        let out = sub.run(Some(vec![pa, pb_]), &mut |_, _, _| {});
+        let out = sub.run(Some(given), &mut |_, _, _| {});
         drop(sub);
         *self.pb.bytes.borrow_mut() = before;
         match out {
-            Outcome::Solved { best, .. } => {
-                let now = |x: u32| view.paths[x as usize].cost();
-                let same = best.paths[0].cost() == now(a) && best.paths[1].cost() == now(b);
-                let plans = same.then(|| [best.paths[0].clone(), best.paths[1].clone()]);
-                Ok((Some(best.soc - own), plans))
-            }
+            Outcome::Solved { best, .. } => Ok((Some(best.soc - own), Some(best.paths))),
             Outcome::Infeasible => Ok((None, None)),
             Outcome::Stopped { lb, .. } => {
                 if self.pb.stop.stopped() {
@@ -1178,7 +1360,9 @@ pub fn prioritized(pb: &Problem, order: &[usize], upper: u64) -> Result<Option<V
         let cap = if upper == u64::MAX { u32::MAX } else { upper.saturating_sub(soc).min(u32::MAX as u64) as u32 };
         let s = Search::new(&pb.ctx, agent, &table, cap);
         let view = CatView { cat: &cat, me: a as u32, old: None };
-        let Some(p) = s.astar(Some(&view), pb.stop)? else { return Ok(None) };
+        let Some(p) = s.astar(Some(&view), pb.stop)? else {
+            return Ok(None);
+        };
         soc += p.cost().0;
         let pos = &p.pos;
         for (t, &v) in pos.iter().enumerate() {

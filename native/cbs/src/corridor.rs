@@ -14,15 +14,98 @@
 //! Two agents on a line cannot pass each other without a vertex collision or a normal-edge swap, so
 //! the intervals [E1, T1] and [E2, T2] are disjoint: T1 < E2 gives T2 >= E2 + k > t1(e2) + k >= R2,
 //! T2 < E1 gives T1 > t2(e1) + k >= R1, a contradiction either way. The bounds used here are the
-//! agents' static distances (constraints and other agents ignored), which are lower bounds; the
-//! argument needs nothing of batteries, waypoints or query constraints, so it holds for every agent
-//! whose start is not inside the corridor. It applies only where both branches cut the agents'
-//! current paths (else the plain split is used).
+//! earliest arrivals under the agent's vertex, range and edge constraints of the node (its other
+//! constraints, its battery, waypoints and the other agents ignored): every plan of the subtree
+//! keeps those constraints, so they are lower bounds there. The argument needs nothing of
+//! batteries, waypoints or query constraints, so it holds for every agent whose start is not
+//! inside the corridor. It applies only where both branches cut the agents' current paths (else
+//! the plain split is used). Static distances alone (as first built) give the same split with
+//! smaller ranges, which the search then has to split again, often many times, on room floors'
+//! doors.
 
 use crate::floor::Floor;
-use crate::hash::FxSet;
+use crate::hash::{uvt, vt, FxMap, FxSet};
 use crate::heuristic::UNREACHABLE;
-use crate::problem::{Constraint, Path};
+use crate::problem::{Constraint, Path, NEVER};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// An agent's vertex, range and edge constraints: what its arrival bounds respect.
+#[derive(Default)]
+pub struct Blocks {
+    vertex: FxSet<u64>,
+    ranges: FxMap<u32, Vec<(u32, u32)>>,
+    edge: FxSet<u64>,
+    /// The latest time a constraint names: beyond it the static distance is exact.
+    last: u32,
+}
+
+impl Blocks {
+    pub fn of<'c>(cons: impl Iterator<Item = &'c Constraint>) -> Blocks {
+        let mut b = Blocks::default();
+        for c in cons {
+            match *c {
+                Constraint::Vertex { v, t } => {
+                    b.vertex.insert(vt(v, t));
+                    b.last = b.last.max(t);
+                }
+                Constraint::Range { v, lo, hi } => {
+                    b.ranges.entry(v).or_default().push((lo, hi));
+                    b.last = b.last.max(if hi == NEVER { lo } else { hi });
+                }
+                Constraint::EdgeStart { u, v, t } => {
+                    b.edge.insert(uvt(u, v, t));
+                    b.last = b.last.max(t);
+                }
+                _ => {}
+            }
+        }
+        b
+    }
+
+    fn vertex_ok(&self, v: u32, t: u32) -> bool {
+        !self.vertex.contains(&vt(v, t))
+            && self.ranges.get(&v).is_none_or(|rs| !rs.iter().any(|&(lo, hi)| lo <= t && t <= hi))
+    }
+
+    /// A lower bound on the first time an agent on `start` at 0 reaches `target`, never earlier
+    /// than `cap` is needed (the bound is min(arrival, cap)): a space-time A* over (vertex, time)
+    /// with `to_target` (static distances to the target, UNREACHABLE where a vertex is blocked) as
+    /// its heuristic, which is exact beyond the last constrained time (a range to NEVER counts
+    /// up to its start only, so the bound stays below there).
+    pub fn arrival(&self, floor: &Floor, start: u32, target: u32, to_target: &[u32], cap: u32) -> u32 {
+        let h = |v: u32| to_target[v as usize];
+        if h(start) >= UNREACHABLE {
+            return UNREACHABLE.min(cap);
+        }
+        let mut open: BinaryHeap<Reverse<(u32, Reverse<u32>, u32)>> = BinaryHeap::new();
+        let mut closed: FxSet<u64> = FxSet::default();
+        open.push(Reverse((h(start), Reverse(0), start)));
+        while let Some(Reverse((f, Reverse(t), v))) = open.pop() {
+            if f >= cap {
+                return cap;
+            }
+            if v == target || t >= self.last {
+                return f;
+            }
+            if !closed.insert(vt(v, t)) {
+                continue;
+            }
+            let mut push = |w: u32, tw: u32| {
+                if h(w) < UNREACHABLE && self.vertex_ok(w, tw) && !closed.contains(&vt(w, tw)) {
+                    open.push(Reverse((tw + h(w), Reverse(tw), w)));
+                }
+            };
+            push(v, t + 1);
+            for &(w, d) in floor.succ(v) {
+                if !self.edge.contains(&uvt(v, w, t)) {
+                    push(w, t + d as u32);
+                }
+            }
+        }
+        UNREACHABLE.min(cap)
+    }
+}
 
 /// Undirected neighbours of v joined both ways by normal edges, or None if v has an edge that
 /// is slow or one-way.
@@ -93,13 +176,15 @@ fn first_at(path: &Path, v: u32) -> Option<u32> {
 
 /// The corridor split for a conflict between a1 (path p1, start s1) and a2 at inner vertex v
 /// around time t: the two branches' constraints, or None where the reasoning does not apply.
+/// `arrive(i, e, blocked, cap)`: agent i's (0: a1, 1: a2) arrival bound at e, avoiding `blocked`
+/// ([`Blocks::arrival`]).
 pub fn split(
     floor: &Floor,
     v: u32,
     t: u32,
     p1: &Path,
     p2: &Path,
-    dist: &mut dyn FnMut(u32, Option<&FxSet<u32>>) -> std::rc::Rc<Vec<u32>>,
+    arrive: &mut dyn FnMut(usize, u32, Option<&FxSet<u32>>, u32) -> u32,
 ) -> Option<[(u32, Constraint); 2]> {
     let chain = corridor_at(floor, v)?;
     let (e1, e2) = (chain[0], *chain.last().unwrap());
@@ -116,19 +201,16 @@ pub fn split(
         return None;
     }
     let (e1, e2) = (b1, f1); // a1 goes e1 -> e2, a2 goes e2 -> e1
-    let to_e2 = dist(e2, None);
-    let to_e1 = dist(e1, None);
-    let to_e2_out = dist(e2, Some(&interior));
-    let to_e1_out = dist(e1, Some(&interior));
-    let t1 = to_e2[s1 as usize];
-    let t2 = to_e1[s2 as usize];
-    let t1o = to_e2_out[s1 as usize];
-    let t2o = to_e1_out[s2 as usize];
+    let t1 = arrive(0, e2, None, UNREACHABLE);
+    let t2 = arrive(1, e1, None, UNREACHABLE);
     if t1 >= UNREACHABLE || t2 >= UNREACHABLE {
         return None;
     }
-    let r1 = (t1o.min(UNREACHABLE) as i64 - 1).min(t2 as i64 + k as i64);
-    let r2 = (t2o.min(UNREACHABLE) as i64 - 1).min(t1 as i64 + k as i64);
+    // beyond these caps the bypass bounds no longer shorten the ranges
+    let t1o = arrive(0, e2, Some(&interior), t2 + k + 1);
+    let t2o = arrive(1, e1, Some(&interior), t1 + k + 1);
+    let r1 = (t1o as i64 - 1).min(t2 as i64 + k as i64);
+    let r2 = (t2o as i64 - 1).min(t1 as i64 + k as i64);
     if r1 < 0 || r2 < 0 {
         return None;
     }

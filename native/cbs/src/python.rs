@@ -173,6 +173,8 @@ impl PyFloor {
                 "corridor" => opts.corridor = v != 0,
                 "rectangle" => opts.rectangle = v != 0,
                 "sub_nodes" => opts.sub_nodes = v.max(1) as u64,
+                "group_max" => opts.group_max = v.max(0) as usize,
+                "group_nodes" => opts.group_nodes = v.max(1) as u64,
                 _ => return Err(PyValueError::new_err(format!("unknown option {k:?}"))),
             }
         }
@@ -241,6 +243,8 @@ impl PyFloor {
         stats.set_item("corridor_splits", s.corridor_splits)?;
         stats.set_item("rectangle_splits", s.rectangle_splits)?;
         stats.set_item("anchored_rectangles", s.anchored_rectangles)?;
+        stats.set_item("group_searches", s.group_searches)?;
+        stats.set_item("group_growths", s.group_growths)?;
         stats.set_item("adoptions", s.adoptions)?;
         stats.set_item("accepted", s.accepted)?;
         stats.set_item("frozen", s.frozen)?;
