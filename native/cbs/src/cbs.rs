@@ -53,7 +53,7 @@ impl Default for Options {
             corridor: true,
             rectangle: true,
             sub_nodes: 32,
-            group_max: 8,
+            group_max: 4,
             group_nodes: 64,
         }
     }
