@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from mmapf_ql import cbs
@@ -284,7 +284,8 @@ def reached(strategy, stat: str) -> Instance:
     def uses(instance: Instance) -> bool:
         return cbs.solve(instance, [], time_limit=10).stats.get(stat, 0) > 0
 
-    return find(strategy, uses, settings=settings(max_examples=400, database=None, deadline=None))
+    once = settings(max_examples=400, database=None, deadline=None, phases=[Phase.generate])  # the first, unshrunk
+    return find(strategy, uses, settings=once)
 
 
 def test_rectangles_anchored_on_mdd_singletons_are_used():
