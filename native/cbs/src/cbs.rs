@@ -205,6 +205,9 @@ enum Symmetry {
     Corridor,
 }
 
+/// Symmetry reasoning's split of a conflict where it was asked already (None: not asked).
+type Asked = Option<Option<(Symmetry, Branches)>>;
+
 impl Node {
     /// The node takes this path for agent a (a bypass: it obeys the node's constraints, at the
     /// same cost).
@@ -637,7 +640,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
                 } else {
                     self.expanded += 1;
                     let chosen = *found.iter().min_by_key(|c| c.time()).unwrap();
-                    if self.split(id, &view, &chosen, false)? {
+                    if self.split(id, &view, &chosen, false, None)? {
                         continue;
                     }
                     return Ok(Step::Done);
@@ -672,8 +675,8 @@ impl<'p, 'a> Cbs<'p, 'a> {
                 }
             }
             self.expanded += 1;
-            let chosen = self.choose(&view, &found)?;
-            if self.split(id, &view, &chosen, true)? {
+            let (chosen, asked) = self.choose(&view, &found)?;
+            if self.split(id, &view, &chosen, true, asked)? {
                 continue;
             }
             return Ok(Step::Done);
@@ -683,8 +686,9 @@ impl<'p, 'a> Cbs<'p, 'a> {
     /// The children of node `id` for the chosen conflict; true: a child bypassed (the node took
     /// its path, expand it again). `strict`: the node is frozen (or the program hard), so no
     /// collision is accepted and the pairs that keep their constraints are a hard search's.
-    fn split(&mut self, id: u32, view: &View, chosen: &Conflict, strict: bool) -> Result<bool, ()> {
-        let branches = self.branches(view, chosen, strict);
+    /// `asked`: what symmetry reasoning made of the conflict, where `choose` asked it already.
+    fn split(&mut self, id: u32, view: &View, chosen: &Conflict, strict: bool, asked: Asked) -> Result<bool, ()> {
+        let branches = self.branches(view, chosen, strict, asked);
         let cat = self.cat(&view.paths);
         let parent = &self.nodes[id as usize];
         let (parent_g, parent_conf, parent_pen) = (parent.g, parent.conflicts, parent.pen);
@@ -819,9 +823,10 @@ impl<'p, 'a> Cbs<'p, 'a> {
         })
     }
 
-    fn choose(&mut self, view: &View, found: &[Conflict]) -> Result<Conflict, ()> {
+    /// The conflict to split, and what symmetry reasoning made of it where that was asked.
+    fn choose(&mut self, view: &View, found: &[Conflict]) -> Result<(Conflict, Asked), ()> {
         if !self.opts.prioritize {
-            return Ok(*found.iter().min_by_key(|c| c.time()).unwrap());
+            return Ok((*found.iter().min_by_key(|c| c.time()).unwrap(), None));
         }
         // cardinal, semi-cardinal, non-cardinal; among equals EECBS's order: target, corridor,
         // rectangle, plain (a rectangle's or a corridor's split cuts more of both agents'
@@ -836,35 +841,39 @@ impl<'p, 'a> Cbs<'p, 'a> {
             classes.push((class, c));
         }
         let least = classes.iter().map(|(k, _)| *k).min().unwrap();
-        let mut best: Option<((u32, u32, u32), Conflict)> = None;
+        let mut best: Option<((u32, u32, u32), Conflict, Asked)> = None;
         for (class, c) in classes.into_iter().filter(|(k, _)| *k == least) {
-            let rank = match c.kind {
-                Kind::Target { .. } => 0,
-                _ if self.relaxed => 3,
-                _ => match self.symmetric(view, c) {
-                    Some((Symmetry::Corridor, _)) => 1,
-                    Some((Symmetry::Rectangle { .. }, _)) => 2,
-                    None => 3,
-                },
+            let (rank, asked) = match c.kind {
+                Kind::Target { .. } => (0, None),
+                _ if self.relaxed => (3, None),
+                _ => {
+                    let sym = self.symmetric(view, c);
+                    let rank = match sym {
+                        Some((Symmetry::Corridor, _)) => 1,
+                        Some((Symmetry::Rectangle { .. }, _)) => 2,
+                        None => 3,
+                    };
+                    (rank, Some(sym))
+                }
             };
             let k = (class, rank, c.time());
-            if best.as_ref().is_none_or(|(bk, _)| k < *bk) {
-                best = Some((k, *c));
+            if best.as_ref().is_none_or(|(bk, _, _)| k < *bk) {
+                best = Some((k, *c, asked));
             }
         }
-        let (k, c) = best.unwrap();
+        let (k, c, asked) = best.unwrap();
         let mut st = self.pb.stats.borrow_mut();
         match k.0 {
             0 => st.cardinal += 1,
             1 => st.semi += 1,
             _ => st.non += 1,
         }
-        Ok(c)
+        Ok((c, asked))
     }
 
-    fn branches(&self, view: &View, c: &Conflict, strict: bool) -> Vec<Branch> {
+    fn branches(&self, view: &View, c: &Conflict, strict: bool, asked: Asked) -> Vec<Branch> {
         if !self.relaxed {
-            return self.hard_branches(view, c, true).into_iter().map(Branch::of).collect();
+            return self.hard_branches(view, c, true, asked).into_iter().map(Branch::of).collect();
         }
         let relax = self.relax();
         let (a, b) = (c.a, c.b);
@@ -875,7 +884,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
             // both keep their own constraints in every plan of the subtree where they keep
             // them now (frozen): there every technique applies
             let keep = strict && view.paths[a as usize].pen == 0 && view.paths[b as usize].pen == 0;
-            return self.hard_branches(view, c, keep).into_iter().map(Branch::of).collect();
+            return self.hard_branches(view, c, keep, asked).into_iter().map(Branch::of).collect();
         }
         let accept = !strict && relax.collision;
         let (b1, b2, b3) = match c.kind {
@@ -921,13 +930,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
         if self.opts.rectangle {
             if let Kind::Vertex { v, t } = c.kind {
                 // MDDs only for plain agents (rectangle.rs: their state is their vertex and time)
-                let mdd = |x: u32| {
-                    if self.agent(x).plain {
-                        self.mdd(view, x).ok()
-                    } else {
-                        None
-                    }
-                };
+                let mdd = |x: u32| if self.agent(x).plain { self.mdd(view, x).ok() } else { None };
                 let (m1, m2) = (mdd(a), mdd(b));
                 if let Some(r) = crate::rectangle::split(floor, v, t, p1, p2, [m1.as_deref(), m2.as_deref()]) {
                     let [c1, c2] = r.barriers;
@@ -961,11 +964,11 @@ impl<'p, 'a> Cbs<'p, 'a> {
 
     /// The two branches of a hard search's split (also a relaxed program's, for a pair with no
     /// collision in any plan of the subtree). `symmetry`: rectangle and corridor reasoning may
-    /// apply (both agents keep every constraint of their own).
-    fn hard_branches(&self, view: &View, c: &Conflict, symmetry: bool) -> Branches {
+    /// apply (both agents keep every constraint of their own); `asked`: as in `split`.
+    fn hard_branches(&self, view: &View, c: &Conflict, symmetry: bool, asked: Asked) -> Branches {
         let (a, b) = (c.a, c.b);
         if symmetry {
-            if let Some((kind, branches)) = self.symmetric(view, c) {
+            if let Some((kind, branches)) = asked.unwrap_or_else(|| self.symmetric(view, c)) {
                 let mut st = self.pb.stats.borrow_mut();
                 match kind {
                     Symmetry::Rectangle { anchored } => {
@@ -1360,9 +1363,7 @@ pub fn prioritized(pb: &Problem, order: &[usize], upper: u64) -> Result<Option<V
         let cap = if upper == u64::MAX { u32::MAX } else { upper.saturating_sub(soc).min(u32::MAX as u64) as u32 };
         let s = Search::new(&pb.ctx, agent, &table, cap);
         let view = CatView { cat: &cat, me: a as u32, old: None };
-        let Some(p) = s.astar(Some(&view), pb.stop)? else {
-            return Ok(None);
-        };
+        let Some(p) = s.astar(Some(&view), pb.stop)? else { return Ok(None) };
         soc += p.cost().0;
         let pos = &p.pos;
         for (t, &v) in pos.iter().enumerate() {
