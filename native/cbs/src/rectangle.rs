@@ -35,8 +35,9 @@
 //! is cut down to its cells in the MDD, then any plan of the subtree on a barrier cell (b, T)
 //! holds (s, k). Take a path of the MDD through (b, T); the plan up to T and that path from T on
 //! is again a path of length L under the node's constraints (every constraint is on a vertex or
-//! an edge at a time, or on the length), so it is in the MDD, so it is on s at k, and k < T. The anchor of each agent is its earliest singleton from which its
-//! path runs monotonically to v; a start needs no cut.
+//! an edge at a time, or on the length), so it is in the MDD, so it is on s at k, and k < T.
+//! The anchor of each agent is its earliest singleton from which its path runs monotonically to
+//! v; a start needs no cut.
 
 use crate::floor::Floor;
 use crate::lowlevel::Mdd;
