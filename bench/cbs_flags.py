@@ -22,7 +22,7 @@ CASES = [
     ("room-32-32-4", 1, 30),
     ("den312d", 1, 30),
 ]
-FLAGS = ["prioritize", "bypass", "wdg", "target", "corridor", "rectangle"]
+FLAGS = ["prioritize", "bypass", "wdg", "target", "corridor", "rectangle", "segment", "cg"]
 
 
 def main() -> None:

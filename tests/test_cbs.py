@@ -292,8 +292,31 @@ def test_rectangles_anchored_on_mdd_singletons_are_used():
     agree(reached(crossings(), "anchored_rectangles"), [])
 
 
+def test_rectangles_placed_by_an_mdd_level_are_used():
+    """Anchors neither of which is above-right of the other (one inside the other's rectangle),
+    the earlier agent's MDD level at the later anchor's time placing them (rectangle.rs)."""
+    agree(reached(crossings(), "level_rectangles"), [])
+
+
+def test_rectangles_whose_barriers_every_mdd_path_crosses_are_used():
+    """The far corner from exit singletons: both branches cost their agent a step."""
+    agree(reached(crossings(), "crossed_rectangles"), [])
+
+
 def test_corridor_splits_are_used():
     agree(reached(dumbbells(), "corridor_splits"), [])
+
+
+def test_forced_segments_are_used():
+    """A conflict on a run of one agent's MDD singletons splits into "not on the run's last cell"
+    and "the other avoids the whole run" (segment.rs); the optimum stays the engine's."""
+    agree(reached(crossings(), "segment_splits"), [])
+
+
+def test_the_cardinal_conflict_graph_raises_a_nodes_bound():
+    """A cardinal conflict between agents that cannot charge costs one of them a step: the sub-
+    searches, which have no heuristic of their own, and the search take that bound."""
+    agree(reached(dumbbells(), "cardinal_raises"), [])
 
 
 def test_groups_take_in_the_agents_a_free_pair_meets():
@@ -382,7 +405,9 @@ def test_every_technique_can_be_switched_off_and_the_optimum_stays():
         {"wdg": 0},
         {"target": 0},
         {"group_max": 0},
-        dict.fromkeys(("prioritize", "bypass", "wdg", "target", "group_max"), 0),
+        {"segment": 0},
+        {"cg": 0},
+        dict.fromkeys(("prioritize", "bypass", "wdg", "target", "group_max", "segment", "cg"), 0),
     ):
         got = cbs.solve(instance, [], options=flags)
         assert got.status == Status.OPTIMAL and got.cost.sum_of_costs == 64 and got.cost.charges == 5

@@ -3,7 +3,8 @@
 //! rest it shares with its ancestors. CBSH2-RTC's improvements, each behind a flag:
 //! prioritising conflicts (cardinal, semi-cardinal, via MDDs of the lexicographic optimum),
 //! bypassing, the WDG heuristic (2-agent sub-searches, memoised, minimum weighted vertex cover)
-//! and target reasoning under `stay`.
+//! with the cardinal conflict graph's bound under it, target reasoning under `stay`, and the
+//! symmetry splits of corridor.rs, rectangle.rs and segment.rs.
 //!
 //! Relaxed programs (relax.rs) search on (penalty, sum of plan lengths, charges). A node's
 //! penalty is its agents' own (each path's) and the collisions it accepted: a conflict whose
@@ -34,6 +35,10 @@ pub struct Options {
     pub target: bool,
     pub corridor: bool,
     pub rectangle: bool,
+    /// Forced segments (`segment.rs`).
+    pub segment: bool,
+    /// The cardinal conflict graph's bound (`Cbs::raise_by_cardinals`).
+    pub cg: bool,
     /// Node limit of each WDG sub-search (its lower bound counts when it is reached).
     pub sub_nodes: u64,
     /// The largest group of agents whose joint extra cost the heuristic asks a sub-search for
@@ -52,6 +57,8 @@ impl Default for Options {
             target: true,
             corridor: true,
             rectangle: true,
+            segment: true,
+            cg: true,
             sub_nodes: 32,
             group_max: 4,
             group_nodes: 64,
@@ -137,8 +144,16 @@ pub struct Stats {
     pub target_splits: u64,
     pub corridor_splits: u64,
     pub rectangle_splits: u64,
+    /// Forced-segment splits (`segment.rs`).
+    pub segment_splits: u64,
+    /// Nodes whose h the cardinal conflict graph raised (`Cbs::raise_by_cardinals`).
+    pub cardinal_raises: u64,
     /// Rectangle splits with an anchor that is not a start (an MDD singleton).
     pub anchored_rectangles: u64,
+    /// Rectangle splits whose anchors an MDD level placed, and those whose far corner makes
+    /// every MDD path cross its barrier (`rectangle.rs`).
+    pub level_rectangles: u64,
+    pub crossed_rectangles: u64,
     /// Group sub-searches (`Cbs::groups`), and how often a group took agents in.
     pub group_searches: u64,
     pub group_growths: u64,
@@ -201,8 +216,9 @@ type Branches = Vec<Vec<(u32, Constraint)>>;
 /// What symmetry reasoning made of a conflict.
 #[derive(Clone, Copy)]
 enum Symmetry {
-    Rectangle { anchored: bool },
+    Rectangle(crate::rectangle::Form),
     Corridor,
+    Segment,
 }
 
 /// Symmetry reasoning's split of a conflict where it was asked already (None: not asked).
@@ -674,8 +690,12 @@ impl<'p, 'a> Cbs<'p, 'a> {
                     continue; // its conflicts changed
                 }
             }
+            let classes = self.classify(&view, &found)?;
+            if self.raise_by_cardinals(id, &classes, key) {
+                return Ok(Step::Done);
+            }
             self.expanded += 1;
-            let (chosen, asked) = self.choose(&view, &found)?;
+            let (chosen, asked) = self.choose(&view, &found, classes)?;
             if self.split(id, &view, &chosen, true, asked)? {
                 continue;
             }
@@ -823,26 +843,69 @@ impl<'p, 'a> Cbs<'p, 'a> {
         })
     }
 
+    /// Each conflict's class: 0 cardinal, 1 semi-cardinal, 2 non-cardinal (none without
+    /// `prioritize`).
+    fn classify(&mut self, view: &View, found: &[Conflict]) -> Result<Vec<(u32, Conflict)>, ()> {
+        if !self.opts.prioritize {
+            return Ok(Vec::new());
+        }
+        let mut classes = Vec::with_capacity(found.len());
+        for c in found {
+            let class = 2 - self.cardinal_for(view, c, true)? as u32 - self.cardinal_for(view, c, false)? as u32;
+            classes.push((class, *c));
+        }
+        Ok(classes)
+    }
+
+    /// The cardinal conflict graph's bound (CG, Felner et al. 2018), which the WDG's sub-searches
+    /// (no heuristic of their own) need: a cardinal conflict between agents that cannot charge
+    /// (their MDDs hold every path of their length, not only those of their charge count) costs
+    /// one of them a step in every plan of the subtree, so a vertex cover of those pairs bounds
+    /// the extra cost. True: the node's f rose above the open list's best, and it went back.
+    fn raise_by_cardinals(&mut self, id: u32, classes: &[(u32, Conflict)], key: Key) -> bool {
+        if self.relaxed || !self.opts.cg {
+            return false;
+        }
+        let fixed = |x: u32| !self.agent(x).can_charge;
+        let mut edges: Vec<(u32, u32, u64)> = classes
+            .iter()
+            .filter(|(k, c)| *k == 0 && fixed(c.a) && fixed(c.b))
+            .map(|(_, c)| (c.a.min(c.b), c.a.max(c.b), 1))
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        let cover = min_vertex_cover(&edges);
+        let node = &mut self.nodes[id as usize];
+        if cover <= node.h {
+            return false;
+        }
+        node.h = cover;
+        self.pb.stats.borrow_mut().cardinal_raises += 1;
+        let f = node.f();
+        let k = (f.0, f.1, f.2, node.conflicts, u32::MAX - node.depth, id);
+        if f.1 > self.upper {
+            return true;
+        }
+        if (f.0, f.1, f.2) > (key.0, key.1, key.2) && self.open.peek().is_some_and(|Reverse(top)| (top.0, top.1, top.2) < (f.0, f.1, f.2)) {
+            self.open.push(Reverse(k));
+            return true;
+        }
+        false
+    }
+
     /// The conflict to split, and what symmetry reasoning made of it where that was asked.
-    fn choose(&mut self, view: &View, found: &[Conflict]) -> Result<(Conflict, Asked), ()> {
+    fn choose(&mut self, view: &View, found: &[Conflict], classes: Vec<(u32, Conflict)>) -> Result<(Conflict, Asked), ()> {
         if !self.opts.prioritize {
             return Ok((*found.iter().min_by_key(|c| c.time()).unwrap(), None));
         }
         // cardinal, semi-cardinal, non-cardinal; among equals EECBS's order: target, corridor,
         // rectangle, plain (a rectangle's or a corridor's split cuts more of both agents'
         // plans), then the earliest. The kind is asked only of the best class's conflicts.
-        let mut classes: Vec<(u32, &Conflict)> = Vec::with_capacity(found.len());
-        for c in found {
-            let class = 2 - self.cardinal_for(view, c, true)? as u32 - self.cardinal_for(view, c, false)? as u32;
-            if class == 0 && matches!(c.kind, Kind::Target { .. }) {
-                classes = vec![(class, c)];
-                break;
-            }
-            classes.push((class, c));
-        }
         let least = classes.iter().map(|(k, _)| *k).min().unwrap();
+        let target = |c: &Conflict| matches!(c.kind, Kind::Target { .. });
+        let targets = classes.iter().any(|(k, c)| *k == least && target(c));
         let mut best: Option<((u32, u32, u32), Conflict, Asked)> = None;
-        for (class, c) in classes.into_iter().filter(|(k, _)| *k == least) {
+        for &(class, ref c) in classes.iter().filter(|(k, c)| *k == least && (target(c) || !targets)) {
             let (rank, asked) = match c.kind {
                 Kind::Target { .. } => (0, None),
                 _ if self.relaxed => (3, None),
@@ -850,7 +913,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
                     let sym = self.symmetric(view, c);
                     let rank = match sym {
                         Some((Symmetry::Corridor, _)) => 1,
-                        Some((Symmetry::Rectangle { .. }, _)) => 2,
+                        Some((Symmetry::Rectangle(_) | Symmetry::Segment, _)) => 2,
                         None => 3,
                     };
                     (rank, Some(sym))
@@ -935,7 +998,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
                 if let Some(r) = crate::rectangle::split(floor, v, t, p1, p2, [m1.as_deref(), m2.as_deref()]) {
                     let [c1, c2] = r.barriers;
                     let branches = vec![c1.into_iter().map(|c| (a, c)).collect(), c2.into_iter().map(|c| (b, c)).collect()];
-                    return Some((Symmetry::Rectangle { anchored: r.anchored }, branches));
+                    return Some((Symmetry::Rectangle(r.form), branches));
                 }
             }
         }
@@ -959,6 +1022,25 @@ impl<'p, 'a> Cbs<'p, 'a> {
                 }
             }
         }
+        if self.opts.segment {
+            if let Kind::Vertex { v, t } = c.kind {
+                // the agent whose run of singletons is the longer one is the forced one
+                let mut best: Option<(u32, Constraint, u32, Vec<Constraint>)> = None;
+                for (x, y) in [(a, b), (b, a)] {
+                    let Some(m) = self.agent(x).plain.then(|| self.mdd(view, x).ok()).flatten() else {
+                        continue;
+                    };
+                    if let Some((cx, cy)) = crate::segment::split(v, t, view.paths[x as usize].len(), &m) {
+                        if best.as_ref().is_none_or(|(_, _, _, n)| cy.len() > n.len()) {
+                            best = Some((x, cx, y, cy));
+                        }
+                    }
+                }
+                if let Some((x, cx, y, cy)) = best {
+                    return Some((Symmetry::Segment, vec![vec![(x, cx)], cy.into_iter().map(|c| (y, c)).collect()]));
+                }
+            }
+        }
         None
     }
 
@@ -971,11 +1053,14 @@ impl<'p, 'a> Cbs<'p, 'a> {
             if let Some((kind, branches)) = asked.unwrap_or_else(|| self.symmetric(view, c)) {
                 let mut st = self.pb.stats.borrow_mut();
                 match kind {
-                    Symmetry::Rectangle { anchored } => {
+                    Symmetry::Rectangle(form) => {
                         st.rectangle_splits += 1;
-                        st.anchored_rectangles += anchored as u64;
+                        st.anchored_rectangles += form.anchored as u64;
+                        st.level_rectangles += form.by_level as u64;
+                        st.crossed_rectangles += form.crossed as u64;
                     }
                     Symmetry::Corridor => st.corridor_splits += 1,
+                    Symmetry::Segment => st.segment_splits += 1,
                 }
                 return branches;
             }

@@ -12,6 +12,7 @@ pub mod lowlevel;
 pub mod problem;
 pub mod relax;
 pub mod rectangle;
+pub mod segment;
 pub mod solve;
 
 #[cfg(feature = "python")]

@@ -172,6 +172,8 @@ impl PyFloor {
                 "target" => opts.target = v != 0,
                 "corridor" => opts.corridor = v != 0,
                 "rectangle" => opts.rectangle = v != 0,
+                "segment" => opts.segment = v != 0,
+                "cg" => opts.cg = v != 0,
                 "sub_nodes" => opts.sub_nodes = v.max(1) as u64,
                 "group_max" => opts.group_max = v.max(0) as usize,
                 "group_nodes" => opts.group_nodes = v.max(1) as u64,
@@ -242,7 +244,11 @@ impl PyFloor {
         stats.set_item("target_splits", s.target_splits)?;
         stats.set_item("corridor_splits", s.corridor_splits)?;
         stats.set_item("rectangle_splits", s.rectangle_splits)?;
+        stats.set_item("segment_splits", s.segment_splits)?;
         stats.set_item("anchored_rectangles", s.anchored_rectangles)?;
+        stats.set_item("level_rectangles", s.level_rectangles)?;
+        stats.set_item("crossed_rectangles", s.crossed_rectangles)?;
+        stats.set_item("cardinal_raises", s.cardinal_raises)?;
         stats.set_item("group_searches", s.group_searches)?;
         stats.set_item("group_growths", s.group_growths)?;
         stats.set_item("adoptions", s.adoptions)?;
