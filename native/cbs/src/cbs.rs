@@ -674,17 +674,8 @@ impl<'p, 'a> Cbs<'p, 'a> {
                 let node = &mut self.nodes[id as usize];
                 node.h = node.h.max(h);
                 let adopted = !self.relaxed && self.adopt(id, &view, free);
-                let node = &self.nodes[id as usize];
-                let f = node.f();
-                if f.1 > self.upper {
+                if self.set_aside(id, key) {
                     return Ok(Step::Done);
-                }
-                if (f.0, f.1, f.2) > (key.0, key.1, key.2) {
-                    let k = (f.0, f.1, f.2, node.conflicts, u32::MAX - node.depth, id);
-                    if self.open.peek().is_some_and(|Reverse(top)| (top.0, top.1, top.2) < (f.0, f.1, f.2)) {
-                        self.open.push(Reverse(k));
-                        return Ok(Step::Done);
-                    }
                 }
                 if adopted {
                     continue; // its conflicts changed
@@ -861,7 +852,7 @@ impl<'p, 'a> Cbs<'p, 'a> {
     /// (no heuristic of their own) need: a cardinal conflict between agents that cannot charge
     /// (their MDDs hold every path of their length, not only those of their charge count) costs
     /// one of them a step in every plan of the subtree, so a vertex cover of those pairs bounds
-    /// the extra cost. True: the node's f rose above the open list's best, and it went back.
+    /// the extra cost. True: the node is set aside (`set_aside`).
     fn raise_by_cardinals(&mut self, id: u32, classes: &[(u32, Conflict)], key: Key) -> bool {
         if self.relaxed || !self.opts.cg {
             return false;
@@ -881,12 +872,20 @@ impl<'p, 'a> Cbs<'p, 'a> {
         }
         node.h = cover;
         self.pb.stats.borrow_mut().cardinal_raises += 1;
+        self.set_aside(id, key)
+    }
+
+    /// After node `id`'s h rose (it was popped with `key`): true where it is done with for now,
+    /// its f above the upper bound (dropped) or above the open list's best (back in the list).
+    fn set_aside(&mut self, id: u32, key: Key) -> bool {
+        let node = &self.nodes[id as usize];
         let f = node.f();
-        let k = (f.0, f.1, f.2, node.conflicts, u32::MAX - node.depth, id);
         if f.1 > self.upper {
             return true;
         }
-        if (f.0, f.1, f.2) > (key.0, key.1, key.2) && self.open.peek().is_some_and(|Reverse(top)| (top.0, top.1, top.2) < (f.0, f.1, f.2)) {
+        let worse = |top: &Key| (top.0, top.1, top.2) < (f.0, f.1, f.2);
+        if (f.0, f.1, f.2) > (key.0, key.1, key.2) && self.open.peek().is_some_and(|Reverse(top)| worse(top)) {
+            let k = (f.0, f.1, f.2, node.conflicts, u32::MAX - node.depth, id);
             self.open.push(Reverse(k));
             return true;
         }

@@ -59,6 +59,9 @@ use crate::floor::Floor;
 use crate::lowlevel::{Mdd, MULTI};
 use crate::problem::{Constraint, Path, INTRANSIT};
 
+/// An orientation of the grid: (row, col) with rows and/or columns flipped.
+type Orient = dyn Fn((i64, i64)) -> (i64, i64);
+
 /// (row, col) of vertex i on the grid.
 #[inline]
 fn rc(cols: u32, v: u32) -> (i64, i64) {
@@ -123,7 +126,7 @@ fn hits(p: &Path, b: &[(u32, u32)]) -> bool {
 
 /// The agent's anchor: the earliest time from which its path runs to v (at t) monotonically in
 /// orientation o, on its start or (with its MDD) on a singleton.
-fn anchor(p: &Path, v: (i64, i64), t: u32, cols: u32, o: &dyn Fn((i64, i64)) -> (i64, i64), mdd: Option<&Mdd>) -> Option<u32> {
+fn anchor(p: &Path, v: (i64, i64), t: u32, cols: u32, o: &Orient, mdd: Option<&Mdd>) -> Option<u32> {
     (0..t).find(|&k| {
         let x = p.pos[k as usize];
         if x == INTRANSIT || !(k == 0 || mdd.is_some_and(|m| m.only(k) == x)) {
@@ -154,7 +157,7 @@ pub struct Split {
 
 /// The agent's latest MDD singleton after t that lies beyond v (at t) in orientation o at
 /// Manhattan time: every path of the MDD runs from v's side of the grid to it monotonically.
-fn exit_singleton(m: &Mdd, len: u32, v: (i64, i64), t: u32, cols: u32, o: &dyn Fn((i64, i64)) -> (i64, i64)) -> Option<(i64, i64)> {
+fn exit_singleton(m: &Mdd, len: u32, v: (i64, i64), t: u32, cols: u32, o: &Orient) -> Option<(i64, i64)> {
     (t + 1..=len).rev().find_map(|k| {
         let x = m.only(k);
         if x == MULTI || x == INTRANSIT {
@@ -167,7 +170,7 @@ fn exit_singleton(m: &Mdd, len: u32, v: (i64, i64), t: u32, cols: u32, o: &dyn F
 
 /// Whether every cell of the MDD's level at time k on anti-diagonal d (oriented r + c) has its
 /// column >= c (`right`) or <= c.
-fn level_side(m: &Mdd, k: u32, d: i64, c: i64, right: bool, cols: u32, o: &dyn Fn((i64, i64)) -> (i64, i64)) -> bool {
+fn level_side(m: &Mdd, k: u32, d: i64, c: i64, right: bool, cols: u32, o: &Orient) -> bool {
     let Some(level) = m.levels.get(k as usize) else {
         return false;
     };
@@ -185,7 +188,7 @@ pub fn split(floor: &Floor, v: u32, t: u32, p1: &Path, p2: &Path, mdds: [Option<
         return None;
     }
     for (dr, dc) in [(1i64, 1i64), (1, -1), (-1, 1), (-1, -1)] {
-        let o = |(r, c): (i64, i64)| (r * dr, c * dc);
+        let o = move |(r, c): (i64, i64)| (r * dr, c * dc);
         let vv = o(rc(cols, v));
         let (Some(ka), Some(kb)) = (anchor(p1, vv, t, cols, &o, mdds[0]), anchor(p2, vv, t, cols, &o, mdds[1])) else {
             continue;
