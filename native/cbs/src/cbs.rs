@@ -989,12 +989,17 @@ impl<'p, 'a> Cbs<'p, 'a> {
         let (a, b) = (c.a, c.b);
         let (p1, p2) = (&view.paths[a as usize], &view.paths[b as usize]);
         let floor = self.pb.ctx.floor;
+        // MDDs only for plain agents (rectangle.rs, segment.rs: their state is their vertex and
+        // time), asked once for both vertex-conflict techniques
+        let mdds = match c.kind {
+            Kind::Vertex { .. } if self.opts.rectangle || self.opts.segment => {
+                [a, b].map(|x| if self.agent(x).plain { self.mdd(view, x).ok() } else { None })
+            }
+            _ => [None, None],
+        };
         if self.opts.rectangle {
             if let Kind::Vertex { v, t } = c.kind {
-                // MDDs only for plain agents (rectangle.rs: their state is their vertex and time)
-                let mdd = |x: u32| if self.agent(x).plain { self.mdd(view, x).ok() } else { None };
-                let (m1, m2) = (mdd(a), mdd(b));
-                if let Some(r) = crate::rectangle::split(floor, v, t, p1, p2, [m1.as_deref(), m2.as_deref()]) {
+                if let Some(r) = crate::rectangle::split(floor, v, t, p1, p2, [mdds[0].as_deref(), mdds[1].as_deref()]) {
                     let [c1, c2] = r.barriers;
                     let branches = vec![c1.into_iter().map(|c| (a, c)).collect(), c2.into_iter().map(|c| (b, c)).collect()];
                     return Some((Symmetry::Rectangle(r.form), branches));
@@ -1025,11 +1030,9 @@ impl<'p, 'a> Cbs<'p, 'a> {
             if let Kind::Vertex { v, t } = c.kind {
                 // the agent whose run of singletons is the longer one is the forced one
                 let mut best: Option<(u32, Constraint, u32, Vec<Constraint>)> = None;
-                for (x, y) in [(a, b), (b, a)] {
-                    let Some(m) = self.agent(x).plain.then(|| self.mdd(view, x).ok()).flatten() else {
-                        continue;
-                    };
-                    if let Some((cx, cy)) = crate::segment::split(v, t, view.paths[x as usize].len(), &m) {
+                for (m, x, y) in [(&mdds[0], a, b), (&mdds[1], b, a)] {
+                    let Some(m) = m else { continue };
+                    if let Some((cx, cy)) = crate::segment::split(v, t, view.paths[x as usize].len(), m) {
                         if best.as_ref().is_none_or(|(_, _, _, n)| cy.len() > n.len()) {
                             best = Some((x, cx, y, cy));
                         }
@@ -1044,8 +1047,9 @@ impl<'p, 'a> Cbs<'p, 'a> {
     }
 
     /// The two branches of a hard search's split (also a relaxed program's, for a pair with no
-    /// collision in any plan of the subtree). `symmetry`: rectangle and corridor reasoning may
-    /// apply (both agents keep every constraint of their own); `asked`: as in `split`.
+    /// collision in any plan of the subtree). `symmetry`: rectangle, corridor and segment
+    /// reasoning may apply (both agents keep every constraint of their own); `asked`: as in
+    /// `split`.
     fn hard_branches(&self, view: &View, c: &Conflict, symmetry: bool, asked: Asked) -> Branches {
         let (a, b) = (c.a, c.b);
         if symmetry {

@@ -43,9 +43,9 @@
 //! where the anchors are not placed as above (one inside the other's rectangle: two agents
 //! coming up one wide corridor side by side), the earlier-anchored agent's level at the later
 //! anchor's time k serves: if every cell of a1's level at k on the anti-diagonal of s2 has a
-//! column >= s2.c (or every cell of a2's level at k1 on s1's anti-diagonal a column <= s1.c), then f(k) <= 0
-//! for every plan that meets a barrier cut to that agent's MDD, and the argument runs from k,
-//! with the barriers' cells before k dropped.
+//! column >= s2.c (or every cell of a2's level at k1 on s1's anti-diagonal a column <= s1.c),
+//! then f(k) <= 0 for every plan that meets a barrier cut to that agent's MDD, and the argument
+//! runs from k, with the barriers' cells before k dropped.
 //!
 //! The far corner (R, C). Any R >= v.r, C >= v.c serve; the split gains most where every path
 //! of each agent's MDD crosses its barrier, for then both branches cost their agent a step (a
